@@ -1,0 +1,12 @@
+# Google Benchmark suite: one executable per module. Run with --benchmark_repetitions=5 and compare medians.
+function(millsound_add_bench name)
+  cmake_parse_arguments(B "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${B_SOURCES})
+  target_link_libraries(${name} PRIVATE ${B_LIBS} millsound_options benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE MILLSOUND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endfunction()
+foreach(module kernels acoustics drum)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

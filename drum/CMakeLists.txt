@@ -1,0 +1,16 @@
+# drum/: the drum scene, impact recording, run driver, sweeps and the `millsound` command-line tool.
+millsound_module(drum PUBLIC millsound::kernels millsound::acoustics nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus)
+
+# Umbrella target for embedders: find_package(millsound) + target_link_libraries(app millsound::millsound)
+add_library(millsound_all INTERFACE)
+target_link_libraries(millsound_all INTERFACE millsound::drum millsound::acoustics millsound::kernels)
+set_target_properties(millsound_all PROPERTIES EXPORT_NAME millsound)
+add_library(millsound::millsound ALIAS millsound_all)
+install(TARGETS millsound_all EXPORT millsoundTargets)
+
+# The command-line tool: a thin layer over the library API.
+add_executable(millsound_cli cli/main.cpp)
+target_link_libraries(millsound_cli PRIVATE millsound::millsound millsound_options CLI11::CLI11)
+set_target_properties(millsound_cli PROPERTIES OUTPUT_NAME millsound RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+install(TARGETS millsound_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/millsound/scenes)

@@ -1,0 +1,5 @@
+#pragma once
+namespace millsound::kernels {
+/// Version string of the millsound kernels library.
+const char* version();
+}  // namespace millsound::kernels

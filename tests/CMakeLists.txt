@@ -1,0 +1,15 @@
+# GoogleTest suite: one executable per module, each test registered with ctest.
+include(GoogleTest)
+# millsound_add_test(name SOURCES ... LIBS ...): a gtest executable discovered into ctest.
+function(millsound_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} millsound_options GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE MILLSOUND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "MILLSOUND_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endfunction()
+foreach(module kernels acoustics drum package)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
