@@ -1,0 +1,15 @@
+# Installs millsound into a scratch prefix, then builds and runs a tiny consumer project against the
+# installed package with find_package(millsound) — the path an embedding tool takes.
+set(prefix ${CMAKE_BINARY_DIR}/package-test/prefix)
+set(consumer_build ${CMAKE_BINARY_DIR}/package-test/consumer-build)
+add_test(NAME package.install
+  COMMAND ${CMAKE_COMMAND} --install ${CMAKE_BINARY_DIR} --prefix ${prefix})
+add_test(NAME package.configure_consumer
+  COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/consumer -B ${consumer_build}
+          -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER})
+add_test(NAME package.build_consumer COMMAND ${CMAKE_COMMAND} --build ${consumer_build})
+add_test(NAME package.run_consumer COMMAND ${consumer_build}/millsound_consumer)
+set_tests_properties(package.install PROPERTIES FIXTURES_SETUP millsound_installed)
+set_tests_properties(package.configure_consumer PROPERTIES FIXTURES_REQUIRED millsound_installed FIXTURES_SETUP consumer_configured)
+set_tests_properties(package.build_consumer PROPERTIES FIXTURES_REQUIRED consumer_configured FIXTURES_SETUP consumer_built)
+set_tests_properties(package.run_consumer PROPERTIES FIXTURES_REQUIRED consumer_built PASS_REGULAR_EXPRESSION "consumer ok")

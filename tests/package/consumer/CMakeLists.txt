@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.25)
+project(millsound_consumer LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+find_package(millsound 0.1 REQUIRED)
+add_executable(millsound_consumer main.cpp)
+target_link_libraries(millsound_consumer PRIVATE millsound::millsound)
