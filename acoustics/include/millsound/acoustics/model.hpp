@@ -1,0 +1,89 @@
+#pragma once
+// The AE model's physics laws (paper Eqs. 1-3 and the Hertz impact that scales u_max) as small stateless
+// functions on the plain structs of config.hpp.
+#include <cmath>
+#include <numbers>
+
+#include "millsound/acoustics/config.hpp"
+
+namespace millsound::acoustics {
+
+/// delta(x) = exp(-alpha x), spatial decay from the impact point to a sensor at surface distance x (Eq. 1).
+inline double spatial_attenuation(double alpha_per_m, double distance_m) {
+  return std::exp(-alpha_per_m * distance_m);
+}
+
+/// Mass of the ball, m = 4/3 pi R^3 rho [kg].
+inline double sphere_mass(const ContactBody& body) {
+  return 4.0 / 3.0 * std::numbers::pi * body.radius_m * body.radius_m * body.radius_m * body.density_kg_m3;
+}
+
+/// Hertz effective modulus E* = 1 / ((1 - nu1^2)/E1 + (1 - nu2^2)/E2) [Pa].
+inline double effective_modulus(const ContactBody& body) {
+  return 1.0 / ((1.0 - body.poisson_ratio * body.poisson_ratio) / body.youngs_modulus_pa +
+                (1.0 - body.wall_poisson_ratio * body.wall_poisson_ratio) / body.wall_youngs_modulus_pa);
+}
+
+/// Hertz effective radius R*: 1/R* = 1/R - 1/R_wall for a concave wall, R* = R for a flat one [m].
+inline double effective_radius(const ContactBody& body) {
+  if (body.wall_radius_m <= 0.0) return body.radius_m;
+  return 1.0 / (1.0 / body.radius_m - 1.0 / body.wall_radius_m);
+}
+
+/// Impact energy E = 1/2 m v_n^2 [J] (paper section 3.1).
+inline double impact_energy(double mass_kg, double vn_mps) { return 0.5 * mass_kg * vn_mps * vn_mps; }
+
+/// Hertz peak normal force of an elastic sphere-wall impact at normal speed v_n [N]:
+/// delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5), F = 4/3 E* sqrt(R*) delta_max^(3/2), m* = m (rigid wall).
+inline double hertz_peak_force(const ContactBody& body, double vn_mps) {
+  const double e_star = effective_modulus(body);
+  const double sqrt_r_star = std::sqrt(effective_radius(body));
+  const double overlap_max =
+      std::pow(15.0 * sphere_mass(body) * vn_mps * vn_mps / (16.0 * e_star * sqrt_r_star), 0.4);
+  return 4.0 / 3.0 * e_star * sqrt_r_star * overlap_max * std::sqrt(overlap_max);
+}
+
+/// Reference values an impact's amplitude scale is measured against (computed once per synthesis).
+struct AmplitudeReference {
+  double peak_force_N;  // Hertz peak force of the reference impact
+  double energy_J;      // 1/2 m_ref v_ref^2
+  double body_mass_kg;  // mass of the impacting ball (energy from v_n when energy_J is unknown)
+};
+
+/// Reference values of `config` for amplitude_scale().
+inline AmplitudeReference amplitude_reference(const AcousticsConfig& config) {
+  const ContactBody& ref = config.reference.body;
+  return {hertz_peak_force(ref, config.reference.speed_mps),
+          impact_energy(sphere_mass(ref), config.reference.speed_mps), sphere_mass(config.body)};
+}
+
+/// u_max / u_max,ref of one impact under `law`; peak_force_N or energy_J <= 0 means unknown (derived from v_n).
+inline double amplitude_scale(AmplitudeLaw law, const AmplitudeReference& ref, const ContactBody& body,
+                              double vn_mps, double energy_J, double peak_force_N) {
+  switch (law) {
+    case AmplitudeLaw::peak_force: {
+      const double force = peak_force_N > 0.0 ? peak_force_N : hertz_peak_force(body, vn_mps);
+      return force / ref.peak_force_N;
+    }
+    case AmplitudeLaw::energy:
+      return (energy_J > 0.0 ? energy_J : impact_energy(ref.body_mass_kg, vn_mps)) / ref.energy_J;
+    case AmplitudeLaw::sqrt_energy:
+      return std::sqrt((energy_J > 0.0 ? energy_J : impact_energy(ref.body_mass_kg, vn_mps)) / ref.energy_J);
+  }
+  return 0.0;
+}
+
+/// Wraps an angle difference to [-pi, pi].
+inline double wrap_angle(double angle_rad) {
+  return std::remainder(angle_rad, 2.0 * std::numbers::pi);
+}
+
+/// Geodesic distance on the unrolled shell between two points (angle difference, axial difference) [m];
+/// nearest periodic axial image when period_m > 0.
+inline double shell_distance(double radius_m, double period_m, double dtheta_rad, double daxial_m) {
+  const double arc = radius_m * wrap_angle(dtheta_rad);
+  const double axial = period_m > 0.0 ? std::remainder(daxial_m, period_m) : daxial_m;
+  return std::sqrt(arc * arc + axial * axial);
+}
+
+}  // namespace millsound::acoustics
