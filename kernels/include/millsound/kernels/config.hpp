@@ -1,0 +1,106 @@
+#pragma once
+// Plain configuration structs of the DEM engine (SI units throughout; every default is stated).
+#include <array>
+#include <optional>
+#include <vector>
+
+#include "millsound/kernels/types.hpp"
+
+namespace millsound::kernels {
+
+/// Elastic, dissipative and frictional properties of a material (paper Table 2 defaults: steel).
+struct Material {
+  double youngs_modulus_pa = 1.5e10;  // E
+  double poisson_ratio = 0.27;        // nu
+  double density_kg_m3 = 7800.0;      // rho
+  double restitution = 0.9;           // e in (0, 1]; sets the Tsuji/LIGGGHTS normal and tangential damping
+  double friction = 0.3;              // sliding friction mu (Coulomb limit mu |F_n|)
+  double rolling_friction = 1e-6;     // mu_r of Eq. 5
+  /// Raw viscous normal damping gamma_n in N s/m (F_n = k_n delta + gamma_n v_n). When set it replaces the
+  /// restitution-based damping; tangential damping is then gamma_t = gamma_n sqrt(S_t/S_n) = gamma_n
+  /// sqrt(4 G*/E*), the LIGGGHTS ratio. Paper Table 2's "normal damping coefficient 1e-6" is read this way
+  /// (1e-6 N s/m: practically elastic, e ~ 1).
+  std::optional<double> normal_damping_coefficient;
+};
+
+/// Simulation box: [lo, hi) per axis; periodic axes wrap, on the others a particle outside is an error.
+struct DomainBox {
+  Vec3 lo{-1.0, -1.0, -1.0};
+  Vec3 hi{1.0, 1.0, 1.0};
+  std::array<bool, 3> periodic{false, false, false};
+};
+
+/// Rectangular lifter bars fixed to the cylinder shell, rotating with it (full axial length).
+struct Lifters {
+  int count = 0;             // 0 = no lifters (the scene pays nothing for them)
+  double height_m = 0.0;     // radial height above the shell
+  double width_m = 0.0;      // tangential width
+  double phase_rad = 0.0;    // drum-frame angle of lifter 0 (lifter k sits at phase + 2 pi k / count)
+};
+
+/// Inner surface of a cylinder, axis parallel to z through (centre_x, centre_y), rotating about +z.
+struct CylinderWall {
+  double radius_m = 0.3175;
+  double centre_x_m = 0.0;
+  double centre_y_m = 0.0;
+  double angular_velocity_rad_s = 0.0;  // Omega about +z (counter-clockwise seen from +z); settable later
+  Lifters lifters;
+};
+
+/// Flat infinite plane; particles live on the side the normal points to. Optional rigid translation velocity.
+struct PlaneWall {
+  Vec3 point_m{0.0, 0.0, 0.0};
+  Vec3 normal{0.0, 1.0, 0.0};  // need not be unit; normalised at construction
+  Vec3 velocity_m_s{0.0, 0.0, 0.0};
+};
+
+/// The compile-time features of a kernel variant (see variants.hpp for the single table).
+struct Features {
+  bool rolling_friction = true;    // Eq. 5 rolling torque
+  bool tangential_history = true;  // Mindlin spring + Coulomb limit (off: frictionless, no history stored)
+  bool damping = true;             // normal + tangential viscous damping
+  bool polydisperse = false;       // per-particle radius/mass/inertia arrays (off: scalars)
+  bool wall_events = false;        // record wall-contact onsets/ends
+  bool lifters = false;            // lifter-bar contacts
+  constexpr bool operator==(const Features&) const = default;
+};
+
+/// Everything the engine needs; validated at Engine construction (messages name the field and the fix).
+struct EngineConfig {
+  Material particle_material;
+  Material wall_material;
+  double particle_radius_m = 6.35e-3;  // the radius of a mono-sized scene; in a polydisperse one the default
+                                       // radius for ParticleInit::radius_m == 0
+  bool polydisperse = false;           // per-particle radii allowed (compile-time variant)
+  Vec3 gravity_m_s2{0.0, -9.81, 0.0};
+  /// Time step. If 0, dt = dt_rayleigh_fraction x rayleigh_time(smallest particle).
+  double dt_s = 0.0;
+  double dt_rayleigh_fraction = 0.2;
+  /// Refusal limits: dt must be <= max_dt_rayleigh_fraction x Rayleigh time, and when max_impact_speed_m_s
+  /// > 0, a Hertz contact at that speed must span >= min_steps_per_contact steps.
+  double max_dt_rayleigh_fraction = 0.25;
+  double max_impact_speed_m_s = 0.0;
+  double min_steps_per_contact = 20.0;
+  double skin_m = 2e-3;  // Verlet skin: list cutoff = r_i + r_j + skin, rebuilt when a particle moved > skin/2
+  DomainBox domain;
+  std::optional<CylinderWall> cylinder;
+  std::vector<PlaneWall> planes;
+  bool record_wall_events = false;
+  /// Guard: overlap delta / min(R_i, R_j) above this throws NumericalError. 0.05 is ~3x the wall overlap of a
+  /// 3 m/s steel-on-steel Hertz impact at Table 2 properties (delta/R = 0.017), so only blow-ups trip it.
+  double max_overlap_ratio = 0.05;
+  /// Guard: a particle whose centre is further than escape_margin_radii x R outside the cylinder has escaped.
+  double escape_margin_radii = 1.0;
+  /// Force a variant that includes at least the features the scene needs (benchmarks/tests); empty = minimal.
+  std::optional<Features> force_features;
+};
+
+/// One particle to insert. radius_m == 0 means config.particle_radius_m.
+struct ParticleInit {
+  Vec3 position_m;
+  Vec3 velocity_m_s;
+  Vec3 angular_velocity_rad_s;
+  double radius_m = 0.0;
+};
+
+}  // namespace millsound::kernels

@@ -1,0 +1,150 @@
+#pragma once
+// millsound::kernels::Engine — the DEM engine facade (paper section 3.1, Eqs. 4-5, Table 2).
+//
+// Owns the particle store (structure of arrays, re-sorted along the cell order at every neighbour rebuild),
+// the half Verlet neighbour list with per-pair tangential history, the walls (rotating cylinder shell with
+// optional lifter bars, planes) and the integrator. The kernel variant is chosen once at construction from
+// the config's features (variants.hpp); step(n) makes one indirect call, never one per contact.
+//
+// Indices vs ids: ParticleIndex is the position in the arrays and changes at every rebuild (re-sort);
+// ParticleId is stable (assigned 0,1,2,... in insertion order). Use index_of(id) after each step call.
+// Positions along periodic axes are wrapped into [lo, hi) at each rebuild and may lie up to skin/2 outside
+// between rebuilds.
+#include <cstddef>
+#include <iosfwd>
+#include <memory>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "millsound/kernels/config.hpp"
+#include "millsound/kernels/types.hpp"
+
+namespace millsound::kernels {
+
+/// A numerical blow-up detected by a run-time guard (NaN/Inf, excessive overlap, escaped particle).
+class NumericalError : public std::runtime_error {
+ public:
+  NumericalError(StepCount step, ParticleId particle, std::string quantity, double value, std::string hint);
+  StepCount step;
+  ParticleId particle;
+  std::string quantity;
+  double value;
+};
+
+/// Read-only structure-of-arrays view of the particles, in current storage order. Valid until the next
+/// non-const call on the Engine.
+struct ParticleView {
+  std::span<const double> x, y, z;     // position, m
+  std::span<const double> vx, vy, vz;  // velocity, m/s
+  std::span<const double> wx, wy, wz;  // angular velocity, rad/s
+  std::span<const ParticleId> id;
+  std::span<const double> radius_array;  // per particle, m (polydisperse only; empty when mono-sized)
+  std::span<const double> mass_array;    // per particle, kg (polydisperse only)
+  double mono_radius_m = 0.0;
+  double mono_mass_kg = 0.0;
+  std::size_t size() const { return id.size(); }
+  double radius(ParticleIndex i) const { return radius_array.empty() ? mono_radius_m : radius_array[i]; }
+  double mass(ParticleIndex i) const { return mass_array.empty() ? mono_mass_kg : mass_array[i]; }
+  Vec3 position(ParticleIndex i) const { return {x[i], y[i], z[i]}; }
+  Vec3 velocity(ParticleIndex i) const { return {vx[i], vy[i], vz[i]}; }
+  Vec3 angular_velocity(ParticleIndex i) const { return {wx[i], wy[i], wz[i]}; }
+};
+
+/// Whole-system quantities, computed during the last step (deterministic fixed-order sums).
+struct Monitors {
+  double translational_kinetic_energy_j = 0.0;
+  double rotational_kinetic_energy_j = 0.0;
+  double cylinder_torque_n_m = 0.0;  // torque of the particles on the shell + lifters about +z; power = T x Omega
+  std::size_t pair_contacts = 0;
+  std::size_t wall_contacts = 0;
+  double max_overlap_ratio = 0.0;    // max delta / min(R_i, R_j) over pair and wall contacts
+};
+
+enum class WallKind : std::uint8_t { cylinder_shell, plane, lifter };
+
+/// Wall indices: cylinder shell first (if any), then planes in config order, then lifter bars.
+struct WallInfo {
+  WallKind kind;
+  int number;  // plane number or lifter number; 0 for the shell
+};
+
+/// A particle-wall contact began during the step (record_wall_events only).
+struct WallContactOnset {
+  ParticleId particle;
+  WallIndex wall;
+  double t_onset_s;          // interpolated within the step: t - delta / v_n, clamped to [t - dt, t]
+  Vec3 contact_point_m;      // lab frame
+  double normal_speed_m_s;   // relative normal speed, positive approaching
+  double tangential_speed_m_s;
+};
+
+/// A particle-wall contact ended during the step (record_wall_events only).
+struct WallContactEnd {
+  ParticleId particle;
+  WallIndex wall;
+  double t_onset_s;
+  double duration_s;
+  double peak_normal_force_n;
+};
+
+struct EngineState;  // internal
+
+/// The DEM engine. Not copyable; movable.
+class Engine {
+ public:
+  /// Validates the config (throws std::invalid_argument naming the field), refuses a too-large dt, inserts
+  /// the initial particles (ids 0..n-1 in order) and builds the neighbour list.
+  explicit Engine(const EngineConfig& config, std::span<const ParticleInit> initial = {});
+  ~Engine();
+  Engine(Engine&&) noexcept;
+  Engine& operator=(Engine&&) noexcept;
+
+  /// Advances n time steps. Throws NumericalError when a guard fires (state is then that of the failing step).
+  void step(StepCount n = 1);
+
+  void set_cylinder_angular_velocity(double omega_rad_s);
+  double cylinder_angular_velocity() const;
+  double cylinder_angle_rad() const;  // integrated rotation of the shell since t = 0
+  double time_s() const;
+  StepCount step_count() const;
+  double dt_s() const;
+  const EngineConfig& config() const;
+  Features features() const;          // the compiled variant in use
+  std::string variant_name() const;
+
+  ParticleView particles() const;
+  /// Current storage index of a particle id, kInvalidIndex if absent (removed or never inserted).
+  ParticleIndex index_of(ParticleId id) const;
+  /// Inserts particles (no overlap check); returns their ids. The list is rebuilt before the next step.
+  std::vector<ParticleId> add_particles(std::span<const ParticleInit> particles);
+  /// Removes particles by id (unknown ids throw); their contact histories go with them.
+  void remove_particles(std::span<const ParticleId> ids);
+
+  Monitors monitors() const;
+  /// Wall-contact events since the start of the last step() call (empty unless record_wall_events).
+  const std::vector<WallContactOnset>& wall_contact_onsets() const;
+  const std::vector<WallContactEnd>& wall_contact_ends() const;
+  std::size_t wall_count() const;
+  WallInfo wall_info(WallIndex w) const;
+
+  /// Full state (particles, neighbour list, contact histories, time, step, cylinder angle and speed), binary.
+  void save(std::ostream& out) const;
+  /// Restores a state written by save() by an engine with the same config; continuation is bitwise identical.
+  void load(std::istream& in);
+
+  /// Persistent bytes per particle: particle arrays, neighbour list, pair and wall contact histories.
+  double bytes_per_particle() const;
+  std::size_t neighbour_pair_count() const;
+  std::size_t neighbour_rebuild_count() const;
+  /// The neighbour list as (id, id) pairs with id_a < id_b, sorted (tests compare it with brute force).
+  std::vector<std::pair<ParticleId, ParticleId>> neighbour_pairs() const;
+  /// Tangential spring of the pair contact (a, b) as seen from a (zero when not in contact).
+  Vec3 pair_tangential_history(ParticleId a, ParticleId b) const;
+
+ private:
+  std::unique_ptr<EngineState> state_;
+};
+
+}  // namespace millsound::kernels
