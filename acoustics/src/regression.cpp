@@ -1,0 +1,386 @@
+// Least-squares fit of paper Eq. 6, E80 = sum_i w_i P_i (+ c): ordinary (QR), non-negative (Lawson-Hanson),
+// leave-one-out diagnostics and JSON (de)serialisation.
+#include "millsound/acoustics/regression.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace millsound::acoustics {
+namespace {
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
+}
+
+void validate_inputs(const Eigen::MatrixXd& peaks, const Eigen::VectorXd& e80, const FitOptions& options) {
+  if (peaks.cols() == 0)
+    throw std::invalid_argument("fit_e80: the peaks matrix has no columns; pass one column per spectral peak P_i");
+  if (peaks.rows() != e80.size())
+    throw std::invalid_argument("fit_e80: peaks has " + std::to_string(peaks.rows()) + " rows (conditions) but e80 has " +
+                                std::to_string(e80.size()) + " values; pass one E80 per condition");
+  for (Eigen::Index r = 0; r < peaks.rows(); ++r) {
+    for (Eigen::Index c = 0; c < peaks.cols(); ++c)
+      if (!std::isfinite(peaks(r, c)))
+        throw std::invalid_argument("fit_e80: peak P" + std::to_string(c + 1) + " of condition " + std::to_string(r) +
+                                    " is " + fmt(peaks(r, c)) + "; every peak amplitude must be finite (Pa)");
+    if (!std::isfinite(e80(r)))
+      throw std::invalid_argument("fit_e80: E80 of condition " + std::to_string(r) + " is " + fmt(e80(r)) +
+                                  "; every E80 must be finite (J)");
+  }
+  const Eigen::Index unknowns = peaks.cols() + (options.intercept ? 1 : 0);
+  if (peaks.rows() < unknowns)
+    throw std::invalid_argument("fit_e80: " + std::to_string(peaks.rows()) + " conditions cannot determine " +
+                                std::to_string(unknowns) + " unknowns (" + std::to_string(peaks.cols()) + " weights" +
+                                (options.intercept ? " + intercept" : "") +
+                                "); add conditions, use fewer peaks, or drop the intercept");
+  if (!(options.rank_tolerance > 0.0) || !(options.rank_tolerance < 1.0))
+    throw std::invalid_argument("fit_e80: rank_tolerance = " + fmt(options.rank_tolerance) + " must lie in (0, 1)");
+}
+
+struct Solution {
+  Eigen::VectorXd weights;
+  double intercept = 0.0;
+  std::size_t nnls_iterations = 0;
+};
+
+// The design the solver sees: with an intercept the free constant is eliminated exactly by centring
+// (min_c ||A w + c 1 - b|| is attained at c = mean(b) - mean(A) w), which keeps NNLS's constraint off c.
+struct Design {
+  Eigen::MatrixXd a;
+  Eigen::VectorXd b;
+  Eigen::RowVectorXd mean_a;
+  double mean_b = 0.0;
+};
+
+Design make_design(const Eigen::MatrixXd& peaks, const Eigen::VectorXd& e80, bool intercept) {
+  Design d;
+  if (intercept) {
+    d.mean_a = peaks.colwise().mean();
+    d.mean_b = e80.mean();
+    d.a = peaks.rowwise() - d.mean_a;
+    d.b = e80.array() - d.mean_b;
+  } else {
+    d.mean_a = Eigen::RowVectorXd::Zero(peaks.cols());
+    d.a = peaks;
+    d.b = e80;
+  }
+  return d;
+}
+
+Solution solve(const Eigen::MatrixXd& peaks, const Eigen::VectorXd& e80, const FitOptions& options) {
+  const Design d = make_design(peaks, e80, options.intercept);
+  Solution s;
+  if (options.nonnegative) {
+    const NnlsResult r = nnls(d.a, d.b);
+    if (!r.converged)
+      throw std::runtime_error("fit_e80: Lawson-Hanson NNLS did not converge in " + std::to_string(r.iterations) +
+                               " iterations; the peaks matrix is probably badly scaled or nearly singular");
+    s.weights = r.x;
+    s.nnls_iterations = r.iterations;
+  } else {
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(d.a);
+    qr.setThreshold(options.rank_tolerance);
+    s.weights = qr.solve(d.b);
+  }
+  s.intercept = options.intercept ? d.mean_b - d.mean_a.dot(s.weights) : 0.0;
+  return s;
+}
+
+Eigen::MatrixXd drop_row(const Eigen::MatrixXd& m, Eigen::Index row) {
+  Eigen::MatrixXd out(m.rows() - 1, m.cols());
+  out.topRows(row) = m.topRows(row);
+  out.bottomRows(m.rows() - 1 - row) = m.bottomRows(m.rows() - 1 - row);
+  return out;
+}
+
+Eigen::VectorXd drop_row(const Eigen::VectorXd& v, Eigen::Index row) {
+  Eigen::VectorXd out(v.size() - 1);
+  out.head(row) = v.head(row);
+  out.tail(v.size() - 1 - row) = v.tail(v.size() - 1 - row);
+  return out;
+}
+
+double rms(const Eigen::VectorXd& v) { return std::sqrt(v.squaredNorm() / static_cast<double>(v.size())); }
+
+std::vector<double> to_std(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
+
+const nlohmann::json& require(const nlohmann::json& j, const char* key) {
+  if (!j.is_object()) throw std::invalid_argument("regression fit JSON: expected an object, got " + std::string(j.type_name()));
+  const auto it = j.find(key);
+  if (it == j.end())
+    throw std::invalid_argument(std::string("regression fit JSON: key '") + key +
+                                "' is missing; expected a fit written by regression_to_json");
+  return *it;
+}
+
+double finite_number(const nlohmann::json& v, const std::string& where) {
+  if (!v.is_number()) throw std::invalid_argument("regression fit JSON: '" + where + "' must be a number, got " + v.dump());
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) throw std::invalid_argument("regression fit JSON: '" + where + "' is not finite");
+  return x;
+}
+
+nlohmann::json optional_number(const std::optional<double>& v) {
+  return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+}  // namespace
+
+NnlsResult nnls(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, double tolerance, std::size_t max_iterations) {
+  const Eigen::Index n = a.rows(), p = a.cols();
+  if (b.size() != n)
+    throw std::invalid_argument("nnls: A has " + std::to_string(n) + " rows but b has " + std::to_string(b.size()));
+  if (tolerance <= 0.0) {
+    // Dual-feasibility threshold: the gradient A^T r is computed with a rounding error of about
+    // eps * ||A||_1 * ||r|| per term; 10 * eps * ||A||_1 * max(n, p) is the customary safe bound (as SciPy).
+    const double norm1 = p > 0 ? a.cwiseAbs().colwise().sum().maxCoeff() : 0.0;
+    tolerance = 10.0 * std::numeric_limits<double>::epsilon() * norm1 * static_cast<double>(std::max(n, p));
+  }
+  if (max_iterations == 0) max_iterations = 3 * static_cast<std::size_t>(p) + 10;
+
+  NnlsResult out;
+  out.x = Eigen::VectorXd::Zero(p);
+  std::vector<bool> passive(static_cast<std::size_t>(p), false);
+  std::vector<bool> blocked(static_cast<std::size_t>(p), false);  // w_j > 0 by rounding only (see below)
+  Eigen::VectorXd w = a.transpose() * (b - a * out.x);
+
+  while (true) {
+    Eigen::Index t = -1;
+    double w_max = tolerance;
+    for (Eigen::Index j = 0; j < p; ++j)
+      if (!passive[j] && !blocked[j] && w(j) > w_max) {
+        w_max = w(j);
+        t = j;
+      }
+    if (t < 0) {
+      out.converged = true;  // KKT: x >= 0, w_j <= tol on the zero set, w_j ~ 0 on the passive set
+      break;
+    }
+    if (out.iterations >= max_iterations) break;
+    ++out.iterations;
+    passive[t] = true;
+
+    bool first_inner = true, moved = false;
+    while (true) {
+      std::vector<Eigen::Index> idx;
+      for (Eigen::Index j = 0; j < p; ++j)
+        if (passive[j]) idx.push_back(j);
+      Eigen::MatrixXd ap(n, static_cast<Eigen::Index>(idx.size()));
+      for (std::size_t k = 0; k < idx.size(); ++k) ap.col(static_cast<Eigen::Index>(k)) = a.col(idx[k]);
+      const Eigen::VectorXd sp = ap.colPivHouseholderQr().solve(b);
+      Eigen::VectorXd s = Eigen::VectorXd::Zero(p);
+      for (std::size_t k = 0; k < idx.size(); ++k) s(idx[k]) = sp(static_cast<Eigen::Index>(k));
+
+      bool feasible = true;
+      for (Eigen::Index j : idx) feasible = feasible && s(j) > 0.0;
+      if (feasible) {
+        out.x = s;
+        moved = true;
+        break;
+      }
+      if (first_inner && s(t) <= 0.0) {
+        // The variable just freed cannot move positive: its positive dual was rounding noise. Block it until x
+        // changes, otherwise the outer loop would select it again forever.
+        passive[t] = false;
+        blocked[t] = true;
+        break;
+      }
+      first_inner = false;
+      // Step from x towards s until the first passive variable hits zero, then release it.
+      double alpha = std::numeric_limits<double>::infinity();
+      Eigen::Index hit = -1;
+      for (Eigen::Index j : idx)
+        if (s(j) <= 0.0) {
+          const double ratio = out.x(j) / (out.x(j) - s(j));
+          if (ratio < alpha) {
+            alpha = ratio;
+            hit = j;
+          }
+        }
+      out.x += alpha * (s - out.x);
+      out.x(hit) = 0.0;
+      moved = true;
+      for (Eigen::Index j : idx)
+        if (out.x(j) <= 0.0) {
+          out.x(j) = 0.0;
+          passive[j] = false;
+        }
+    }
+    if (moved) std::fill(blocked.begin(), blocked.end(), false);
+    w = a.transpose() * (b - a * out.x);
+  }
+  return out;
+}
+
+RegressionResult fit_e80(const Eigen::MatrixXd& peaks_pa, const Eigen::VectorXd& e80_j, const FitOptions& options) {
+  validate_inputs(peaks_pa, e80_j, options);
+  const Eigen::Index n = peaks_pa.rows(), m = peaks_pa.cols();
+  const Eigen::Index unknowns = m + (options.intercept ? 1 : 0);
+
+  RegressionResult res;
+  res.intercept = options.intercept;
+  res.nonnegative = options.nonnegative;
+  res.conditions = static_cast<std::size_t>(n);
+
+  // Conditioning of the design actually solved (centred when the intercept is eliminated).
+  const Design d = make_design(peaks_pa, e80_j, options.intercept);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(d.a);
+  const Eigen::VectorXd sv = svd.singularValues();
+  const double s_max = sv.size() ? sv(0) : 0.0;
+  res.rank = 0;
+  for (Eigen::Index k = 0; k < sv.size(); ++k)
+    if (sv(k) > options.rank_tolerance * s_max) ++res.rank;
+  res.condition_number = (sv.size() && sv(sv.size() - 1) > 0.0) ? s_max / sv(sv.size() - 1)
+                                                                 : std::numeric_limits<double>::infinity();
+  res.rank_deficient = res.rank < static_cast<std::size_t>(m);
+  if (res.rank_deficient)
+    res.warnings.push_back("design is rank deficient (rank " + std::to_string(res.rank) + " < " + std::to_string(m) +
+                           " peaks, condition number " + fmt(res.condition_number) +
+                           "): the weights are not unique; some peaks are linear combinations of others");
+
+  const Solution sol = solve(peaks_pa, e80_j, options);
+  res.weights_j_per_pa = to_std(sol.weights);
+  res.intercept_j = sol.intercept;
+  res.nnls_iterations = sol.nnls_iterations;
+
+  const Eigen::VectorXd fitted = (peaks_pa * sol.weights).array() + sol.intercept;
+  const Eigen::VectorXd resid = e80_j - fitted;
+  res.fitted_j = to_std(fitted);
+  res.residuals_j = to_std(resid);
+  res.rmse_j = rms(resid);
+  const double ss_tot = (e80_j.array() - e80_j.mean()).square().sum();
+  if (ss_tot > 0.0) res.r2 = 1.0 - resid.squaredNorm() / ss_tot;
+
+  // Leave-one-out: for a full-rank ordinary fit the exact PRESS identity e_k / (1 - h_kk) (h = leverage of
+  // condition k in the hat matrix, + 1/n for the eliminated intercept) gives every refit at once; otherwise
+  // (NNLS, rank deficiency, leverage ~ 1) condition k is dropped and the fit redone.
+  if (n - 1 >= unknowns) {
+    Eigen::VectorXd loo(n);
+    Eigen::VectorXd leverage = Eigen::VectorXd::Constant(n, 2.0);  // > 1 marks "refit"
+    if (!options.nonnegative && !res.rank_deficient) {
+      const Eigen::HouseholderQR<Eigen::MatrixXd> qr(d.a);
+      const Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(n, m);
+      leverage = q.rowwise().squaredNorm();
+      if (options.intercept) leverage.array() += 1.0 / static_cast<double>(n);
+    }
+    for (Eigen::Index k = 0; k < n; ++k) {
+      if (leverage(k) < 1.0 - 1e-8) {
+        loo(k) = e80_j(k) - resid(k) / (1.0 - leverage(k));
+      } else {
+        const Solution s = solve(drop_row(peaks_pa, k), drop_row(e80_j, k), options);
+        loo(k) = peaks_pa.row(k).dot(s.weights) + s.intercept;
+      }
+    }
+    res.loo_predictions_j = to_std(loo);
+    res.loo_rmse_j = rms(e80_j - loo);
+  } else {
+    res.warnings.push_back("leave-one-out error unavailable: " + std::to_string(n) + " conditions leave none over for " +
+                           std::to_string(unknowns) + " unknowns");
+  }
+  return res;
+}
+
+double predict_e80(const RegressionResult& fit, const Eigen::VectorXd& peaks_pa) {
+  const auto m = static_cast<Eigen::Index>(fit.weights_j_per_pa.size());
+  if (peaks_pa.size() != m)
+    throw std::invalid_argument("predict_e80: got " + std::to_string(peaks_pa.size()) + " peaks but the fit has " +
+                                std::to_string(m) + " weights; pass the same peaks P_1..P_m the fit was made with");
+  double e80 = fit.intercept_j;
+  for (Eigen::Index i = 0; i < m; ++i) {
+    if (!std::isfinite(peaks_pa(i)))
+      throw std::invalid_argument("predict_e80: peak P" + std::to_string(i + 1) + " is " + fmt(peaks_pa(i)) +
+                                  "; peaks must be finite (Pa)");
+    e80 += fit.weights_j_per_pa[static_cast<std::size_t>(i)] * peaks_pa(i);  // Eq. 6
+  }
+  return e80;
+}
+
+Eigen::VectorXd predict_e80_rows(const RegressionResult& fit, const Eigen::MatrixXd& peaks_pa) {
+  Eigen::VectorXd out(peaks_pa.rows());
+  for (Eigen::Index r = 0; r < peaks_pa.rows(); ++r) out(r) = predict_e80(fit, Eigen::VectorXd(peaks_pa.row(r).transpose()));
+  return out;
+}
+
+nlohmann::json regression_to_json(const RegressionResult& fit) {
+  nlohmann::json j;
+  j["model"] = "E80 = sum_i w_i P_i + c (paper Eq. 6)";
+  j["weights_j_per_pa"] = fit.weights_j_per_pa;
+  j["intercept_j"] = fit.intercept_j;
+  j["intercept"] = fit.intercept;
+  j["nonnegative"] = fit.nonnegative;
+  j["conditions"] = fit.conditions;
+  j["peaks"] = fit.weights_j_per_pa.size();
+  j["r2"] = optional_number(fit.r2);
+  j["rmse_j"] = fit.rmse_j;
+  j["loo_rmse_j"] = optional_number(fit.loo_rmse_j);
+  j["fitted_j"] = fit.fitted_j;
+  j["residuals_j"] = fit.residuals_j;
+  j["loo_predictions_j"] = fit.loo_predictions_j;
+  // JSON has no infinity: a singular design is written as null (rank_deficient says why).
+  j["condition_number"] = optional_number(fit.condition_number);
+  j["rank"] = fit.rank;
+  j["rank_deficient"] = fit.rank_deficient;
+  j["nnls_iterations"] = fit.nnls_iterations;
+  j["warnings"] = fit.warnings;
+  return j;
+}
+
+RegressionResult regression_from_json(const nlohmann::json& j) {
+  RegressionResult fit;
+  const nlohmann::json& w = require(j, "weights_j_per_pa");
+  if (!w.is_array() || w.empty())
+    throw std::invalid_argument("regression fit JSON: 'weights_j_per_pa' must be a non-empty array of numbers (J/Pa)");
+  for (std::size_t i = 0; i < w.size(); ++i)
+    fit.weights_j_per_pa.push_back(finite_number(w[i], "weights_j_per_pa[" + std::to_string(i) + "]"));
+  fit.intercept_j = finite_number(require(j, "intercept_j"), "intercept_j");
+  const auto flag = [&](const char* key, bool fallback) {
+    const auto it = j.find(key);
+    if (it == j.end()) return fallback;
+    if (!it->is_boolean()) throw std::invalid_argument(std::string("regression fit JSON: '") + key + "' must be true or false");
+    return it->get<bool>();
+  };
+  fit.intercept = flag("intercept", fit.intercept_j != 0.0);
+  fit.nonnegative = flag("nonnegative", false);
+  fit.rank_deficient = flag("rank_deficient", false);
+  const auto number = [&](const char* key) -> std::optional<double> {
+    const auto it = j.find(key);
+    if (it == j.end() || it->is_null()) return std::nullopt;
+    return finite_number(*it, key);
+  };
+  const auto count = [&](const char* key) -> std::size_t {
+    const auto it = j.find(key);
+    if (it == j.end()) return 0;
+    if (!it->is_number_unsigned()) throw std::invalid_argument(std::string("regression fit JSON: '") + key + "' must be a non-negative integer");
+    return it->get<std::size_t>();
+  };
+  const auto numbers = [&](const char* key) {
+    std::vector<double> v;
+    const auto it = j.find(key);
+    if (it == j.end()) return v;
+    if (!it->is_array()) throw std::invalid_argument(std::string("regression fit JSON: '") + key + "' must be an array of numbers");
+    for (std::size_t i = 0; i < it->size(); ++i) v.push_back(finite_number((*it)[i], std::string(key) + "[" + std::to_string(i) + "]"));
+    return v;
+  };
+  fit.r2 = number("r2");
+  fit.rmse_j = number("rmse_j").value_or(0.0);
+  fit.loo_rmse_j = number("loo_rmse_j");
+  fit.condition_number = number("condition_number").value_or(std::numeric_limits<double>::infinity());
+  fit.conditions = count("conditions");
+  fit.rank = count("rank");
+  fit.nnls_iterations = count("nnls_iterations");
+  fit.fitted_j = numbers("fitted_j");
+  fit.residuals_j = numbers("residuals_j");
+  fit.loo_predictions_j = numbers("loo_predictions_j");
+  if (const auto it = j.find("warnings"); it != j.end() && it->is_array())
+    for (const auto& s : *it)
+      if (s.is_string()) fit.warnings.push_back(s.get<std::string>());
+  return fit;
+}
+
+}  // namespace millsound::acoustics
