@@ -1,0 +1,103 @@
+// Impact list -> source terms: counted filter, time order, amplitude law (Eq. 2's u_max scaling) and the
+// spatial attenuation delta(x) of Eq. 1 for every (impact, sensor) pair.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "millsound/acoustics/model.hpp"
+#include "millsound/acoustics/synthesis.hpp"
+
+namespace millsound::acoustics {
+
+SourceTerms prepare_sources(const ImpactList& impacts, const AcousticsConfig& config) {
+  if (config.sensors.empty())
+    throw std::invalid_argument("acoustics.sensors is empty: add at least one sensor to synthesise a signal");
+  const std::size_t rows = impacts.size();
+  if (impacts.vn_mps.size() != rows || impacts.theta_rad.size() != rows || impacts.axial_m.size() != rows ||
+      impacts.x_m.size() != rows || impacts.y_m.size() != rows || impacts.energy_J.size() != rows ||
+      impacts.peak_force_N.size() != rows || impacts.counted.size() != rows)
+    throw std::invalid_argument("ImpactList columns differ in length: fill every column for every row");
+
+  SourceTerms sources;
+  sources.impacts_in_list = rows;
+  for (const Sensor& sensor : config.sensors) sources.sensor_names.push_back(sensor.name);
+
+  std::vector<std::size_t> order;
+  order.reserve(rows);
+  for (std::size_t i = 0; i < rows; ++i) {
+    if (config.counted_only && impacts.counted[i] == 0) continue;
+    if (!std::isfinite(impacts.t_s[i]) || !std::isfinite(impacts.vn_mps[i]))
+      throw std::invalid_argument("impact row " + std::to_string(i) + " has a non-finite t_s or vn_mps");
+    order.push_back(i);
+  }
+  // Stable: equal times keep list order, so the result does not depend on the sort implementation.
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return impacts.t_s[a] < impacts.t_s[b]; });
+
+  const std::size_t used = order.size();
+  const std::size_t sensors = config.sensors.size();
+  sources.impacts_used = used;
+  sources.t_s.resize(used);
+  sources.amplitude.assign(used * sensors, 0.0);
+  const AmplitudeReference reference = amplitude_reference(config);
+  const Geometry& geometry = config.geometry;
+  std::vector<std::size_t> skipped_per_impact(used, 0);
+
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, used, 1024), [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t k = range.begin(); k != range.end(); ++k) {
+      const std::size_t i = order[k];
+      const double t = impacts.t_s[i];
+      sources.t_s[k] = t;
+      const double scale = amplitude_scale(config.amplitude_law, reference, config.body, impacts.vn_mps[i],
+                                           impacts.energy_J[i], impacts.peak_force_N[i]);
+      const double drum_angle = geometry.drum_angle0_rad + geometry.omega_rad_per_s * t;  // lab = drum + this
+      for (std::size_t s = 0; s < sensors; ++s) {
+        const Sensor& sensor = config.sensors[s];
+        double distance = 0.0;
+        switch (sensor.mount) {
+          case SensorMount::shell:
+            distance = shell_distance(geometry.radius_m, geometry.length_m, impacts.theta_rad[i] - sensor.theta_rad,
+                                      impacts.axial_m[i] - sensor.axial_m);
+            break;
+          case SensorMount::lab:
+            distance = shell_distance(geometry.radius_m, geometry.length_m,
+                                      impacts.theta_rad[i] + drum_angle - sensor.theta_rad,
+                                      impacts.axial_m[i] - sensor.axial_m);
+            break;
+          case SensorMount::plate:
+            distance = std::hypot(impacts.x_m[i] - sensor.x_m, impacts.y_m[i] - sensor.y_m);
+            break;
+        }
+        const double delta = spatial_attenuation(config.alpha_per_m, distance);  // Eq. 1
+        if (delta < config.delta_threshold) {
+          ++skipped_per_impact[k];
+        } else {
+          sources.amplitude[k * sensors + s] = scale * delta;
+        }
+      }
+    }
+  });
+  sources.pairs_skipped_far = std::accumulate(skipped_per_impact.begin(), skipped_per_impact.end(), std::size_t{0});
+  return sources;
+}
+
+SampleGrid signal_grid(const SourceTerms& sources, const AcousticsConfig& config) {
+  SampleGrid grid;
+  grid.sample_rate_hz = config.sample_rate_hz;
+  const bool any = !sources.t_s.empty();
+  grid.start_s = std::isfinite(config.start_s) ? config.start_s : (any ? sources.t_s.front() : 0.0);
+  const double end = std::isfinite(config.end_s) ? config.end_s
+                                                 : (any ? sources.t_s.back() : grid.start_s) + config.tail_s;
+  if (!(end >= grid.start_s))
+    throw std::invalid_argument("acoustics.end_s (" + std::to_string(end) + " s) is before the signal start (" +
+                                std::to_string(grid.start_s) + " s): set end_s later or leave it unset");
+  // Samples at start + n/fs for n = 0 .. floor((end - start) fs) (1e-9 absorbs rounding of an exact end).
+  grid.samples = static_cast<std::size_t>(std::floor((end - grid.start_s) * grid.sample_rate_hz + 1e-9)) + 1;
+  return grid;
+}
+
+}  // namespace millsound::acoustics

@@ -1,0 +1,55 @@
+#pragma once
+// Shared pieces of the synthesis methods (private to acoustics/src).
+#include <cmath>
+#include <complex>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "millsound/acoustics/config.hpp"
+#include "millsound/acoustics/synthesis.hpp"
+
+namespace millsound::acoustics::detail {
+
+using SampleIndex = std::int64_t;  // signed: impacts before the grid start have negative sample indices
+
+/// A zero signal on `grid` with one channel per sensor of `sources`.
+Signal empty_signal(const SourceTerms& sources, const SampleGrid& grid);
+
+/// First sample at or after t_k and the sub-sample offset tau = t_n - t_k in [0, dt).
+struct GridPosition {
+  SampleIndex n;
+  double tau_s;
+};
+
+inline GridPosition grid_position(double t_s, const SampleGrid& grid) {
+  const double p = (t_s - grid.start_s) * grid.sample_rate_hz;  // fractional sample position
+  const double n = std::ceil(p);
+  return {static_cast<SampleIndex>(n), (n - p) / grid.sample_rate_hz};
+}
+
+/// Modes as structure-of-arrays for the hot loops: s_i = -beta_i + i 2 pi f_i and c_i = A_i e^{i phi_i},
+/// so that u_i(tau) = Im(c_i e^{s_i tau}) (Eq. 2).
+struct ModeArrays {
+  std::size_t m = 0;
+  std::vector<double> s_re, s_im, c_re, c_im;
+  explicit ModeArrays(std::span<const Mode> modes);
+};
+
+/// e^{s_i tau} for tau in [0, dt) for every mode, exact to ~1e-16: a table of e^{s_i j dt/L} (std::exp per
+/// entry) times a degree-4 Taylor polynomial of e^{s_i r}, r = tau - j dt/L. L is chosen so |s_i| dt/L <= 2e-3,
+/// hence the truncation error |x|^5/120 <= 2.7e-16. Cost per impact and mode: 5 complex multiplies.
+class SubSampleExp {
+ public:
+  SubSampleExp(const ModeArrays& modes, double sample_rate_hz);
+  /// out_re[i] + i out_im[i] = c_i e^{s_i tau}.
+  void phasors(double tau_s, double* out_re, double* out_im) const;
+
+ private:
+  const ModeArrays& modes_;
+  std::size_t table_size_ = 1;
+  double step_s_ = 0.0, inv_step_ = 0.0;
+  std::vector<double> table_re_, table_im_;  // [j * m + i] = c_i e^{s_i j step}
+};
+
+}  // namespace millsound::acoustics::detail
