@@ -16,16 +16,19 @@ using SampleIndex = std::int64_t;  // signed: impacts before the grid start have
 /// A zero signal on `grid` with one channel per sensor of `sources`.
 Signal empty_signal(const SourceTerms& sources, const SampleGrid& grid);
 
-/// First sample at or after t_k and the sub-sample offset tau = t_n - t_k in [0, dt).
+/// First sample at or after t_k and the sub-sample offset tau = t_n - t_k in [0, dt). An impact within 1e-9
+/// of a sample of a grid point (<= 1e-14 s at 100 kHz, far below any physical timing) is put on that point,
+/// so times written as n/fs land on sample n despite the rounding of (t - t0) fs (Eq. 2 jumps at onset).
 struct GridPosition {
   SampleIndex n;
   double tau_s;
 };
 
 inline GridPosition grid_position(double t_s, const SampleGrid& grid) {
+  constexpr double kSnap = 1e-9;  // samples
   const double p = (t_s - grid.start_s) * grid.sample_rate_hz;  // fractional sample position
-  const double n = std::ceil(p);
-  return {static_cast<SampleIndex>(n), (n - p) / grid.sample_rate_hz};
+  const double n = std::ceil(p - kSnap);
+  return {static_cast<SampleIndex>(n), n > p ? (n - p) / grid.sample_rate_hz : 0.0};
 }
 
 /// Modes as structure-of-arrays for the hot loops: s_i = -beta_i + i 2 pi f_i and c_i = A_i e^{i phi_i},

@@ -1,5 +1,14 @@
-# Acoustics tests: every tests/acoustics/test_*.cpp goes into one executable (add a file, re-run cmake).
-file(GLOB acoustics_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# Acoustics tests, picked up by name (add a file, re-run cmake; nobody needs to edit this list):
+#   test_calibration*.cpp, test_regression*.cpp -> acoustics_fitting_tests (calibration, Eq. 6 regression)
+#   every other test_*.cpp                      -> acoustics_tests (model, synthesis, spectra, files)
+file(GLOB acoustics_all_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+set(acoustics_fitting_sources ${acoustics_all_tests})
+list(FILTER acoustics_fitting_sources INCLUDE REGEX "/test_(calibration|regression)[^/]*\\.cpp$")
+set(acoustics_test_sources ${acoustics_all_tests})
+list(FILTER acoustics_test_sources EXCLUDE REGEX "/test_(calibration|regression)[^/]*\\.cpp$")
 if(acoustics_test_sources)
   millsound_add_test(acoustics_tests SOURCES ${acoustics_test_sources} LIBS millsound::acoustics)
+endif()
+if(acoustics_fitting_sources)
+  millsound_add_test(acoustics_fitting_tests SOURCES ${acoustics_fitting_sources} LIBS millsound::acoustics)
 endif()

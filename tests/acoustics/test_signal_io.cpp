@@ -1,0 +1,109 @@
+// WAV/CSV signal files, and synthesise_to_directory's atomic outputs and summary.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "acoustics_test_util.hpp"
+#include "millsound/acoustics/pipeline.hpp"
+#include "millsound/acoustics/signal_io.hpp"
+
+namespace millsound::acoustics {
+namespace {
+
+Signal two_channel_signal() {
+  Signal s;
+  s.sample_rate_hz = 1e5;
+  s.start_s = 0.5;
+  s.samples = 3001;
+  s.channels = {"near", "far"};
+  s.data.resize(2 * s.samples);
+  for (std::size_t n = 0; n < s.samples; ++n) {
+    s.data[n] = 12.0 * std::sin(0.01 * static_cast<double>(n));  // |x| > 1: float WAV keeps Pa as-is
+    s.data[s.samples + n] = 1e-3 * std::cos(0.02 * static_cast<double>(n));
+  }
+  return s;
+}
+
+TEST(SignalIo, WavRoundTripKeepsPascalsAsFloat) {
+  testing::TempDir dir("wav");
+  const Signal s = two_channel_signal();
+  write_signal_wav(dir.path() / "signal.wav", s);
+  const Signal back = read_signal(dir.path() / "signal.wav");
+  EXPECT_EQ(back.sample_rate_hz, 1e5);
+  ASSERT_EQ(back.channels.size(), 2u);
+  ASSERT_EQ(back.samples, s.samples);
+  for (std::size_t i = 0; i < s.data.size(); ++i)
+    EXPECT_NEAR(back.data[i], s.data[i], 6e-8 * std::abs(s.data[i]) + 1e-45);  // float rounding: 2^-24 relative
+}
+
+TEST(SignalIo, CsvRoundTripIsExact) {
+  testing::TempDir dir("csv");
+  const Signal s = two_channel_signal();
+  write_signal_csv(dir.path() / "signal.csv", s);
+  const Signal back = read_signal(dir.path() / "signal.csv");
+  EXPECT_EQ(back.channels, s.channels);
+  EXPECT_EQ(back.sample_rate_hz, 1e5);
+  EXPECT_DOUBLE_EQ(back.start_s, 0.5);
+  EXPECT_EQ(back.data, s.data);  // %.17g round-trips every double
+  std::ofstream(dir.path() / "bad.csv") << "t_s,a\n0,1\n1e-5,x\n";
+  try {
+    read_signal(dir.path() / "bad.csv");
+    ADD_FAILURE() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("line 3"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SignalIo, SynthesiseToDirectoryWritesFilesAndSummary) {
+  testing::TempDir dir("pipeline");
+  AcousticsConfig config = testing::one_sensor_config();
+  config.sensors.push_back(Sensor{"s50", SensorMount::shell, 0.0, 0.05, 0, 0});
+  config.end_s = 0.05;
+  ImpactList impacts;
+  impacts.push_back(testing::reference_impact(0.0));
+  impacts.push_back(testing::reference_impact(0.01));
+  const nlohmann::json summary = synthesise_to_directory(impacts, config, dir.path() / "out");
+  for (const char* name : {"signal.wav", "signal.csv", "spectrum.csv"}) EXPECT_TRUE(std::filesystem::exists(dir.path() / "out" / name)) << name;
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path() / "out"), std::filesystem::directory_iterator()), 3);
+  EXPECT_EQ(summary["method"], "modal");
+  EXPECT_EQ(summary["impacts"], 2);
+  EXPECT_EQ(summary["samples"], 5001);
+  EXPECT_EQ(summary["sensors"], 2);
+  EXPECT_GE(summary["synthesis_s"].get<double>(), 0.0);
+  ASSERT_EQ(summary["peaks"].size(), 2u);
+  EXPECT_EQ(summary["peaks"][1]["sensor"], "s50");
+  ASSERT_EQ(summary["peaks"][0]["modes"].size(), 6u);
+  // The sensor 50 mm away reads half the pressure at every peak (1e-9: identical spectra up to rounding).
+  for (int i = 0; i < 6; ++i)
+    EXPECT_NEAR(summary["peaks"][1]["modes"][i]["amplitude_pa"].get<double>(),
+                0.5 * summary["peaks"][0]["modes"][i]["amplitude_pa"].get<double>(), 1e-9);
+  const Signal csv = read_signal(dir.path() / "out" / "signal.csv");
+  EXPECT_EQ(csv.channels, (std::vector<std::string>{"s0", "s50"}));
+}
+
+TEST(SignalIo, FailedSynthesisLeavesNothingBehind) {
+  testing::TempDir dir("failed");
+  AcousticsConfig config = testing::one_sensor_config();
+  config.method = SynthesisMethod::response;
+  config.response_path = dir.path() / "no_such_response.wav";
+  ImpactList impacts;
+  impacts.push_back(testing::reference_impact(0.0));
+  EXPECT_THROW(synthesise_to_directory(impacts, config, dir.path() / "out"), std::runtime_error);
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "out" / "signal.wav"));
+  // A response recorded as WAV drives the response method.
+  Signal h;
+  h.sample_rate_hz = 1e5;
+  h.samples = 2000;
+  h.channels = {"h"};
+  h.data = modal_impulse_response(config.modes, 1e5, 2000);
+  write_signal_csv(dir.path() / "response.csv", h);
+  config.response_path = dir.path() / "response.csv";
+  config.end_s = 0.01;
+  const nlohmann::json summary = synthesise_to_directory(impacts, config, dir.path() / "out");
+  EXPECT_EQ(summary["method"], "response");
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "out" / "signal.wav"));
+}
+
+}  // namespace
+}  // namespace millsound::acoustics
