@@ -80,7 +80,7 @@ struct EngineConfig {
   /// > 0, a Hertz contact at that speed must span >= min_steps_per_contact steps.
   double max_dt_rayleigh_fraction = 0.25;
   double max_impact_speed_m_s = 0.0;
-  double min_steps_per_contact = 20.0;
+  double min_steps_per_contact = 10.0;
   double skin_m = 2e-3;  // Verlet skin: list cutoff = r_i + r_j + skin, rebuilt when a particle moved > skin/2
   DomainBox domain;
   std::optional<CylinderWall> cylinder;

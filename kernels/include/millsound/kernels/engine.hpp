@@ -39,6 +39,8 @@ struct ParticleView {
   std::span<const double> x, y, z;     // position, m
   std::span<const double> vx, vy, vz;  // velocity, m/s
   std::span<const double> wx, wy, wz;  // angular velocity, rad/s
+  std::span<const double> fx, fy, fz;  // total force of the last step (contacts + walls + gravity), N
+  std::span<const double> tx, ty, tz;  // total torque of the last step, N m
   std::span<const ParticleId> id;
   std::span<const double> radius_array;  // per particle, m (polydisperse only; empty when mono-sized)
   std::span<const double> mass_array;    // per particle, kg (polydisperse only)
@@ -56,7 +58,8 @@ struct ParticleView {
 struct Monitors {
   double translational_kinetic_energy_j = 0.0;
   double rotational_kinetic_energy_j = 0.0;
-  double cylinder_torque_n_m = 0.0;  // torque of the particles on the shell + lifters about +z; power = T x Omega
+  double cylinder_torque_n_m = 0.0;  // torque the particles exert on the shell + lifters about +z
+  double drive_power_w = 0.0;        // power the drive supplies to keep Omega: -cylinder_torque x Omega
   std::size_t pair_contacts = 0;
   std::size_t wall_contacts = 0;
   double max_overlap_ratio = 0.0;    // max delta / min(R_i, R_j) over pair and wall contacts

@@ -47,6 +47,11 @@ inline double hertz_normal_force(double effective_modulus_pa, double effective_r
   return 4.0 / 3.0 * effective_modulus_pa * std::sqrt(effective_radius_m * overlap_m) * overlap_m;
 }
 
+/// The same with sqrt(R* delta) already at hand (the kernels share it between k_n, S_n and S_t).
+inline double hertz_normal_force_sq(double effective_modulus_pa, double sqrt_radius_overlap_m, double overlap_m) {
+  return 4.0 / 3.0 * effective_modulus_pa * sqrt_radius_overlap_m * overlap_m;
+}
+
 /// Normal contact stiffness S_n = 2 E* sqrt(R* delta) (LIGGGHTS Hertz; dF_n/d delta).
 inline double normal_contact_stiffness(double effective_modulus_pa, double sqrt_radius_overlap_m) {
   return 2.0 * effective_modulus_pa * sqrt_radius_overlap_m;
@@ -61,6 +66,12 @@ inline double tangential_stiffness(double effective_shear_modulus_pa, double sqr
 inline double viscous_damping_coefficient(double damping_ratio_beta, double stiffness_n_m, double effective_mass_kg) {
   constexpr double two_sqrt_five_sixths = 1.8257418583505538;  // 2 * sqrt(5/6)
   return -two_sqrt_five_sixths * damping_ratio_beta * std::sqrt(stiffness_n_m * effective_mass_kg);
+}
+
+/// gamma_t / gamma_n = sqrt(S_t / S_n) = sqrt(4 G* / E*): LIGGGHTS' gamma_t = -2 sqrt(5/6) beta sqrt(S_t m*)
+/// written as a multiple of gamma_n (saves one sqrt per contact; also used for a raw gamma_n).
+inline double tangential_to_normal_damping_ratio(double effective_modulus_pa, double effective_shear_modulus_pa) {
+  return std::sqrt(4.0 * effective_shear_modulus_pa / effective_modulus_pa);
 }
 
 /// Coulomb limit: scale factor (<= 1) bringing a trial tangential force of magnitude |F_t| down to mu |F_n|.

@@ -1,0 +1,126 @@
+#pragma once
+// One Hertz-Mindlin contact evaluation (paper Eqs. 4-5, LIGGGHTS hertz + tangential_history + cdt rolling),
+// shared by the fast kernels and the reference implementation so both run the very same law.
+#include <cmath>
+
+#include "millsound/kernels/config.hpp"
+#include "millsound/kernels/laws.hpp"
+#include "millsound/kernels/types.hpp"
+
+namespace millsound::kernels {
+
+/// Constants of one material pairing (particle-particle or particle-wall), resolved once.
+struct ContactLaw {
+  double effective_modulus_pa = 0.0;        // E*
+  double effective_shear_modulus_pa = 0.0;  // G*
+  double damping_ratio = 0.0;               // beta from the restitution (restitution mode)
+  bool raw_damping = false;                 // true: gamma_n = raw_normal_damping (N s/m)
+  double raw_normal_damping = 0.0;
+  double tangential_damping_ratio = 0.0;    // gamma_t / gamma_n = sqrt(4 G*/E*)
+  double friction = 0.0;                    // mu
+  double rolling_friction = 0.0;            // mu_r
+};
+
+/// Builds the law of a pairing; restitution, mu, mu_r and a raw damping come from `contact_material`
+/// (the particle material for pairs, the wall material for walls).
+inline ContactLaw make_contact_law(const Material& a, const Material& b, const Material& contact_material) {
+  ContactLaw law;
+  law.effective_modulus_pa = effective_modulus(a, b);
+  law.effective_shear_modulus_pa = effective_shear_modulus(a, b);
+  law.damping_ratio = damping_ratio_from_restitution(contact_material.restitution);
+  law.raw_damping = contact_material.normal_damping_coefficient.has_value();
+  law.raw_normal_damping = contact_material.normal_damping_coefficient.value_or(0.0);
+  law.tangential_damping_ratio =
+      tangential_to_normal_damping_ratio(law.effective_modulus_pa, law.effective_shear_modulus_pa);
+  law.friction = contact_material.friction;
+  law.rolling_friction = contact_material.rolling_friction;
+  return law;
+}
+
+/// Geometry and kinematics of a contact between i and j (or i and a wall), n pointing from j to i.
+struct ContactGeometry {
+  Vec3 normal;                   // unit, from j (wall) towards i
+  double overlap_m = 0.0;        // delta > 0
+  double radius_i_m = 0.0;
+  double radius_j_m = 0.0;       // 0 for a wall
+  double effective_radius_m = 0.0;
+  double effective_mass_kg = 0.0;
+  Vec3 relative_velocity_m_s;    // v_i - v_j (wall: v_i - wall velocity at the contact point)
+  Vec3 lever_angular_m_s;        // R_i w_i + R_j w_j (wall: R_i w_i)
+  Vec3 relative_angular_rad_s;   // w_i - w_j (wall: w_i - wall angular velocity)
+};
+
+/// What the contact does to i (and j): force on i (j gets minus it), torques on i and j.
+struct ContactResult {
+  Vec3 force_i_n;
+  Vec3 torque_i_n_m;
+  Vec3 torque_j_n_m;
+  double normal_force_n = 0.0;  // signed: elastic + damping (may be slightly negative at separation, LIGGGHTS)
+};
+
+/// Hertz-Mindlin no-slip contact. Features switch terms off at compile time. `history` is the tangential
+/// spring (displacement, m) of this contact as seen from i, updated in place (ignored without Tangential).
+/// FLOPS ~ 90, 3 sqrt (+1 sliding, +1 rolling) with all features.
+template <bool Rolling, bool Tangential, bool Damping>
+inline ContactResult hertz_mindlin_contact(const ContactLaw& law, const ContactGeometry& g, Vec3& history,
+                                           double dt_s) {
+  ContactResult out;
+  const Vec3& n = g.normal;
+  const double sqrt_radius_overlap = std::sqrt(g.effective_radius_m * g.overlap_m);
+  // Eq. 4 normal term: F_n = (4/3) E* sqrt(R*) delta^{3/2} + gamma_n v_n (v_n > 0 approaching); not clamped,
+  // as LIGGGHTS (clamping would raise e = 0.3 to ~0.40).
+  double normal_force = hertz_normal_force_sq(law.effective_modulus_pa, sqrt_radius_overlap, g.overlap_m);
+  const double normal_velocity = dot(g.relative_velocity_m_s, n);  // < 0 approaching
+  double gamma_n = 0.0;
+  if constexpr (Damping) {
+    gamma_n = law.raw_damping ? law.raw_normal_damping
+                              : viscous_damping_coefficient(
+                                    law.damping_ratio,
+                                    normal_contact_stiffness(law.effective_modulus_pa, sqrt_radius_overlap),
+                                    g.effective_mass_kg);
+    normal_force -= gamma_n * normal_velocity;
+  }
+  out.normal_force_n = normal_force;
+  out.force_i_n = n * normal_force;
+  if constexpr (Tangential) {
+    // relative velocity of the contact point, tangential part: v_t = v_ij - (v_ij.n) n - (R_i w_i + R_j w_j) x n
+    const Vec3 tangential_velocity =
+        g.relative_velocity_m_s - n * normal_velocity - cross(g.lever_angular_m_s, n);
+    // incremental spring: project the stored displacement onto the current tangent plane, then add v_t dt
+    Vec3 spring = history - n * dot(history, n) + tangential_velocity * dt_s;
+    const double k_t = tangential_stiffness(law.effective_shear_modulus_pa, sqrt_radius_overlap);
+    Vec3 tangential_force = spring * (-k_t);
+    double gamma_t = 0.0;
+    if constexpr (Damping) {
+      gamma_t = gamma_n * law.tangential_damping_ratio;
+      tangential_force -= tangential_velocity * gamma_t;
+    }
+    const double scale = coulomb_scale(law.friction, normal_force, dot(tangential_force, tangential_force));
+    if (scale < 1.0) {
+      // sliding: |F_t| = mu |F_n|, and the spring is rescaled so that it alone would give that force
+      tangential_force = tangential_force * scale;
+      spring = (tangential_force + tangential_velocity * gamma_t) * (-1.0 / k_t);
+    }
+    history = spring;
+    out.force_i_n += tangential_force;
+    // Eq. 5: torque R_i x F_t with R_i = -R_i n (centre of i to the contact point); j: R_j = +R_j n, force -F_t
+    const Vec3 n_cross_ft = cross(n, tangential_force);
+    out.torque_i_n_m = n_cross_ft * (-g.radius_i_m);
+    out.torque_j_n_m = n_cross_ft * (-g.radius_j_m);
+  } else {
+    (void)history;
+    (void)dt_s;
+  }
+  if constexpr (Rolling) {
+    // Eq. 5 rolling term -mu_r R_i |F_n| w_hat, along the relative angular velocity (LIGGGHTS cdt)
+    const double w_sq = dot(g.relative_angular_rad_s, g.relative_angular_rad_s);
+    if (w_sq > 0.0) {
+      const Vec3 w_hat = g.relative_angular_rad_s * (1.0 / std::sqrt(w_sq));
+      out.torque_i_n_m -= w_hat * rolling_torque_magnitude(law.rolling_friction, g.radius_i_m, normal_force);
+      out.torque_j_n_m += w_hat * rolling_torque_magnitude(law.rolling_friction, g.radius_j_m, normal_force);
+    }
+  }
+  return out;
+}
+
+}  // namespace millsound::kernels

@@ -1,0 +1,175 @@
+#pragma once
+// Internal state of the Engine (not installed). Layout documentation of the particle store, cell grid and
+// neighbour list lives here, next to the arrays.
+//
+// PARTICLES (structure of arrays, length N, storage order = cell order after each rebuild):
+//   x,y,z [m]  vx,vy,vz [m/s]  wx,wy,wz [rad/s]  fx,fy,fz [N]  tx,ty,tz [N m]  id
+//   x_ref,y_ref,z_ref (float): position at the last rebuild, only for the skin/2 displacement test
+//   (float keeps 1e-8 m at 0.3 m, 5 orders below skin/2).
+//   Polydisperse only: radius, mass, inv_mass, inv_inertia. Mono-sized scenes keep them as scalars.
+//
+// CELL GRID: cubic-ish cells of edge >= cutoff = 2 r_max + skin over the domain box, n[a] cells per axis.
+//   The slab axis s (the non-periodic axis with most cells, else axis 0) is the major index:
+//   cell = (c[s] * n[a1] + c[a1]) * n[a2] + c[a2], a1 < a2 the other two axes. Particles are counting-sorted
+//   by cell, so a slab (all cells with one c[s]) is a contiguous particle range slab_start[c]..[c+1].
+//   Periodic axes with fewer than 3 cells dedupe their stencil; a periodic slab axis gets a multiple of 3
+//   cells (see colouring). Overflow cannot happen: cells are CSR (cell_start), not fixed capacity.
+//
+// NEIGHBOUR LIST (half, CSR): row i holds j > i with |x_i - x_j| < r_i + r_j + skin (minimum image),
+//   pair k in row_start[i] .. row_start[i+1]; partner[k]; history[3k..3k+2] the tangential spring of the
+//   pair as seen from i (tangential variants only). Rebuilt when some particle moved > skin/2 since the last
+//   rebuild; non-zero histories are carried across by particle id (zero history == no contact, so nothing
+//   is lost).
+//
+// DETERMINISTIC PARALLEL FORCES: pair (i, j) of row i adds to i and subtracts from j directly; j lies in
+//   slab(i) - 1 .. slab(i) + 1. Slabs are processed in 3 phases (slab mod 3), one task per slab, so tasks of a
+//   phase write disjoint slab triples and every particle receives its contributions in a fixed order
+//   (phase, slab, row, pair) whatever the thread count. No atomics, no per-pair force slots.
+//
+// WALL SLOTS: slot 0..P-1 = cylinder shell (if any) then planes, then one slot for all lifter bars (a
+//   particle touches at most one bar). Per slot and particle: spring history (3 doubles, tangential only),
+//   contact flag bit in wall_flags, and with event recording t_onset, peak normal force, lifter number.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "millsound/kernels/contact.hpp"
+#include "millsound/kernels/engine.hpp"
+
+namespace millsound::kernels {
+
+using WallFlags = std::uint8_t;  // bit per wall slot: in contact at the last force evaluation (<= 8 slots)
+inline constexpr int kMaxWallSlots = 8;
+inline constexpr std::size_t kParticleBlock = 128;  // fixed particle block of the parallel passes (determinism)
+
+struct ParticleArrays {
+  std::vector<double> x, y, z, vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz;
+  std::vector<ParticleId> id;
+  std::vector<float> x_ref, y_ref, z_ref;
+  std::vector<double> radius, mass, inv_mass, inv_inertia;  // polydisperse only
+  std::size_t size() const { return id.size(); }
+};
+
+struct WallSlot {
+  std::vector<double> history;      // 3 per particle (tangential only)
+  std::vector<double> t_onset;      // events only
+  std::vector<double> peak_force;   // events only
+  std::vector<WallIndex> wall;      // events only: wall index of the current contact (lifter slot)
+};
+
+struct CellGrid {
+  std::array<int, 3> n{1, 1, 1};
+  std::array<double, 3> lo{}, inv_size{};
+  int slab_axis = 0, axis1 = 1, axis2 = 2;
+  int phases = 1;  // 3 (coloured) or 1 (serial, fewer than 3 slabs)
+  double cutoff_m = 0.0;
+  std::vector<ParticleIndex> slab_start;  // n[slab_axis] + 1
+};
+
+struct NeighbourList {
+  std::vector<PairIndex> row_start;  // N + 1
+  std::vector<ParticleIndex> partner;
+  std::vector<double> history;       // 3 per pair (tangential only)
+};
+
+/// Per-block (particle pass) and per-slab (pair pass) results, summed in fixed order afterwards.
+struct BlockResult {
+  double kinetic_t = 0.0, kinetic_r = 0.0, torque = 0.0, max_overlap_ratio = 0.0, max_disp_sq = 0.0;
+  std::size_t wall_contacts = 0;
+  ParticleIndex bad_particle = kInvalidIndex;  // first guard violation in the block
+  const char* bad_quantity = nullptr;
+  double bad_value = 0.0;
+  std::vector<WallContactOnset> onsets;
+  std::vector<WallContactEnd> ends;
+};
+struct SlabResult {
+  std::size_t contacts = 0;
+  double max_overlap_ratio = 0.0;
+  ParticleIndex worst_i = kInvalidIndex;
+};
+
+struct LifterGeometry {
+  int count = 0;
+  double inner_radius_m = 0.0;  // R_c - height
+  double half_width_m = 0.0;
+  double phase_rad = 0.0;
+  double pitch_rad = 0.0;  // 2 pi / count
+};
+
+/// A pair contact carried across a rebuild / insertion / removal by ids; history as seen from a.
+struct SavedContact {
+  ParticleId a, b;
+  Vec3 history;
+};
+
+/// Minimum-image difference along one axis; half = +inf on non-periodic axes makes it the identity.
+inline double min_image(double d, double length, double half) {
+  if (d > half) d -= length;
+  else if (d < -half) d += length;
+  return d;
+}
+
+struct EngineState;
+using StepFunction = void (*)(EngineState&, StepCount);
+using SetupFunction = void (*)(EngineState&);
+
+struct EngineState {
+  EngineConfig config;
+  Features features;
+  StepFunction step_fn = nullptr;
+  SetupFunction setup_fn = nullptr;  // forces of the current state without touching histories/events
+
+  // derived constants
+  double dt = 0.0;
+  double mono_radius = 0.0, mono_mass = 0.0, mono_inv_mass = 0.0, mono_inv_inertia = 0.0;
+  double max_radius = 0.0;
+  ContactLaw pair_law, wall_law;
+  std::vector<PlaneWall> planes;  // unit normals
+  LifterGeometry lifters;
+  int slot_cylinder = -1, slot_plane0 = -1, slot_lifters = -1, slot_count = 0;
+  std::array<double, 3> box_length{}, half_box{};  // half_box = +inf on non-periodic axes
+
+  // state
+  ParticleArrays p;
+  std::vector<WallFlags> wall_flags;
+  std::vector<WallSlot> slots;
+  CellGrid grid;
+  NeighbourList nl;
+  std::vector<SavedContact> pending_contacts;  // histories of a list invalidated by add/remove
+  std::vector<ParticleIndex> index_of_id;  // by ParticleId; kInvalidIndex when removed
+  ParticleId next_id = 0;
+  double time = 0.0, cylinder_angle = 0.0, omega = 0.0;
+  StepCount step = 0;
+  bool needs_setup = true;   // rebuild + initial forces before the next step (construction, add, remove)
+  bool started = false;      // first half of the next step (kick + drift) already done by the last pass
+  double max_disp_sq = 0.0;  // since the last rebuild, from the last drift
+  std::size_t rebuild_count = 0;
+  Monitors monitors;
+  std::vector<WallContactOnset> onsets;
+  std::vector<WallContactEnd> ends;
+
+  // scratch (not state)
+  std::vector<BlockResult> blocks;
+  std::vector<SlabResult> slab_results;
+  std::array<std::vector<int>, 3> phase_slabs;
+
+  double radius(ParticleIndex i) const { return features.polydisperse ? p.radius[i] : mono_radius; }
+  double mass(ParticleIndex i) const { return features.polydisperse ? p.mass[i] : mono_mass; }
+};
+
+// neighbour.cpp
+/// Wraps periodic positions, re-sorts particles along cell order, rebuilds the half list, carries histories.
+void rebuild_neighbours(EngineState& s);
+/// Moves the non-zero pair histories of the current list into s.pending_contacts and invalidates the list.
+void stash_pair_contacts(EngineState& s);
+/// New arrays hold old[order[k]] at k (order may be shorter: compaction). Index map not updated.
+void reorder_particles(EngineState& s, const std::vector<ParticleIndex>& order);
+/// Resize every per-particle array to s.p.size() (new entries zero).
+void resize_particle_arrays(EngineState& s, std::size_t n);
+/// Cell grid geometry for the current max radius (does not bin).
+void setup_grid(EngineState& s);
+
+// engine.cpp
+[[noreturn]] void throw_guard(const EngineState& s, ParticleIndex i, const char* quantity, double value);
+
+}  // namespace millsound::kernels

@@ -1,0 +1,260 @@
+// Cell binning, counting sort along cell order, half Verlet list build and history carry-over.
+// Layout and index formulas: engine_state.hpp.
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "engine_state.hpp"
+
+namespace millsound::kernels {
+
+namespace {
+
+template <class T>
+void permute(std::vector<T>& v, const std::vector<ParticleIndex>& order, std::size_t stride) {
+  if (v.empty()) return;
+  const std::size_t n = order.size();
+  std::vector<T> out(n * stride);  // fresh buffer: capacity stays exactly n * stride
+  for (std::size_t k = 0; k < n; ++k)
+    for (std::size_t c = 0; c < stride; ++c) out[k * stride + c] = v[order[k] * stride + c];
+  v.swap(out);
+}
+
+/// Neighbour cell coordinates of c along an axis (deduplicated; outside cells dropped on non-periodic axes).
+int axis_neighbours(int c, int n, bool periodic, int out[3]) {
+  int count = 0;
+  for (int d = -1; d <= 1; ++d) {
+    int v = c + d;
+    if (periodic) v = (v + n) % n;
+    else if (v < 0 || v >= n) continue;
+    bool seen = false;
+    for (int k = 0; k < count; ++k) seen |= out[k] == v;
+    if (!seen) out[count++] = v;
+  }
+  return count;
+}
+
+int cell_coordinate(double x, const CellGrid& g, int axis) {
+  const int c = static_cast<int>((x - g.lo[axis]) * g.inv_size[axis]);
+  return std::clamp(c, 0, g.n[axis] - 1);
+}
+
+}  // namespace
+
+void setup_grid(EngineState& s) {
+  CellGrid& g = s.grid;
+  const DomainBox& box = s.config.domain;
+  g.cutoff_m = 2.0 * s.max_radius + s.config.skin_m;
+  const double lo[3] = {box.lo.x, box.lo.y, box.lo.z};
+  const double hi[3] = {box.hi.x, box.hi.y, box.hi.z};
+  double total = 1.0;
+  for (int a = 0; a < 3; ++a) {
+    const double length = hi[a] - lo[a];
+    if (box.periodic[a] && length < 2.0 * g.cutoff_m)
+      throw std::invalid_argument("EngineConfig.domain: periodic axis " + std::to_string(a) + " has length " +
+                                  std::to_string(length) + " m < 2 x (2 r_max + skin) = " +
+                                  std::to_string(2.0 * g.cutoff_m) +
+                                  " m; minimum image needs a longer box or a smaller skin");
+    g.n[a] = std::max(1, static_cast<int>(std::floor(length / g.cutoff_m)));
+    g.lo[a] = lo[a];
+    total *= g.n[a];
+  }
+  // keep the grid below 2^24 cells (64 MiB of cell_start) by coarsening uniformly; correctness is unaffected
+  while (total > 16777216.0) {
+    total = 1.0;
+    for (int a = 0; a < 3; ++a) { g.n[a] = std::max(1, g.n[a] / 2); total *= g.n[a]; }
+  }
+  int slab = -1;
+  for (int a = 0; a < 3; ++a)
+    if (!box.periodic[a] && (slab < 0 || g.n[a] > g.n[slab])) slab = a;
+  if (slab < 0) {
+    slab = 0;
+    for (int a = 1; a < 3; ++a) if (g.n[a] > g.n[slab]) slab = a;
+  }
+  if (box.periodic[slab] && g.n[slab] >= 3) g.n[slab] -= g.n[slab] % 3;  // colouring needs n % 3 == 0 there
+  g.slab_axis = slab;
+  g.axis1 = slab == 0 ? 1 : 0;
+  g.axis2 = slab == 2 ? 1 : 2;
+  for (int a = 0; a < 3; ++a) g.inv_size[a] = g.n[a] / (hi[a] - lo[a]);
+  g.phases = g.n[slab] >= 3 ? 3 : 1;
+  for (auto& v : s.phase_slabs) v.clear();
+  for (int c = 0; c < g.n[slab]; ++c) s.phase_slabs[g.phases == 3 ? c % 3 : 0].push_back(c);
+}
+
+void resize_particle_arrays(EngineState& s, std::size_t n) {
+  ParticleArrays& p = s.p;
+  for (auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz})
+    v->resize(n, 0.0);
+  p.id.resize(n, 0);
+  for (auto* v : {&p.x_ref, &p.y_ref, &p.z_ref}) v->resize(n, 0.0f);
+  if (s.features.polydisperse)
+    for (auto* v : {&p.radius, &p.mass, &p.inv_mass, &p.inv_inertia}) v->resize(n, 0.0);
+  s.wall_flags.resize(n, 0);
+  for (WallSlot& w : s.slots) {
+    if (s.features.tangential_history) w.history.resize(3 * n, 0.0);
+    if (s.features.wall_events) {
+      w.t_onset.resize(n, 0.0);
+      w.peak_force.resize(n, 0.0);
+      w.wall.resize(n, 0);
+    }
+  }
+}
+
+void reorder_particles(EngineState& s, const std::vector<ParticleIndex>& order) {
+  ParticleArrays& p = s.p;
+  for (auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz, &p.tx, &p.ty,
+                  &p.tz, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia})
+    permute(*v, order, 1);
+  for (auto* v : {&p.x_ref, &p.y_ref, &p.z_ref}) permute(*v, order, 1);
+  permute(p.id, order, 1);
+  permute(s.wall_flags, order, 1);
+  for (WallSlot& w : s.slots) {
+    permute(w.history, order, 3);
+    permute(w.t_onset, order, 1);
+    permute(w.peak_force, order, 1);
+    permute(w.wall, order, 1);
+  }
+}
+
+void stash_pair_contacts(EngineState& s) {
+  const std::size_t n = s.p.size();
+  if (s.features.tangential_history && s.nl.row_start.size() == n + 1) {
+    for (std::size_t i = 0; i < n; ++i)
+      for (PairIndex k = s.nl.row_start[i]; k < s.nl.row_start[i + 1]; ++k) {
+        const double* h = &s.nl.history[3 * k];
+        if (h[0] != 0.0 || h[1] != 0.0 || h[2] != 0.0)
+          s.pending_contacts.push_back({s.p.id[i], s.p.id[s.nl.partner[k]], {h[0], h[1], h[2]}});
+      }
+  }
+  s.nl.row_start.clear();
+  s.nl.partner.clear();
+  s.nl.history.clear();
+}
+
+void rebuild_neighbours(EngineState& s) {
+  ParticleArrays& p = s.p;
+  const std::size_t n = p.size();
+  stash_pair_contacts(s);
+  const DomainBox& box = s.config.domain;
+  const double lo[3] = {box.lo.x, box.lo.y, box.lo.z};
+  const double hi[3] = {box.hi.x, box.hi.y, box.hi.z};
+  std::vector<double>* coord[3] = {&p.x, &p.y, &p.z};
+  static const char* outside[3] = {"x position outside the domain box", "y position outside the domain box",
+                                   "z position outside the domain box"};
+  for (int a = 0; a < 3; ++a) {
+    std::vector<double>& c = *coord[a];
+    const double length = hi[a] - lo[a];
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isfinite(c[i])) throw_guard(s, static_cast<ParticleIndex>(i), outside[a], c[i]);
+      if (box.periodic[a]) {
+        while (c[i] >= hi[a]) c[i] -= length;
+        while (c[i] < lo[a]) c[i] += length;
+      } else if (c[i] < lo[a] || c[i] >= hi[a]) {
+        throw_guard(s, static_cast<ParticleIndex>(i), outside[a], c[i]);
+      }
+    }
+  }
+  setup_grid(s);
+  const CellGrid& g = s.grid;
+  const std::size_t cells = static_cast<std::size_t>(g.n[0]) * g.n[1] * g.n[2];
+  // counting sort by cell (stable: equal cells keep index order)
+  std::vector<CellIndex> cell_of(n);
+  std::vector<ParticleIndex> cell_start(cells + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double xyz[3] = {p.x[i], p.y[i], p.z[i]};
+    const CellIndex c = (static_cast<CellIndex>(cell_coordinate(xyz[g.slab_axis], g, g.slab_axis)) * g.n[g.axis1] +
+                         cell_coordinate(xyz[g.axis1], g, g.axis1)) * g.n[g.axis2] +
+                        cell_coordinate(xyz[g.axis2], g, g.axis2);
+    cell_of[i] = c;
+    ++cell_start[c + 1];
+  }
+  for (std::size_t c = 0; c < cells; ++c) cell_start[c + 1] += cell_start[c];
+  std::vector<ParticleIndex> order(n);
+  {
+    std::vector<ParticleIndex> fill(cell_start.begin(), cell_start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order[fill[cell_of[i]]++] = static_cast<ParticleIndex>(i);
+  }
+  reorder_particles(s, order);
+  for (std::size_t i = 0; i < n; ++i) {
+    s.index_of_id[p.id[i]] = static_cast<ParticleIndex>(i);
+    p.x_ref[i] = static_cast<float>(p.x[i]);
+    p.y_ref[i] = static_cast<float>(p.y[i]);
+    p.z_ref[i] = static_cast<float>(p.z[i]);
+  }
+  s.max_disp_sq = 0.0;
+  // slab ranges
+  s.grid.slab_start.assign(g.n[g.slab_axis] + 1, 0);
+  const std::size_t cells_per_slab = static_cast<std::size_t>(g.n[g.axis1]) * g.n[g.axis2];
+  for (int c = 0; c <= g.n[g.slab_axis]; ++c) s.grid.slab_start[c] = cell_start[c * cells_per_slab];
+
+  // half list: count pass, prefix, fill pass (each row in stencil order -> deterministic)
+  NeighbourList& nl = s.nl;
+  nl.row_start.assign(n + 1, 0);
+  const bool poly = s.features.polydisperse;
+  const double skin = s.config.skin_m;
+  auto scan_row = [&](std::size_t i, auto&& emit) {
+    const double xi[3] = {p.x[i], p.y[i], p.z[i]};
+    const double ri = poly ? p.radius[i] : s.mono_radius;
+    int nb[3][3], cnt[3];
+    const int axes[3] = {g.slab_axis, g.axis1, g.axis2};
+    for (int k = 0; k < 3; ++k)
+      cnt[k] = axis_neighbours(cell_coordinate(xi[axes[k]], g, axes[k]), g.n[axes[k]], box.periodic[axes[k]], nb[k]);
+    for (int a = 0; a < cnt[0]; ++a)
+      for (int b = 0; b < cnt[1]; ++b)
+        for (int c = 0; c < cnt[2]; ++c) {
+          const CellIndex cell = (static_cast<CellIndex>(nb[0][a]) * g.n[g.axis1] + nb[1][b]) * g.n[g.axis2] + nb[2][c];
+          for (ParticleIndex j = std::max<ParticleIndex>(cell_start[cell], static_cast<ParticleIndex>(i + 1));
+               j < cell_start[cell + 1]; ++j) {
+            const double dx = min_image(xi[0] - p.x[j], s.box_length[0], s.half_box[0]);
+            const double dy = min_image(xi[1] - p.y[j], s.box_length[1], s.half_box[1]);
+            const double dz = min_image(xi[2] - p.z[j], s.box_length[2], s.half_box[2]);
+            const double cut = ri + (poly ? p.radius[j] : s.mono_radius) + skin;
+            if (dx * dx + dy * dy + dz * dz < cut * cut) emit(j);
+          }
+        }
+  };
+  const std::size_t blocks = (n + kParticleBlock - 1) / kParticleBlock;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t b = r.begin(); b < r.end(); ++b)
+      for (std::size_t i = b * kParticleBlock; i < std::min(n, (b + 1) * kParticleBlock); ++i) {
+        PairIndex count = 0;
+        scan_row(i, [&](ParticleIndex) { ++count; });
+        nl.row_start[i + 1] = count;
+      }
+  }, tbb::simple_partitioner());
+  for (std::size_t i = 0; i < n; ++i) nl.row_start[i + 1] += nl.row_start[i];
+  nl.partner.resize(nl.row_start[n]);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t b = r.begin(); b < r.end(); ++b)
+      for (std::size_t i = b * kParticleBlock; i < std::min(n, (b + 1) * kParticleBlock); ++i) {
+        PairIndex k = nl.row_start[i];
+        scan_row(i, [&](ParticleIndex j) { nl.partner[k++] = j; });
+      }
+  }, tbb::simple_partitioner());
+  if (s.features.tangential_history) {
+    nl.history.assign(3 * nl.partner.size(), 0.0);
+    for (const SavedContact& c : s.pending_contacts) {
+      const ParticleIndex ia = c.a < s.index_of_id.size() ? s.index_of_id[c.a] : kInvalidIndex;
+      const ParticleIndex ib = c.b < s.index_of_id.size() ? s.index_of_id[c.b] : kInvalidIndex;
+      if (ia == kInvalidIndex || ib == kInvalidIndex) continue;  // a partner was removed
+      const ParticleIndex i = std::min(ia, ib), j = std::max(ia, ib);
+      const double sign = i == ia ? 1.0 : -1.0;  // history is antisymmetric: seen from j it is -h
+      for (PairIndex k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k)
+        if (nl.partner[k] == j) {
+          nl.history[3 * k] = sign * c.history.x;
+          nl.history[3 * k + 1] = sign * c.history.y;
+          nl.history[3 * k + 2] = sign * c.history.z;
+          break;
+        }
+      // not found: the pair has separated beyond the cutoff, so its spring is zero anyway
+    }
+  }
+  s.pending_contacts.clear();
+  ++s.rebuild_count;
+}
+
+}  // namespace millsound::kernels

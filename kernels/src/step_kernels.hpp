@@ -1,0 +1,546 @@
+#pragma once
+// The templated step sweep: pair pass (coloured slabs), particle pass (walls, gravity, velocity Verlet),
+// instantiated once per kernel variant in variant_*.cpp. Only variants.cpp's table picks among them.
+//
+// Time integration (LAMMPS/LIGGGHTS velocity Verlet): kick v += dt/2 F/m, drift x += dt v, forces from
+// (x_{n+1}, v_{n+1/2}), kick v += dt/2 F/m; the same for w with torque/I. Inside step(n) the closing kick of
+// one step and the opening kick + drift of the next run in one pass.
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "engine_state.hpp"
+
+namespace millsound::kernels {
+
+/// A kernel variant: the compile-time features of one instantiation.
+template <bool Rolling, bool Tangential, bool Damping, bool Poly, bool Events, bool WithLifters>
+struct Variant {
+  static constexpr bool rolling_friction = Rolling;
+  static constexpr bool tangential_history = Tangential;
+  static constexpr bool damping = Damping;
+  static constexpr bool polydisperse = Poly;
+  static constexpr bool wall_events = Events;
+  static constexpr bool lifters = WithLifters;
+};
+
+enum class PassMode { setup, finish, finish_and_start_next };
+
+template <class V>
+void pair_slab(EngineState& s, int slab, SlabResult& out) {
+  ParticleArrays& p = s.p;
+  const ParticleIndex begin = s.grid.slab_start[slab], end = s.grid.slab_start[slab + 1];
+  const double* __restrict x = p.x.data();
+  const double* __restrict y = p.y.data();
+  const double* __restrict z = p.z.data();
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  const double* __restrict wx = p.wx.data();
+  const double* __restrict wy = p.wy.data();
+  const double* __restrict wz = p.wz.data();
+  double* __restrict fx = p.fx.data();
+  double* __restrict fy = p.fy.data();
+  double* __restrict fz = p.fz.data();
+  double* __restrict tx = p.tx.data();
+  double* __restrict ty = p.ty.data();
+  double* __restrict tz = p.tz.data();
+  const double* __restrict radius = p.radius.data();
+  const double* __restrict mass = p.mass.data();
+  const PairIndex* __restrict row_start = s.nl.row_start.data();
+  const ParticleIndex* __restrict partner = s.nl.partner.data();
+  double* __restrict history = s.nl.history.data();
+  const ContactLaw law = s.pair_law;
+  const double lx = s.box_length[0], ly = s.box_length[1], lz = s.box_length[2];
+  const double hx = s.half_box[0], hy = s.half_box[1], hz = s.half_box[2];
+  const double dt = s.dt;
+  const double mono_r = s.mono_radius;
+  const double mono_inv_r = 1.0 / s.mono_radius;
+  const double mono_reff = effective_radius(s.mono_radius, s.mono_radius);
+  const double mono_meff = effective_mass(s.mono_mass, s.mono_mass);
+  std::size_t contacts = 0;
+  double max_ratio = 0.0;
+  ParticleIndex worst = kInvalidIndex;
+  for (ParticleIndex i = begin; i < end; ++i) {
+    const double xi = x[i], yi = y[i], zi = z[i];
+    const Vec3 vi{vx[i], vy[i], vz[i]}, wi{wx[i], wy[i], wz[i]};
+    const double ri = V::polydisperse ? radius[i] : mono_r;
+    Vec3 fi, ti;
+    for (PairIndex k = row_start[i]; k < row_start[i + 1]; ++k) {
+      const ParticleIndex j = partner[k];
+      // MEM: 9 doubles of j read, 6 written; history 3 doubles
+      const double dx = min_image(xi - x[j], lx, hx);
+      const double dy = min_image(yi - y[j], ly, hy);
+      const double dz = min_image(zi - z[j], lz, hz);
+      const double r_sq = dx * dx + dy * dy + dz * dz;
+      const double rj = V::polydisperse ? radius[j] : mono_r;
+      const double contact_distance = ri + rj;
+      if (r_sq >= contact_distance * contact_distance) {
+        if constexpr (V::tangential_history) {
+          double* h = history + 3 * k;
+          if (h[0] != 0.0 || h[1] != 0.0 || h[2] != 0.0) h[0] = h[1] = h[2] = 0.0;  // contact ended
+        }
+        continue;
+      }
+      const double dist = std::sqrt(r_sq);
+      const double inv_dist = 1.0 / dist;
+      ContactGeometry g;
+      g.normal = {dx * inv_dist, dy * inv_dist, dz * inv_dist};
+      g.overlap_m = contact_distance - dist;
+      g.radius_i_m = ri;
+      g.radius_j_m = rj;
+      if constexpr (V::polydisperse) {
+        g.effective_radius_m = effective_radius(ri, rj);
+        g.effective_mass_kg = effective_mass(mass[i], mass[j]);
+      } else {
+        g.effective_radius_m = mono_reff;
+        g.effective_mass_kg = mono_meff;
+      }
+      const Vec3 vj{vx[j], vy[j], vz[j]}, wj{wx[j], wy[j], wz[j]};
+      g.relative_velocity_m_s = vi - vj;
+      if constexpr (V::tangential_history) g.lever_angular_m_s = wi * ri + wj * rj;
+      if constexpr (V::rolling_friction) g.relative_angular_rad_s = wi - wj;
+      Vec3 h;
+      if constexpr (V::tangential_history) h = {history[3 * k], history[3 * k + 1], history[3 * k + 2]};
+      const ContactResult c = hertz_mindlin_contact<V::rolling_friction, V::tangential_history, V::damping>(law, g, h, dt);
+      if constexpr (V::tangential_history) {
+        history[3 * k] = h.x;
+        history[3 * k + 1] = h.y;
+        history[3 * k + 2] = h.z;
+      }
+      fi += c.force_i_n;
+      fx[j] -= c.force_i_n.x;
+      fy[j] -= c.force_i_n.y;
+      fz[j] -= c.force_i_n.z;
+      if constexpr (V::tangential_history || V::rolling_friction) {
+        ti += c.torque_i_n_m;
+        tx[j] += c.torque_j_n_m.x;
+        ty[j] += c.torque_j_n_m.y;
+        tz[j] += c.torque_j_n_m.z;
+      }
+      ++contacts;
+      const double ratio = V::polydisperse ? g.overlap_m / std::min(ri, rj) : g.overlap_m * mono_inv_r;
+      if (ratio > max_ratio) {
+        max_ratio = ratio;
+        worst = i;
+      }
+    }
+    fx[i] += fi.x;
+    fy[i] += fi.y;
+    fz[i] += fi.z;
+    if constexpr (V::tangential_history || V::rolling_friction) {
+      tx[i] += ti.x;
+      ty[i] += ti.y;
+      tz[i] += ti.z;
+    }
+  }
+  out.contacts = contacts;
+  out.max_overlap_ratio = max_ratio;
+  out.worst_i = worst;
+}
+
+template <class V>
+void pair_pass(EngineState& s) {
+  const int slabs = s.grid.n[s.grid.slab_axis];
+  s.slab_results.assign(slabs, SlabResult{});
+  for (int phase = 0; phase < s.grid.phases; ++phase) {
+    const std::vector<int>& list = s.phase_slabs[phase];
+    if (s.grid.phases == 1) {
+      for (int slab : list) pair_slab<V>(s, slab, s.slab_results[slab]);
+    } else {
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, list.size(), 1),
+                        [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t k = r.begin(); k < r.end(); ++k)
+                            pair_slab<V>(s, list[k], s.slab_results[list[k]]);
+                        },
+                        tbb::simple_partitioner());
+    }
+  }
+}
+
+/// Wall geometry at particle i: overlap (may be <= 0), normal (wall -> particle), contact point, wall velocity.
+struct WallTouch {
+  double overlap = 0.0;
+  Vec3 normal, point, wall_velocity, wall_omega;
+};
+
+/// Everything of one particle the particle pass reads and writes.
+struct ParticleLocal {
+  Vec3 x, v, w, f, t;
+  double radius, mass, inv_mass, inv_inertia;
+};
+
+template <class V, PassMode Mode>
+inline void wall_contact(EngineState& s, const ContactLaw& law, int slot, WallIndex wall, ParticleIndex i,
+                         const WallTouch& wt, bool consider, ParticleLocal& q, BlockResult& br, bool on_cylinder) {
+  const WallFlags bit = static_cast<WallFlags>(1u << slot);
+  const bool was = (s.wall_flags[i] & bit) != 0;
+  const bool touching = consider && wt.overlap > 0.0;
+  if (!touching) {
+    if (was) {
+      s.wall_flags[i] &= static_cast<WallFlags>(~bit);
+      if constexpr (V::tangential_history) {
+        double* h = &s.slots[slot].history[3 * i];
+        h[0] = h[1] = h[2] = 0.0;
+      }
+      if constexpr (V::wall_events && Mode != PassMode::setup) {
+        WallSlot& ws = s.slots[slot];
+        // interpolate the separation instant from the (negative) overlap and the separating normal speed
+        const double normal_velocity = dot(q.v - wt.wall_velocity, wt.normal);  // > 0 separating
+        double back = 0.0;
+        if (consider && normal_velocity > 0.0) back = std::min(s.dt, -wt.overlap / normal_velocity);
+        const double t_end = std::max(s.time - back, ws.t_onset[i]);
+        br.ends.push_back({s.p.id[i], ws.wall[i], ws.t_onset[i], t_end - ws.t_onset[i], ws.peak_force[i]});
+      }
+    }
+    return;
+  }
+  ContactGeometry g;
+  g.normal = wt.normal;
+  g.overlap_m = wt.overlap;
+  g.radius_i_m = q.radius;
+  g.radius_j_m = 0.0;
+  g.effective_radius_m = q.radius;
+  g.effective_mass_kg = q.mass;
+  g.relative_velocity_m_s = q.v - wt.wall_velocity;
+  g.lever_angular_m_s = q.w * q.radius;
+  g.relative_angular_rad_s = q.w - wt.wall_omega;
+  Vec3 h;
+  double* hp = nullptr;
+  if constexpr (V::tangential_history) {
+    hp = &s.slots[slot].history[3 * i];
+    h = {hp[0], hp[1], hp[2]};
+  }
+  const ContactResult c = hertz_mindlin_contact<V::rolling_friction, V::tangential_history, V::damping>(law, g, h, s.dt);
+  if constexpr (V::tangential_history) {
+    hp[0] = h.x;
+    hp[1] = h.y;
+    hp[2] = h.z;
+  }
+  q.f += c.force_i_n;
+  q.t += c.torque_i_n_m;
+  s.wall_flags[i] |= bit;
+  ++br.wall_contacts;
+  const double ratio = wt.overlap / q.radius;
+  if (ratio > br.max_overlap_ratio) br.max_overlap_ratio = ratio;
+  if (ratio > s.config.max_overlap_ratio && br.bad_particle == kInvalidIndex) {
+    br.bad_particle = i;
+    br.bad_quantity = "particle-wall overlap ratio delta/R";
+    br.bad_value = ratio;
+  }
+  if (on_cylinder) {
+    // torque on the shell about its axis = -(torque on the particle about the axis) (action = reaction)
+    const Vec3 arm{q.x.x - s.config.cylinder->centre_x_m, q.x.y - s.config.cylinder->centre_y_m, 0.0};
+    br.torque -= cross(arm, c.force_i_n).z + c.torque_i_n_m.z;
+  }
+  if constexpr (V::wall_events && Mode != PassMode::setup) {
+    WallSlot& ws = s.slots[slot];
+    if (!was) {
+      const Vec3 rel = q.v - wt.wall_velocity;
+      const double approach = -dot(rel, wt.normal);
+      const double back = approach > 0.0 ? std::min(s.dt, wt.overlap / approach) : s.dt;
+      ws.t_onset[i] = s.time - back;
+      ws.peak_force[i] = c.normal_force_n;
+      ws.wall[i] = wall;
+      const Vec3 tangential = rel + wt.normal * approach;
+      br.onsets.push_back({s.p.id[i], wall, s.time - back, wt.point, approach, norm(tangential)});
+    } else if (c.normal_force_n > ws.peak_force[i]) {
+      ws.peak_force[i] = c.normal_force_n;
+    }
+  } else {
+    (void)wall;
+    (void)was;
+  }
+}
+
+template <class V, PassMode Mode>
+void particle_block(EngineState& s, std::size_t b, BlockResult& br) {
+  ParticleArrays& p = s.p;
+  br.kinetic_t = br.kinetic_r = br.torque = br.max_overlap_ratio = br.max_disp_sq = 0.0;
+  br.wall_contacts = 0;
+  br.bad_particle = kInvalidIndex;
+  br.onsets.clear();
+  br.ends.clear();
+  const std::size_t begin = b * kParticleBlock, end = std::min(p.size(), begin + kParticleBlock);
+  const double dt = s.dt, half_dt = 0.5 * s.dt;
+  const Vec3 gravity = s.config.gravity_m_s2;
+  const bool cylinder = s.slot_cylinder >= 0;
+  const double rc = cylinder ? s.config.cylinder->radius_m : 0.0;
+  const double cx = cylinder ? s.config.cylinder->centre_x_m : 0.0;
+  const double cy = cylinder ? s.config.cylinder->centre_y_m : 0.0;
+  const double escape = s.config.escape_margin_radii;
+  const Vec3 omega_vec{0.0, 0.0, s.omega};
+  const ContactLaw law = s.wall_law;
+  const WallIndex plane_wall0 = static_cast<WallIndex>(cylinder ? 1 : 0);
+  const WallIndex lifter_wall0 = static_cast<WallIndex>(plane_wall0 + s.planes.size());
+  for (std::size_t ii = begin; ii < end; ++ii) {
+    const ParticleIndex i = static_cast<ParticleIndex>(ii);
+    ParticleLocal q;
+    q.x = {p.x[i], p.y[i], p.z[i]};
+    q.v = {p.vx[i], p.vy[i], p.vz[i]};
+    q.w = {p.wx[i], p.wy[i], p.wz[i]};
+    q.f = {p.fx[i], p.fy[i], p.fz[i]};
+    q.t = {p.tx[i], p.ty[i], p.tz[i]};
+    if constexpr (V::polydisperse) {
+      q.radius = p.radius[i];
+      q.mass = p.mass[i];
+      q.inv_mass = p.inv_mass[i];
+      q.inv_inertia = p.inv_inertia[i];
+    } else {
+      q.radius = s.mono_radius;
+      q.mass = s.mono_mass;
+      q.inv_mass = s.mono_inv_mass;
+      q.inv_inertia = s.mono_inv_inertia;
+    }
+    // ---- walls ----
+    if (cylinder) {
+      // cheap radial test first: only particles within one radius of the shell go further (FLOPS: 5)
+      const double px = q.x.x - cx, py = q.x.y - cy;
+      const double r_sq = px * px + py * py;
+      const double inner = rc - q.radius;
+      const bool near = r_sq > inner * inner;
+      if (near || (s.wall_flags[i] & (1u << s.slot_cylinder))) {
+        WallTouch wt;
+        const double r = std::sqrt(r_sq);
+        if (r > rc + escape * q.radius && br.bad_particle == kInvalidIndex) {
+          br.bad_particle = i;
+          br.bad_quantity = "radial distance from the cylinder axis (escaped the shell), m";
+          br.bad_value = r;
+        }
+        const double inv_r = r > 0.0 ? 1.0 / r : 0.0;
+        wt.overlap = r + q.radius - rc;
+        wt.normal = {-px * inv_r, -py * inv_r, 0.0};
+        const Vec3 arm{px * inv_r * rc, py * inv_r * rc, 0.0};
+        wt.point = {cx + arm.x, cy + arm.y, q.x.z};
+        wt.wall_velocity = cross(omega_vec, arm);  // Omega x r
+        wt.wall_omega = omega_vec;
+        wall_contact<V, Mode>(s, law, s.slot_cylinder, 0, i, wt, near, q, br, true);
+      }
+    }
+    for (std::size_t k = 0; k < s.planes.size(); ++k) {
+      const PlaneWall& pl = s.planes[k];
+      const double d = dot(q.x - pl.point_m, pl.normal);
+      WallTouch wt;
+      wt.overlap = q.radius - d;
+      wt.normal = pl.normal;
+      wt.point = q.x - pl.normal * d;
+      wt.wall_velocity = pl.velocity_m_s;
+      const int slot = s.slot_plane0 + static_cast<int>(k);
+      if (wt.overlap > 0.0 || (s.wall_flags[i] & (1u << slot)))
+        wall_contact<V, Mode>(s, law, slot, static_cast<WallIndex>(plane_wall0 + k), i, wt, true, q, br, false);
+    }
+    if constexpr (V::lifters) {
+      const LifterGeometry& lg = s.lifters;
+      const double px = q.x.x - cx, py = q.x.y - cy;
+      const double reach = lg.inner_radius_m - q.radius;
+      const bool near = px * px + py * py > reach * reach;
+      if (near || (s.wall_flags[i] & (1u << s.slot_lifters))) {
+        // nearest bar by angle in the drum frame (bars are further apart than a particle diameter + width)
+        const double base = lg.phase_rad + s.cylinder_angle;
+        const double rel = std::atan2(py, px) - base;
+        const long k = std::lround(rel / lg.pitch_rad);
+        const int bar = static_cast<int>(((k % lg.count) + lg.count) % lg.count);
+        const double phi = base + static_cast<double>(k) * lg.pitch_rad;
+        const Vec3 er{std::cos(phi), std::sin(phi), 0.0}, et{-er.y, er.x, 0.0};
+        const double u = px * er.x + py * er.y, v = px * et.x + py * et.y;
+        const double cu = std::clamp(u, lg.inner_radius_m, rc), cv = std::clamp(v, -lg.half_width_m, lg.half_width_m);
+        const double du = u - cu, dv = v - cv;
+        const double dist = std::sqrt(du * du + dv * dv);
+        WallTouch wt;
+        if (dist > 0.0) {
+          wt.overlap = q.radius - dist;
+          wt.normal = (er * du + et * dv) * (1.0 / dist);
+        } else {
+          // centre inside the bar: leave through the nearest free face (inner face or one of the sides)
+          const double to_inner = u - lg.inner_radius_m, to_plus = lg.half_width_m - v, to_minus = v + lg.half_width_m;
+          if (to_inner <= to_plus && to_inner <= to_minus) { wt.overlap = q.radius + to_inner; wt.normal = -er; }
+          else if (to_plus <= to_minus) { wt.overlap = q.radius + to_plus; wt.normal = et; }
+          else { wt.overlap = q.radius + to_minus; wt.normal = -et; }
+        }
+        const Vec3 arm = er * cu + et * cv;
+        wt.point = {cx + arm.x, cy + arm.y, q.x.z};
+        wt.wall_velocity = cross(omega_vec, arm);
+        wt.wall_omega = omega_vec;
+        if constexpr (V::wall_events) {
+          // a particle never jumps bars while touching one; a different nearest bar ends the old contact
+          if ((s.wall_flags[i] & (1u << s.slot_lifters)) &&
+              s.slots[s.slot_lifters].wall[i] != static_cast<WallIndex>(lifter_wall0 + bar)) {
+            WallTouch none = wt;
+            none.overlap = 0.0;
+            wall_contact<V, Mode>(s, law, s.slot_lifters, 0, i, none, false, q, br, true);
+          }
+        }
+        wall_contact<V, Mode>(s, law, s.slot_lifters, static_cast<WallIndex>(lifter_wall0 + bar), i, wt, near, q,
+                              br, true);
+      }
+    }
+    // ---- gravity (Eq. 4 m_i g) ----
+    q.f += gravity * q.mass;
+    if constexpr (Mode == PassMode::setup) {
+      const double check = q.f.x + q.f.y + q.f.z + q.t.x + q.t.y + q.t.z;
+      if (!std::isfinite(check) && br.bad_particle == kInvalidIndex) {
+        br.bad_particle = i;
+        br.bad_quantity = "force/torque (NaN or Inf)";
+        br.bad_value = check;
+      }
+      p.fx[i] = q.f.x; p.fy[i] = q.f.y; p.fz[i] = q.f.z;
+      p.tx[i] = q.t.x; p.ty[i] = q.t.y; p.tz[i] = q.t.z;
+      continue;
+    } else {
+      // closing half kick: v_{n+1} = v_{n+1/2} + dt/2 F/m; w likewise with T/I
+      q.v += q.f * (half_dt * q.inv_mass);
+      q.w += q.t * (half_dt * q.inv_inertia);
+      br.kinetic_t += 0.5 * q.mass * dot(q.v, q.v);
+      br.kinetic_r += 0.5 / q.inv_inertia * dot(q.w, q.w);
+      const double check = q.v.x + q.v.y + q.v.z + q.w.x + q.w.y + q.w.z + q.x.x + q.x.y + q.x.z;
+      if (!std::isfinite(check) && br.bad_particle == kInvalidIndex) {
+        br.bad_particle = i;
+        br.bad_quantity = "position/velocity/angular velocity (NaN or Inf)";
+        br.bad_value = check;
+      }
+      if constexpr (Mode == PassMode::finish_and_start_next) {
+        // opening half kick + drift of the next step with the same force
+        q.v += q.f * (half_dt * q.inv_mass);
+        q.w += q.t * (half_dt * q.inv_inertia);
+        q.x += q.v * dt;
+        p.x[i] = q.x.x; p.y[i] = q.x.y; p.z[i] = q.x.z;
+        const double ex = q.x.x - p.x_ref[i], ey = q.x.y - p.y_ref[i], ez = q.x.z - p.z_ref[i];
+        br.max_disp_sq = std::max(br.max_disp_sq, ex * ex + ey * ey + ez * ez);
+        p.fx[i] = p.fy[i] = p.fz[i] = 0.0;
+        p.tx[i] = p.ty[i] = p.tz[i] = 0.0;
+      } else {
+        p.fx[i] = q.f.x; p.fy[i] = q.f.y; p.fz[i] = q.f.z;
+        p.tx[i] = q.t.x; p.ty[i] = q.t.y; p.tz[i] = q.t.z;
+      }
+      p.vx[i] = q.v.x; p.vy[i] = q.v.y; p.vz[i] = q.v.z;
+      p.wx[i] = q.w.x; p.wy[i] = q.w.y; p.wz[i] = q.w.z;
+    }
+  }
+}
+
+template <class V, PassMode Mode>
+void particle_pass(EngineState& s) {
+  const std::size_t blocks = (s.p.size() + kParticleBlock - 1) / kParticleBlock;
+  if (s.blocks.size() < blocks) s.blocks.resize(blocks);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t b = r.begin(); b < r.end(); ++b) particle_block<V, Mode>(s, b, s.blocks[b]);
+                    },
+                    tbb::simple_partitioner());
+}
+
+/// Opening half kick + drift (first step of a step() call), zeroes the force arrays.
+inline void kick_drift_pass(EngineState& s) {
+  ParticleArrays& p = s.p;
+  const std::size_t blocks = (p.size() + kParticleBlock - 1) / kParticleBlock;
+  if (s.blocks.size() < blocks) s.blocks.resize(blocks);
+  const double dt = s.dt, half_dt = 0.5 * s.dt;
+  const bool poly = s.features.polydisperse;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t b = r.begin(); b < r.end(); ++b) {
+      double disp = 0.0;
+      for (std::size_t i = b * kParticleBlock; i < std::min(p.size(), (b + 1) * kParticleBlock); ++i) {
+        const double a = half_dt * (poly ? p.inv_mass[i] : s.mono_inv_mass);
+        const double c = half_dt * (poly ? p.inv_inertia[i] : s.mono_inv_inertia);
+        p.vx[i] += p.fx[i] * a; p.vy[i] += p.fy[i] * a; p.vz[i] += p.fz[i] * a;
+        p.wx[i] += p.tx[i] * c; p.wy[i] += p.ty[i] * c; p.wz[i] += p.tz[i] * c;
+        p.x[i] += p.vx[i] * dt; p.y[i] += p.vy[i] * dt; p.z[i] += p.vz[i] * dt;
+        const double ex = p.x[i] - p.x_ref[i], ey = p.y[i] - p.y_ref[i], ez = p.z[i] - p.z_ref[i];
+        disp = std::max(disp, ex * ex + ey * ey + ez * ez);
+        p.fx[i] = p.fy[i] = p.fz[i] = 0.0;
+        p.tx[i] = p.ty[i] = p.tz[i] = 0.0;
+      }
+      s.blocks[b].max_disp_sq = disp;
+    }
+  }, tbb::simple_partitioner());
+  s.max_disp_sq = 0.0;
+  for (std::size_t b = 0; b < blocks; ++b) s.max_disp_sq = std::max(s.max_disp_sq, s.blocks[b].max_disp_sq);
+}
+
+/// Sums pair and block results in fixed order into the monitors and fires the guards.
+inline void finish_step(EngineState& s, bool collect_disp) {
+  Monitors m;
+  const std::size_t blocks = (s.p.size() + kParticleBlock - 1) / kParticleBlock;
+  double disp = 0.0;
+  for (std::size_t b = 0; b < blocks; ++b) {  // non-finite state first: it also spoils the overlaps
+    const BlockResult& r = s.blocks[b];
+    if (r.bad_particle != kInvalidIndex) throw_guard(s, r.bad_particle, r.bad_quantity, r.bad_value);
+  }
+  for (std::size_t slab = 0; slab < s.slab_results.size(); ++slab) {
+    const SlabResult& r = s.slab_results[slab];
+    m.pair_contacts += r.contacts;
+    if (r.max_overlap_ratio > m.max_overlap_ratio) m.max_overlap_ratio = r.max_overlap_ratio;
+    if (r.max_overlap_ratio > s.config.max_overlap_ratio)
+      throw_guard(s, r.worst_i, "particle-particle overlap ratio delta/min(R_i,R_j)", r.max_overlap_ratio);
+  }
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const BlockResult& r = s.blocks[b];
+    m.translational_kinetic_energy_j += r.kinetic_t;
+    m.rotational_kinetic_energy_j += r.kinetic_r;
+    m.cylinder_torque_n_m += r.torque;
+    m.wall_contacts += r.wall_contacts;
+    m.max_overlap_ratio = std::max(m.max_overlap_ratio, r.max_overlap_ratio);
+    disp = std::max(disp, r.max_disp_sq);
+    s.onsets.insert(s.onsets.end(), r.onsets.begin(), r.onsets.end());
+    s.ends.insert(s.ends.end(), r.ends.begin(), r.ends.end());
+  }
+  m.drive_power_w = -m.cylinder_torque_n_m * s.omega;
+  s.monitors = m;
+  if (collect_disp) s.max_disp_sq = disp;
+}
+
+template <class V>
+void setup_forces(EngineState& s) {
+  // forces of the current state; springs, contact flags and event state are left as they were
+  const std::vector<double> pair_history = s.nl.history;
+  const std::vector<WallFlags> flags = s.wall_flags;
+  std::vector<std::vector<double>> wall_history;
+  for (const WallSlot& w : s.slots) wall_history.push_back(w.history);
+  std::fill(s.p.fx.begin(), s.p.fx.end(), 0.0);
+  std::fill(s.p.fy.begin(), s.p.fy.end(), 0.0);
+  std::fill(s.p.fz.begin(), s.p.fz.end(), 0.0);
+  std::fill(s.p.tx.begin(), s.p.tx.end(), 0.0);
+  std::fill(s.p.ty.begin(), s.p.ty.end(), 0.0);
+  std::fill(s.p.tz.begin(), s.p.tz.end(), 0.0);
+  pair_pass<V>(s);
+  particle_pass<V, PassMode::setup>(s);
+  s.nl.history = pair_history;
+  s.wall_flags = flags;
+  for (std::size_t k = 0; k < s.slots.size(); ++k) s.slots[k].history = wall_history[k];
+  finish_step(s, false);
+}
+
+template <class V>
+void run_steps(EngineState& s, StepCount n) {
+  s.onsets.clear();
+  s.ends.clear();
+  if (s.needs_setup) {
+    rebuild_neighbours(s);
+    setup_forces<V>(s);
+    s.needs_setup = false;
+    s.started = false;
+  }
+  const double half_skin = 0.5 * s.config.skin_m;
+  for (StepCount k = 0; k < n; ++k) {
+    if (!s.started) kick_drift_pass(s);
+    s.started = false;
+    ++s.step;
+    s.time = static_cast<double>(s.step) * s.dt;
+    s.cylinder_angle += s.omega * s.dt;
+    if (s.max_disp_sq > half_skin * half_skin) rebuild_neighbours(s);
+    pair_pass<V>(s);
+    if (k + 1 < n) {
+      particle_pass<V, PassMode::finish_and_start_next>(s);
+      s.started = true;
+      finish_step(s, true);
+    } else {
+      particle_pass<V, PassMode::finish>(s);
+      finish_step(s, false);
+    }
+  }
+}
+
+}  // namespace millsound::kernels
