@@ -28,6 +28,8 @@ SubSampleExp::SubSampleExp(const ModeArrays& modes, double sample_rate_hz) : mod
   const double dt = 1.0 / sample_rate_hz;
   double max_s_dt = 0.0;
   for (std::size_t i = 0; i < modes.m; ++i) max_s_dt = std::max(max_s_dt, std::hypot(modes.s_re[i], modes.s_im[i]) * dt);
+  uniform_beta_ = std::all_of(modes.s_re.begin(), modes.s_re.end(), [&](double v) { return v == modes.s_re[0]; });
+  s_re0_ = modes.m > 0 ? modes.s_re[0] : 0.0;
   table_size_ = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(max_s_dt / 2e-3)));
   step_s_ = dt / static_cast<double>(table_size_);
   inv_step_ = 1.0 / step_s_;
@@ -43,16 +45,32 @@ SubSampleExp::SubSampleExp(const ModeArrays& modes, double sample_rate_hz) : mod
     }
 }
 
-void SubSampleExp::phasors(double tau_s, double* out_re, double* out_im) const {
+void SubSampleExp::phasors(double tau_s, double* __restrict out_re, double* __restrict out_im) const {
   const std::size_t m = modes_.m;
   const double position = tau_s * inv_step_;
   std::size_t j = position > 0.0 ? static_cast<std::size_t>(position) : 0;
   if (j >= table_size_) j = table_size_ - 1;
   const double r = tau_s - static_cast<double>(j) * step_s_;  // |s r| <= 2e-3 (slightly more at the clamp)
-  const double* tr = table_re_.data() + j * m;
-  const double* ti = table_im_.data() + j * m;
-  for (std::size_t i = 0; i < m; ++i) {
-    const double xr = modes_.s_re[i] * r, xi = modes_.s_im[i] * r;
+  const double* __restrict tr = table_re_.data() + j * m;
+  const double* __restrict ti = table_im_.data() + j * m;
+  const double* __restrict sr = modes_.s_re.data();
+  const double* __restrict si = modes_.s_im.data();
+  if (uniform_beta_) {
+    // e^{s_i r} = e^{-beta r} (cos w_i r + i sin w_i r): one real Taylor factor per impact, and per mode
+    // cos/sin Taylor polynomials of |theta| <= 2e-3 (errors theta^6/720, theta^7/5040 < 1e-19). FLOPS ~ 17/mode
+    const double y = s_re0_ * r;
+    const double decay = 1.0 + y * (1.0 + y * 0.5 * (1.0 + y * (1.0 / 3.0) * (1.0 + y * 0.25)));
+    for (std::size_t i = 0; i < m; ++i) {
+      const double theta = si[i] * r, theta2 = theta * theta;
+      const double c = decay * (1.0 - theta2 * (0.5 - theta2 * (1.0 / 24.0)));
+      const double sn = decay * theta * (1.0 - theta2 * (1.0 / 6.0 - theta2 * (1.0 / 120.0)));
+      out_re[i] = tr[i] * c - ti[i] * sn;
+      out_im[i] = tr[i] * sn + ti[i] * c;
+    }
+    return;
+  }
+  for (std::size_t i = 0; i < m; ++i) {  // independent across modes: vectorised
+    const double xr = sr[i] * r, xi = si[i] * r;
     // Horner for 1 + x(1 + x/2(1 + x/3(1 + x/4))): FLOPS ~ 24
     double qr = 1.0 + xr * 0.25, qi = xi * 0.25;
     double pr = 1.0 + (xr * qr - xi * qi) * (1.0 / 3.0), pi = (xr * qi + xi * qr) * (1.0 / 3.0);
@@ -63,6 +81,23 @@ void SubSampleExp::phasors(double tau_s, double* out_re, double* out_im) const {
     out_re[i] = tr[i] * pr - ti[i] * pi;
     out_im[i] = tr[i] * pi + ti[i] * pr;
   }
+}
+
+void SubSampleExp::phasors_batch(const double* tau_s, std::size_t count, double* out_re, double* out_im) const {
+  if (uniform_beta_) {
+    switch (modes_.m) {
+      case 1: return phasors_uniform_fixed<1>(tau_s, count, out_re, out_im);
+      case 2: return phasors_uniform_fixed<2>(tau_s, count, out_re, out_im);
+      case 3: return phasors_uniform_fixed<3>(tau_s, count, out_re, out_im);
+      case 4: return phasors_uniform_fixed<4>(tau_s, count, out_re, out_im);
+      case 5: return phasors_uniform_fixed<5>(tau_s, count, out_re, out_im);
+      case 6: return phasors_uniform_fixed<6>(tau_s, count, out_re, out_im);
+      case 7: return phasors_uniform_fixed<7>(tau_s, count, out_re, out_im);
+      case 8: return phasors_uniform_fixed<8>(tau_s, count, out_re, out_im);
+      default: break;
+    }
+  }
+  for (std::size_t q = 0; q < count; ++q) phasors(tau_s[q], out_re + q * modes_.m, out_im + q * modes_.m);
 }
 
 }  // namespace detail

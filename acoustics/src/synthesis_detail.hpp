@@ -41,18 +41,71 @@ struct ModeArrays {
 
 /// e^{s_i tau} for tau in [0, dt) for every mode, exact to ~1e-16: a table of e^{s_i j dt/L} (std::exp per
 /// entry) times a degree-4 Taylor polynomial of e^{s_i r}, r = tau - j dt/L. L is chosen so |s_i| dt/L <= 2e-3,
-/// hence the truncation error |x|^5/120 <= 2.7e-16. Cost per impact and mode: 5 complex multiplies.
+/// hence the truncation error |x|^5/120 <= 2.7e-16. Cost per impact and mode: 5 complex multiplies, or
+/// ~17 flops when all modes share one beta (then e^{-beta r} is one real factor and cos/sin are short series).
 class SubSampleExp {
  public:
   SubSampleExp(const ModeArrays& modes, double sample_rate_hz);
   /// out_re[i] + i out_im[i] = c_i e^{s_i tau}.
   void phasors(double tau_s, double* out_re, double* out_im) const;
+  /// phasors() for `count` offsets at once, out[q * m + i]; unrolled for m <= 8 modes with one shared beta.
+  void phasors_batch(const double* tau_s, std::size_t count, double* out_re, double* out_im) const;
+
+  template <int M>
+  void phasors_uniform_fixed(const double* tau_s, std::size_t count, double* __restrict out_re, double* __restrict out_im) const {
+    const double* __restrict table_re = table_re_.data();
+    const double* __restrict table_im = table_im_.data();
+    double si[M];
+    for (int i = 0; i < M; ++i) si[i] = modes_.s_im[static_cast<std::size_t>(i)];
+    for (std::size_t q = 0; q < count; ++q) {
+      const double tau = tau_s[q];
+      const double position = tau * inv_step_;
+      std::size_t j = position > 0.0 ? static_cast<std::size_t>(position) : 0;
+      j = j < table_size_ ? j : table_size_ - 1;
+      const double r = tau - static_cast<double>(j) * step_s_;
+      const double y = s_re0_ * r;  // e^{-beta r}, degree-4 Taylor, |y| <= 2e-3
+      const double decay = 1.0 + y * (1.0 + y * 0.5 * (1.0 + y * (1.0 / 3.0) * (1.0 + y * 0.25)));
+      const double* tr = table_re + j * M;
+      const double* ti = table_im + j * M;
+      for (int i = 0; i < M; ++i) {  // cos/sin series of |theta| <= 2e-3   FLOPS: 17
+        const double theta = si[i] * r, theta2 = theta * theta;
+        const double c = decay * (1.0 - theta2 * (0.5 - theta2 * (1.0 / 24.0)));
+        const double sn = decay * theta * (1.0 - theta2 * (1.0 / 6.0 - theta2 * (1.0 / 120.0)));
+        out_re[q * M + static_cast<std::size_t>(i)] = tr[i] * c - ti[i] * sn;
+        out_im[q * M + static_cast<std::size_t>(i)] = tr[i] * sn + ti[i] * c;
+      }
+    }
+  }
 
  private:
   const ModeArrays& modes_;
+  bool uniform_beta_ = false;  // every mode has the same beta (Table 1): cheaper factorised form
+  double s_re0_ = 0.0;         // -beta when uniform
   std::size_t table_size_ = 1;
   double step_s_ = 0.0, inv_step_ = 0.0;
   std::vector<double> table_re_, table_im_;  // [j * m + i] = c_i e^{s_i j step}
 };
+
+/// Everything the direct method's block kernel reads (see synthesis_direct.cpp and direct_kernel.hpp).
+struct DirectProblem {
+  std::size_t m = 0, sensors = 0, impacts = 0, samples = 0;
+  SampleIndex table_length = 0;                 // L: entries per mode in the decay tables
+  const double* table_re = nullptr;             // [i * L + j] = Re e^{s_i j dt}
+  const double* table_im = nullptr;
+  const SampleIndex* sample_of = nullptr;       // first sample of each impact (ascending)
+  const SampleIndex* length_of = nullptr;       // window length of each impact in samples
+  const double* tau_of = nullptr;               // sub-sample offset of each impact [s]
+  const double* amplitude = nullptr;            // [impact * sensors + sensor]
+  const SubSampleExp* subsample = nullptr;
+  double* output = nullptr;                     // channel-major signal data
+};
+
+namespace baseline {
+void direct_block(const DirectProblem& problem, SampleIndex b0, SampleIndex b1);
+}
+namespace avx2 {
+void direct_block(const DirectProblem& problem, SampleIndex b0, SampleIndex b1);
+bool available();  // compiled in and supported by this CPU
+}
 
 }  // namespace millsound::acoustics::detail

@@ -2,6 +2,8 @@
 // window. With T_i[j] = e^{s_i j dt} tabulated once (std::exp per entry, so the table is exact) and the
 // impact's phasor G_i = c_i e^{s_i tau_k}, sample n_k + j receives a_ks Im(G_i T_i[j])
 //   = a_ks (Re G_i Im T_i[j] + Im G_i Re T_i[j])   FLOPS: 2 FMA per impact, mode and sample.
+// The same kernel is compiled for the baseline ISA and for AVX2+FMA (picked at run time; results are
+// reproducible on a given machine for any thread count, and agree across the two ISAs to rounding).
 // The output is cut into fixed blocks of samples (independent of the thread count) processed in parallel;
 // within a block impacts are taken in batches and the table in L1-sized chunks, each in a fixed order, so
 // the result is bitwise reproducible for any number of threads.
@@ -13,7 +15,9 @@
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
 
-#include "synthesis_detail.hpp"
+#define MILLSOUND_DIRECT_ISA baseline
+#include "direct_kernel.hpp"
+#undef MILLSOUND_DIRECT_ISA
 
 namespace millsound::acoustics {
 
@@ -60,68 +64,29 @@ Signal synthesise_direct(const SourceTerms& sources, std::span<const Mode> mode_
     }
   });
 
-  // Impacts are sorted by time, so those overlapping [b0, b1) start at the first k with n_k > b0 - L.
-  constexpr SampleIndex kBlock = 16384;  // output samples per task (fixed: determinism)
-  constexpr SampleIndex kChunk = 256;    // table samples per chunk: 2 m x 256 x 8 B = 24 KB for 6 modes (L1)
-  constexpr std::size_t kBatch = 16;     // impacts sharing one table chunk
+  detail::DirectProblem problem;
+  problem.m = m;
+  problem.sensors = S;
+  problem.impacts = K;
+  problem.samples = grid.samples;
+  problem.table_length = table_length;
+  problem.table_re = table_re.data();
+  problem.table_im = table_im.data();
+  problem.sample_of = sample_of.data();
+  problem.length_of = length_of.data();
+  problem.tau_of = tau_of.data();
+  problem.amplitude = sources.amplitude.data();
+  problem.subsample = &subsample;
+  problem.output = signal.data.data();
+  const bool avx2 = detail::avx2::available();
+  constexpr SampleIndex kBlock = 16384;  // output samples per task (fixed, so results do not depend on threads)
   const SampleIndex blocks = (N + kBlock - 1) / kBlock;
   tbb::parallel_for(SampleIndex{0}, blocks, [&](SampleIndex block) {
     const SampleIndex b0 = block * kBlock, b1 = std::min(N, b0 + kBlock);
-    const std::size_t k_lo = static_cast<std::size_t>(
-        std::upper_bound(sample_of.begin(), sample_of.end(), b0 - table_length) - sample_of.begin());
-    const std::size_t k_hi = static_cast<std::size_t>(
-        std::lower_bound(sample_of.begin(), sample_of.end(), b1) - sample_of.begin());
-    std::vector<double> g_re(kBatch * m), g_im(kBatch * m), mixed(static_cast<std::size_t>(kChunk));
-    for (std::size_t kb = k_lo; kb < k_hi; kb += kBatch) {
-      const std::size_t ke = std::min(k_hi, kb + kBatch);
-      SampleIndex j_min = table_length, j_max = 0;  // table range this batch touches inside the block
-      for (std::size_t k = kb; k < ke; ++k) {
-        subsample.phasors(tau_of[k], &g_re[(k - kb) * m], &g_im[(k - kb) * m]);
-        const SampleIndex lo = std::max<SampleIndex>(0, b0 - sample_of[k]);
-        const SampleIndex hi = std::min(length_of[k], b1 - sample_of[k]);
-        if (lo < hi) {
-          j_min = std::min(j_min, lo);
-          j_max = std::max(j_max, hi);
-        }
-      }
-      for (SampleIndex c0 = (j_min / kChunk) * kChunk; c0 < j_max; c0 += kChunk) {
-        const SampleIndex c1 = c0 + kChunk;
-        for (std::size_t k = kb; k < ke; ++k) {
-          const SampleIndex nk = sample_of[k];
-          const SampleIndex lo = std::max({SampleIndex{0}, b0 - nk, c0});
-          const SampleIndex hi = std::min({length_of[k], b1 - nk, c1});
-          if (lo >= hi) continue;
-          const double* gr = &g_re[(k - kb) * m];
-          const double* gi = &g_im[(k - kb) * m];
-          const std::size_t count = static_cast<std::size_t>(hi - lo);
-          if (S == 1) {
-            const double a = sources.amplitude[k];
-            if (a == 0.0) continue;
-            double* __restrict y = signal.channel(0) + (nk + lo);
-            for (std::size_t i = 0; i < m; ++i) {
-              const double pr = a * gr[i], pi = a * gi[i];
-              const double* __restrict tr = &table_re[i * L + static_cast<std::size_t>(lo)];
-              const double* __restrict ti = &table_im[i * L + static_cast<std::size_t>(lo)];
-              for (std::size_t j = 0; j < count; ++j) y[j] += pr * ti[j] + pi * tr[j];
-            }
-          } else {
-            double* __restrict g = mixed.data();
-            std::fill(g, g + count, 0.0);
-            for (std::size_t i = 0; i < m; ++i) {
-              const double pr = gr[i], pi = gi[i];
-              const double* __restrict tr = &table_re[i * L + static_cast<std::size_t>(lo)];
-              const double* __restrict ti = &table_im[i * L + static_cast<std::size_t>(lo)];
-              for (std::size_t j = 0; j < count; ++j) g[j] += pr * ti[j] + pi * tr[j];
-            }
-            for (std::size_t s = 0; s < S; ++s) {
-              const double a = sources.amplitude[k * S + s];
-              if (a == 0.0) continue;
-              double* __restrict y = signal.channel(s) + (nk + lo);
-              for (std::size_t j = 0; j < count; ++j) y[j] += a * g[j];
-            }
-          }
-        }
-      }
+    if (avx2) {
+      detail::avx2::direct_block(problem, b0, b1);
+    } else {
+      detail::baseline::direct_block(problem, b0, b1);
     }
   }, tbb::simple_partitioner());
   return signal;

@@ -1,0 +1,190 @@
+// Synthesis (modal / direct / response) over a 0.2 s window at 100 kHz for 1e3..1e6 impacts and 1..16 sensors,
+// with each method's relative L2 error against the exact signal as a counter beside its time, and FFT sizes.
+// Run: build-*/bench/acoustics/acoustics_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <complex>
+#include <limits>
+#include <map>
+#include <random>
+#include <tuple>
+#include <vector>
+
+#include "millsound/acoustics/spectrum.hpp"
+#include "millsound/acoustics/synthesis.hpp"
+
+namespace ma = millsound::acoustics;
+
+namespace {
+
+constexpr double kWindowS = 0.2;       // paper: 0.2 s of impacts after steady state
+constexpr double kSampleRate = 1e5;    // paper: 100 kHz
+
+// Impacts spread uniformly over the window near the sensors (every pair audible), sensors 1..16 on the shell.
+struct Case {
+  ma::AcousticsConfig config;
+  ma::SourceTerms sources;
+  ma::SampleGrid grid;
+  ma::Signal exact;  // modal (validated against the plain Eq. 3 reference in tests/acoustics)
+};
+
+ma::AcousticsConfig bench_config(int sensors) {
+  ma::AcousticsConfig config;
+  config.delta_threshold = 0.0;
+  config.start_s = 0.0;
+  config.end_s = kWindowS;
+  for (int s = 0; s < sensors; ++s)
+    config.sensors.push_back({std::string("s").append(std::to_string(s)), ma::SensorMount::shell, 0.01 * s, 0.005 * s, 0, 0});
+  return config;
+}
+
+Case& get_case(std::size_t impacts, int sensors) {
+  static std::map<std::pair<std::size_t, int>, Case> cache;
+  auto found = cache.find({impacts, sensors});
+  if (found != cache.end()) return found->second;
+  Case c;
+  c.config = bench_config(sensors);
+  std::mt19937_64 rng(1234 + impacts);
+  std::uniform_real_distribution<double> time(0.0, kWindowS), angle(-0.1, 0.1), axial(-0.05, 0.05), speed(0.1, 3.0);
+  ma::ImpactList list;
+  list.reserve(impacts);
+  for (std::size_t k = 0; k < impacts; ++k) {
+    ma::Impact impact;
+    impact.t_s = time(rng);
+    impact.theta_rad = angle(rng);
+    impact.axial_m = axial(rng);
+    impact.vn_mps = speed(rng);
+    list.push_back(impact);
+  }
+  c.sources = ma::prepare_sources(list, c.config);
+  c.grid = ma::signal_grid(c.sources, c.config);
+  c.exact = ma::synthesise_modal(c.sources, c.config.modes, c.grid);
+  return cache.emplace(std::make_pair(impacts, sensors), std::move(c)).first->second;
+}
+
+void report(benchmark::State& state, const Case& c, const ma::Signal& signal, double terms_per_run) {
+  state.counters["rel_l2_err"] = ma::relative_l2_error(signal, c.exact);
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * c.sources.impacts()));  // impacts/s
+  if (terms_per_run > 0)  // seconds per impact x mode x sample (x sensor)
+    state.counters["s_per_term"] = benchmark::Counter(terms_per_run, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+void BM_Modal(benchmark::State& state) {
+  const Case& c = get_case(static_cast<std::size_t>(state.range(0)), static_cast<int>(state.range(1)));
+  ma::Signal signal;
+  for (auto _ : state) {
+    signal = ma::synthesise_modal(c.sources, c.config.modes, c.grid);
+    benchmark::DoNotOptimize(signal.data.data());
+  }
+  // modal is its own exact signal here; its error against the direct unbounded sum is reported where affordable
+  if (c.sources.impacts() <= 10000 && state.range(1) == 1) {
+    const ma::Signal direct = ma::synthesise_direct(c.sources, c.config.modes, c.grid, std::numeric_limits<double>::infinity());
+    state.counters["rel_l2_err"] = ma::relative_l2_error(signal, direct);
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * c.sources.impacts()));
+}
+
+void BM_Direct50ms(benchmark::State& state) {
+  const Case& c = get_case(static_cast<std::size_t>(state.range(0)), static_cast<int>(state.range(1)));
+  ma::Signal signal;
+  for (auto _ : state) {
+    signal = ma::synthesise_direct(c.sources, c.config.modes, c.grid, 0.05);
+    benchmark::DoNotOptimize(signal.data.data());
+  }
+  report(state, c, signal, static_cast<double>(c.sources.impacts()) * static_cast<double>(c.config.modes.size()) * 0.05 * kSampleRate);
+}
+
+void BM_Response50ms(benchmark::State& state) {
+  const Case& c = get_case(static_cast<std::size_t>(state.range(0)), static_cast<int>(state.range(1)));
+  const std::vector<double> h = ma::modal_impulse_response(c.config.modes, kSampleRate, static_cast<std::size_t>(0.05 * kSampleRate));
+  ma::Signal signal;
+  for (auto _ : state) {
+    signal = ma::synthesise_response(c.sources, h, c.grid);
+    benchmark::DoNotOptimize(signal.data.data());
+  }
+  report(state, c, signal, 0.0);  // error: 50 ms response length + impact times rounded to the sample grid
+}
+
+// modal and direct timed side by side in one process at 1e5 impacts, 1 sensor: the speed ratio as a counter.
+void BM_ModalVsDirectRatio(benchmark::State& state) {
+  const Case& c = get_case(100000, 1);
+  double modal_s = 0, direct_s = 0, modal_cpu_s = 0, direct_cpu_s = 0;
+  for (auto _ : state) {
+    const std::clock_t c0 = std::clock();
+    auto t0 = std::chrono::steady_clock::now();
+    ma::Signal a = ma::synthesise_modal(c.sources, c.config.modes, c.grid);
+    auto t1 = std::chrono::steady_clock::now();
+    const std::clock_t c1 = std::clock();
+    ma::Signal b = ma::synthesise_direct(c.sources, c.config.modes, c.grid, 0.05);
+    auto t2 = std::chrono::steady_clock::now();
+    const std::clock_t c2 = std::clock();
+    benchmark::DoNotOptimize(a.data.data());
+    benchmark::DoNotOptimize(b.data.data());
+    modal_s += std::chrono::duration<double>(t1 - t0).count();
+    direct_s += std::chrono::duration<double>(t2 - t1).count();
+    modal_cpu_s += static_cast<double>(c1 - c0) / CLOCKS_PER_SEC;
+    direct_cpu_s += static_cast<double>(c2 - c1) / CLOCKS_PER_SEC;
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["modal_wall_s"] = modal_s / n;
+  state.counters["direct_wall_s"] = direct_s / n;
+  state.counters["modal_cpu_s"] = modal_cpu_s / n;
+  state.counters["direct_cpu_s"] = direct_cpu_s / n;
+  state.counters["direct_over_modal_wall"] = direct_s / modal_s;
+  state.counters["direct_over_modal_cpu"] = direct_cpu_s / modal_cpu_s;
+}
+
+void BM_PrepareSources(benchmark::State& state) {
+  const ma::AcousticsConfig config = bench_config(static_cast<int>(state.range(1)));
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 0.2);
+  ma::ImpactList list;
+  for (int64_t k = 0; k < state.range(0); ++k) {
+    ma::Impact impact;
+    impact.t_s = u(rng);
+    impact.theta_rad = u(rng);
+    impact.vn_mps = 1.0 + u(rng);
+    list.push_back(impact);
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(ma::prepare_sources(list, config).amplitude.data());
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+
+void BM_FftForward(benchmark::State& state) {
+  const std::size_t n = static_cast<std::size_t>(state.range(0));
+  std::vector<double> x(n);
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> g;
+  for (double& v : x) v = g(rng);
+  std::vector<std::complex<double>> out(n / 2 + 1);
+  ma::fft_forward(n, x.data(), out.data());  // plan once, outside the timing
+  for (auto _ : state) {
+    ma::fft_forward(n, x.data(), out.data());
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+
+void SynthesisArgs(benchmark::internal::Benchmark* b, bool include_1e6) {
+  for (int64_t impacts : {1000, 10000, 100000, 1000000})
+    for (int64_t sensors : {1, 4, 16}) {
+      if (impacts == 1000000 && !include_1e6) continue;
+      b->Args({impacts, sensors});
+    }
+  // Process CPU time (all TBB threads): on a shared machine it tracks the work done, wall time tracks the wait.
+  b->ArgNames({"impacts", "sensors"})->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+}
+
+}  // namespace
+
+BENCHMARK(BM_Modal)->Apply([](auto* b) { SynthesisArgs(b, true); });
+BENCHMARK(BM_Direct50ms)->Apply([](auto* b) { SynthesisArgs(b, false); });  // 1e6 x 16 sensors ~ minutes: skipped
+BENCHMARK(BM_Response50ms)->Apply([](auto* b) { SynthesisArgs(b, true); });
+BENCHMARK(BM_ModalVsDirectRatio)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_PrepareSources)->Args({100000, 1})->Args({100000, 16})->ArgNames({"impacts", "sensors"})->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_FftForward)->RangeMultiplier(4)->Range(1 << 12, 1 << 20)->Arg(20000)->Arg(20011)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
+
+BENCHMARK_MAIN();
