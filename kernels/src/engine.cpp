@@ -437,6 +437,8 @@ double Engine::bytes_per_particle() const {
 }
 
 std::size_t Engine::neighbour_pair_count() const { return state_->nl.partner.size(); }
+const PhaseTimes& Engine::phase_times() const { return state_->times; }
+void Engine::reset_phase_times() { state_->times = PhaseTimes{}; }
 std::size_t Engine::neighbour_rebuild_count() const { return state_->rebuild_count; }
 
 std::vector<std::pair<ParticleId, ParticleId>> Engine::neighbour_pairs() const {

@@ -145,6 +145,7 @@ struct EngineState {
   double max_disp_sq = 0.0;  // since the last rebuild, from the last drift
   std::size_t rebuild_count = 0;
   Monitors monitors;
+  PhaseTimes times;
   std::vector<WallContactOnset> onsets;
   std::vector<WallContactEnd> ends;
 

@@ -6,6 +6,7 @@
 // (x_{n+1}, v_{n+1/2}), kick v += dt/2 F/m; the same for w with torque/I. Inside step(n) the closing kick of
 // one step and the opening kick + drift of the next run in one pass.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 
@@ -276,6 +277,8 @@ void particle_block(EngineState& s, std::size_t b, BlockResult& br) {
   const ContactLaw law = s.wall_law;
   const WallIndex plane_wall0 = static_cast<WallIndex>(cylinder ? 1 : 0);
   const WallIndex lifter_wall0 = static_cast<WallIndex>(plane_wall0 + s.planes.size());
+  // block sums in locals: br's doubles could alias the particle arrays and would be reloaded every store
+  double kinetic_t = 0.0, kinetic_r = 0.0, max_disp_sq = 0.0;
   for (std::size_t ii = begin; ii < end; ++ii) {
     const ParticleIndex i = static_cast<ParticleIndex>(ii);
     ParticleLocal q;
@@ -393,8 +396,8 @@ void particle_block(EngineState& s, std::size_t b, BlockResult& br) {
       // closing half kick: v_{n+1} = v_{n+1/2} + dt/2 F/m; w likewise with T/I
       q.v += q.f * (half_dt * q.inv_mass);
       q.w += q.t * (half_dt * q.inv_inertia);
-      br.kinetic_t += 0.5 * q.mass * dot(q.v, q.v);
-      br.kinetic_r += 0.5 / q.inv_inertia * dot(q.w, q.w);
+      kinetic_t += 0.5 * q.mass * dot(q.v, q.v);
+      kinetic_r += 0.5 / q.inv_inertia * dot(q.w, q.w);
       const double check = q.v.x + q.v.y + q.v.z + q.w.x + q.w.y + q.w.z + q.x.x + q.x.y + q.x.z;
       if (!std::isfinite(check) && br.bad_particle == kInvalidIndex) {
         br.bad_particle = i;
@@ -408,7 +411,7 @@ void particle_block(EngineState& s, std::size_t b, BlockResult& br) {
         q.x += q.v * dt;
         p.x[i] = q.x.x; p.y[i] = q.x.y; p.z[i] = q.x.z;
         const double ex = q.x.x - p.x_ref[i], ey = q.x.y - p.y_ref[i], ez = q.x.z - p.z_ref[i];
-        br.max_disp_sq = std::max(br.max_disp_sq, ex * ex + ey * ey + ez * ez);
+        max_disp_sq = std::max(max_disp_sq, ex * ex + ey * ey + ez * ez);
         p.fx[i] = p.fy[i] = p.fz[i] = 0.0;
         p.tx[i] = p.ty[i] = p.tz[i] = 0.0;
       } else {
@@ -419,6 +422,9 @@ void particle_block(EngineState& s, std::size_t b, BlockResult& br) {
       p.wx[i] = q.w.x; p.wy[i] = q.w.y; p.wz[i] = q.w.z;
     }
   }
+  br.kinetic_t = kinetic_t;
+  br.kinetic_r = kinetic_r;
+  br.max_disp_sq = max_disp_sq;
 }
 
 template <class V, PassMode Mode>
@@ -524,22 +530,41 @@ void run_steps(EngineState& s, StepCount n) {
     s.started = false;
   }
   const double half_skin = 0.5 * s.config.skin_m;
+  using Clock = std::chrono::steady_clock;
+  auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
   for (StepCount k = 0; k < n; ++k) {
-    if (!s.started) kick_drift_pass(s);
+    Clock::time_point t0 = Clock::now();
+    if (!s.started) {
+      kick_drift_pass(s);
+      const Clock::time_point t1 = Clock::now();
+      s.times.kick_drift_s += seconds(t0, t1);
+      t0 = t1;
+    }
     s.started = false;
     ++s.step;
     s.time = static_cast<double>(s.step) * s.dt;
     s.cylinder_angle += s.omega * s.dt;
-    if (s.max_disp_sq > half_skin * half_skin) rebuild_neighbours(s);
+    if (s.max_disp_sq > half_skin * half_skin) {
+      rebuild_neighbours(s);
+      const Clock::time_point t1 = Clock::now();
+      s.times.rebuild_s += seconds(t0, t1);
+      ++s.times.rebuilds;
+      t0 = t1;
+    }
     pair_pass<V>(s);
+    const Clock::time_point t2 = Clock::now();
+    s.times.pairs_s += seconds(t0, t2);
     if (k + 1 < n) {
       particle_pass<V, PassMode::finish_and_start_next>(s);
       s.started = true;
-      finish_step(s, true);
     } else {
       particle_pass<V, PassMode::finish>(s);
-      finish_step(s, false);
     }
+    s.times.particles_s += seconds(t2, Clock::now());
+    finish_step(s, s.started);
+    ++s.times.steps;
+    s.times.pair_contacts += s.monitors.pair_contacts;
+    s.times.wall_contacts += s.monitors.wall_contacts;
   }
 }
 

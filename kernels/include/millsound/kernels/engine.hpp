@@ -65,6 +65,17 @@ struct Monitors {
   double max_overlap_ratio = 0.0;    // max delta / min(R_i, R_j) over pair and wall contacts
 };
 
+/// Cumulative wall-clock time per phase of step() (steady_clock, ~4 reads per step; does not affect results).
+struct PhaseTimes {
+  double kick_drift_s = 0.0;     // opening half kick + drift (only the first step of a step(n) call)
+  double rebuild_s = 0.0;        // cell binning, re-sort, half-list build, history carry-over
+  double pairs_s = 0.0;          // particle-particle contact kernel (3 coloured phases)
+  double particles_s = 0.0;      // wall contacts + gravity + closing kick (+ next opening kick and drift)
+  std::uint64_t steps = 0, rebuilds = 0;
+  std::uint64_t pair_contacts = 0;  // summed over steps: contacts evaluated by the pair kernel
+  std::uint64_t wall_contacts = 0;
+};
+
 enum class WallKind : std::uint8_t { cylinder_shell, plane, lifter };
 
 /// Wall indices: cylinder shell first (if any), then planes in config order, then lifter bars.
@@ -140,6 +151,8 @@ class Engine {
   /// Persistent bytes per particle: particle arrays, neighbour list, pair and wall contact histories.
   double bytes_per_particle() const;
   std::size_t neighbour_pair_count() const;
+  const PhaseTimes& phase_times() const;
+  void reset_phase_times();
   std::size_t neighbour_rebuild_count() const;
   /// The neighbour list as (id, id) pairs with id_a < id_b, sorted (tests compare it with brute force).
   std::vector<std::pair<ParticleId, ParticleId>> neighbour_pairs() const;

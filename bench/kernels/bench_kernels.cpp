@@ -1,0 +1,217 @@
+// Kernels micro-benchmarks on settled drum beds (paper Table 2 / LIGGGHTS anchor scene).
+//
+//   build-*/bench/kernels/kernels_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//
+// Every benchmark reports particle_steps_per_s (rate). BM_FullStep also splits the step into its phases:
+// ns_per_pair_contact (pair kernel time / contacts evaluated), ns_per_particle_pass (walls + gravity +
+// integration per particle), us_per_rebuild, and the memory bytes_per_particle.
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <tbb/global_control.h>
+
+#include "millsound/kernels/engine.hpp"
+#include "millsound/kernels/laws.hpp"
+#include "millsound/kernels/reference.hpp"
+
+using namespace millsound::kernels;
+
+namespace {
+
+constexpr double kOmega45Rpm = 45.0 * 2.0 * 3.141592653589793 / 60.0;  // 4.712 rad/s
+constexpr double kDiameter = 12.7e-3;
+
+/// The anchor drum: D = 635 mm, periodic axial length (4 d for <= 5000 balls, 12 d above), dt 5e-6 s, skin
+/// 2 mm, steel E = 1.5e10, nu = 0.27, e = 0.9, mu = 0.3, mu_r = 1e-6 (wall the same material).
+EngineConfig anchor_config(std::size_t n) {
+  EngineConfig c;
+  c.particle_radius_m = 0.5 * kDiameter;
+  c.dt_s = 5e-6;
+  c.skin_m = 2e-3;
+  c.gravity_m_s2 = {0.0, -9.81, 0.0};
+  CylinderWall cy;
+  cy.radius_m = 0.3175;
+  c.cylinder = cy;
+  c.domain.lo = {-0.33, -0.33, 0.0};
+  c.domain.hi = {0.33, 0.33, (n > 5000 ? 12.0 : 4.0) * kDiameter};
+  c.domain.periodic = {false, false, true};
+  return c;
+}
+
+/// Ring lattice in the lower drum, lowest points first (spacing 1.0005 d).
+std::vector<ParticleInit> lattice(const EngineConfig& c, std::size_t n) {
+  const double r = c.particle_radius_m, a = 1.0005 * 2.0 * r;
+  std::vector<Vec3> points;
+  const int nz = static_cast<int>((c.domain.hi.z - c.domain.lo.z) / a);
+  for (double rho = c.cylinder->radius_m - 1.005 * r; rho > a; rho -= a) {
+    const int per_ring = static_cast<int>(2.0 * 3.141592653589793 / (2.0 * std::asin(a / (2.0 * rho))));
+    for (int k = 0; k < per_ring; ++k) {
+      const double phi = -0.5 * 3.141592653589793 + 2.0 * 3.141592653589793 * k / per_ring;
+      for (int j = 0; j < nz; ++j) points.push_back({rho * std::cos(phi), rho * std::sin(phi), (j + 0.5) * a});
+    }
+  }
+  std::stable_sort(points.begin(), points.end(), [](const Vec3& p, const Vec3& q) { return p.y < q.y; });
+  std::vector<ParticleInit> out;
+  for (std::size_t k = 0; k < n && k < points.size(); ++k) out.push_back({points[k], {}, {}, 0.0});
+  return out;
+}
+
+/// Settled, rotating bed of n balls, built once per size: 0.1 s settling in the still drum, then 0.05 s at
+/// 45 rpm. Stored as particle states (histories are rebuilt by each benchmark's warm-up).
+const std::vector<ParticleInit>& settled_bed(std::size_t n) {
+  static std::mutex mutex;
+  static std::map<std::size_t, std::vector<ParticleInit>> cache;
+  std::lock_guard lock(mutex);
+  auto it = cache.find(n);
+  if (it != cache.end()) return it->second;
+  EngineConfig c = anchor_config(n);
+  Engine e(c, lattice(c, n));
+  e.step(20000);
+  e.set_cylinder_angular_velocity(kOmega45Rpm);
+  e.step(10000);
+  std::vector<ParticleInit> bed;
+  const ParticleView v = e.particles();
+  for (std::size_t i = 0; i < v.size(); ++i)
+    bed.push_back({v.position(static_cast<ParticleIndex>(i)), v.velocity(static_cast<ParticleIndex>(i)),
+                   v.angular_velocity(static_cast<ParticleIndex>(i)), 0.0});
+  return cache.emplace(n, std::move(bed)).first->second;
+}
+
+/// Engine on the settled bed, rotating at 45 rpm, after a 400-step warm-up (springs, list, caches).
+std::unique_ptr<Engine> rotating_engine(EngineConfig c, std::size_t n) {
+  c.cylinder->angular_velocity_rad_s = kOmega45Rpm;
+  auto e = std::make_unique<Engine>(c, settled_bed(n));
+  e->step(400);
+  e->reset_phase_times();
+  return e;
+}
+
+void run_and_count(benchmark::State& state, Engine& e, StepCount steps_per_iteration) {
+  for (auto _ : state) e.step(steps_per_iteration);
+  const double particle_steps = static_cast<double>(state.iterations() * steps_per_iteration) * e.particles().size();
+  state.counters["particle_steps_per_s"] = benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
+  state.SetItemsProcessed(static_cast<std::int64_t>(particle_steps));
+}
+
+void add_phase_counters(benchmark::State& state, const Engine& e) {
+  const PhaseTimes& t = e.phase_times();
+  const double n = static_cast<double>(e.particles().size());
+  if (t.pair_contacts) state.counters["ns_per_pair_contact"] = 1e9 * t.pairs_s / t.pair_contacts;
+  if (t.steps) state.counters["ns_per_particle_pass"] = 1e9 * t.particles_s / (t.steps * n);
+  if (t.rebuilds) state.counters["us_per_rebuild"] = 1e6 * t.rebuild_s / t.rebuilds;
+  if (t.steps) state.counters["steps_per_rebuild"] = static_cast<double>(t.steps) / std::max<std::uint64_t>(t.rebuilds, 1);
+  if (t.steps) state.counters["pair_contacts_per_particle"] = t.pair_contacts / (t.steps * n);
+  if (t.steps) state.counters["wall_contacts_per_particle"] = t.wall_contacts / (t.steps * n);
+  state.counters["bytes_per_particle"] = e.bytes_per_particle();
+  state.counters["list_pairs_per_particle"] = e.neighbour_pair_count() / n;
+}
+
+/// Full step (all phases) on 1k / 3150 / 10k settled beds, 1 and 2 threads. Args: particles, threads.
+void BM_FullStep(benchmark::State& state) {
+  const std::size_t n = static_cast<std::size_t>(state.range(0));
+  settled_bed(n);  // build outside the thread limit
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(state.range(1)));
+  auto e = rotating_engine(anchor_config(n), n);
+  run_and_count(state, *e, 20);
+  add_phase_counters(state, *e);
+}
+BENCHMARK(BM_FullStep)->ArgsProduct({{1000, 3150, 10000}, {1, 2}})->ArgNames({"particles", "threads"})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// Wall-event recording on vs off on the anchor scene (3150 balls, 2 threads). Arg: 0 off, 1 on.
+void BM_AnchorWallEvents(benchmark::State& state) {
+  settled_bed(3150);
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+  EngineConfig c = anchor_config(3150);
+  c.record_wall_events = state.range(0) != 0;
+  auto e = rotating_engine(c, 3150);
+  std::size_t onsets = 0;
+  for (auto _ : state) {
+    e->step(20);
+    onsets += e->wall_contact_onsets().size();
+  }
+  const double particle_steps = static_cast<double>(state.iterations() * 20) * 3150.0;
+  state.counters["particle_steps_per_s"] = benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
+  state.counters["onsets_per_step"] = static_cast<double>(onsets) / (state.iterations() * 20);
+  state.SetLabel(c.record_wall_events ? "events on" : "events off");
+}
+BENCHMARK(BM_AnchorWallEvents)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// Each compile-time variant vs the full model on the anchor scene with the left-out term's coefficient
+/// zero. Args: term (0 rolling, 1 tangential, 2 damping), 0 minimal variant / 1 forced full model.
+void BM_Variant(benchmark::State& state) {
+  settled_bed(3150);
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+  EngineConfig c = anchor_config(3150);
+  const char* term = "";
+  switch (state.range(0)) {
+    case 0: c.particle_material.rolling_friction = c.wall_material.rolling_friction = 0.0; term = "rolling"; break;
+    case 1: c.particle_material.friction = c.wall_material.friction = 0.0; term = "tangential"; break;
+    default: c.particle_material.restitution = c.wall_material.restitution = 1.0; term = "damping"; break;
+  }
+  if (state.range(1)) c.force_features = Features{true, true, true, false, false, false};
+  auto e = rotating_engine(c, 3150);
+  run_and_count(state, *e, 20);
+  state.SetLabel(std::string(term) + " = 0, " + e->variant_name());
+}
+BENCHMARK(BM_Variant)->ArgsProduct({{0, 1, 2}, {0, 1}})->ArgNames({"term", "full"})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// Fast kernels vs the O(N^2) reference on a 300-ball settled bed, 1 thread. Arg: 0 fast, 1 reference.
+void BM_FastVsReference(benchmark::State& state) {
+  settled_bed(300);
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+  EngineConfig c = anchor_config(300);
+  c.cylinder->angular_velocity_rad_s = kOmega45Rpm;
+  if (state.range(0) == 0) {
+    auto e = rotating_engine(c, 300);
+    run_and_count(state, *e, 20);
+    state.SetLabel("fast");
+  } else {
+    ReferenceEngine ref(c, settled_bed(300));
+    for (auto _ : state) ref.step(20);
+    const double particle_steps = static_cast<double>(state.iterations() * 20) * 300.0;
+    state.counters["particle_steps_per_s"] = benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
+    state.SetLabel("reference");
+  }
+}
+BENCHMARK(BM_FastVsReference)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// Neighbour rebuild alone: the settled 3150 bed with a skin so small that every step rebuilds, minus the
+/// same run with the usual skin, is what counters us_per_rebuild isolates; here the rebuild-every-step
+/// rate is reported for the record. Arg: threads.
+void BM_RebuildEveryStep(benchmark::State& state) {
+  settled_bed(3150);
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(state.range(0)));
+  EngineConfig c = anchor_config(3150);
+  c.skin_m = 1e-9;
+  auto e = rotating_engine(c, 3150);
+  run_and_count(state, *e, 20);
+  add_phase_counters(state, *e);
+}
+BENCHMARK(BM_RebuildEveryStep)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// Integration without walls: the settled 3150 bed's particles in a periodic box, no walls, no gravity;
+/// ns_per_particle_pass here is the integrator alone, BM_FullStep's minus this is the wall kernel.
+void BM_IntegrationNoWalls(benchmark::State& state) {
+  settled_bed(3150);
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(state.range(0)));
+  EngineConfig c = anchor_config(3150);
+  c.cylinder.reset();
+  c.gravity_m_s2 = {0.0, 0.0, 0.0};
+  c.domain.periodic = {true, true, true};
+  auto e = std::make_unique<Engine>(c, settled_bed(3150));
+  e->step(100);
+  e->reset_phase_times();
+  run_and_count(state, *e, 20);
+  add_phase_counters(state, *e);
+}
+BENCHMARK(BM_IntegrationNoWalls)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
