@@ -31,6 +31,7 @@ SubSampleExp::SubSampleExp(const ModeArrays& modes, double sample_rate_hz) : mod
   uniform_beta_ = std::all_of(modes.s_re.begin(), modes.s_re.end(), [&](double v) { return v == modes.s_re[0]; });
   s_re0_ = modes.m > 0 ? modes.s_re[0] : 0.0;
   table_size_ = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(max_s_dt / 2e-3)));
+  last_entry_ = static_cast<std::int64_t>(table_size_) - 1;
   step_s_ = dt / static_cast<double>(table_size_);
   inv_step_ = 1.0 / step_s_;
   table_re_.resize(table_size_ * modes.m);

@@ -1,5 +1,6 @@
 #pragma once
 // Shared pieces of the synthesis methods (private to acoustics/src).
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdint>
@@ -31,6 +32,14 @@ inline GridPosition grid_position(double t_s, const SampleGrid& grid) {
   return {static_cast<SampleIndex>(n), n > p ? (n - p) / grid.sample_rate_hz : 0.0};
 }
 
+/// grid_position with a precomputed sample period (a multiply instead of a divide; same to ~1 ulp).
+inline GridPosition grid_position(double t_s, double start_s, double sample_rate_hz, double dt_s) {
+  constexpr double kSnap = 1e-9;  // samples, as above
+  const double p = (t_s - start_s) * sample_rate_hz;
+  const double n = std::ceil(p - kSnap);
+  return {static_cast<SampleIndex>(n), n > p ? (n - p) * dt_s : 0.0};
+}
+
 /// Modes as structure-of-arrays for the hot loops: s_i = -beta_i + i 2 pi f_i and c_i = A_i e^{i phi_i},
 /// so that u_i(tau) = Im(c_i e^{s_i tau}) (Eq. 2).
 struct ModeArrays {
@@ -59,9 +68,9 @@ class SubSampleExp {
     for (int i = 0; i < M; ++i) si[i] = modes_.s_im[static_cast<std::size_t>(i)];
     for (std::size_t q = 0; q < count; ++q) {
       const double tau = tau_s[q];
-      const double position = tau * inv_step_;
-      std::size_t j = position > 0.0 ? static_cast<std::size_t>(position) : 0;
-      j = j < table_size_ ? j : table_size_ - 1;
+      // signed conversion (one instruction; unsigned needs a branch on x86-64 baseline)
+      const std::int64_t jj = static_cast<std::int64_t>(tau * inv_step_);
+      const std::size_t j = static_cast<std::size_t>(std::clamp<std::int64_t>(jj, 0, last_entry_));
       const double r = tau - static_cast<double>(j) * step_s_;
       const double y = s_re0_ * r;  // e^{-beta r}, degree-4 Taylor, |y| <= 2e-3
       const double decay = 1.0 + y * (1.0 + y * 0.5 * (1.0 + y * (1.0 / 3.0) * (1.0 + y * 0.25)));
@@ -82,6 +91,7 @@ class SubSampleExp {
   bool uniform_beta_ = false;  // every mode has the same beta (Table 1): cheaper factorised form
   double s_re0_ = 0.0;         // -beta when uniform
   std::size_t table_size_ = 1;
+  std::int64_t last_entry_ = 0;  // table_size_ - 1
   double step_s_ = 0.0, inv_step_ = 0.0;
   std::vector<double> table_re_, table_im_;  // [j * m + i] = c_i e^{s_i j step}
 };
