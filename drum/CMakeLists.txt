@@ -9,8 +9,13 @@ add_library(millsound::millsound ALIAS millsound_all)
 install(TARGETS millsound_all EXPORT millsoundTargets)
 
 # The command-line tool: a thin layer over the library API.
-add_executable(millsound_cli cli/main.cpp)
+# One file per subcommand (cli/cmd_<name>.cpp), registered in the table in cli/main.cpp.
+file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+add_executable(millsound_cli ${cli_sources})
 target_link_libraries(millsound_cli PRIVATE millsound::millsound millsound_options CLI11::CLI11)
+target_compile_definitions(millsound_cli PRIVATE
+  MILLSOUND_SCENES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenes"
+  MILLSOUND_INSTALL_SCENES_DIR="${CMAKE_INSTALL_FULL_DATADIR}/millsound/scenes")
 set_target_properties(millsound_cli PROPERTIES OUTPUT_NAME millsound RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 install(TARGETS millsound_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/millsound/scenes)

@@ -1,4 +1,60 @@
-// millsound command-line tool (thin layer over the library API).
+// millsound command-line tool: a small dispatcher; each subcommand is in its own cmd_<name>.cpp.
 #include <cstdio>
+#include <iostream>
+
+#include "commands.hpp"
+#include "millsound/drum/api.hpp"
 #include "millsound/drum/version.hpp"
-int main() { std::printf("millsound %s\n", millsound::drum::version()); return 0; }
+#include "millsound/kernels/engine.hpp"
+
+namespace {
+// The subcommands, in help order. To add one: write cmd_<name>.cpp with add_<name>() and add a row here.
+constexpr millsound::cli::Register kCommands[] = {
+    millsound::cli::add_run,
+    millsound::cli::add_synth,
+    millsound::cli::add_calibrate,
+    millsound::cli::add_keys,
+};
+
+int error(const std::string& what, int code) {
+  std::fprintf(stderr, "millsound: error: %s\n", what.c_str());
+  return code;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace millsound;
+  CLI::App app{"millsound: DEM of a rotating grinding drum, its particle–wall impacts and their acoustic emission"};
+  app.set_version_flag("--version", std::string("millsound ") + drum::version());
+  app.require_subcommand(1);
+  cli::Action action;
+  for (auto reg : kCommands) reg(app, action);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    return error(std::string(e.what()) + " (see millsound --help)", cli::kExitInput);
+  }
+  try {
+    return action ? action() : 0;
+  } catch (const Interrupted& e) {
+    return error(e.what(), cli::kExitInterrupted);
+  } catch (const NumericalFailure& e) {
+    return error(e.what(), cli::kExitNumerical);
+  } catch (const kernels::NumericalError& e) {
+    return error(e.what(), cli::kExitNumerical);
+  } catch (const drum::SceneError& e) {
+    return error(e.what(), cli::kExitInput);
+  } catch (const cli::UsageError& e) {
+    return error(e.what(), cli::kExitInput);
+  } catch (const std::invalid_argument& e) {
+    return error(e.what(), cli::kExitInput);
+  } catch (const std::exception& e) {
+    return error(e.what(), 1);
+  }
+}

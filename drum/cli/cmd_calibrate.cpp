@@ -1,0 +1,57 @@
+// `millsound calibrate RECORDING --out DIR [--modes M] [--beta shared|per_mode] [...]`
+#include <cstdio>
+
+#include "commands.hpp"
+#include "millsound/acoustics/calibration.hpp"
+#include "millsound/drum/output.hpp"
+
+namespace millsound::cli {
+namespace {
+
+struct CalibrateArgs {
+  std::string recording;
+  std::string out;
+  std::size_t modes = 6;
+  std::string beta = "shared";
+  double t0_s = -1.0;
+  double duration_s = -1.0;
+  std::size_t channel = 0;
+  double scale_pa = 1.0;
+  bool quiet = false;
+};
+
+int calibrate_command(const CalibrateArgs& a) {
+  acoustics::CalibrationOptions o;
+  o.modes = a.modes;
+  o.beta = acoustics::parse_beta_model(a.beta);
+  if (a.t0_s >= 0.0) o.t0_s = a.t0_s;
+  if (a.duration_s > 0.0) o.duration_s = a.duration_s;
+  o.channel = a.channel;
+  o.scale_pa = a.scale_pa;
+  drum::StagedDirectory dir(a.out);
+  const nlohmann::json result = acoustics::calibrate_recording_to_directory(a.recording, o, dir.path());
+  dir.commit();
+  if (!a.quiet)
+    std::printf("%s: %zu modes fitted, residual %.3g (calibration.json, modes.toml)\n", a.out.c_str(),
+                result.contains("modes") ? result["modes"].size() : std::size_t{0}, result.value("residual_rel", 0.0));
+  return 0;
+}
+
+}  // namespace
+
+void add_calibrate(CLI::App& app, Action& action) {
+  auto args = std::make_shared<CalibrateArgs>();
+  auto* cmd = app.add_subcommand("calibrate", "Fit damped-sinusoid AE modes to a single-impact recording (WAV or CSV)");
+  cmd->add_option("recording", args->recording, "Recording: WAV or CSV (t_s,<value>...)")->required();
+  cmd->add_option("--out,-o", args->out, "Output directory (calibration.json, modes.toml)")->required();
+  cmd->add_option("--modes", args->modes, "Number of modes m (paper: 6)")->check(CLI::PositiveNumber);
+  cmd->add_option("--beta", args->beta, "shared (one β, the paper) | per_mode");
+  cmd->add_option("--t0", args->t0_s, "Impact time in s from sample 0 (default: detected onset)");
+  cmd->add_option("--duration", args->duration_s, "Fitted window length in s after t0 (default: to the end)");
+  cmd->add_option("--channel", args->channel, "Channel of a multi-channel recording (0-based)");
+  cmd->add_option("--scale", args->scale_pa, "Pa per recording unit (integer PCM WAV reads as ±1)");
+  cmd->add_flag("--quiet,-q", args->quiet, "No summary line");
+  cmd->callback([&action, args] { action = [args] { return calibrate_command(*args); }; });
+}
+
+}  // namespace millsound::cli

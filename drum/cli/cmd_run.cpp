@@ -1,0 +1,106 @@
+// `millsound run [SCENE] --out DIR [--set k=v]... [--threads N] [--quiet] [--resume DIR]`
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+
+#include "commands.hpp"
+#include "millsound/drum/api.hpp"
+
+namespace millsound::cli {
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+struct RunArgs {
+  std::string scene;
+  std::string out;
+  std::vector<std::string> sets;
+  int threads = 0;
+  bool quiet = false;
+  std::string resume;
+};
+
+std::string clock_text(double s) {
+  if (!(s >= 0.0) || s > 1e7) return "--:--";
+  const long t = static_cast<long>(s + 0.5);
+  char buf[32];
+  if (t >= 3600) std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+  else std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
+  return buf;
+}
+
+/// One-line progress bar on stderr: phase, simulated time, speed, ETA.
+void draw_progress(const Progress& p) {
+  const double frac = p.target_s > 0.0 ? std::min(1.0, p.simulated_s / p.target_s) : 0.0;
+  constexpr int width = 28;
+  const int filled = static_cast<int>(frac * width);
+  std::string bar(static_cast<std::size_t>(filled), '#');
+  bar.resize(width, '.');
+  const double rate = p.wall_s > 0.0 ? p.simulated_s / p.wall_s : 0.0;
+  const double eta = rate > 0.0 ? (p.target_s - p.simulated_s) / rate : -1.0;
+  std::fprintf(stderr, "\r[%s] %-6s %7.3f/%.3f s  %.2e particle-steps/s  ETA %s   ", bar.c_str(), p.phase.c_str(),
+               p.simulated_s, p.target_s, p.particle_steps_per_s, clock_text(eta).c_str());
+  std::fflush(stderr);
+}
+
+int run_command(const RunArgs& a) {
+  RunOptions opt;
+  opt.threads = a.threads;
+  opt.stop = &g_stop;
+  opt.progress_bar = !a.quiet && ::isatty(STDERR_FILENO);
+  if (opt.progress_bar) opt.on_progress = draw_progress;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  nlohmann::json summary;
+  try {
+    if (!a.resume.empty()) {
+      if (!a.scene.empty() || !a.sets.empty())
+        throw UsageError("--resume DIR continues the scene stored in DIR's checkpoint; drop the scene argument and --set");
+      opt.out_dir = a.resume;
+      summary = resume(opt);
+    } else {
+      const std::string file = a.scene.empty() ? shipped_scene("quick") : a.scene;
+      const drum::Scene scene = drum::load_scene(file, parse_overrides(a.sets));
+      opt.out_dir = a.out.empty() ? std::filesystem::path("out") / scene.name : std::filesystem::path(a.out);
+      summary = run(scene, opt);
+    }
+  } catch (...) {
+    if (opt.progress_bar) std::fputs("\n", stderr);
+    throw;
+  }
+  if (opt.progress_bar) std::fputs("\n", stderr);
+  if (!a.quiet) {
+    std::printf("%s: %lld particles, FL %.3f, %.1f rpm, %lld steps (%.3f s simulated) in %.1f s wall, %.3g particle-steps/s\n",
+                opt.out_dir.string().c_str(), summary.value("particles", 0LL), summary.value("fill_level", 0.0),
+                summary.value("rpm", 0.0), summary.value("steps", 0LL), summary.value("simulated_s", 0.0),
+                summary.value("wall_s", 0.0), summary.value("particle_steps_per_s", 0.0));
+    if (summary.contains("e80_J"))
+      std::printf("impacts %lld counted (of %lld onsets), E80 %.4g J, E50 %.4g J, power %.4g W, Froude %.3g\n",
+                  summary.value("impacts", 0LL), summary.value("onsets", 0LL), summary.value("e80_J", 0.0),
+                  summary.value("e50_J", 0.0), summary.value("power_W", 0.0), summary.value("froude", 0.0));
+    if (summary.contains("peak_force_N"))
+      std::printf("peak force %.5g N, contact %.5g s, restitution %.4f\n", summary.value("peak_force_N", 0.0),
+                  summary.value("contact_duration_s", 0.0), summary.value("restitution", 0.0));
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_run(CLI::App& app, Action& action) {
+  auto args = std::make_shared<RunArgs>();
+  auto* cmd = app.add_subcommand("run", "Run a scene: fill, settle, rotate to steady state, record impacts (and AE)");
+  cmd->add_option("scene", args->scene, "Scene file (TOML); default: the shipped quick.toml");
+  cmd->add_option("--out,-o", args->out, "Output directory (must not exist or be empty); default out/<scene name>");
+  cmd->add_option("--set", args->sets, "Override a scene key: section.key=value (value parsed as TOML); repeatable");
+  cmd->add_option("--threads,-j", args->threads, "TBB worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--quiet,-q", args->quiet, "No progress bar and no summary line");
+  cmd->add_option("--resume", args->resume, "Continue the interrupted run whose checkpoint is in DIR");
+  cmd->callback([&action, args] { action = [args] { return run_command(*args); }; });
+}
+
+}  // namespace millsound::cli

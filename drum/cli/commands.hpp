@@ -1,0 +1,43 @@
+#pragma once
+// Subcommand registry of the `millsound` tool. Each subcommand lives in its own cmd_<name>.cpp and exposes one
+// `add_<name>(CLI::App&, Action&)`; main.cpp lists them in one table (adding a command = one line there).
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "millsound/drum/scene.hpp"
+
+namespace millsound::cli {
+
+/// What a chosen subcommand does once the command line is parsed; returns the exit code.
+using Action = std::function<int()>;
+
+/// Registers a subcommand on the app; stores its action in `action` (run only when it was selected).
+using Register = void (*)(CLI::App& app, Action& action);
+
+/// Bad command-line usage or input (exit code 2).
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Exit codes: 0 ok, 1 unexpected failure, 2 usage / bad input, 3 numerical failure, 4 interrupted (resumable).
+inline constexpr int kExitInput = 2;
+inline constexpr int kExitNumerical = 3;
+inline constexpr int kExitInterrupted = 4;
+
+/// Parses each `--set k=v` text into overrides (throws SceneError on a malformed one).
+std::vector<drum::Override> parse_overrides(const std::vector<std::string>& sets);
+
+/// Default scene path: drum/scenes/<name>.toml next to the source tree, the install share dir, or the binary.
+std::string shipped_scene(const std::string& name);
+
+void add_run(CLI::App& app, Action& action);
+void add_synth(CLI::App& app, Action& action);
+void add_calibrate(CLI::App& app, Action& action);
+void add_keys(CLI::App& app, Action& action);
+
+}  // namespace millsound::cli

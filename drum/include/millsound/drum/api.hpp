@@ -1,0 +1,71 @@
+#pragma once
+// The small public API of millsound: run a scene, synthesise the AE of an impact list. The CLI is a thin
+// layer over exactly these functions, and so are the tests and any embedding program.
+//
+//   auto scene = millsound::drum::load_scene("drum/scenes/quick.toml", {{"drum.rpm", "60"}});
+//   nlohmann::json summary = millsound::run(scene, {.out_dir = "out"});
+//   double e80 = summary["e80_J"];
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "millsound/acoustics/config.hpp"
+#include "millsound/acoustics/impacts.hpp"
+#include "millsound/drum/scene.hpp"
+
+namespace millsound {
+
+/// Progress of a run, reported about ten times per second of wall time.
+struct Progress {
+  std::string phase;            ///< fill | settle | rotate | record
+  double simulated_s = 0.0;     ///< simulated time so far
+  double target_s = 0.0;        ///< estimated simulated time at the end (grows for auto steady state)
+  double wall_s = 0.0;
+  double particle_steps_per_s = 0.0;
+};
+
+struct RunOptions {
+  std::filesystem::path out_dir;     ///< results go here; created atomically at the end (must not exist, or be empty)
+  int threads = 0;                   ///< TBB threads; 0 = all cores
+  bool progress_bar = false;         ///< draw a progress bar on stderr
+  const std::atomic<bool>* stop = nullptr;     ///< when it becomes true: checkpoint into out_dir, throw Interrupted
+  std::function<void(const Progress&)> on_progress;  ///< optional observer (called from the run's thread)
+  std::uint64_t checkpoint_at_step = 0;  ///< > 0: checkpoint and stop (Interrupted) once this step is done (batch time limits, tests)
+};
+
+/// A run stopped by RunOptions::stop; the checkpoint in `dir` continues with resume().
+class Interrupted : public std::runtime_error {
+ public:
+  Interrupted(const std::filesystem::path& dir, double simulated_s);
+  std::filesystem::path dir;
+};
+
+/// A numerical failure (blow-up, no steady state): step, particle and quantity are in the message.
+class NumericalFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Runs a scene end to end (fill, settle, rotate to steady state, record; or the plate impact) and writes
+/// summary.json, impacts.csv, monitors.csv, snapshots and AE outputs into options.out_dir. Returns the summary.
+nlohmann::json run(const drum::Scene& scene, const RunOptions& options);
+
+/// Continues the interrupted run whose checkpoint is in options.out_dir; the result is identical to an
+/// uninterrupted run of the same scene.
+nlohmann::json resume(const RunOptions& options);
+
+/// The acoustics module's configuration for a scene (modes, sensors, geometry, materials, method).
+acoustics::AcousticsConfig acoustics_config(const drum::Scene& scene, double omega_rad_s = 0.0,
+                                            double drum_angle0_rad = 0.0);
+
+/// Synthesises the AE of an impact list with a scene's acoustics into out_dir (signal, spectrum) and
+/// returns the acoustics summary.
+nlohmann::json synthesise(const acoustics::ImpactList& impacts, const drum::Scene& scene,
+                          const std::filesystem::path& out_dir);
+
+}  // namespace millsound

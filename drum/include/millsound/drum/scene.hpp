@@ -1,0 +1,174 @@
+#pragma once
+// A millsound scene: plain structs in SI units with every default resolved, parsed from TOML.
+// The schema (every key, its unit, default, allowed range and meaning) lives in one table in scene.cpp;
+// drum/SCENE_KEYS.md is generated from it (`millsound keys`), and a test checks the two agree.
+#include <cstdint>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace millsound::drum {
+
+/// Bad scene input: the message names the key, the file:line:column (or the --set override) and the fix.
+class SceneError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Contact material of the balls or of the wall (Hertz–Mindlin, paper Table 2).
+struct Material {
+  double youngs_modulus_pa = 1.5e10;
+  double poisson_ratio = 0.27;
+  double restitution = 0.9;                 ///< normal coefficient of restitution (damping from it unless c_n > 0)
+  double friction = 0.3;                    ///< sliding (Coulomb) friction coefficient μ
+  double rolling_friction = 1e-6;           ///< rolling friction coefficient μ_r (Eq. 5), dimensionless
+  double normal_damping_coefficient = 0.0;  ///< raw viscous normal damping c_n in N·s/m; 0 = derive from restitution
+};
+
+/// Optional polydisperse size distribution; empty = mono-sized at ParticleSpec::diameter_m (the paper).
+struct SizeDistribution {
+  std::vector<double> diameters_m;
+  std::vector<double> fractions;  ///< normalised to sum 1 after parsing
+  std::string basis = "number";   ///< "number" or "mass" fractions
+};
+
+struct ParticleSpec {
+  double diameter_m = 0.0127;
+  double density_kg_m3 = 7800.0;
+  Material material;
+  SizeDistribution size_distribution;
+};
+
+/// Lifter bars on the shell; count 0 = smooth shell (and no lifter cost).
+struct Lifters {
+  int count = 0;
+  double height_m = 0.0;
+  double width_m = 0.0;
+};
+
+struct DrumSpec {
+  double diameter_m = 0.635;
+  double length_m = 0.0;     ///< periodic axial length; resolved to 4 particle diameters when not given
+  double fill_level = 0.5;   ///< fraction of the cross-section occupied by the bed, voids included
+  double rpm = 45.0;
+  double ramp_s = 0.1;       ///< linear spin-up time from rest to rpm
+  Lifters lifters;
+};
+
+struct TimeSpec {
+  double dt_s = 0.0;                  ///< resolved: given, or dt_rayleigh_fraction × Rayleigh time
+  double dt_rayleigh_fraction = 0.2;
+  double skin_m = 0.0;                ///< Verlet skin; resolved to 2 mm × d / 12.7 mm (the anchor's 2 mm)
+  double settle_s = 0.3;
+  std::string steady = "auto";        ///< "auto" (KE and power within tolerance) or "fixed" (steady_s)
+  double steady_s = 4.0;              ///< fixed: rotation time before recording (paper: 4 s)
+  double steady_tolerance = 0.05;     ///< auto: relative change of window means of KE and power
+  double steady_window_s = 0.25;      ///< auto: length of the averaging windows compared
+  double record_s = 0.2;              ///< recording window (paper: 0.2 s)
+  double max_s = 20.0;                ///< auto: give up (error) if no steady state by this rotation time
+};
+
+struct ImpactSpec {
+  bool enabled = true;
+  double min_normal_velocity_mps = 0.1;  ///< an onset counts as an impact from this v_n on (see SCENE_KEYS.md)
+};
+
+/// One vibration mode of the AE model (paper Eq. 2, Table 1).
+struct ModeSpec {
+  double f_hz = 0.0;
+  double amplitude_pa = 0.0;   ///< ε·u_max at the reference impact
+  double phase_rad = 0.0;
+  double beta_per_s = 0.0;     ///< temporal attenuation; resolved to acoustics.beta_per_s when not given
+};
+
+/// An AE sensor: on the drum shell (angle, axial position) or, in plate_impact, at a distance from the impact.
+struct SensorSpec {
+  std::string name;
+  double theta_rad = 0.0;      ///< shell angle about +z from +x (drum frame for shell mounts; the bottom is −π/2)
+  double axial_m = 0.0;
+  std::string mount = "shell"; ///< "shell" (rotates with the drum), "lab" (fixed) or "plate" (plate_impact)
+  double distance_m = 0.0;     ///< plate_impact: in-plane distance from the impact point
+};
+
+struct AcousticsSpec {
+  bool enabled = true;                 ///< synthesise when the scene has sensors
+  std::string method = "modal";        ///< modal | direct | response
+  double sample_rate_hz = 1e5;
+  double beta_per_s = 57.0;
+  double halving_distance_m = 0.05;    ///< δ(x) = exp(−αx), α = ln2 / halving_distance_m
+  std::string amplitude_law = "peak_force"; ///< peak_force | energy | sqrt_energy
+  double window_s = 0.05;              ///< direct: truncation window (paper: 50 ms)
+  double min_attenuation = 1e-3;       ///< skip impacts whose δ(x) is below this
+  std::string response_file;           ///< response: impulse response (WAV or CSV)
+  bool counted_only = true;            ///< synthesise only counted impacts
+  std::string spectrum_window = "rect";///< rect | hann
+  int welch_segments = 1;
+  double peak_band_hz = 500.0;
+  int top_k = 6;
+  std::vector<ModeSpec> modes;         ///< resolved to Table 1 when not given
+  std::vector<SensorSpec> sensors;
+};
+
+struct OutputSpec {
+  std::int64_t vtk_every = 0;        ///< steps between VTK snapshots; 0 = none
+  std::int64_t monitors_every = 200; ///< steps between monitors.csv rows
+  bool snapshots = true;             ///< final cross-section snapshot (final.vtp)
+};
+
+/// The single-impact calibration scene of paper section 2.2.
+struct PlateSpec {
+  double impact_speed_mps = 1.2;
+  double gap_m = 1e-4;               ///< initial gap between ball and plate
+  double after_s = 1e-3;             ///< simulated time after the contact ends
+};
+
+struct Scene {
+  std::string kind = "drum";         ///< "drum" or "plate_impact"
+  std::uint64_t seed = 1;
+  std::string name;                  ///< resolved to the file stem when not given
+  ParticleSpec particles;
+  Material wall;                     ///< resolved to the particle material where not given
+  DrumSpec drum;
+  TimeSpec time;
+  ImpactSpec impacts;
+  AcousticsSpec acoustics;
+  OutputSpec output;
+  PlateSpec plate;
+  std::string source;                ///< file the scene came from ("" for built-in/defaults)
+};
+
+/// One `--set section.key=value` override; the value is parsed as TOML (bare words as strings).
+struct Override {
+  std::string key;
+  std::string value;
+};
+
+/// Parses "section.key=value" into an Override; throws SceneError naming the text when there is no '='.
+Override parse_override(const std::string& text);
+
+/// Parses a scene file, applies overrides, validates every key and resolves every default.
+Scene load_scene(const std::filesystem::path& file, const std::vector<Override>& overrides = {});
+
+/// Parses scene TOML text (`origin` names it in messages), applies overrides, validates and resolves.
+Scene parse_scene(const std::string& toml_text, const std::string& origin,
+                  const std::vector<Override>& overrides = {});
+
+/// Every resolved key with its value, nested by section (the summary.json "scene" object).
+nlohmann::json scene_to_json(const Scene& scene);
+
+/// The resolved scene as TOML text that parse_scene reads back to the same Scene.
+std::string scene_to_toml(const Scene& scene);
+
+/// Markdown table of every scene key (name, unit, default, allowed values, meaning): drum/SCENE_KEYS.md.
+std::string scene_keys_markdown();
+
+/// Particle count the filling uses: N = FL·π(D/2)²·L·φ/(πd³/6) with solid fraction φ = 0.6 (the anchor's).
+std::int64_t fill_particle_count(const Scene& scene);
+
+/// Solid fraction of the random packed bed assumed by fill_particle_count (LIGGGHTS anchor: 0.6).
+inline constexpr double kBedSolidFraction = 0.6;
+
+}  // namespace millsound::drum

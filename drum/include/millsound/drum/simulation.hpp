@@ -1,0 +1,47 @@
+#pragma once
+// The drum run driver: builds the kernels::Engine for a scene, fills the drum, settles the bed, spins the
+// shell up, detects the steady state and records impacts. Also the geometry helpers the tests use.
+#include <span>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "millsound/drum/scene.hpp"
+#include "millsound/kernels/config.hpp"
+#include "millsound/kernels/engine.hpp"
+
+namespace millsound::drum {
+
+/// Engine configuration for a scene: materials, dt, skin, domain (periodic along the drum axis z), the
+/// cylinder shell (axis z through the origin, gravity −y) with lifters, or the plate (plane y = 0) of
+/// plate_impact. record_events switches on the wall-contact onset/end events (recording window only).
+kernels::EngineConfig engine_config(const Scene& scene, bool record_events);
+
+/// Initial positions for the filling: the lowest `count` sites of a loose lattice (spacing 1.03 d_max in x, y;
+/// axial layers ≥ d_max apart, alternate layers offset by half a cell, as the LIGGGHTS anchor) inside the
+/// shell (and clear of lifters), with a seeded jitter of ±0.008 d that keeps every pair apart. Sizes of a
+/// polydisperse scene are assigned to sites by a seeded shuffle of the class counts.
+/// Throws SceneError when the lattice cannot hold `count` balls (fill level too high for the drum).
+std::vector<kernels::ParticleInit> fill_sites(const Scene& scene, std::int64_t count);
+
+/// Area of the circular segment of a circle of radius R below the horizontal line y = h (centre at 0):
+/// R² acos(h/R) − h √(R² − h²).
+double segment_area_below(double radius_m, double height_m);
+
+/// Filling level of a settled bed: the free surface h is the median, over the central bins (|x| < 0.7 half
+/// chord) of width d along x, of the highest ball top (y + r) in each bin; FL = segment area below h / πR².
+double measure_fill_level(const kernels::ParticleView& particles, double drum_radius_m);
+
+/// Mean angular velocity of the bed about the drum axis, Σ m (x v_y − y v_x) / Σ m (x² + y²) [rad/s].
+double bed_angular_velocity(const kernels::ParticleView& particles);
+
+/// Froude number Ω² R / g of the drum.
+double froude_number(double omega_rad_s, double drum_radius_m, double gravity_m_s2 = 9.81);
+
+/// Angular speed for rpm: Ω = 2π N / 60.
+double omega_from_rpm(double rpm);
+
+/// Writes the particles as a VTK PolyData file (.vtp, ASCII): id, radius, velocity, speed (ParaView).
+void write_vtp(const std::filesystem::path& file, const kernels::ParticleView& particles, double time_s);
+
+}  // namespace millsound::drum

@@ -1,0 +1,222 @@
+// Drum geometry for the run driver: engine config, filling lattice, fill-level measurement, flow regime, VTK.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <numbers>
+#include <random>
+
+#include "millsound/drum/output.hpp"
+#include "millsound/drum/simulation.hpp"
+#include "millsound/kernels/laws.hpp"
+
+namespace millsound::drum {
+
+namespace {
+kernels::Material to_kernels(const Material& m, double density) {
+  kernels::Material k;
+  k.youngs_modulus_pa = m.youngs_modulus_pa;
+  k.poisson_ratio = m.poisson_ratio;
+  k.density_kg_m3 = density;
+  k.restitution = m.restitution;
+  k.friction = m.friction;
+  k.rolling_friction = m.rolling_friction;
+  if (m.normal_damping_coefficient > 0.0) k.normal_damping_coefficient = m.normal_damping_coefficient;
+  return k;
+}
+
+double max_diameter(const Scene& s) {
+  const auto& d = s.particles.size_distribution.diameters_m;
+  return d.empty() ? s.particles.diameter_m : *std::max_element(d.begin(), d.end());
+}
+}  // namespace
+
+kernels::EngineConfig engine_config(const Scene& s, bool record_events) {
+  kernels::EngineConfig c;
+  c.particle_material = to_kernels(s.particles.material, s.particles.density_kg_m3);
+  c.wall_material = to_kernels(s.wall, s.particles.density_kg_m3);
+  c.polydisperse = !s.particles.size_distribution.diameters_m.empty();
+  c.particle_radius_m = 0.5 * (c.polydisperse ? max_diameter(s) : s.particles.diameter_m);
+  c.gravity_m_s2 = {0.0, -9.81, 0.0};
+  c.dt_s = s.time.dt_s;
+  c.skin_m = s.time.skin_m;
+  c.record_wall_events = record_events;
+  const double d = max_diameter(s);
+  if (s.kind == "plate_impact") {
+    // a box around the ball; the plate is the plane y = 0 with the ball above it
+    c.domain.lo = {-20.0 * d, -2.0 * d, -20.0 * d};
+    c.domain.hi = {20.0 * d, 40.0 * d, 20.0 * d};
+    c.planes.push_back(kernels::PlaneWall{{0.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 0.0}});
+    c.max_impact_speed_m_s = s.plate.impact_speed_mps;
+    return c;
+  }
+  const double radius = 0.5 * s.drum.diameter_m;
+  const double margin = 2.0 * d;
+  c.domain.lo = {-radius - margin, -radius - margin, 0.0};
+  c.domain.hi = {radius + margin, radius + margin, s.drum.length_m};
+  c.domain.periodic = {false, false, true};
+  kernels::CylinderWall cyl;
+  cyl.radius_m = radius;
+  cyl.lifters.count = s.drum.lifters.count;
+  cyl.lifters.height_m = s.drum.lifters.height_m;
+  cyl.lifters.width_m = s.drum.lifters.width_m;
+  c.cylinder = cyl;
+  return c;
+}
+
+std::vector<kernels::ParticleInit> fill_sites(const Scene& s, std::int64_t count) {
+  const double d = max_diameter(s);
+  const double radius = 0.5 * s.drum.diameter_m;
+  const double spacing = 1.03 * d;  // in-plane lattice spacing (anchor)
+  // axial layers at least d apart, evenly spaced over the periodic length
+  const int layers = std::max(1, static_cast<int>(std::floor(s.drum.length_m / d)));
+  const double dz = s.drum.length_m / layers;
+  // sites must keep the ball inside the shell, clear of lifter bars (their tops reach R − height)
+  const double r_max = radius - 0.6 * d - (s.drum.lifters.count > 0 ? s.drum.lifters.height_m : 0.0);
+  const int m = static_cast<int>(radius / spacing) + 2;
+  struct Site {
+    double y, x, z;
+  };
+  std::vector<Site> sites;
+  for (int k = 0; k < layers; ++k) {
+    const double z = (k + 0.5) * dz;
+    const double off = (k % 2) ? 0.5 * spacing : 0.0;
+    for (int i = -m; i <= m; ++i)
+      for (int j = -m; j <= m; ++j) {
+        const double x = i * spacing + off, y = j * spacing + off;
+        if (std::hypot(x, y) <= r_max) sites.push_back({y, x, z});
+      }
+  }
+  // lowest sites first (ties: x, then z) — a bed growing from the drum bottom
+  std::sort(sites.begin(), sites.end(), [](const Site& a, const Site& b) {
+    if (a.y != b.y) return a.y < b.y;
+    if (a.x != b.x) return a.x < b.x;
+    return a.z < b.z;
+  });
+  if (static_cast<std::int64_t>(sites.size()) < count)
+    throw SceneError("drum.fill_level: " + std::to_string(count) + " balls do not fit the filling lattice (" +
+                     std::to_string(sites.size()) + " sites inside the shell); lower drum.fill_level or enlarge the drum");
+  std::mt19937_64 rng(s.seed);
+  // jitter in [−0.008, 0.008] d per axis: the lattice gap 0.03 d leaves every pair at least 0.007 d apart
+  auto jitter = [&] { return (static_cast<double>(rng() >> 11) * 0x1.0p-53 * 2.0 - 1.0) * 0.008 * d; };
+  std::vector<double> radii(static_cast<std::size_t>(count), 0.0);
+  const auto& sd = s.particles.size_distribution;
+  if (!sd.diameters_m.empty()) {
+    std::vector<double> n(sd.fractions);
+    if (sd.basis == "mass")
+      for (std::size_t i = 0; i < n.size(); ++i) n[i] /= std::pow(sd.diameters_m[i], 3);
+    double sum = 0.0;
+    for (double x : n) sum += x;
+    std::size_t at = 0;
+    double cumulative = 0.0;
+    for (std::size_t c = 0; c < n.size(); ++c) {
+      cumulative += n[c] / sum;
+      const auto end = c + 1 == n.size() ? radii.size()
+                                         : std::min(radii.size(), static_cast<std::size_t>(std::llround(cumulative * count)));
+      for (; at < end; ++at) radii[at] = 0.5 * sd.diameters_m[c];
+    }
+    std::shuffle(radii.begin(), radii.end(), rng);
+  }
+  std::vector<kernels::ParticleInit> out(static_cast<std::size_t>(count));
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    out[i].position_m = {sites[i].x + jitter(), sites[i].y + jitter(), sites[i].z};
+    out[i].radius_m = radii[i];
+  }
+  return out;
+}
+
+double segment_area_below(double radius_m, double h) {
+  h = std::clamp(h, -radius_m, radius_m);
+  return radius_m * radius_m * std::acos(h / radius_m) - h * std::sqrt(radius_m * radius_m - h * h);
+}
+
+namespace {
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+}  // namespace
+
+double measure_fill_level(const kernels::ParticleView& p, double drum_radius_m) {
+  if (p.size() == 0) return 0.0;
+  double d = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) d = std::max(d, 2.0 * p.radius(static_cast<kernels::ParticleIndex>(i)));
+  const int bins = static_cast<int>(std::ceil(2.0 * drum_radius_m / d));
+  std::vector<double> top(static_cast<std::size_t>(bins), -2.0 * drum_radius_m);
+  std::vector<int> filled(static_cast<std::size_t>(bins), 0);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const auto k = std::clamp(static_cast<int>((p.x[i] + drum_radius_m) / d), 0, bins - 1);
+    top[static_cast<std::size_t>(k)] = std::max(top[static_cast<std::size_t>(k)], p.y[i] + p.radius(static_cast<kernels::ParticleIndex>(i)));
+    filled[static_cast<std::size_t>(k)] = 1;
+  }
+  auto surface = [&](double half_width) {
+    std::vector<double> v;
+    for (int k = 0; k < bins; ++k) {
+      const double xc = -drum_radius_m + (k + 0.5) * d;
+      if (filled[static_cast<std::size_t>(k)] && std::fabs(xc) < half_width) v.push_back(top[static_cast<std::size_t>(k)]);
+    }
+    return median(v);
+  };
+  double h = surface(drum_radius_m);
+  const double half_chord = std::sqrt(std::max(0.0, drum_radius_m * drum_radius_m - h * h));
+  h = surface(0.7 * half_chord);
+  return segment_area_below(drum_radius_m, h) / (std::numbers::pi * drum_radius_m * drum_radius_m);
+}
+
+double bed_angular_velocity(const kernels::ParticleView& p) {
+  double num = 0.0, den = 0.0;  // fixed-order sums (deterministic)
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double m = p.mass(static_cast<kernels::ParticleIndex>(i));
+    num += m * (p.x[i] * p.vy[i] - p.y[i] * p.vx[i]);
+    den += m * (p.x[i] * p.x[i] + p.y[i] * p.y[i]);
+  }
+  return den > 0.0 ? num / den : 0.0;
+}
+
+double froude_number(double omega, double radius, double g) { return omega * omega * radius / g; }
+
+double omega_from_rpm(double rpm) { return 2.0 * std::numbers::pi * rpm / 60.0; }
+
+void write_vtp(const std::filesystem::path& file, const kernels::ParticleView& p, double time_s) {
+  std::string s;
+  s.reserve(p.size() * 160 + 1024);
+  char buf[512];
+  const std::size_t n = p.size();
+  std::snprintf(buf, sizeof buf,
+                "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+                "<PolyData>\n<FieldData><DataArray type=\"Float64\" Name=\"TIME\" NumberOfTuples=\"1\" format=\"ascii\">%.9g</DataArray></FieldData>\n"
+                "<Piece NumberOfPoints=\"%zu\" NumberOfVerts=\"%zu\">\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
+                time_s, n, n);
+  s += buf;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::snprintf(buf, sizeof buf, "%.9g %.9g %.9g\n", p.x[i], p.y[i], p.z[i]);
+    s += buf;
+  }
+  s += "</DataArray>\n</Points>\n<Verts>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) s += std::to_string(i) + "\n";
+  s += "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) s += std::to_string(i + 1) + "\n";
+  s += "</DataArray>\n</Verts>\n<PointData Scalars=\"speed\">\n<DataArray type=\"Int64\" Name=\"id\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) s += std::to_string(p.id[i]) + "\n";
+  s += "</DataArray>\n<DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) {
+    std::snprintf(buf, sizeof buf, "%.9g\n", p.radius(static_cast<kernels::ParticleIndex>(i)));
+    s += buf;
+  }
+  s += "</DataArray>\n<DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) {
+    std::snprintf(buf, sizeof buf, "%.9g %.9g %.9g\n", p.vx[i], p.vy[i], p.vz[i]);
+    s += buf;
+  }
+  s += "</DataArray>\n<DataArray type=\"Float64\" Name=\"speed\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) {
+    std::snprintf(buf, sizeof buf, "%.9g\n", std::sqrt(p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]));
+    s += buf;
+  }
+  s += "</DataArray>\n</PointData>\n</Piece>\n</PolyData>\n</VTKFile>\n";
+  write_text_file(file, s);
+}
+
+}  // namespace millsound::drum

@@ -1,0 +1,578 @@
+// millsound::run / resume: the production run of a scene (fill → settle → rotate → steady state → record, or
+// the single plate impact), its outputs, checkpoints and the acoustics hand-off.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <optional>
+#include <sstream>
+
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include "millsound/acoustics/pipeline.hpp"
+#include "millsound/drum/api.hpp"
+#include "millsound/drum/impacts.hpp"
+#include "millsound/drum/output.hpp"
+#include "millsound/drum/simulation.hpp"
+#include "millsound/kernels/laws.hpp"
+
+namespace millsound {
+
+Interrupted::Interrupted(const std::filesystem::path& d, double simulated_s)
+    : std::runtime_error("interrupted at t = " + std::to_string(simulated_s) + " s simulated; checkpoint written to " +
+                         d.string() + "; continue with: millsound run --resume " + d.string()),
+      dir(d) {}
+
+acoustics::AcousticsConfig acoustics_config(const drum::Scene& s, double omega_rad_s, double drum_angle0_rad) {
+  acoustics::AcousticsConfig c;
+  c.modes.clear();
+  for (const auto& m : s.acoustics.modes) c.modes.push_back({m.f_hz, m.amplitude_pa, m.phase_rad, m.beta_per_s});
+  c.alpha_per_m = std::numbers::ln2 / s.acoustics.halving_distance_m;  // δ(x) = exp(−αx) halves every halving distance
+  c.amplitude_law = acoustics::parse_amplitude_law(s.acoustics.amplitude_law);
+  c.body.radius_m = 0.5 * s.particles.diameter_m;
+  c.body.density_kg_m3 = s.particles.density_kg_m3;
+  c.body.youngs_modulus_pa = s.particles.material.youngs_modulus_pa;
+  c.body.poisson_ratio = s.particles.material.poisson_ratio;
+  c.body.wall_youngs_modulus_pa = s.wall.youngs_modulus_pa;
+  c.body.wall_poisson_ratio = s.wall.poisson_ratio;
+  const bool plate = s.kind == "plate_impact";
+  c.body.wall_radius_m = plate ? 0.0 : 0.5 * s.drum.diameter_m;
+  for (const auto& sp : s.acoustics.sensors) {
+    acoustics::Sensor a;
+    a.name = sp.name;
+    a.mount = acoustics::parse_sensor_mount(plate ? std::string("plate") : sp.mount);
+    a.theta_rad = sp.theta_rad;
+    a.axial_m = sp.axial_m;
+    a.x_m = sp.distance_m;  // plate: sensors along +x from the impact point at the origin
+    a.y_m = 0.0;
+    c.sensors.push_back(a);
+  }
+  c.geometry.kind = plate ? acoustics::GeometryKind::plate : acoustics::GeometryKind::shell;
+  c.geometry.radius_m = 0.5 * s.drum.diameter_m;
+  c.geometry.length_m = plate ? 0.0 : s.drum.length_m;
+  c.geometry.drum_angle0_rad = drum_angle0_rad;
+  c.geometry.omega_rad_per_s = omega_rad_s;
+  c.delta_threshold = s.acoustics.min_attenuation;
+  c.sample_rate_hz = s.acoustics.sample_rate_hz;
+  c.method = acoustics::parse_synthesis_method(s.acoustics.method);
+  c.direct_window_s = s.acoustics.window_s;
+  if (!s.acoustics.response_file.empty()) {
+    std::filesystem::path p = s.acoustics.response_file;
+    if (p.is_relative() && !s.source.empty()) p = std::filesystem::path(s.source).parent_path() / p;
+    c.response_path = p;
+  }
+  c.spectrum.window = acoustics::parse_spectrum_window(s.acoustics.spectrum_window);
+  c.spectrum.welch_segments = s.acoustics.welch_segments;
+  c.spectrum.peak_band_hz = s.acoustics.peak_band_hz;
+  c.spectrum.top_k = s.acoustics.top_k;
+  c.counted_only = s.acoustics.counted_only;
+  return c;
+}
+
+namespace {
+
+/// The plate lies in the lab x–z plane (normal +y, gravity −y); acoustics measures plate distances in its
+/// x–y plane, so the impact point's z becomes acoustics' y.
+acoustics::ImpactList plate_to_acoustics(const acoustics::ImpactList& in) {
+  acoustics::ImpactList out = in;
+  out.y_m = in.z_m;
+  out.z_m = in.y_m;
+  return out;
+}
+
+}  // namespace
+
+nlohmann::json synthesise(const acoustics::ImpactList& impacts, const drum::Scene& scene, const std::filesystem::path& out_dir) {
+  drum::StagedDirectory dir(out_dir);
+  acoustics::AcousticsConfig cfg = acoustics_config(scene);
+  if (cfg.sensors.empty())
+    throw drum::SceneError((scene.source.empty() ? std::string("scene") : scene.source) +
+                           ": acoustics.sensors: the scene has no sensors; add one, e.g. --set 'acoustics.sensors=[{theta_rad=-1.5708}]'");
+  const nlohmann::json summary = acoustics::synthesise_to_directory(
+      scene.kind == "plate_impact" ? plate_to_acoustics(impacts) : impacts, cfg, dir.path());
+  nlohmann::json out = summary;
+  out["scene"] = drum::scene_to_json(scene);
+  drum::write_text_file(dir.path() / "summary.json", out.dump(2) + "\n");
+  dir.commit();
+  return out;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+enum Phase : int { kSettle = 0, kRotate = 1, kRecord = 2, kDone = 3 };
+const char* const kPhaseNames[] = {"settle", "rotate", "record", "done"};
+
+/// Everything besides the engine that a checkpoint must restore for a bitwise identical continuation.
+struct DriverState {
+  int phase = kSettle;
+  std::uint64_t phase_steps[3] = {0, 0, 0};
+  double phase_wall_s[3] = {0.0, 0.0, 0.0};
+  double fill_wall_s = 0.0;
+  std::int64_t particles = 0;
+  double fill_level = 0.0;                 // achieved, measured after settling
+  std::uint64_t rotate_steps_target = 0;   // fixed steady state: steps of rotation before recording
+  // auto steady state: window means of KE and power
+  double win_ke = 0.0, win_power = 0.0;
+  std::uint64_t win_samples = 0;
+  std::uint64_t win_start_step = 0;
+  double prev_ke = 0.0, prev_power = 0.0;
+  bool have_prev = false;
+  double steady_at_s = 0.0;                // rotation time when the steady state was declared
+  double record_start_s = 0.0;
+  double record_angle0_rad = 0.0;          // drum angle at t = 0 extrapolated from the recording start
+  // recording-window means
+  double rec_ke = 0.0, rec_torque = 0.0, rec_power = 0.0, rec_bed_omega = 0.0;
+  std::uint64_t rec_samples = 0;
+  std::vector<std::array<double, 7>> monitors;  // t, KE, torque, power, impacts, onsets, omega
+
+  nlohmann::json to_json() const {
+    nlohmann::json j;
+    j["phase"] = phase;
+    j["phase_steps"] = std::vector<std::uint64_t>(std::begin(phase_steps), std::end(phase_steps));
+    j["phase_wall_s"] = std::vector<double>(std::begin(phase_wall_s), std::end(phase_wall_s));
+    j["fill_wall_s"] = fill_wall_s;
+    j["particles"] = particles;
+    j["fill_level"] = fill_level;
+    j["rotate_steps_target"] = rotate_steps_target;
+    j["win"] = {win_ke, win_power, prev_ke, prev_power, steady_at_s, record_start_s, record_angle0_rad};
+    j["win_samples"] = win_samples;
+    j["win_start_step"] = win_start_step;
+    j["have_prev"] = have_prev;
+    j["rec"] = {rec_ke, rec_torque, rec_power, rec_bed_omega};
+    j["rec_samples"] = rec_samples;
+    j["monitors"] = monitors;
+    return j;
+  }
+  void from_json(const nlohmann::json& j) {
+    phase = j.at("phase");
+    for (int i = 0; i < 3; ++i) phase_steps[i] = j.at("phase_steps").at(i), phase_wall_s[i] = j.at("phase_wall_s").at(i);
+    fill_wall_s = j.at("fill_wall_s");
+    particles = j.at("particles");
+    fill_level = j.at("fill_level");
+    rotate_steps_target = j.at("rotate_steps_target");
+    const auto& w = j.at("win");
+    win_ke = w.at(0), win_power = w.at(1), prev_ke = w.at(2), prev_power = w.at(3), steady_at_s = w.at(4),
+    record_start_s = w.at(5), record_angle0_rad = w.at(6);
+    win_samples = j.at("win_samples");
+    win_start_step = j.at("win_start_step");
+    have_prev = j.at("have_prev");
+    const auto& r = j.at("rec");
+    rec_ke = r.at(0), rec_torque = r.at(1), rec_power = r.at(2), rec_bed_omega = r.at(3);
+    rec_samples = j.at("rec_samples");
+    j.at("monitors").get_to(monitors);
+  }
+};
+
+std::string monitors_csv(const DriverState& st) {
+  std::string s = "t_s,kinetic_energy_J,torque_N_m,power_W,impacts,onsets,omega_rad_s\n";
+  char buf[256];
+  for (const auto& r : st.monitors) {
+    std::snprintf(buf, sizeof buf, "%.17g,%.17g,%.17g,%.17g,%.0f,%.0f,%.17g\n", r[0], r[1], r[2], r[3], r[4], r[5], r[6]);
+    s += buf;
+  }
+  return s;
+}
+
+class Driver {
+ public:
+  Driver(const drum::Scene& scene, const RunOptions& opt) : s_(scene), opt_(opt) {
+    dt_ = s_.time.dt_s;
+    omega_target_ = omega_from_rpm_(s_.drum.rpm);
+    settle_steps_ = steps_for(s_.time.settle_s);
+    record_steps_ = steps_for(s_.time.record_s);
+    ramp_steps_ = steps_for(s_.drum.ramp_s);
+    monitor_every_ = static_cast<std::uint64_t>(s_.output.monitors_every);
+    window_steps_ = std::max<std::uint64_t>(1, steps_for(s_.time.steady_window_s));
+    max_rotate_steps_ = steps_for(s_.time.max_s);
+  }
+
+  nlohmann::json run_fresh(drum::StagedDirectory& out) {
+    const auto t0 = Clock::now();
+    engine_.emplace(drum::engine_config(s_, false));
+    const std::int64_t n = drum::fill_particle_count(s_);
+    const auto sites = drum::fill_sites(s_, n);
+    engine_->add_particles(sites);
+    st_.particles = n;
+    st_.fill_wall_s = seconds_since(t0);
+    return drive(out);
+  }
+
+  nlohmann::json run_resumed(drum::StagedDirectory& out, const std::filesystem::path& ckpt) {
+    resumed_ = true;
+    nlohmann::json j = nlohmann::json::parse(std::ifstream(ckpt / "state.json"));
+    st_.from_json(j);
+    const bool events = st_.phase == kRecord && s_.impacts.enabled;
+    engine_.emplace(drum::engine_config(s_, events));
+    std::ifstream in(ckpt / "engine.bin", std::ios::binary);
+    if (!in) throw std::runtime_error((ckpt / "engine.bin").string() + ": cannot open the checkpoint's engine state");
+    engine_->load(in);
+    if (events) {
+      recorder_.emplace(s_.impacts.min_normal_velocity_mps, s_.drum.length_m);
+      recorder_->load(j.at("recorder"));
+    }
+    const auto snaps = ckpt.parent_path() / "snapshots";
+    if (std::filesystem::exists(snaps)) std::filesystem::copy(snaps, out.path() / "snapshots", std::filesystem::copy_options::recursive);
+    return drive(out);
+  }
+
+ private:
+  static double omega_from_rpm_(double rpm) { return drum::omega_from_rpm(rpm); }
+  std::uint64_t steps_for(double seconds) const { return static_cast<std::uint64_t>(std::llround(seconds / dt_)); }
+
+  double omega_at(std::uint64_t rotate_step) const {
+    if (ramp_steps_ == 0 || rotate_step >= ramp_steps_) return omega_target_;
+    return omega_target_ * static_cast<double>(rotate_step) / static_cast<double>(ramp_steps_);
+  }
+
+  double estimated_total_s() const {
+    double rot = s_.time.steady == "fixed" ? s_.time.steady_s
+                                           : std::max(s_.drum.ramp_s + 2.0 * s_.time.steady_window_s,
+                                                      static_cast<double>(st_.phase_steps[kRotate]) * dt_ + s_.time.steady_window_s);
+    if (st_.phase > kRotate) rot = static_cast<double>(st_.phase_steps[kRotate]) * dt_;
+    return s_.time.settle_s + rot + s_.time.record_s;
+  }
+
+  void sample_monitors() {
+    const kernels::Monitors m = engine_->monitors();
+    const double ke = m.translational_kinetic_energy_j + m.rotational_kinetic_energy_j;
+    const double omega = engine_->cylinder_angular_velocity();
+    const double power = -m.cylinder_torque_n_m * omega;  // power drawn by the drive = −T Ω (torque of the bed on the shell)
+    const double impacts = recorder_ ? static_cast<double>(std::count(recorder_->impacts().counted.begin(), recorder_->impacts().counted.end(), 1)) : 0.0;
+    const double onsets = recorder_ ? static_cast<double>(recorder_->impacts().size()) : 0.0;
+    st_.monitors.push_back({engine_->time_s(), ke, m.cylinder_torque_n_m, power, impacts, onsets, omega});
+    if (st_.phase == kRotate && s_.time.steady == "auto" && st_.phase_steps[kRotate] > ramp_steps_) {
+      st_.win_ke += ke, st_.win_power += power, ++st_.win_samples;
+    }
+    if (st_.phase == kRecord) {
+      st_.rec_ke += ke, st_.rec_torque += m.cylinder_torque_n_m, st_.rec_power += power;
+      st_.rec_bed_omega += drum::bed_angular_velocity(engine_->particles());
+      ++st_.rec_samples;
+    }
+  }
+
+  /// Auto steady state at the end of each window: KE and power window means within tolerance of the last.
+  bool steady_window_closed() {
+    const std::uint64_t rs = st_.phase_steps[kRotate];
+    if (rs <= ramp_steps_ || rs - std::max(ramp_steps_, st_.win_start_step) < window_steps_) return false;
+    const double ke = st_.win_samples ? st_.win_ke / static_cast<double>(st_.win_samples) : 0.0;
+    const double power = st_.win_samples ? st_.win_power / static_cast<double>(st_.win_samples) : 0.0;
+    bool steady = false;
+    if (st_.have_prev) {
+      const double tol = s_.time.steady_tolerance;
+      const double dke = std::fabs(ke - st_.prev_ke) / std::max(std::fabs(ke), 1e-300);
+      const double dp = std::fabs(power - st_.prev_power) / std::max(std::fabs(power), 1e-300);
+      steady = dke < tol && dp < tol;
+    }
+    st_.prev_ke = ke, st_.prev_power = power, st_.have_prev = true;
+    st_.win_ke = st_.win_power = 0.0, st_.win_samples = 0, st_.win_start_step = rs;
+    return steady;
+  }
+
+  void checkpoint(drum::StagedDirectory& out) {
+    const auto ck = out.path() / "checkpoint";
+    std::filesystem::create_directories(ck);
+    {
+      std::ofstream bin(ck / "engine.bin", std::ios::binary);
+      engine_->save(bin);
+      if (!bin) throw std::runtime_error((ck / "engine.bin").string() + ": writing the checkpoint failed (disk full?)");
+    }
+    nlohmann::json j = st_.to_json();
+    if (recorder_) recorder_->save(j["recorder"]);
+    drum::write_text_file(ck / "state.json", j.dump());
+    drum::write_text_file(ck / "scene.toml", drum::scene_to_toml(s_));
+    out.commit();
+    throw Interrupted(out.target(), engine_->time_s());
+  }
+
+  void progress(double wall0_s, Clock::time_point t0, const char* phase) {
+    if (!opt_.on_progress) return;
+    const double now = seconds_since(t0);
+    if (now - last_progress_s_ < 0.1) return;
+    last_progress_s_ = now;
+    Progress p;
+    p.phase = phase;
+    p.simulated_s = engine_->time_s();
+    p.target_s = estimated_total_s();
+    p.wall_s = wall0_s + now;
+    double steps = 0.0, wall = 0.0;
+    for (int i = 0; i < 3; ++i) steps += static_cast<double>(st_.phase_steps[i]), wall += st_.phase_wall_s[i];
+    p.particle_steps_per_s = wall > 0.0 ? steps * static_cast<double>(st_.particles) / wall : 0.0;
+    opt_.on_progress(p);
+  }
+
+  /// Steps the engine in chunks that end on monitor, snapshot and phase boundaries (absolute step numbers, so
+  /// a resumed run takes exactly the same chunks), checking the stop flag between chunks.
+  nlohmann::json drive(drum::StagedDirectory& out) {
+    const auto t0 = Clock::now();
+    double wall_before = 0.0;
+    for (double w : st_.phase_wall_s) wall_before += w;
+    const std::uint64_t vtk_every = static_cast<std::uint64_t>(s_.output.vtk_every);
+    if (vtk_every) std::filesystem::create_directories(out.path() / "snapshots");
+    while (st_.phase != kDone) {
+      const int ph = st_.phase;
+      const std::uint64_t phase_len = ph == kSettle ? settle_steps_
+                                      : ph == kRecord ? record_steps_
+                                      : (s_.time.steady == "fixed" ? steps_for(s_.time.steady_s) : max_rotate_steps_);
+      if (st_.phase_steps[ph] >= phase_len) {
+        if (ph == kRotate && s_.time.steady == "auto")
+          throw NumericalFailure("no steady state after " + std::to_string(s_.time.max_s) +
+                                 " s of rotation (KE and power still change by more than time.steady_tolerance = " +
+                                 std::to_string(s_.time.steady_tolerance) + " between windows); raise time.max_s or time.steady_tolerance, or use time.steady = \"fixed\"");
+        advance_phase();
+        continue;
+      }
+      const std::uint64_t abs = engine_->step_count();
+      std::uint64_t chunk = std::min(phase_len - st_.phase_steps[ph], monitor_every_ - abs % monitor_every_);
+      if (vtk_every) chunk = std::min(chunk, vtk_every - abs % vtk_every);
+      if (ph == kRotate && st_.phase_steps[kRotate] < ramp_steps_) chunk = std::min<std::uint64_t>(chunk, 10);
+      if (ph == kRotate) engine_->set_cylinder_angular_velocity(omega_at(st_.phase_steps[kRotate]));
+      const auto c0 = Clock::now();
+      try {
+        engine_->step(chunk);
+      } catch (const kernels::NumericalError& e) {
+        throw NumericalFailure(std::string("numerical failure in the ") + kPhaseNames[ph] + " phase at t = " +
+                               std::to_string(engine_->time_s()) + " s: " + e.what());
+      }
+      st_.phase_wall_s[ph] += seconds_since(c0);
+      st_.phase_steps[ph] += chunk;
+      if (recorder_) recorder_->observe(*engine_);
+      const std::uint64_t now = engine_->step_count();
+      if (now % monitor_every_ == 0) sample_monitors();
+      if (vtk_every && now % vtk_every == 0) {
+        char name[64];
+        std::snprintf(name, sizeof name, "step_%010llu.vtp", static_cast<unsigned long long>(now));
+        drum::write_vtp(out.path() / "snapshots" / name, engine_->particles(), engine_->time_s());
+      }
+      if (ph == kRotate && s_.time.steady == "auto" && now % monitor_every_ == 0 && steady_window_closed()) {
+        st_.steady_at_s = static_cast<double>(st_.phase_steps[kRotate]) * dt_;
+        advance_phase();
+      }
+      progress(wall_before, t0, kPhaseNames[ph]);
+      if ((opt_.stop && opt_.stop->load()) || (opt_.checkpoint_at_step && now >= opt_.checkpoint_at_step && !resumed_))
+        checkpoint(out);
+    }
+    return finish(out);
+  }
+
+  void advance_phase() {
+    if (st_.phase == kSettle) {
+      st_.fill_level = drum::measure_fill_level(engine_->particles(), 0.5 * s_.drum.diameter_m);
+      st_.phase = kRotate;
+    } else if (st_.phase == kRotate) {
+      if (s_.time.steady == "fixed") st_.steady_at_s = static_cast<double>(st_.phase_steps[kRotate]) * dt_;
+      engine_->set_cylinder_angular_velocity(omega_target_);
+      st_.record_start_s = engine_->time_s();
+      st_.record_angle0_rad = engine_->cylinder_angle_rad() - omega_target_ * engine_->time_s();
+      if (s_.impacts.enabled) switch_to_recording();
+      st_.phase = kRecord;
+    } else if (st_.phase == kRecord) {
+      st_.phase = kDone;
+    }
+  }
+
+  /// The engine collects wall events only in the recording window: the state moves into an engine built
+  /// with record_wall_events (save/load is bitwise), so the steps before pay nothing for recording.
+  void switch_to_recording() {
+    std::stringstream state;
+    engine_->save(state);
+    kernels::Engine recording(drum::engine_config(s_, true));
+    recording.load(state);
+    engine_.emplace(std::move(recording));
+    recorder_.emplace(s_.impacts.min_normal_velocity_mps, s_.drum.length_m);
+  }
+
+  nlohmann::json finish(drum::StagedDirectory& out) {
+    nlohmann::json j;
+    const acoustics::ImpactList empty;
+    const acoustics::ImpactList& impacts = recorder_ ? recorder_->impacts() : empty;
+    j["name"] = s_.name;
+    j["kind"] = s_.kind;
+    j["particles"] = st_.particles;
+    j["fill_level"] = st_.fill_level;
+    j["fill_level_requested"] = s_.drum.fill_level;
+    j["rpm"] = s_.drum.rpm;
+    j["dt_s"] = dt_;
+    std::uint64_t steps = 0;
+    double wall = st_.fill_wall_s;
+    nlohmann::json phases = nlohmann::json::array();
+    phases.push_back({{"name", "fill"}, {"steps", 0}, {"wall_s", st_.fill_wall_s}, {"particle_steps_per_s", 0.0}});
+    double step_wall = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      steps += st_.phase_steps[i];
+      wall += st_.phase_wall_s[i];
+      step_wall += st_.phase_wall_s[i];
+      const double ps = static_cast<double>(st_.phase_steps[i]) * static_cast<double>(st_.particles);
+      phases.push_back({{"name", kPhaseNames[i]}, {"steps", st_.phase_steps[i]}, {"wall_s", st_.phase_wall_s[i]},
+                        {"particle_steps_per_s", st_.phase_wall_s[i] > 0.0 ? ps / st_.phase_wall_s[i] : 0.0}});
+    }
+    j["steps"] = steps;
+    j["simulated_s"] = engine_->time_s();
+    j["wall_s"] = wall;
+    j["particle_steps_per_s"] = step_wall > 0.0 ? static_cast<double>(steps) * static_cast<double>(st_.particles) / step_wall : 0.0;
+    j["threads"] = threads_;
+    j["phases"] = phases;
+    const double n = st_.rec_samples ? static_cast<double>(st_.rec_samples) : 1.0;
+    j["power_W"] = st_.rec_power / n;
+    j["torque_N_m"] = st_.rec_torque / n;
+    j["kinetic_energy_J"] = st_.rec_ke / n;
+    const double radius = 0.5 * s_.drum.diameter_m;
+    const double fr = drum::froude_number(omega_target_, radius);
+    j["froude"] = fr;
+    j["critical_speed_fraction"] = std::sqrt(fr);  // Ω/Ω_c with Ω_c = √(g/R): centrifuging at 1
+    j["bed_angular_velocity_rad_s"] = st_.rec_bed_omega / n;
+    j["bed_rotation_ratio"] = omega_target_ > 0.0 ? st_.rec_bed_omega / n / omega_target_ : 0.0;
+    j["steady"] = {{"mode", s_.time.steady}, {"reached_after_s", st_.steady_at_s}};
+    j["record_start_s"] = st_.record_start_s;
+    j["record_s"] = static_cast<double>(record_steps_) * dt_;
+    j["impacts_enabled"] = s_.impacts.enabled;
+    j["min_normal_velocity_mps"] = s_.impacts.min_normal_velocity_mps;
+    const nlohmann::json stats = drum::impact_statistics(impacts, static_cast<double>(record_steps_) * dt_);
+    for (const auto& [k, v] : stats.items()) j[k] = v;
+    j["energy_distribution"] = drum::energy_distribution(impacts, true);
+    j["energy_distribution_all"] = drum::energy_distribution(impacts, false);
+    j["variant"] = engine_->variant_name();
+    j["bytes_per_particle"] = engine_->bytes_per_particle();
+    j["scene"] = drum::scene_to_json(s_);
+    // outputs
+    acoustics::write_impacts_csv(out.path() / "impacts.csv", impacts);
+    drum::write_text_file(out.path() / "monitors.csv", monitors_csv(st_));
+    if (s_.output.snapshots) drum::write_vtp(out.path() / "final.vtp", engine_->particles(), engine_->time_s());
+    if (s_.acoustics.enabled && !s_.acoustics.sensors.empty()) {
+      acoustics::AcousticsConfig cfg = acoustics_config(s_, omega_target_, st_.record_angle0_rad);
+      cfg.start_s = st_.record_start_s;
+      cfg.end_s = engine_->time_s();
+      j["acoustics"] = acoustics::synthesise_to_directory(impacts, cfg, out.path());
+    }
+    std::filesystem::remove_all(out.path() / "checkpoint");
+    drum::write_text_file(out.path() / "summary.json", j.dump(2) + "\n");
+    out.commit();
+    return j;
+  }
+
+ public:
+  int threads_ = 0;
+
+ private:
+  const drum::Scene& s_;
+  const RunOptions& opt_;
+  std::optional<kernels::Engine> engine_;
+  std::optional<drum::ImpactRecorder> recorder_;
+  DriverState st_;
+  double dt_ = 0.0, omega_target_ = 0.0;
+  std::uint64_t settle_steps_ = 0, record_steps_ = 0, ramp_steps_ = 0, monitor_every_ = 1, window_steps_ = 1,
+                max_rotate_steps_ = 0;
+  double last_progress_s_ = -1.0;
+  bool resumed_ = false;
+};
+
+/// The single-impact scene of paper section 2.2: one ball hits the plate y = 0 at impact_speed_mps.
+nlohmann::json run_plate(const drum::Scene& s, drum::StagedDirectory& out, int threads) {
+  const auto t0 = Clock::now();
+  const double g = 9.81;
+  const double r = 0.5 * s.particles.diameter_m;
+  const double v = s.plate.impact_speed_mps;
+  const double v_start2 = v * v - 2.0 * g * s.plate.gap_m;  // free fall over the gap adds 2 g gap to v²
+  if (v_start2 <= 0.0)
+    throw drum::SceneError(s.source + ": plate.gap_m: the ball would reach " + std::to_string(v) +
+                           " m/s only by falling; lower plate.gap_m below v²/2g = " + std::to_string(v * v / (2 * g)) + " m");
+  kernels::ParticleInit ball;
+  ball.position_m = {0.0, r + s.plate.gap_m, 0.0};
+  ball.velocity_m_s = {0.0, -std::sqrt(v_start2), 0.0};
+  kernels::Engine engine(drum::engine_config(s, true), std::span(&ball, 1));  // the impact is the measurement: always record
+  drum::ImpactRecorder rec(s.impacts.min_normal_velocity_mps, 0.0);
+  const kernels::Material pm = drum::engine_config(s, false).particle_material;
+  const kernels::Material wm = drum::engine_config(s, false).wall_material;
+  const double e_star = kernels::effective_modulus(pm, wm);
+  const double mass = kernels::sphere_mass(r, s.particles.density_kg_m3);
+  const double f_hertz = kernels::hertz_peak_force(e_star, r, mass, v);
+  const double t_hertz = kernels::hertz_contact_duration(e_star, r, mass, v);
+  const auto max_steps = static_cast<std::uint64_t>((s.plate.gap_m / v + 10.0 * t_hertz) / s.time.dt_s) + 10;
+  std::uint64_t steps = 0;
+  double rebound = 0.0, t_end = -1.0;
+  while (t_end < 0.0) {
+    if (steps >= max_steps)
+      throw NumericalFailure("plate_impact: the contact did not end within " + std::to_string(max_steps) + " steps (10 Hertz durations)");
+    engine.step(1);
+    ++steps;
+    rec.observe(engine);
+    if (!engine.wall_contact_ends().empty()) {
+      const auto& e = engine.wall_contact_ends().front();
+      t_end = e.t_onset_s + e.duration_s;
+      const auto p = engine.particles();
+      rebound = p.vy[0] + g * (engine.time_s() - t_end);  // back to the contact end against gravity
+    }
+  }
+  const auto after = static_cast<std::uint64_t>(std::llround(s.plate.after_s / s.time.dt_s));
+  engine.step(after);
+  steps += after;
+  const double wall = seconds_since(t0);
+  const auto& l = rec.impacts();
+  nlohmann::json j;
+  j["name"] = s.name;
+  j["kind"] = s.kind;
+  j["particles"] = 1;
+  j["dt_s"] = s.time.dt_s;
+  j["steps"] = steps;
+  j["simulated_s"] = engine.time_s();
+  j["wall_s"] = wall;
+  j["particle_steps_per_s"] = wall > 0.0 ? static_cast<double>(steps) / wall : 0.0;
+  j["threads"] = threads;
+  j["impacts"] = l.size();
+  j["impact_speed_mps"] = l.size() ? l.vn_mps[0] : 0.0;
+  j["peak_force_N"] = l.size() ? l.peak_force_N[0] : 0.0;
+  j["contact_duration_s"] = l.size() ? l.duration_s[0] : 0.0;
+  j["restitution"] = l.size() ? rebound / l.vn_mps[0] : 0.0;
+  j["energy_J"] = l.size() ? l.energy_J[0] : 0.0;
+  j["hertz"] = {{"peak_force_N", f_hertz}, {"contact_duration_s", t_hertz}, {"effective_modulus_pa", e_star}};
+  j["steps_per_contact"] = t_hertz / s.time.dt_s;
+  j["phases"] = nlohmann::json::array({{{"name", "impact"}, {"steps", steps}, {"wall_s", wall}, {"particle_steps_per_s", j["particle_steps_per_s"]}}});
+  j["scene"] = drum::scene_to_json(s);
+  acoustics::write_impacts_csv(out.path() / "impacts.csv", l);
+  if (s.acoustics.enabled && !s.acoustics.sensors.empty()) {
+    acoustics::AcousticsConfig cfg = acoustics_config(s);
+    j["acoustics"] = acoustics::synthesise_to_directory(plate_to_acoustics(l), cfg, out.path());
+  }
+  drum::write_text_file(out.path() / "summary.json", j.dump(2) + "\n");
+  out.commit();
+  return j;
+}
+
+int thread_count(int requested) { return requested > 0 ? requested : tbb::info::default_concurrency(); }
+
+}  // namespace
+
+nlohmann::json run(const drum::Scene& scene, const RunOptions& options) {
+  const int threads = thread_count(options.threads);
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+  drum::StagedDirectory out(options.out_dir);
+  try {
+    if (scene.kind == "plate_impact") return run_plate(scene, out, threads);
+    Driver d(scene, options);
+    d.threads_ = threads;
+    return d.run_fresh(out);
+  } catch (const std::invalid_argument& e) {
+    // the engine's config validation: the scene asked for something the engine refuses
+    throw drum::SceneError((scene.source.empty() ? std::string("scene") : scene.source) + ": " + e.what());
+  }
+}
+
+nlohmann::json resume(const RunOptions& options) {
+  const std::filesystem::path ck = options.out_dir / "checkpoint";
+  if (!std::filesystem::exists(ck / "state.json"))
+    throw drum::SceneError(options.out_dir.string() + ": no checkpoint here (expected " + (ck / "state.json").string() +
+                           "); --resume takes the output directory of an interrupted run");
+  const drum::Scene scene = drum::load_scene(ck / "scene.toml");
+  const int threads = thread_count(options.threads);
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+  drum::StagedDirectory out(options.out_dir, /*allow_existing=*/true);
+  Driver d(scene, options);
+  d.threads_ = threads;
+  return d.run_resumed(out, ck);
+}
+
+}  // namespace millsound

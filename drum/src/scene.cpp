@@ -1,0 +1,757 @@
+// Scene parsing and validation: one schema table (below) drives parsing, range checks, the resolved-key dump
+// (summary.json "scene"), the resolved TOML (checkpoints) and the key reference drum/SCENE_KEYS.md.
+#include "millsound/drum/scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <numbers>
+#include <sstream>
+#include <variant>
+
+#include <toml++/toml.h>
+
+#include "millsound/kernels/laws.hpp"
+
+namespace millsound::drum {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+enum class Kind { Float, Int, Bool, String, FloatArray };
+
+/// Allowed interval of a numeric key; open ends exclude the bound.
+struct Range {
+  double lo = -kInf, hi = kInf;
+  bool lo_open = false, hi_open = false;
+};
+Range closed(double lo, double hi) { return {lo, hi, false, false}; }
+Range positive(double hi = kInf) { return {0.0, hi, true, false}; }
+Range nonneg(double hi = kInf) { return {0.0, hi, false, false}; }
+Range open_range(double lo, double hi) { return {lo, hi, true, true}; }
+
+template <class G>
+using Member = std::variant<double G::*, int G::*, std::int64_t G::*, std::uint64_t G::*, bool G::*,
+                            std::string G::*, std::vector<double> G::*>;
+
+/// One scene key: its name inside its section, unit, allowed values, meaning and where it is stored.
+template <class G>
+struct Field {
+  const char* key;
+  Member<G> member;
+  const char* unit;
+  Range range;
+  std::vector<std::string> choices;  ///< allowed strings (empty: any)
+  const char* meaning;
+  const char* default_note = nullptr;  ///< documented default when it is derived, not a constant
+};
+
+template <class G>
+Kind field_kind(const Member<G>& m) {
+  switch (m.index()) {
+    case 0: return Kind::Float;
+    case 1: case 2: case 3: return Kind::Int;
+    case 4: return Kind::Bool;
+    case 5: return Kind::String;
+    default: return Kind::FloatArray;
+  }
+}
+
+std::string fmt_double(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  std::ostringstream os;
+  os.precision(15);
+  os << v;
+  std::string s = os.str();
+  return s;
+}
+
+std::string range_text(const std::string& key, const Range& r) {
+  std::string s;
+  if (std::isfinite(r.lo)) s += fmt_double(r.lo) + (r.lo_open ? " < " : " ≤ ");
+  s += key;
+  if (std::isfinite(r.hi)) s += (r.hi_open ? " < " : " ≤ ") + fmt_double(r.hi);
+  return s;
+}
+
+bool in_range(double v, const Range& r) {
+  if (!std::isfinite(v)) return false;
+  if (r.lo_open ? !(v > r.lo) : !(v >= r.lo)) return false;
+  if (r.hi_open ? !(v < r.hi) : !(v <= r.hi)) return false;
+  return true;
+}
+
+/// Where messages point: the file (line:column) or the --set override that gave a key.
+struct Context {
+  std::string origin;
+  std::map<std::string, std::string> overrides;  ///< full key -> "--set k=v"
+
+  std::string where(const toml::node& node, const std::string& full_key) const {
+    for (const auto& [k, text] : overrides)
+      if (full_key == k || full_key.rfind(k + ".", 0) == 0 || full_key.rfind(k + "[", 0) == 0)
+        return "command line '" + text + "'";
+    const auto& src = node.source();
+    std::string s = origin;
+    if (src.begin.line > 0) s += ":" + std::to_string(src.begin.line) + ":" + std::to_string(src.begin.column);
+    return s;
+  }
+};
+
+[[noreturn]] void fail(const Context& ctx, const toml::node& node, const std::string& full_key, const std::string& what) {
+  throw SceneError(ctx.where(node, full_key) + ": " + full_key + ": " + what);
+}
+
+const char* type_name(Kind k) {
+  switch (k) {
+    case Kind::Float: return "a number";
+    case Kind::Int: return "an integer";
+    case Kind::Bool: return "true or false";
+    case Kind::String: return "a string";
+    case Kind::FloatArray: return "an array of numbers";
+  }
+  return "?";
+}
+
+std::string node_text(const toml::node& n) {
+  std::ostringstream os;
+  n.visit([&](const auto& v) {
+    if constexpr (toml::is_table<decltype(v)>) os << "{table}";
+    else if constexpr (toml::is_array<decltype(v)>) os << "[array]";
+    else os << v;
+  });
+  return os.str();
+}
+
+std::string choices_text(const std::vector<std::string>& c) {
+  std::string s;
+  for (std::size_t i = 0; i < c.size(); ++i) s += (i ? " | " : "") + ("\"" + c[i] + "\"");
+  return s;
+}
+
+/// Reads one key into its member with type and range checks.
+template <class G>
+void read_field(const Field<G>& f, G& obj, const toml::node& node, const std::string& full, const Context& ctx) {
+  const Kind kind = field_kind(f.member);
+  auto bad_type = [&] {
+    fail(ctx, node, full, "expected " + std::string(type_name(kind)) + ", got " + node_text(node) +
+                              (f.range.lo > -kInf || f.range.hi < kInf ? " (allowed: " + range_text(f.key, f.range) + ")" : ""));
+  };
+  auto check_range = [&](double v) {
+    if (!in_range(v, f.range))
+      fail(ctx, node, full, "value " + fmt_double(v) + " is out of range; allowed " + range_text(f.key, f.range) +
+                                (f.unit[0] ? std::string(" [") + f.unit + "]" : "") + " — " + f.meaning);
+  };
+  auto number = [&](const toml::node& n, double& out) {
+    if (auto d = n.as_floating_point()) out = d->get();
+    else if (auto i = n.as_integer()) out = static_cast<double>(i->get());
+    else return false;
+    return true;
+  };
+  std::visit(
+      [&](auto m) {
+        using T = std::remove_reference_t<decltype(obj.*m)>;
+        if constexpr (std::is_same_v<T, double>) {
+          double v;
+          if (!number(node, v)) bad_type();
+          check_range(v);
+          obj.*m = v;
+        } else if constexpr (std::is_same_v<T, bool>) {
+          auto b = node.as_boolean();
+          if (!b) bad_type();
+          obj.*m = b->get();
+        } else if constexpr (std::is_same_v<T, std::string>) {
+          auto s = node.as_string();
+          if (!s) bad_type();
+          const std::string v = s->get();
+          if (!f.choices.empty() && std::find(f.choices.begin(), f.choices.end(), v) == f.choices.end())
+            fail(ctx, node, full, "\"" + v + "\" is not allowed; use one of " + choices_text(f.choices));
+          obj.*m = v;
+        } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+          auto a = node.as_array();
+          if (!a) bad_type();
+          std::vector<double> v;
+          for (const auto& e : *a) {
+            double x;
+            if (!number(e, x)) fail(ctx, e, full, "expected an array of numbers, got element " + node_text(e));
+            if (!in_range(x, f.range))
+              fail(ctx, e, full, "element " + fmt_double(x) + " is out of range; allowed " + range_text(f.key, f.range));
+            v.push_back(x);
+          }
+          obj.*m = std::move(v);
+        } else {
+          auto i = node.as_integer();
+          if (!i) bad_type();
+          const auto v = i->get();
+          check_range(static_cast<double>(v));
+          obj.*m = static_cast<T>(v);
+        }
+      },
+      f.member);
+}
+
+template <class G>
+void emit_field(const Field<G>& f, const G& obj, toml::table& t) {
+  std::visit(
+      [&](auto m) {
+        using T = std::remove_cvref_t<decltype(obj.*m)>;
+        if constexpr (std::is_same_v<T, std::vector<double>>) {
+          toml::array a;
+          for (double x : obj.*m) a.push_back(x);
+          t.insert_or_assign(f.key, std::move(a));
+        } else if constexpr (std::is_same_v<T, std::uint64_t> || std::is_same_v<T, int>) {
+          t.insert_or_assign(f.key, static_cast<std::int64_t>(obj.*m));
+        } else {
+          t.insert_or_assign(f.key, obj.*m);
+        }
+      },
+      f.member);
+}
+
+template <class G>
+std::string default_text(const Field<G>& f, const G& obj) {
+  if (f.default_note) return f.default_note;
+  toml::table t;
+  emit_field(f, obj, t);
+  const toml::node& n = *t.get(f.key);
+  std::ostringstream os;
+  if (auto str = n.as_string()) os << "\"" << str->get() << "\"";
+  else if (auto d = n.as_floating_point()) os << fmt_double(d->get());
+  else if (auto a = n.as_array()) os << (a->empty() ? "[]" : "[…]");
+  else if (auto i = n.as_integer()) os << i->get();
+  else if (auto b = n.as_boolean()) os << (b->get() ? "true" : "false");
+  return os.str();
+}
+
+/// One section (or array-of-tables section) of the schema, type-erased over its struct.
+struct Section {
+  virtual ~Section() = default;
+  virtual const std::string& path() const = 0;      ///< e.g. "drum.lifters"
+  virtual bool is_array() const = 0;                ///< array of tables, e.g. acoustics.sensors
+  virtual bool knows(const std::string& key) const = 0;
+  virtual std::string key_list() const = 0;
+  /// Reads the section's keys from `t` (the section's table, or one array element). Records given keys.
+  virtual void read(Scene& s, const toml::table& t, const std::string& prefix, const Context& ctx,
+                    std::vector<std::string>& given) const = 0;
+  virtual void read_array(Scene& s, const toml::array& a, const Context& ctx) const = 0;
+  virtual void emit(const Scene& s, toml::table& t) const = 0;
+  virtual void doc(std::ostream& os) const = 0;
+};
+
+template <class G>
+struct Group final : Section {
+  std::string path_;
+  G& (*get)(Scene&);
+  std::vector<Field<G>> fields;
+  Group(std::string p, G& (*g)(Scene&), std::vector<Field<G>> f) : path_(std::move(p)), get(g), fields(std::move(f)) {}
+  const std::string& path() const override { return path_; }
+  bool is_array() const override { return false; }
+  bool knows(const std::string& key) const override {
+    return std::any_of(fields.begin(), fields.end(), [&](const Field<G>& f) { return key == f.key; });
+  }
+  std::string key_list() const override {
+    std::string s;
+    for (const auto& f : fields) s += (s.empty() ? "" : ", ") + std::string(f.key);
+    return s;
+  }
+  void read(Scene& s, const toml::table& t, const std::string& prefix, const Context& ctx,
+            std::vector<std::string>& given) const override {
+    G& obj = get(s);
+    for (const auto& f : fields)
+      if (const toml::node* n = t.get(f.key)) {
+        read_field(f, obj, *n, prefix + "." + f.key, ctx);
+        given.push_back(prefix + "." + f.key);
+      }
+  }
+  void read_array(Scene&, const toml::array&, const Context&) const override {}
+  void emit(const Scene& s, toml::table& t) const override {
+    const G& obj = get(const_cast<Scene&>(s));
+    for (const auto& f : fields) emit_field(f, obj, t);
+  }
+  void doc(std::ostream& os) const override {
+    Scene defaults;
+    const G& obj = get(defaults);
+    for (const auto& f : fields) {
+      std::string allowed = f.choices.empty() ? "" : choices_text(f.choices);
+      if (f.range.lo > -kInf || f.range.hi < kInf) allowed = range_text(f.key, f.range);
+      std::string def = default_text(f, obj);
+      os << "| `" << path_ << "." << f.key << "` | " << (f.unit[0] ? f.unit : "—") << " | `" << def << "` | "
+         << (allowed.empty() ? "any" : allowed) << " | " << f.meaning << " |\n";
+    }
+  }
+};
+
+template <class E>
+struct ArrayGroup final : Section {
+  std::string path_;
+  std::vector<E>& (*get)(Scene&);
+  std::vector<Field<E>> fields;
+  const char* default_note;
+  ArrayGroup(std::string p, std::vector<E>& (*g)(Scene&), std::vector<Field<E>> f, const char* note)
+      : path_(std::move(p)), get(g), fields(std::move(f)), default_note(note) {}
+  const std::string& path() const override { return path_; }
+  bool is_array() const override { return true; }
+  bool knows(const std::string& key) const override {
+    return std::any_of(fields.begin(), fields.end(), [&](const Field<E>& f) { return key == f.key; });
+  }
+  std::string key_list() const override {
+    std::string s;
+    for (const auto& f : fields) s += (s.empty() ? "" : ", ") + std::string(f.key);
+    return s;
+  }
+  void read(Scene&, const toml::table&, const std::string&, const Context&, std::vector<std::string>&) const override {}
+  void read_array(Scene& s, const toml::array& a, const Context& ctx) const override {
+    std::vector<E> out;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const std::string prefix = path_ + "[" + std::to_string(i) + "]";
+      const toml::table* t = a[i].as_table();
+      if (!t) fail(ctx, a[i], prefix, "expected a table like { " + key_list() + " }");
+      E e{};
+      for (const auto& [k, v] : *t)
+        if (!knows(std::string(k.str())))
+          fail(ctx, v, prefix + "." + std::string(k.str()), "unknown key; allowed keys here: " + key_list());
+      for (const auto& f : fields)
+        if (const toml::node* n = t->get(f.key)) read_field(f, e, *n, prefix + "." + f.key, ctx);
+      out.push_back(std::move(e));
+    }
+    get(s) = std::move(out);
+  }
+  void emit(const Scene& s, toml::table& t) const override {
+    toml::array arr;
+    for (const E& e : get(const_cast<Scene&>(s))) {
+      toml::table et;
+      for (const auto& f : fields) emit_field(f, e, et);
+      arr.push_back(std::move(et));
+    }
+    // parent table gets the array under the last path component
+    t.insert_or_assign(path_.substr(path_.rfind('.') + 1), std::move(arr));
+  }
+  void doc(std::ostream& os) const override {
+    os << "| `" << path_ << "` | — | " << default_note << " | array of tables | one entry per item; keys below |\n";
+    static const E defaults{};
+    for (const auto& f : fields) {
+      std::string allowed = f.choices.empty() ? "" : choices_text(f.choices);
+      if (f.range.lo > -kInf || f.range.hi < kInf) allowed = range_text(f.key, f.range);
+      os << "| `" << path_ << "[].` `" << f.key << "` | " << (f.unit[0] ? f.unit : "—") << " | `"
+         << default_text(f, defaults) << "` | " << (allowed.empty() ? "any" : allowed) << " | " << f.meaning << " |\n";
+    }
+  }
+};
+
+std::vector<Field<Material>> material_fields(bool wall) {
+  const char* inherit_e = wall ? "= particles.youngs_modulus_pa" : nullptr;
+  const char* inherit_nu = wall ? "= particles.poisson_ratio" : nullptr;
+  const char* inherit_e_r = wall ? "= particles.restitution" : nullptr;
+  const char* inherit_mu = wall ? "= particles.friction" : nullptr;
+  const char* inherit_mur = wall ? "= particles.rolling_friction" : nullptr;
+  const char* inherit_cn = wall ? "= particles.normal_damping_coefficient" : nullptr;
+  return {
+      {"youngs_modulus_pa", &Material::youngs_modulus_pa, "Pa", positive(), {}, "Young's modulus E (Hertz normal stiffness, Table 2)", inherit_e},
+      {"poisson_ratio", &Material::poisson_ratio, "", open_range(-1.0, 0.5), {}, "Poisson ratio ν", inherit_nu},
+      {"restitution", &Material::restitution, "", closed(0.01, 1.0), {}, "normal coefficient of restitution e; sets the normal damping (Tsuji/LIGGGHTS form) unless normal_damping_coefficient > 0", inherit_e_r},
+      {"friction", &Material::friction, "", nonneg(10.0), {}, "sliding friction coefficient μ (Coulomb limit μ|F_n|)", inherit_mu},
+      {"rolling_friction", &Material::rolling_friction, "", nonneg(1.0), {}, "rolling friction coefficient μ_r (torque −μ_r R|F_n| ω̂, Eq. 5)", inherit_mur},
+      {"normal_damping_coefficient", &Material::normal_damping_coefficient, "N·s/m", nonneg(), {},
+       "raw viscous normal damping c_n (F_d = −c_n v_n); paper Table 2 lists 1e-6, read as c_n in N·s/m that is a practically elastic contact (e > 0.9999 for a 12.7 mm steel ball); 0 = damping from `restitution`", inherit_cn},
+  };
+}
+
+const std::vector<std::unique_ptr<Section>>& schema() {
+  static const std::vector<std::unique_ptr<Section>> s = [] {
+    std::vector<std::unique_ptr<Section>> v;
+    v.push_back(std::make_unique<Group<Scene>>("scene", [](Scene& s) -> Scene& { return s; }, std::vector<Field<Scene>>{
+        {"kind", &Scene::kind, "", {}, {"drum", "plate_impact"}, "what to simulate: the rotating drum (section 3) or one ball hitting a plate (section 2.2)"},
+        {"seed", &Scene::seed, "", nonneg(9.007199254740992e15), {}, "random seed of the filling (same seed, same result, any thread count)"},
+        {"name", &Scene::name, "", {}, {}, "name of the run in summaries", "file stem"},
+    }));
+    v.push_back(std::make_unique<Group<ParticleSpec>>("particles", [](Scene& s) -> ParticleSpec& { return s.particles; }, std::vector<Field<ParticleSpec>>{
+        {"diameter_m", &ParticleSpec::diameter_m, "m", positive(1.0), {}, "ball diameter d (mono-sized; Table 2: 12.7 mm)"},
+        {"density_kg_m3", &ParticleSpec::density_kg_m3, "kg/m³", positive(1e5), {}, "ball density ρ (Table 2: 7800)"},
+    }));
+    v.push_back(std::make_unique<Group<Material>>("particles", [](Scene& s) -> Material& { return s.particles.material; }, material_fields(false)));
+    v.push_back(std::make_unique<Group<SizeDistribution>>("particles.size_distribution", [](Scene& s) -> SizeDistribution& { return s.particles.size_distribution; }, std::vector<Field<SizeDistribution>>{
+        {"diameters_m", &SizeDistribution::diameters_m, "m", positive(1.0), {}, "diameters of the size classes; empty = mono-sized at particles.diameter_m"},
+        {"fractions", &SizeDistribution::fractions, "", positive(), {}, "fraction of each class (normalised to sum 1)"},
+        {"basis", &SizeDistribution::basis, "", {}, {"number", "mass"}, "whether fractions count particles or mass"},
+    }));
+    v.push_back(std::make_unique<Group<Material>>("wall", [](Scene& s) -> Material& { return s.wall; }, material_fields(true)));
+    v.push_back(std::make_unique<Group<DrumSpec>>("drum", [](Scene& s) -> DrumSpec& { return s.drum; }, std::vector<Field<DrumSpec>>{
+        {"diameter_m", &DrumSpec::diameter_m, "m", positive(100.0), {}, "inner shell diameter D (Table 2: 635 mm)"},
+        {"length_m", &DrumSpec::length_m, "m", positive(100.0), {}, "periodic axial length L (no end walls)", "4 × particles.diameter_m"},
+        {"fill_level", &DrumSpec::fill_level, "", open_range(0.0, 0.9), {}, "filling level FL: fraction of the drum cross-section occupied by the bed, voids included"},
+        {"rpm", &DrumSpec::rpm, "1/min", nonneg(1000.0), {}, "rotation speed N about +z (counter-clockwise seen from +z)"},
+        {"ramp_s", &DrumSpec::ramp_s, "s", nonneg(100.0), {}, "linear spin-up time from rest to rpm"},
+    }));
+    v.push_back(std::make_unique<Group<Lifters>>("drum.lifters", [](Scene& s) -> Lifters& { return s.drum.lifters; }, std::vector<Field<Lifters>>{
+        {"count", &Lifters::count, "", closed(0, 360), {}, "number of lifter bars, evenly spaced; 0 = smooth shell"},
+        {"height_m", &Lifters::height_m, "m", nonneg(10.0), {}, "radial height of a lifter bar"},
+        {"width_m", &Lifters::width_m, "m", nonneg(10.0), {}, "tangential width of a lifter bar"},
+    }));
+    v.push_back(std::make_unique<Group<TimeSpec>>("time", [](Scene& s) -> TimeSpec& { return s.time; }, std::vector<Field<TimeSpec>>{
+        {"dt_s", &TimeSpec::dt_s, "s", positive(1e-2), {}, "DEM time step", "dt_rayleigh_fraction × Rayleigh time"},
+        {"dt_rayleigh_fraction", &TimeSpec::dt_rayleigh_fraction, "", open_range(0.0, 1.0), {}, "time step as a fraction of the Rayleigh time of the smallest ball (used when dt_s is not given)"},
+        {"skin_m", &TimeSpec::skin_m, "m", positive(1.0), {}, "neighbour-list skin (list cutoff = r_i + r_j + skin; rebuilt after a move of skin/2)", "2 mm × d_max / 12.7 mm"},
+        {"settle_s", &TimeSpec::settle_s, "s", nonneg(100.0), {}, "settling time of the filled bed in the still drum"},
+        {"steady", &TimeSpec::steady, "", {}, {"auto", "fixed"}, "steady state: `auto` = after the ramp, the means of KE and power draw over two consecutive windows of steady_window_s differ by less than steady_tolerance; `fixed` = after steady_s of rotation (paper: 4 s)"},
+        {"steady_s", &TimeSpec::steady_s, "s", nonneg(1000.0), {}, "fixed: rotation time before recording (paper: 4 s); unused by auto"},
+        {"steady_tolerance", &TimeSpec::steady_tolerance, "", open_range(0.0, 1.0), {}, "auto: allowed relative change of the window means of KE and power between consecutive windows"},
+        {"steady_window_s", &TimeSpec::steady_window_s, "s", positive(100.0), {}, "auto: length of each averaging window"},
+        {"record_s", &TimeSpec::record_s, "s", nonneg(1000.0), {}, "recording window after the steady state (paper: 0.2 s)"},
+        {"max_s", &TimeSpec::max_s, "s", positive(1e5), {}, "auto: rotation time after which a run without steady state stops with an error"},
+    }));
+    v.push_back(std::make_unique<Group<ImpactSpec>>("impacts", [](Scene& s) -> ImpactSpec& { return s.impacts; }, std::vector<Field<ImpactSpec>>{
+        {"enabled", &ImpactSpec::enabled, "", {}, {}, "record particle–wall impacts in the recording window (off: no recording cost at all)"},
+        {"min_normal_velocity_mps", &ImpactSpec::min_normal_velocity_mps, "m/s", nonneg(100.0), {},
+         "an onset of a new particle–wall contact is a counted impact when its normal approach speed v_n reaches this; 0.1 m/s (free fall from 0.5 mm, E = 4.2e-5 J for a 12.7 mm steel ball) is 2.5× the median v_n ≈ 0.04 m/s of the resting/rolling re-contacts that dominate onsets in the drum"},
+    }));
+    v.push_back(std::make_unique<Group<AcousticsSpec>>("acoustics", [](Scene& s) -> AcousticsSpec& { return s.acoustics; }, std::vector<Field<AcousticsSpec>>{
+        {"enabled", &AcousticsSpec::enabled, "", {}, {}, "synthesise the AE signal when the scene has sensors"},
+        {"method", &AcousticsSpec::method, "", {}, {"modal", "direct", "response"}, "synthesis method: exact recursion, the paper's windowed sum, or an impulse-response convolution"},
+        {"sample_rate_hz", &AcousticsSpec::sample_rate_hz, "Hz", positive(1e8), {}, "sampling rate of the signal (paper: 1e5)"},
+        {"beta_per_s", &AcousticsSpec::beta_per_s, "1/s", nonneg(1e6), {}, "temporal attenuation β (Eq. 2; paper: 57)"},
+        {"halving_distance_m", &AcousticsSpec::halving_distance_m, "m", positive(1e3), {}, "distance over which δ(x) = exp(−αx) halves, α = ln2/halving_distance_m (paper: 50 mm)"},
+        {"amplitude_law", &AcousticsSpec::amplitude_law, "", {}, {"peak_force", "energy", "sqrt_energy"}, "how u_max scales with the impact relative to the Table 1 reference (12.7 mm steel ball at 1.2 m/s)"},
+        {"window_s", &AcousticsSpec::window_s, "s", positive(10.0), {}, "direct: truncation window per impact (paper: 50 ms)"},
+        {"min_attenuation", &AcousticsSpec::min_attenuation, "", closed(0.0, 1.0), {}, "impacts whose δ(x) at a sensor is below this are skipped"},
+        {"response_file", &AcousticsSpec::response_file, "", {}, {}, "response: impulse response recording (WAV or CSV) of the reference impact, relative to the scene file"},
+        {"counted_only", &AcousticsSpec::counted_only, "", {}, {}, "synthesise only counted impacts (v_n ≥ impacts.min_normal_velocity_mps)"},
+        {"spectrum_window", &AcousticsSpec::spectrum_window, "", {}, {"rect", "hann"}, "spectrum window (paper: rectangular)"},
+        {"welch_segments", &AcousticsSpec::welch_segments, "", closed(1, 1e6), {}, "1 = one FFT over the signal; K > 1 = Welch averaging over K half-overlapping segments"},
+        {"peak_band_hz", &AcousticsSpec::peak_band_hz, "Hz", positive(1e8), {}, "peak P_i = spectrum maximum within f_i ± peak_band_hz"},
+        {"top_k", &AcousticsSpec::top_k, "", closed(0, 1e6), {}, "number of global top spectrum peaks reported besides P_1…P_m"},
+    }));
+    v.push_back(std::make_unique<ArrayGroup<ModeSpec>>("acoustics.modes", [](Scene& s) -> std::vector<ModeSpec>& { return s.acoustics.modes; }, std::vector<Field<ModeSpec>>{
+        {"f_hz", &ModeSpec::f_hz, "Hz", positive(1e8), {}, "mode frequency f_i"},
+        {"amplitude_pa", &ModeSpec::amplitude_pa, "Pa", nonneg(), {}, "ε·u_max of the mode at the reference impact"},
+        {"phase_rad", &ModeSpec::phase_rad, "rad", closed(-100.0, 100.0), {}, "phase φ_i"},
+        {"beta_per_s", &ModeSpec::beta_per_s, "1/s", nonneg(1e6), {}, "per-mode temporal attenuation; 0 = acoustics.beta_per_s"},
+    }, "paper Table 1 (6 modes)"));
+    v.push_back(std::make_unique<ArrayGroup<SensorSpec>>("acoustics.sensors", [](Scene& s) -> std::vector<SensorSpec>& { return s.acoustics.sensors; }, std::vector<Field<SensorSpec>>{
+        {"name", &SensorSpec::name, "", {}, {}, "column name in signal.csv (default s0, s1, …)"},
+        {"theta_rad", &SensorSpec::theta_rad, "rad", closed(-100.0, 100.0), {}, "drum: shell angle about +z from +x (drum frame for shell mounts, lab frame for lab mounts); the drum bottom is −π/2 ≈ −1.5708"},
+        {"axial_m", &SensorSpec::axial_m, "m", closed(-100.0, 100.0), {}, "drum: axial position z"},
+        {"mount", &SensorSpec::mount, "", {}, {"shell", "lab", "plate"}, "shell = rotates with the drum (wireless accelerometer); lab = fixed beside the shell; plate = on the plate (plate_impact)"},
+        {"distance_m", &SensorSpec::distance_m, "m", nonneg(100.0), {}, "plate_impact: in-plane distance from the impact point"},
+    }, "none (no synthesis)"));
+    v.push_back(std::make_unique<Group<OutputSpec>>("output", [](Scene& s) -> OutputSpec& { return s.output; }, std::vector<Field<OutputSpec>>{
+        {"vtk_every", &OutputSpec::vtk_every, "steps", nonneg(1e12), {}, "write a VTK particle snapshot (.vtp) every this many steps; 0 = none"},
+        {"monitors_every", &OutputSpec::monitors_every, "steps", positive(1e12), {}, "steps between monitors.csv rows"},
+        {"snapshots", &OutputSpec::snapshots, "", {}, {}, "write the final cross-section snapshot final.vtp (report Fig. 2)"},
+    }));
+    v.push_back(std::make_unique<Group<PlateSpec>>("plate", [](Scene& s) -> PlateSpec& { return s.plate; }, std::vector<Field<PlateSpec>>{
+        {"impact_speed_mps", &PlateSpec::impact_speed_mps, "m/s", positive(1000.0), {}, "plate_impact: normal speed of the ball at first contact (paper: 1.2 m/s)"},
+        {"gap_m", &PlateSpec::gap_m, "m", positive(1.0), {}, "plate_impact: initial gap between ball surface and plate"},
+        {"after_s", &PlateSpec::after_s, "s", nonneg(10.0), {}, "plate_impact: simulated time after the contact ends"},
+    }));
+    return v;
+  }();
+  return s;
+}
+
+/// Paper Table 1: ε·u_max (Pa), f (kHz → Hz), φ (rad).
+std::vector<ModeSpec> table1_modes(double beta) {
+  return {{5810.0, 4.05, 2.24, beta},  {7180.0, 3.38, 1.79, beta},  {11600.0, 7.17, 3.13, beta},
+          {13500.0, 5.68, -2.48, beta}, {15900.0, 2.63, 1.71, beta}, {21300.0, 5.61, -1.62, beta}};
+}
+
+/// Inserts `value` at the dotted `key` path of `root`, creating tables on the way.
+void insert_path(toml::table& root, const std::string& key, toml::node&& value, const std::string& text) {
+  toml::table* t = &root;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t dot = key.find('.', start);
+    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (part.empty()) throw SceneError("command line '" + text + "': empty key component in '" + key + "'; use section.key=value");
+    if (dot == std::string::npos) {
+      t->insert_or_assign(part, std::move(value));
+      return;
+    }
+    toml::node* n = t->get(part);
+    if (!n) {
+      t->insert(part, toml::table{});
+      n = t->get(part);
+    }
+    if (!n->is_table())
+      throw SceneError("command line '" + text + "': '" + key.substr(0, dot) + "' is not a table, so '" + key + "' cannot be set");
+    t = n->as_table();
+    start = dot + 1;
+  }
+}
+
+void check_unknown(const toml::table& root, const Context& ctx) {
+  const auto& sch = schema();
+  auto find = [&](const std::string& path) {
+    std::vector<const Section*> out;
+    for (const auto& s : sch)
+      if (s->path() == path) out.push_back(s.get());
+    return out;
+  };
+  std::string sections;
+  for (const auto& s : sch)
+    if (s->path().find('.') == std::string::npos && sections.find("[" + s->path() + "]") == std::string::npos)
+      sections += (sections.empty() ? "" : ", ") + ("[" + s->path() + "]");
+  // walk: each table's keys must be a field of a section at that path, or a sub-section.
+  std::function<void(const toml::table&, const std::string&)> walk = [&](const toml::table& t, const std::string& path) {
+    const auto here = find(path);
+    for (const auto& [k, v] : t) {
+      const std::string key(k.str());
+      const std::string full = path.empty() ? key : path + "." + key;
+      bool field = std::any_of(here.begin(), here.end(), [&](const Section* s) { return !s->is_array() && s->knows(key); });
+      if (field) continue;
+      const auto sub = find(full);
+      if (!sub.empty()) {
+        if (sub.front()->is_array()) {
+          if (!v.is_array()) fail(ctx, v, full, "expected an array of tables ([[" + full + "]])");
+          continue;
+        }
+        if (!v.is_table()) fail(ctx, v, full, "expected a table ([" + full + "])");
+        walk(*v.as_table(), full);
+        continue;
+      }
+      if (path.empty()) fail(ctx, v, full, "unknown section; allowed sections: " + sections);
+      std::string keys;
+      for (const Section* s : here) keys += (keys.empty() ? "" : ", ") + s->key_list();
+      for (const auto& s : sch)
+        if (s->path().rfind(path + ".", 0) == 0 && s->path().find('.', path.size() + 1) == std::string::npos)
+          keys += ", " + s->path().substr(path.size() + 1);
+      fail(ctx, v, full, "unknown key; allowed keys in [" + path + "]: " + keys + " (see drum/SCENE_KEYS.md)");
+    }
+  };
+  walk(root, "");
+}
+
+const toml::table* table_at(const toml::table& root, const std::string& path) {
+  const toml::table* t = &root;
+  std::size_t start = 0;
+  while (t) {
+    const std::size_t dot = path.find('.', start);
+    const std::string part = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    const toml::node* n = t->get(part);
+    if (!n) return nullptr;
+    t = n->as_table();
+    if (dot == std::string::npos) return t;
+    start = dot + 1;
+  }
+  return nullptr;
+}
+
+[[noreturn]] void fail_key(const std::string& where, const std::string& key, const std::string& what) {
+  throw SceneError(where + ": " + key + ": " + what);
+}
+
+void resolve(Scene& s, const std::vector<std::string>& given, const std::string& origin) {
+  auto has = [&](const std::string& k) { return std::find(given.begin(), given.end(), k) != given.end(); };
+  if (!has("scene.name")) s.name = origin.empty() ? "scene" : std::filesystem::path(origin).stem().string();
+  // wall material inherits each key the scene leaves out from the particles
+  const Material& p = s.particles.material;
+  if (!has("wall.youngs_modulus_pa")) s.wall.youngs_modulus_pa = p.youngs_modulus_pa;
+  if (!has("wall.poisson_ratio")) s.wall.poisson_ratio = p.poisson_ratio;
+  if (!has("wall.restitution")) s.wall.restitution = p.restitution;
+  if (!has("wall.friction")) s.wall.friction = p.friction;
+  if (!has("wall.rolling_friction")) s.wall.rolling_friction = p.rolling_friction;
+  if (!has("wall.normal_damping_coefficient")) s.wall.normal_damping_coefficient = p.normal_damping_coefficient;
+
+  auto& sd = s.particles.size_distribution;
+  if (sd.diameters_m.size() != sd.fractions.size())
+    fail_key(origin, "particles.size_distribution", "diameters_m has " + std::to_string(sd.diameters_m.size()) +
+                                                         " entries but fractions has " + std::to_string(sd.fractions.size()) + "; give one fraction per diameter");
+  if (!sd.fractions.empty()) {
+    double sum = 0.0;
+    for (double f : sd.fractions) sum += f;
+    for (double& f : sd.fractions) f /= sum;
+  }
+  double d_min = s.particles.diameter_m, d_max = s.particles.diameter_m;
+  for (double d : sd.diameters_m) d_min = std::min(d_min, d), d_max = std::max(d_max, d);
+  if (!sd.diameters_m.empty()) d_min = *std::min_element(sd.diameters_m.begin(), sd.diameters_m.end()),
+                               d_max = *std::max_element(sd.diameters_m.begin(), sd.diameters_m.end());
+
+  if (!has("drum.length_m")) s.drum.length_m = 4.0 * d_max;
+  if (!has("time.skin_m")) s.time.skin_m = 2e-3 * d_max / 0.0127;  // the anchor's 2 mm skin for 12.7 mm balls
+  if (s.kind == "drum") {
+    if (d_max >= 0.25 * s.drum.diameter_m)
+      fail_key(origin, "particles.diameter_m", "ball diameter " + fmt_double(d_max) + " m is not small against drum.diameter_m = " +
+                                                  fmt_double(s.drum.diameter_m) + " m; need d < D/4");
+    if (s.drum.length_m < 2.0 * d_max)
+      fail_key(origin, "drum.length_m", "periodic length " + fmt_double(s.drum.length_m) + " m must be at least 2 ball diameters (" +
+                                            fmt_double(2.0 * d_max) + " m)");
+    const auto& L = s.drum.lifters;
+    if (L.count > 0 && (L.height_m <= 0.0 || L.width_m <= 0.0))
+      fail_key(origin, "drum.lifters", "count = " + std::to_string(L.count) + " needs height_m > 0 and width_m > 0");
+    if (L.height_m >= 0.25 * s.drum.diameter_m)
+      fail_key(origin, "drum.lifters.height_m", "lifter height must be below D/4 = " + fmt_double(0.25 * s.drum.diameter_m) + " m");
+  }
+  if (s.time.steady == "auto" && s.time.max_s < s.drum.ramp_s + 2.0 * s.time.steady_window_s)
+    fail_key(origin, "time.max_s", "max_s = " + fmt_double(s.time.max_s) + " s leaves no room for the auto steady-state test; need max_s ≥ drum.ramp_s + 2·time.steady_window_s = " +
+                                       fmt_double(s.drum.ramp_s + 2.0 * s.time.steady_window_s) + " s");
+  if (!has("time.dt_s")) {
+    // the smallest ball of the softer-or-stiffer of the two materials sets the Rayleigh time
+    kernels::Material pm, wm;
+    pm.youngs_modulus_pa = p.youngs_modulus_pa, pm.poisson_ratio = p.poisson_ratio, pm.density_kg_m3 = s.particles.density_kg_m3;
+    wm = pm;
+    wm.youngs_modulus_pa = s.wall.youngs_modulus_pa, wm.poisson_ratio = s.wall.poisson_ratio;
+    const double tr = std::min(kernels::rayleigh_time(0.5 * d_min, pm), kernels::rayleigh_time(0.5 * d_min, wm));
+    s.time.dt_s = s.time.dt_rayleigh_fraction * tr;
+  }
+  if (s.acoustics.modes.empty()) s.acoustics.modes = table1_modes(s.acoustics.beta_per_s);
+  for (auto& m : s.acoustics.modes)
+    if (m.beta_per_s == 0.0) m.beta_per_s = s.acoustics.beta_per_s;
+  for (std::size_t i = 0; i < s.acoustics.sensors.size(); ++i)
+    if (s.acoustics.sensors[i].name.empty()) s.acoustics.sensors[i].name = "s" + std::to_string(i);
+  s.source = origin;
+}
+
+}  // namespace
+
+std::int64_t fill_particle_count(const Scene& s) {
+  const double radius = 0.5 * s.drum.diameter_m;
+  const double bed_solid_volume = s.drum.fill_level * std::numbers::pi * radius * radius * s.drum.length_m * kBedSolidFraction;
+  const auto& sd = s.particles.size_distribution;
+  double mean_volume = std::numbers::pi * std::pow(s.particles.diameter_m, 3) / 6.0;
+  if (!sd.diameters_m.empty()) {
+    // number fractions n_i; a mass basis converts via n_i ∝ w_i / d_i³ (equal density)
+    std::vector<double> n(sd.fractions);
+    if (sd.basis == "mass")
+      for (std::size_t i = 0; i < n.size(); ++i) n[i] /= std::pow(sd.diameters_m[i], 3);
+    double sum = 0.0;
+    for (double x : n) sum += x;
+    mean_volume = 0.0;
+    for (std::size_t i = 0; i < n.size(); ++i) mean_volume += n[i] / sum * std::numbers::pi * std::pow(sd.diameters_m[i], 3) / 6.0;
+  }
+  return static_cast<std::int64_t>(std::llround(bed_solid_volume / mean_volume));
+}
+
+Override parse_override(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw SceneError("command line '--set " + text + "': expected section.key=value, e.g. --set drum.rpm=60");
+  return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
+Scene parse_scene(const std::string& toml_text, const std::string& origin, const std::vector<Override>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(std::string_view(toml_text), std::string_view(origin));
+  } catch (const toml::parse_error& e) {
+    const auto& src = e.source();
+    throw SceneError(origin + ":" + std::to_string(src.begin.line) + ":" + std::to_string(src.begin.column) +
+                     ": malformed TOML: " + std::string(e.description()) + " (fix the syntax at that line)");
+  }
+  Context ctx{origin, {}};
+  for (const auto& o : overrides) {
+    const std::string text = "--set " + o.key + "=" + o.value;
+    toml::table vt;
+    try {
+      vt = toml::parse(std::string_view("v = " + o.value), std::string_view("--set"));
+    } catch (const toml::parse_error&) {
+      // bare words (--set scene.kind=drum) are strings
+      toml::table q;
+      q.insert("v", o.value);
+      vt = std::move(q);
+    }
+    toml::node* v = vt.get("v");
+    insert_path(root, o.key, std::move(*v), text);
+    ctx.overrides[o.key] = text;
+  }
+  check_unknown(root, ctx);
+  Scene s;
+  std::vector<std::string> given;
+  for (const auto& sec : schema()) {
+    if (sec->is_array()) {
+      const std::string parent = sec->path().substr(0, sec->path().rfind('.'));
+      const std::string leaf = sec->path().substr(sec->path().rfind('.') + 1);
+      if (const toml::table* t = table_at(root, parent))
+        if (const toml::node* n = t->get(leaf)) {
+          sec->read_array(s, *n->as_array(), ctx);
+          given.push_back(sec->path());
+        }
+      continue;
+    }
+    if (const toml::table* t = table_at(root, sec->path())) sec->read(s, *t, sec->path(), ctx, given);
+  }
+  resolve(s, given, origin);
+  return s;
+}
+
+Scene load_scene(const std::filesystem::path& file, const std::vector<Override>& overrides) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw SceneError(file.string() + ": cannot open the scene file (check the path; shipped scenes are in drum/scenes/)");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_scene(ss.str(), file.string(), overrides);
+}
+
+namespace {
+toml::table resolved_table(const Scene& s) {
+  toml::table root;
+  for (const auto& sec : schema()) {
+    const std::string& p = sec->path();
+    const std::string parent = sec->is_array() ? p.substr(0, p.rfind('.')) : p;
+    // find or create the (possibly nested) table at `parent`
+    toml::table* t = &root;
+    std::size_t start = 0;
+    for (;;) {
+      const std::size_t dot = parent.find('.', start);
+      const std::string part = parent.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+      if (!t->get(part)) t->insert(part, toml::table{});
+      t = t->get(part)->as_table();
+      if (dot == std::string::npos) break;
+      start = dot + 1;
+    }
+    sec->emit(s, *t);
+  }
+  return root;
+}
+
+nlohmann::json to_json(const toml::node& n) {
+  if (auto t = n.as_table()) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& [k, v] : *t) j[std::string(k.str())] = to_json(v);
+    return j;
+  }
+  if (auto a = n.as_array()) {
+    nlohmann::json j = nlohmann::json::array();
+    for (const auto& v : *a) j.push_back(to_json(v));
+    return j;
+  }
+  if (auto v = n.as_floating_point()) return v->get();
+  if (auto v = n.as_integer()) return v->get();
+  if (auto v = n.as_boolean()) return v->get();
+  if (auto v = n.as_string()) return v->get();
+  return nullptr;
+}
+}  // namespace
+
+nlohmann::json scene_to_json(const Scene& s) { return to_json(resolved_table(s)); }
+
+std::string scene_to_toml(const Scene& s) {
+  std::ostringstream os;
+  os << toml::toml_formatter(resolved_table(s));
+  return os.str() + "\n";
+}
+
+std::string scene_keys_markdown() {
+  std::ostringstream os;
+  os << "# Scene keys\n\n"
+        "<!-- Generated by `millsound keys` from the schema table in drum/src/scene.cpp; a test checks it is current. -->\n\n"
+        "A scene is a TOML file with the sections below. Every key is optional; SI units throughout. Any key can be\n"
+        "overridden on the command line with `--set section.key=value` (the value is parsed as TOML; bare words are\n"
+        "strings). Unknown keys, wrong types and values outside the allowed range are errors that name the key,\n"
+        "the file:line:column (or the `--set`), and the allowed range.\n\n"
+        "**Filling level.** FL is the fraction of the drum cross-section π(D/2)² occupied by the bed, voids included.\n"
+        "The filling inserts N = FL·π(D/2)²·L·0.6/(πd³/6) balls (solid fraction 0.6, as the LIGGGHTS anchor; for a\n"
+        "size distribution the mean ball volume replaces πd³/6) and lets them settle. The achieved FL is measured from\n"
+        "the settled bed: the free-surface height h is the mean height of the topmost balls' tops, and FL = area of the\n"
+        "circular segment below h / π(D/2)².\n\n"
+        "**Impacts.** An impact is the onset of a new particle–wall contact. Every onset is written to impacts.csv; it\n"
+        "is `counted` when its normal approach speed v_n ≥ `impacts.min_normal_velocity_mps`. A ball resting or\n"
+        "rolling on the wall keeps its contact and makes no onset; its micro re-contacts have v_n far below the\n"
+        "threshold. summary.json reports E80/E50 over all onsets and over counted impacts.\n\n"
+        "| key | unit | default | allowed | meaning |\n|---|---|---|---|---|\n";
+  for (const auto& sec : schema()) sec->doc(os);
+  return os.str();
+}
+
+}  // namespace millsound::drum
