@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+
+#include "millsound/acoustics/atomic_file.hpp"
 
 namespace millsound::acoustics {
 namespace {
@@ -381,6 +384,26 @@ RegressionResult regression_from_json(const nlohmann::json& j) {
     for (const auto& s : *it)
       if (s.is_string()) fit.warnings.push_back(s.get<std::string>());
   return fit;
+}
+
+void write_regression_json(const std::filesystem::path& path, const RegressionResult& fit) {
+  write_text_atomically(path, regression_to_json(fit).dump(2) + "\n");
+}
+
+RegressionResult read_regression_json(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("regression fit '" + path.string() + "': cannot open the file (check the path)");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw std::runtime_error("regression fit '" + path.string() + "' is not valid JSON: " + e.what());
+  }
+  try {
+    return regression_from_json(j);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("regression fit '" + path.string() + "': " + e.what());
+  }
 }
 
 }  // namespace millsound::acoustics

@@ -123,6 +123,36 @@ TEST(Calibration, RecoversTable1WithFivePercentNoise) {
   }
 }
 
+TEST(Calibration, RecoversDistinctPerModeBeta) {
+  // Each mode with its own decay (40 ... 90 1/s), as a scene with per-mode beta_per_s would make.
+  std::vector<ma::Mode> truth;
+  for (std::size_t i = 0; i < table1.size(); ++i)
+    truth.push_back({table1[i].f_hz, table1[i].amplitude_pa, table1[i].phase_rad, 40.0 + 10.0 * static_cast<double>(i)});
+  std::vector<double> y(4000, 0.0);
+  for (std::size_t n = 0; n < y.size(); ++n) {
+    const double t = static_cast<double>(n) / fs;
+    for (const ma::Mode& m : truth)
+      y[n] += m.amplitude_pa * std::exp(-m.beta_per_s * t) * std::sin(2.0 * std::numbers::pi * m.f_hz * t + m.phase_rad);
+  }
+  ma::CalibrationOptions opt;
+  opt.t0_s = 0.0;
+  opt.beta = ma::BetaModel::per_mode;
+  const ma::CalibrationResult r = ma::calibrate(y, fs, opt);
+  EXPECT_EQ(r.beta, ma::BetaModel::per_mode);
+  // Noise-free: exact to rounding, as in the shared-beta case (1e-8).
+  for (const ma::Mode& t : truth) {
+    const ma::Mode& m = nearest(r, t.f_hz);
+    EXPECT_NEAR(m.beta_per_s, t.beta_per_s, 1e-8 * t.beta_per_s);
+    EXPECT_NEAR(m.amplitude_pa, t.amplitude_pa, 1e-8 * t.amplitude_pa);
+  }
+  // A shared beta cannot represent this signal: the fit is worse and the single beta lies among the true ones.
+  opt.beta = ma::BetaModel::shared;
+  const ma::CalibrationResult shared = ma::calibrate(y, fs, opt);
+  EXPECT_GT(shared.residual_rel, 1e-3);
+  EXPECT_GT(shared.modes[0].beta_per_s, 40.0);
+  EXPECT_LT(shared.modes[0].beta_per_s, 90.0);
+}
+
 TEST(Calibration, DetectsOnsetAfterQuietPreTrigger) {
   // 3 ms of silence before the impact; the onset detector must find the impact sample.
   const double t0 = 0.003;

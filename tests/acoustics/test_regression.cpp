@@ -4,7 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <random>
 #include <string>
 
@@ -255,6 +259,23 @@ TEST(RegressionE80, JsonRoundTrip) {
   nlohmann::json bad = j;
   bad["intercept_j"] = "zero";
   EXPECT_TRUE(contains(error_of([&] { ma::regression_from_json(bad); }), "'intercept_j' must be a number"));
+}
+
+TEST(RegressionE80, FitFileRoundTripAndErrors) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("millsound_regression_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const Eigen::MatrixXd p = random_peaks(10, 6, 14);
+  const ma::RegressionResult fit = ma::fit_e80(p, Eigen::VectorXd(p * known_weights()));
+  ma::write_regression_json(dir / "fit.json", fit);
+  const ma::RegressionResult back = ma::read_regression_json(dir / "fit.json");
+  EXPECT_EQ(back.weights_j_per_pa, fit.weights_j_per_pa);
+  std::ofstream(dir / "broken.json") << "{\"weights_j_per_pa\": [1, 2";
+  EXPECT_TRUE(contains(error_of([&] { ma::read_regression_json(dir / "broken.json"); }), "broken.json' is not valid JSON"));
+  std::ofstream(dir / "empty.json") << "{\"weights_j_per_pa\": [], \"intercept_j\": 0}";
+  EXPECT_TRUE(contains(error_of([&] { ma::read_regression_json(dir / "empty.json"); }), "must be a non-empty array"));
+  EXPECT_TRUE(contains(error_of([&] { ma::read_regression_json(dir / "absent.json"); }), "cannot open"));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(RegressionE80, RejectsBadInputWithClearMessages) {

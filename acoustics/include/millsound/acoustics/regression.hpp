@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstddef>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -60,6 +61,11 @@ Eigen::VectorXd predict_e80_rows(const RegressionResult& fit, const Eigen::Matri
 nlohmann::json regression_to_json(const RegressionResult& fit);
 /// Reads a fit written by regression_to_json; throws std::invalid_argument naming a missing or bad key.
 RegressionResult regression_from_json(const nlohmann::json& j);
+
+/// Writes regression_to_json(fit) to path atomically (temp file + rename).
+void write_regression_json(const std::filesystem::path& path, const RegressionResult& fit);
+/// Reads a fit file written by write_regression_json; errors name the file and what is wrong.
+RegressionResult read_regression_json(const std::filesystem::path& path);
 
 /// Result of a non-negative least-squares solve min ||A x - b||_2 subject to x >= 0.
 struct NnlsResult {
