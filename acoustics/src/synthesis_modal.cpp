@@ -47,7 +47,7 @@ void modal_block(const ModalProblem& p, std::size_t n0, std::size_t n1, std::siz
   const double* wr = p.lane_w_re;
   const double* wi = p.lane_w_im;
   std::vector<SampleIndex> batch_sample(kBatch);
-  std::vector<double> batch_tau(kBatch), g_re(kBatch * m), g_im(kBatch * m);
+  std::vector<double> batch_tau(kBatch), g_re(kBatch * m), g_im(kBatch * m), row(S);
   const double dt = 1.0 / p.grid->sample_rate_hz;
   std::size_t next = k0;  // first impact not yet in a batch
   std::size_t q = 0, batch = 0, batch_start = k0;
@@ -78,23 +78,22 @@ void modal_block(const ModalProblem& p, std::size_t n0, std::size_t n1, std::siz
       const std::size_t k = batch_start + q;
       const double* gr = &g_re[q * m];
       const double* gi = &g_im[q * m];
-      for (std::size_t s = 0; s < S; ++s) {
-        const double a = sources.amplitude[k * S + s];
-        double* zrs = zr + s * m;
-        double* zis = zi + s * m;
-        for (std::size_t i = 0; i < m; ++i) {
-          zrs[i] += a * gr[i];
-          zis[i] += a * gi[i];
+      const double* __restrict a = &sources.amplitude[k * S];  // a_ks for every sensor, contiguous
+      for (std::size_t i = 0; i < m; ++i) {                     // vectorised over sensors
+        double* __restrict zri = zr + i * S;
+        double* __restrict zii = zi + i * S;
+        for (std::size_t s = 0; s < S; ++s) {
+          zri[s] += a[s] * gr[i];
+          zii[s] += a[s] * gi[i];
         }
       }
       ++q;
     }
-    for (std::size_t s = 0; s < S; ++s) {  // signal = sum_i Im z_i (fixed mode order)
-      const double* zis = zi + s * m;
-      double sum = 0.0;
-      for (std::size_t i = 0; i < m; ++i) sum += zis[i];
-      p.output[s * N + n] = sum;
-    }
+    // signal = sum_i Im z_i, modes added in fixed order, vectorised over sensors
+    for (std::size_t s = 0; s < S; ++s) row[s] = zi[s];
+    for (std::size_t i = 1; i < m; ++i)
+      for (std::size_t s = 0; s < S; ++s) row[s] += zi[i * S + s];
+    for (std::size_t s = 0; s < S; ++s) p.output[s * N + n] = row[s];
   }
 }
 
@@ -103,17 +102,17 @@ template <int M>
 void modal_carry(const ModalProblem& p, std::size_t n0, std::size_t n1, double* cr, double* ci) {
   const std::size_t m = M > 0 ? static_cast<std::size_t>(M) : p.m;
   const std::size_t S = p.sources->sensors(), N = p.grid->samples, lanes = S * m;
+  std::vector<double> row(S);
   for (std::size_t n = n0; n < n1; ++n) {
     for (std::size_t l = 0; l < lanes; ++l) {  // FLOPS: 6 per lane
       const double r = cr[l], im = ci[l];
       cr[l] = p.lane_w_re[l] * r - p.lane_w_im[l] * im;
       ci[l] = p.lane_w_re[l] * im + p.lane_w_im[l] * r;
     }
-    for (std::size_t s = 0; s < S; ++s) {
-      double sum = 0.0;
-      for (std::size_t i = 0; i < m; ++i) sum += ci[s * m + i];
-      p.output[s * N + n] += sum;
-    }
+    for (std::size_t s = 0; s < S; ++s) row[s] = ci[s];
+    for (std::size_t i = 1; i < m; ++i)
+      for (std::size_t s = 0; s < S; ++s) row[s] += ci[i * S + s];
+    for (std::size_t s = 0; s < S; ++s) p.output[s * N + n] += row[s];
   }
 }
 
@@ -154,10 +153,10 @@ Signal synthesise_modal(const SourceTerms& sources, std::span<const Mode> mode_t
     w_im[i] = w.imag();
   }
 
-  std::vector<double> lane_w_re(S * m), lane_w_im(S * m);  // propagator per lane [s * m + i]
+  std::vector<double> lane_w_re(S * m), lane_w_im(S * m);  // propagator per lane [i * S + s] (mode-major)
   for (std::size_t l = 0; l < S * m; ++l) {
-    lane_w_re[l] = w_re[l % m];
-    lane_w_im[l] = w_im[l % m];
+    lane_w_re[l] = w_re[l / S];
+    lane_w_im[l] = w_im[l / S];
   }
 
   // Impacts are sorted, so [0, k_first) lie before the grid start and [k_first, k_end) inside it.
@@ -172,7 +171,7 @@ Signal synthesise_modal(const SourceTerms& sources, std::span<const Mode> mode_t
     k_end = lo;
   }
 
-  // State z per (sensor, mode), lanes [s * m + i]; impacts before the start contribute their ring-down to z[0].
+  // State z per (mode, sensor), lanes [i * S + s]; impacts before the start contribute their ring-down to z[0].
   std::vector<double> z_re(S * m, 0.0), z_im(S * m, 0.0);
   for (std::size_t k = 0; k < k_first; ++k) {
     const double age = grid.start_s - sources.t_s[k];  // t_0 - t_k > 0
@@ -180,8 +179,8 @@ Signal synthesise_modal(const SourceTerms& sources, std::span<const Mode> mode_t
       const std::complex<double> e = std::complex<double>(modes.c_re[i], modes.c_im[i]) *
                                      std::exp(std::complex<double>(modes.s_re[i], modes.s_im[i]) * age);
       for (std::size_t s = 0; s < S; ++s) {
-        z_re[s * m + i] += sources.amplitude[k * S + s] * e.real();
-        z_im[s * m + i] += sources.amplitude[k * S + s] * e.imag();
+        z_re[i * S + s] += sources.amplitude[k * S + s] * e.real();
+        z_im[i * S + s] += sources.amplitude[k * S + s] * e.imag();
       }
     }
   }
@@ -219,7 +218,7 @@ Signal synthesise_modal(const SourceTerms& sources, std::span<const Mode> mode_t
   for (std::size_t b = 1; b < blocks; ++b) {
     const double len = static_cast<double>(block_start[b + 1] - block_start[b]);
     for (std::size_t l = 0; l < lanes; ++l) {
-      const std::size_t i = l % m;
+      const std::size_t i = l / S;
       const std::complex<double> w_len = std::exp(std::complex<double>(modes.s_re[i], modes.s_im[i]) * (len * dt));  // exact
       const std::complex<double> z = std::complex<double>(end_re[b * lanes + l], end_im[b * lanes + l]) +
                                      w_len * std::complex<double>(carried_re[(b - 1) * lanes + l], carried_im[(b - 1) * lanes + l]);

@@ -2,6 +2,8 @@
 // with each method's relative L2 error against the exact signal as a counter beside its time, and FFT sizes.
 // Run: build-*/bench/acoustics/acoustics_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
+#include <tbb/task_arena.h>
+#include <time.h>
 
 #include <chrono>
 #include <cmath>
@@ -109,32 +111,40 @@ void BM_Response50ms(benchmark::State& state) {
 }
 
 // modal and direct timed side by side in one process at 1e5 impacts, 1 sensor: the speed ratio as a counter.
+// threads:1 runs both in a one-thread TBB arena and times the thread's CPU (robust on a shared machine);
+// threads:0 uses every core and wall time.
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 void BM_ModalVsDirectRatio(benchmark::State& state) {
   const Case& c = get_case(100000, 1);
-  double modal_s = 0, direct_s = 0, modal_cpu_s = 0, direct_cpu_s = 0;
+  const bool one_thread = state.range(0) == 1;
+  double modal_s = 0, direct_s = 0;
+  auto clock = [&] {
+    return one_thread ? thread_cpu_s() : std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  };
+  tbb::task_arena arena(one_thread ? 1 : tbb::task_arena::automatic);
   for (auto _ : state) {
-    const std::clock_t c0 = std::clock();
-    auto t0 = std::chrono::steady_clock::now();
-    ma::Signal a = ma::synthesise_modal(c.sources, c.config.modes, c.grid);
-    auto t1 = std::chrono::steady_clock::now();
-    const std::clock_t c1 = std::clock();
-    ma::Signal b = ma::synthesise_direct(c.sources, c.config.modes, c.grid, 0.05);
-    auto t2 = std::chrono::steady_clock::now();
-    const std::clock_t c2 = std::clock();
-    benchmark::DoNotOptimize(a.data.data());
-    benchmark::DoNotOptimize(b.data.data());
-    modal_s += std::chrono::duration<double>(t1 - t0).count();
-    direct_s += std::chrono::duration<double>(t2 - t1).count();
-    modal_cpu_s += static_cast<double>(c1 - c0) / CLOCKS_PER_SEC;
-    direct_cpu_s += static_cast<double>(c2 - c1) / CLOCKS_PER_SEC;
+    arena.execute([&] {
+      const double t0 = clock();
+      ma::Signal a = ma::synthesise_modal(c.sources, c.config.modes, c.grid);
+      const double t1 = clock();
+      ma::Signal b = ma::synthesise_direct(c.sources, c.config.modes, c.grid, 0.05);
+      const double t2 = clock();
+      benchmark::DoNotOptimize(a.data.data());
+      benchmark::DoNotOptimize(b.data.data());
+      modal_s += t1 - t0;
+      direct_s += t2 - t1;
+    });
   }
   const double n = static_cast<double>(state.iterations());
-  state.counters["modal_wall_s"] = modal_s / n;
-  state.counters["direct_wall_s"] = direct_s / n;
-  state.counters["modal_cpu_s"] = modal_cpu_s / n;
-  state.counters["direct_cpu_s"] = direct_cpu_s / n;
-  state.counters["direct_over_modal_wall"] = direct_s / modal_s;
-  state.counters["direct_over_modal_cpu"] = direct_cpu_s / modal_cpu_s;
+  state.counters["modal_s"] = modal_s / n;
+  state.counters["direct_s"] = direct_s / n;
+  state.counters["direct_over_modal"] = direct_s / modal_s;
+  state.counters["direct_s_per_term"] = direct_s / n / (1e5 * 6.0 * 0.05 * kSampleRate);
 }
 
 void BM_PrepareSources(benchmark::State& state) {
@@ -183,7 +193,7 @@ void SynthesisArgs(benchmark::internal::Benchmark* b, bool include_1e6) {
 BENCHMARK(BM_Modal)->Apply([](auto* b) { SynthesisArgs(b, true); });
 BENCHMARK(BM_Direct50ms)->Apply([](auto* b) { SynthesisArgs(b, false); });  // 1e6 x 16 sensors ~ minutes: skipped
 BENCHMARK(BM_Response50ms)->Apply([](auto* b) { SynthesisArgs(b, true); });
-BENCHMARK(BM_ModalVsDirectRatio)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_ModalVsDirectRatio)->Arg(1)->Arg(0)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_PrepareSources)->Args({100000, 1})->Args({100000, 16})->ArgNames({"impacts", "sensors"})->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_FftForward)->RangeMultiplier(4)->Range(1 << 12, 1 << 20)->Arg(20000)->Arg(20011)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
 
