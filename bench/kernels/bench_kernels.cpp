@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -43,8 +44,11 @@ EngineConfig anchor_config(std::size_t n) {
   return c;
 }
 
-/// Ring lattice in the lower drum, lowest points first (spacing 1.0005 d).
+/// Ring lattice in the lower drum, lowest points first (spacing 1.0005 d), random velocities up to
+/// 0.5 m/s so the metastable lattice collapses into a random dense bed.
 std::vector<ParticleInit> lattice(const EngineConfig& c, std::size_t n) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
   const double r = c.particle_radius_m, a = 1.0005 * 2.0 * r;
   std::vector<Vec3> points;
   const int nz = static_cast<int>((c.domain.hi.z - c.domain.lo.z) / a);
@@ -57,11 +61,11 @@ std::vector<ParticleInit> lattice(const EngineConfig& c, std::size_t n) {
   }
   std::stable_sort(points.begin(), points.end(), [](const Vec3& p, const Vec3& q) { return p.y < q.y; });
   std::vector<ParticleInit> out;
-  for (std::size_t k = 0; k < n && k < points.size(); ++k) out.push_back({points[k], {}, {}, 0.0});
+  for (std::size_t k = 0; k < n && k < points.size(); ++k) out.push_back({points[k], {u(rng), u(rng), u(rng)}, {}, 0.0});
   return out;
 }
 
-/// Settled, rotating bed of n balls, built once per size: 0.1 s settling in the still drum, then 0.05 s at
+/// Settled, rotating bed of n balls, built once per size: 0.15 s settling in the still drum, then 0.1 s at
 /// 45 rpm. Stored as particle states (histories are rebuilt by each benchmark's warm-up).
 const std::vector<ParticleInit>& settled_bed(std::size_t n) {
   static std::mutex mutex;
@@ -71,9 +75,9 @@ const std::vector<ParticleInit>& settled_bed(std::size_t n) {
   if (it != cache.end()) return it->second;
   EngineConfig c = anchor_config(n);
   Engine e(c, lattice(c, n));
-  e.step(20000);
+  e.step(30000);
   e.set_cylinder_angular_velocity(kOmega45Rpm);
-  e.step(10000);
+  e.step(20000);
   std::vector<ParticleInit> bed;
   const ParticleView v = e.particles();
   for (std::size_t i = 0; i < v.size(); ++i)

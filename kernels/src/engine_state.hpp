@@ -28,7 +28,8 @@
 //
 // WALL SLOTS: slot 0..P-1 = cylinder shell (if any) then planes, then one slot for all lifter bars (a
 //   particle touches at most one bar). Per slot and particle: spring history (3 doubles, tangential only),
-//   contact flag bit in wall_flags, and with event recording t_onset, peak normal force, lifter number.
+//   contact flag bit in wall_flags, and with event recording t_onset, peak normal force (float) and, for the
+//   lifter slot, the bar number.
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -53,8 +54,8 @@ struct ParticleArrays {
 struct WallSlot {
   std::vector<double> history;      // 3 per particle (tangential only)
   std::vector<double> t_onset;      // events only
-  std::vector<double> peak_force;   // events only
-  std::vector<WallIndex> wall;      // events only: wall index of the current contact (lifter slot)
+  std::vector<float> peak_force;    // events only; float: 7 digits are plenty for a peak force, saves 4 B
+  std::vector<WallIndex> wall;      // events + lifter slot only: which bar the current contact is with
 };
 
 struct CellGrid {

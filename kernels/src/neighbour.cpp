@@ -94,12 +94,13 @@ void resize_particle_arrays(EngineState& s, std::size_t n) {
   if (s.features.polydisperse)
     for (auto* v : {&p.radius, &p.mass, &p.inv_mass, &p.inv_inertia}) v->resize(n, 0.0);
   s.wall_flags.resize(n, 0);
-  for (WallSlot& w : s.slots) {
+  for (std::size_t k = 0; k < s.slots.size(); ++k) {
+    WallSlot& w = s.slots[k];
     if (s.features.tangential_history) w.history.resize(3 * n, 0.0);
     if (s.features.wall_events) {
       w.t_onset.resize(n, 0.0);
-      w.peak_force.resize(n, 0.0);
-      w.wall.resize(n, 0);
+      w.peak_force.resize(n, 0.0f);
+      if (static_cast<int>(k) == s.slot_lifters) w.wall.resize(n, 0);
     }
   }
 }

@@ -70,63 +70,84 @@ void pair_slab(EngineState& s, int slab, SlabResult& out) {
     const Vec3 vi{vx[i], vy[i], vz[i]}, wi{wx[i], wy[i], wz[i]};
     const double ri = V::polydisperse ? radius[i] : mono_r;
     Vec3 fi, ti;
-    for (PairIndex k = row_start[i]; k < row_start[i + 1]; ++k) {
-      const ParticleIndex j = partner[k];
-      // MEM: 9 doubles of j read, 6 written; history 3 doubles
-      const double dx = min_image(xi - x[j], lx, hx);
-      const double dy = min_image(yi - y[j], ly, hy);
-      const double dz = min_image(zi - z[j], lz, hz);
-      const double r_sq = dx * dx + dy * dy + dz * dz;
-      const double rj = V::polydisperse ? radius[j] : mono_r;
-      const double contact_distance = ri + rj;
-      if (r_sq >= contact_distance * contact_distance) {
+    // Two passes per chunk of the row: (1) branch-free distance test of every list entry, collecting the
+    // touching ones (the touching/not-touching pattern is random and would mispredict as a branch);
+    // (2) the contact law on the touching entries only.
+    constexpr PairIndex kChunk = 32;
+    PairIndex hit_k[kChunk];
+    double hit_dx[kChunk], hit_dy[kChunk], hit_dz[kChunk], hit_rsq[kChunk];
+    for (PairIndex k0 = row_start[i]; k0 < row_start[i + 1]; k0 += kChunk) {
+      const PairIndex k1 = std::min<PairIndex>(k0 + kChunk, row_start[i + 1]);
+      PairIndex hits = 0;
+      for (PairIndex k = k0; k < k1; ++k) {
+        // MEM: 3 doubles of j (+ 3 of history); FLOPS ~ 12
+        const ParticleIndex j = partner[k];
+        const double dx = min_image(xi - x[j], lx, hx);
+        const double dy = min_image(yi - y[j], ly, hy);
+        const double dz = min_image(zi - z[j], lz, hz);
+        const double r_sq = dx * dx + dy * dy + dz * dz;
+        const double contact_distance = ri + (V::polydisperse ? radius[j] : mono_r);
+        const bool touching = r_sq < contact_distance * contact_distance;
+        hit_k[hits] = k;
+        hit_dx[hits] = dx;
+        hit_dy[hits] = dy;
+        hit_dz[hits] = dz;
+        hit_rsq[hits] = r_sq;
+        hits += touching ? 1 : 0;
         if constexpr (V::tangential_history) {
           double* h = history + 3 * k;
-          if (h[0] != 0.0 || h[1] != 0.0 || h[2] != 0.0) h[0] = h[1] = h[2] = 0.0;  // contact ended
+          const bool spring = (h[0] != 0.0) | (h[1] != 0.0) | (h[2] != 0.0);
+          if (spring & !touching) h[0] = h[1] = h[2] = 0.0;  // contact ended: the spring resets
         }
-        continue;
       }
-      const double dist = std::sqrt(r_sq);
-      const double inv_dist = 1.0 / dist;
-      ContactGeometry g;
-      g.normal = {dx * inv_dist, dy * inv_dist, dz * inv_dist};
-      g.overlap_m = contact_distance - dist;
-      g.radius_i_m = ri;
-      g.radius_j_m = rj;
-      if constexpr (V::polydisperse) {
-        g.effective_radius_m = effective_radius(ri, rj);
-        g.effective_mass_kg = effective_mass(mass[i], mass[j]);
-      } else {
-        g.effective_radius_m = mono_reff;
-        g.effective_mass_kg = mono_meff;
-      }
-      const Vec3 vj{vx[j], vy[j], vz[j]}, wj{wx[j], wy[j], wz[j]};
-      g.relative_velocity_m_s = vi - vj;
-      if constexpr (V::tangential_history) g.lever_angular_m_s = wi * ri + wj * rj;
-      if constexpr (V::rolling_friction) g.relative_angular_rad_s = wi - wj;
-      Vec3 h;
-      if constexpr (V::tangential_history) h = {history[3 * k], history[3 * k + 1], history[3 * k + 2]};
-      const ContactResult c = hertz_mindlin_contact<V::rolling_friction, V::tangential_history, V::damping>(law, g, h, dt);
-      if constexpr (V::tangential_history) {
-        history[3 * k] = h.x;
-        history[3 * k + 1] = h.y;
-        history[3 * k + 2] = h.z;
-      }
-      fi += c.force_i_n;
-      fx[j] -= c.force_i_n.x;
-      fy[j] -= c.force_i_n.y;
-      fz[j] -= c.force_i_n.z;
-      if constexpr (V::tangential_history || V::rolling_friction) {
-        ti += c.torque_i_n_m;
-        tx[j] += c.torque_j_n_m.x;
-        ty[j] += c.torque_j_n_m.y;
-        tz[j] += c.torque_j_n_m.z;
-      }
-      ++contacts;
-      const double ratio = V::polydisperse ? g.overlap_m / std::min(ri, rj) : g.overlap_m * mono_inv_r;
-      if (ratio > max_ratio) {
-        max_ratio = ratio;
-        worst = i;
+      for (PairIndex m = 0; m < hits; ++m) {
+        // MEM: 6 doubles of j read, 6 written, history 3; FLOPS ~ 90 + 3 sqrt (+1 rolling, +1 sliding)
+        const PairIndex k = hit_k[m];
+        const ParticleIndex j = partner[k];
+        const double rj = V::polydisperse ? radius[j] : mono_r;
+        const double dist = std::sqrt(hit_rsq[m]);
+        const double inv_dist = 1.0 / dist;
+        ContactGeometry g;
+        g.normal = {hit_dx[m] * inv_dist, hit_dy[m] * inv_dist, hit_dz[m] * inv_dist};
+        g.overlap_m = ri + rj - dist;
+        g.radius_i_m = ri;
+        g.radius_j_m = rj;
+        if constexpr (V::polydisperse) {
+          g.effective_radius_m = effective_radius(ri, rj);
+          g.effective_mass_kg = effective_mass(mass[i], mass[j]);
+        } else {
+          g.effective_radius_m = mono_reff;
+          g.effective_mass_kg = mono_meff;
+        }
+        const Vec3 vj{vx[j], vy[j], vz[j]}, wj{wx[j], wy[j], wz[j]};
+        g.relative_velocity_m_s = vi - vj;
+        if constexpr (V::tangential_history) g.lever_angular_m_s = wi * ri + wj * rj;
+        if constexpr (V::rolling_friction) g.relative_angular_rad_s = wi - wj;
+        Vec3 h;
+        if constexpr (V::tangential_history) h = {history[3 * k], history[3 * k + 1], history[3 * k + 2]};
+        const ContactResult c =
+            hertz_mindlin_contact<V::rolling_friction, V::tangential_history, V::damping>(law, g, h, dt);
+        if constexpr (V::tangential_history) {
+          history[3 * k] = h.x;
+          history[3 * k + 1] = h.y;
+          history[3 * k + 2] = h.z;
+        }
+        fi += c.force_i_n;
+        fx[j] -= c.force_i_n.x;
+        fy[j] -= c.force_i_n.y;
+        fz[j] -= c.force_i_n.z;
+        if constexpr (V::tangential_history || V::rolling_friction) {
+          ti += c.torque_i_n_m;
+          tx[j] += c.torque_j_n_m.x;
+          ty[j] += c.torque_j_n_m.y;
+          tz[j] += c.torque_j_n_m.z;
+        }
+        ++contacts;
+        const double ratio = V::polydisperse ? g.overlap_m / std::min(ri, rj) : g.overlap_m * mono_inv_r;
+        if (ratio > max_ratio) {
+          max_ratio = ratio;
+          worst = i;
+        }
       }
     }
     fx[i] += fi.x;
@@ -194,7 +215,8 @@ inline void wall_contact(EngineState& s, const ContactLaw& law, int slot, WallIn
         double back = 0.0;
         if (consider && normal_velocity > 0.0) back = std::min(s.dt, -wt.overlap / normal_velocity);
         const double t_end = std::max(s.time - back, ws.t_onset[i]);
-        br.ends.push_back({s.p.id[i], ws.wall[i], ws.t_onset[i], t_end - ws.t_onset[i], ws.peak_force[i]});
+        const WallIndex which = ws.wall.empty() ? wall : ws.wall[i];
+        br.ends.push_back({s.p.id[i], which, ws.t_onset[i], t_end - ws.t_onset[i], ws.peak_force[i]});
       }
     }
     return;
@@ -244,12 +266,12 @@ inline void wall_contact(EngineState& s, const ContactLaw& law, int slot, WallIn
       const double approach = -dot(rel, wt.normal);
       const double back = approach > 0.0 ? std::min(s.dt, wt.overlap / approach) : s.dt;
       ws.t_onset[i] = s.time - back;
-      ws.peak_force[i] = c.normal_force_n;
-      ws.wall[i] = wall;
+      ws.peak_force[i] = static_cast<float>(c.normal_force_n);
+      if (!ws.wall.empty()) ws.wall[i] = wall;
       const Vec3 tangential = rel + wt.normal * approach;
       br.onsets.push_back({s.p.id[i], wall, s.time - back, wt.point, approach, norm(tangential)});
     } else if (c.normal_force_n > ws.peak_force[i]) {
-      ws.peak_force[i] = c.normal_force_n;
+      ws.peak_force[i] = static_cast<float>(c.normal_force_n);
     }
   } else {
     (void)wall;
