@@ -1,6 +1,7 @@
 // Tests of the AE-model calibration (paper section 2.2): a synthetic single-impact recording made from
 // Table 1 is fitted back (matrix pencil + Levenberg-Marquardt), with and without noise; bad input is rejected.
 #include "millsound/acoustics/calibration.hpp"
+#include "millsound/acoustics/synthesis.hpp"
 
 #include <gtest/gtest.h>
 #include <sndfile.h>
@@ -185,6 +186,34 @@ TEST(Calibration, DetectsOnsetInNoisyRecording) {
     EXPECT_NEAR(m.f_hz, t.f_hz, 0.005 * t.f_hz);
     EXPECT_NEAR(m.amplitude_pa, t.amplitude_pa, 0.05 * t.amplitude_pa);
     EXPECT_NEAR(m.beta_per_s, beta_table1, 0.05 * beta_table1);
+  }
+}
+
+TEST(Calibration, InvertsModalSynthesisOfOneOffGridImpact) {
+  // Round trip through the synthesis module: one reference impact (amplitude factor 1, distance 0) between
+  // two samples, synthesised by the exact modal recursion; fitting with t0 = the impact time must give the
+  // scene's modes back (Table 1 with beta = 57).
+  const double t_impact = 0.0012345;  // s, 0.45 samples after sample 123
+  ma::SourceTerms sources;
+  sources.t_s = {t_impact};
+  sources.amplitude = {1.0};
+  sources.sensor_names = {"sensor"};
+  sources.impacts_in_list = sources.impacts_used = 1;
+  const ma::SampleGrid grid{0.0, fs, 4000};
+  const std::vector<ma::Mode> modes = ma::table1_modes();
+  const ma::Signal signal = ma::synthesise_modal(sources, modes, grid);
+  ASSERT_EQ(signal.samples, 4000u);
+  ma::CalibrationOptions opt;
+  opt.t0_s = t_impact;
+  const ma::CalibrationResult r = ma::calibrate(std::span<const double>(signal.channel(0), signal.samples), fs, opt);
+  EXPECT_EQ(r.first_sample, 124u);
+  // The recursion is exact to ~1e-12 relative, so the fitted parameters agree to far better than 1e-7.
+  for (const ma::Mode& t : modes) {
+    const ma::Mode& m = nearest(r, t.f_hz);
+    EXPECT_NEAR(m.f_hz, t.f_hz, 1e-7 * t.f_hz);
+    EXPECT_NEAR(m.amplitude_pa, t.amplitude_pa, 1e-7 * t.amplitude_pa);
+    EXPECT_LT(phase_difference(m.phase_rad, t.phase_rad), 1e-7);
+    EXPECT_NEAR(m.beta_per_s, t.beta_per_s, 1e-7 * t.beta_per_s);
   }
 }
 
