@@ -145,10 +145,12 @@ TEST(Engine, FastKernelsEqualReferenceImplementation) {
   ReferenceEngine ref(c, init);
   std::size_t pair_contacts = 0, wall_contacts = 0;
   for (int k = 0; k < 8; ++k) {
-    fast.step(50);
+    for (int q = 0; q < 50; ++q) {
+      fast.step(1);
+      pair_contacts += fast.monitors().pair_contacts;
+      wall_contacts += fast.monitors().wall_contacts;
+    }
     ref.step(50);
-    pair_contacts += fast.monitors().pair_contacts;
-    wall_contacts += fast.monitors().wall_contacts;
   }
   const ParticleView v = fast.particles();
   double worst_x = 0.0, worst_v = 0.0;
@@ -160,11 +162,36 @@ TEST(Engine, FastKernelsEqualReferenceImplementation) {
     worst_v = std::max({worst_v, std::fabs(v.vx[i] - q.v.x), std::fabs(v.vy[i] - q.v.y), std::fabs(v.vz[i] - q.v.z),
                         std::fabs(v.wx[i] - q.w.x) * c.particle_radius_m});
   }
-  EXPECT_GT(pair_contacts, 200u);
-  EXPECT_GT(wall_contacts, 20u);
+  EXPECT_GT(pair_contacts, 10000u);
+  EXPECT_GT(wall_contacts, 1000u);
   EXPECT_GT(fast.neighbour_rebuild_count(), 1u);
   EXPECT_LT(worst_x, 1e-9);
   EXPECT_LT(worst_v, 1e-6);
+}
+
+TEST(Engine, BallComesToRestOnLifterBar) {
+  // Still drum, one lifter bar at the bottom (height 30 mm, width 50 mm): a ball dropped 0.1 mm above the
+  // bar's inner face bounces (e = 0.9) and comes to rest on it, at y = -(R_c - h) + R - delta_static with
+  // delta_static = (m g / (4/3 E* sqrt(R)))^{2/3} ~ 1e-6 m; tolerance 1e-7 m (the residual bounce after
+  // 0.3 s is 0.9^(2n) of 0.1 mm with n ~ 100 bounces). Its contacts are reported as lifter contacts.
+  EngineConfig c = drum_config();
+  c.record_wall_events = true;
+  c.cylinder->lifters = {1, 0.03, 0.05, -0.5 * std::numbers::pi};
+  const double r = c.particle_radius_m, face = -(c.cylinder->radius_m - 0.03);
+  std::vector<ParticleInit> p = {{{0.0, face + r + 1e-4, 0.02}, {}, {}, 0.0}};
+  Engine e(c, p);
+  std::size_t lifter_onsets = 0;
+  for (int k = 0; k < 600; ++k) {
+    e.step(100);
+    for (const WallContactOnset& o : e.wall_contact_onsets()) lifter_onsets += e.wall_info(o.wall).kind == WallKind::lifter;
+  }
+  const double m = sphere_mass(r, 7800.0);
+  const double e_star = effective_modulus(c.particle_material, c.wall_material);
+  const double delta = std::pow(m * 9.81 / (4.0 / 3.0 * e_star * std::sqrt(r)), 2.0 / 3.0);
+  EXPECT_NEAR(e.particles().y[0], face + r - delta, 1e-7);
+  EXPECT_NEAR(e.particles().x[0], 0.0, 1e-9);
+  EXPECT_GT(lifter_onsets, 0u);
+  EXPECT_EQ(e.monitors().wall_contacts, 1u);
 }
 
 TEST(Engine, PolydisperseFastKernelsEqualReference) {
