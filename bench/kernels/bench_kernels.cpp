@@ -142,6 +142,7 @@ void BM_AnchorWallEvents(benchmark::State& state) {
   const double particle_steps = static_cast<double>(state.iterations() * 20) * 3150.0;
   state.counters["particle_steps_per_s"] = benchmark::Counter(particle_steps, benchmark::Counter::kIsRate);
   state.counters["onsets_per_step"] = static_cast<double>(onsets) / (state.iterations() * 20);
+  state.counters["bytes_per_particle"] = e->bytes_per_particle();
   state.SetLabel(c.record_wall_events ? "events on" : "events off");
 }
 BENCHMARK(BM_AnchorWallEvents)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
