@@ -2,11 +2,12 @@
 // spatial attenuation delta(x) of Eq. 1 for every (impact, sensor) pair.
 #include <algorithm>
 #include <cmath>
-#include <numeric>
+#include <functional>
 #include <stdexcept>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include "millsound/acoustics/model.hpp"
 #include "millsound/acoustics/synthesis.hpp"
@@ -26,17 +27,22 @@ SourceTerms prepare_sources(const ImpactList& impacts, const AcousticsConfig& co
   sources.impacts_in_list = rows;
   for (const Sensor& sensor : config.sensors) sources.sensor_names.push_back(sensor.name);
 
-  std::vector<std::size_t> order;
+  std::vector<std::size_t> order;  // rows in time order, ties in list order
   order.reserve(rows);
+  bool in_time_order = true;
   for (std::size_t i = 0; i < rows; ++i) {
     if (config.counted_only && impacts.counted[i] == 0) continue;
     if (!std::isfinite(impacts.t_s[i]) || !std::isfinite(impacts.vn_mps[i]))
       throw std::invalid_argument("impact row " + std::to_string(i) + " has a non-finite t_s or vn_mps");
+    if (!order.empty() && impacts.t_s[i] < impacts.t_s[order.back()]) in_time_order = false;
     order.push_back(i);
   }
-  // Stable: equal times keep list order, so the result does not depend on the sort implementation.
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return impacts.t_s[a] < impacts.t_s[b]; });
+  if (!in_time_order) {  // a DEM writes in time order; other lists are sorted by the total order (t, row)
+    std::vector<std::pair<double, std::size_t>> keyed(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) keyed[k] = {impacts.t_s[order[k]], order[k]};
+    std::sort(keyed.begin(), keyed.end());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = keyed[k].second;
+  }
 
   const std::size_t used = order.size();
   const std::size_t sensors = config.sensors.size();
@@ -45,15 +51,15 @@ SourceTerms prepare_sources(const ImpactList& impacts, const AcousticsConfig& co
   sources.amplitude.assign(used * sensors, 0.0);
   const AmplitudeReference reference = amplitude_reference(config);
   const Geometry& geometry = config.geometry;
-  std::vector<std::size_t> skipped_per_impact(used, 0);
-
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, used, 1024), [&](const tbb::blocked_range<std::size_t>& range) {
+  // Integer counts: the reduction is exact, so its order cannot change the result.
+  sources.pairs_skipped_far = tbb::parallel_reduce(tbb::blocked_range<std::size_t>(0, used, 1024), std::size_t{0},
+                                                   [&](const tbb::blocked_range<std::size_t>& range, std::size_t skipped) {
     for (std::size_t k = range.begin(); k != range.end(); ++k) {
       const std::size_t i = order[k];
       const double t = impacts.t_s[i];
       sources.t_s[k] = t;
-      const double scale = amplitude_scale(config.amplitude_law, reference, config.body, impacts.vn_mps[i],
-                                           impacts.energy_J[i], impacts.peak_force_N[i]);
+      const double scale =
+          amplitude_scale(config.amplitude_law, reference, impacts.vn_mps[i], impacts.energy_J[i], impacts.peak_force_N[i]);
       const double drum_angle = geometry.drum_angle0_rad + geometry.omega_rad_per_s * t;  // lab = drum + this
       for (std::size_t s = 0; s < sensors; ++s) {
         const Sensor& sensor = config.sensors[s];
@@ -74,14 +80,14 @@ SourceTerms prepare_sources(const ImpactList& impacts, const AcousticsConfig& co
         }
         const double delta = spatial_attenuation(config.alpha_per_m, distance);  // Eq. 1
         if (delta < config.delta_threshold) {
-          ++skipped_per_impact[k];
+          ++skipped;
         } else {
           sources.amplitude[k * sensors + s] = scale * delta;
         }
       }
     }
-  });
-  sources.pairs_skipped_far = std::accumulate(skipped_per_impact.begin(), skipped_per_impact.end(), std::size_t{0});
+    return skipped;
+  }, std::plus<>());
   return sources;
 }
 

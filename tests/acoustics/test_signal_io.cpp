@@ -105,5 +105,15 @@ TEST(SignalIo, FailedSynthesisLeavesNothingBehind) {
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "out" / "signal.wav"));
 }
 
+TEST(SignalIo, NoImpactsGiveASilentSignal) {
+  testing::TempDir dir("silent");
+  AcousticsConfig config = testing::one_sensor_config();
+  const nlohmann::json summary = synthesise_to_directory(ImpactList{}, config, dir.path());
+  EXPECT_EQ(summary["impacts"], 0);
+  EXPECT_EQ(summary["samples"], 5001);  // tail_s = 0.05 s at 100 kHz from t = 0
+  const Signal csv = read_signal(dir.path() / "signal.csv");
+  for (double v : csv.data) EXPECT_EQ(v, 0.0);
+}
+
 }  // namespace
 }  // namespace millsound::acoustics

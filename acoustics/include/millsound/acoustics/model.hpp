@@ -45,24 +45,26 @@ inline double hertz_peak_force(const ContactBody& body, double vn_mps) {
 
 /// Reference values an impact's amplitude scale is measured against (computed once per synthesis).
 struct AmplitudeReference {
-  double peak_force_N;  // Hertz peak force of the reference impact
-  double energy_J;      // 1/2 m_ref v_ref^2
-  double body_mass_kg;  // mass of the impacting ball (energy from v_n when energy_J is unknown)
+  double peak_force_N;           // Hertz peak force of the reference impact
+  double energy_J;               // 1/2 m_ref v_ref^2
+  double body_mass_kg;           // mass of the impacting ball (energy from v_n when energy_J is unknown)
+  double body_force_at_1mps_N;   // Hertz peak force of the impacting ball at 1 m/s: F(v) = this * v^{6/5}
 };
 
 /// Reference values of `config` for amplitude_scale().
 inline AmplitudeReference amplitude_reference(const AcousticsConfig& config) {
   const ContactBody& ref = config.reference.body;
-  return {hertz_peak_force(ref, config.reference.speed_mps),
-          impact_energy(sphere_mass(ref), config.reference.speed_mps), sphere_mass(config.body)};
+  return {hertz_peak_force(ref, config.reference.speed_mps), impact_energy(sphere_mass(ref), config.reference.speed_mps),
+          sphere_mass(config.body), hertz_peak_force(config.body, 1.0)};
 }
 
-/// u_max / u_max,ref of one impact under `law`; peak_force_N or energy_J <= 0 means unknown (derived from v_n).
-inline double amplitude_scale(AmplitudeLaw law, const AmplitudeReference& ref, const ContactBody& body,
-                              double vn_mps, double energy_J, double peak_force_N) {
+/// u_max / u_max,ref of one impact under `law`; peak_force_N or energy_J <= 0 means unknown (derived from v_n:
+/// Hertz F ~ v^{6/5} since delta_max ~ v^{4/5}, and E = 1/2 m v^2).
+inline double amplitude_scale(AmplitudeLaw law, const AmplitudeReference& ref, double vn_mps, double energy_J,
+                              double peak_force_N) {
   switch (law) {
     case AmplitudeLaw::peak_force: {
-      const double force = peak_force_N > 0.0 ? peak_force_N : hertz_peak_force(body, vn_mps);
+      const double force = peak_force_N > 0.0 ? peak_force_N : ref.body_force_at_1mps_N * std::pow(vn_mps, 1.2);
       return force / ref.peak_force_N;
     }
     case AmplitudeLaw::energy:
@@ -75,6 +77,8 @@ inline double amplitude_scale(AmplitudeLaw law, const AmplitudeReference& ref, c
 
 /// Wraps an angle difference to [-pi, pi].
 inline double wrap_angle(double angle_rad) {
+  // remainder() returns its argument unchanged on [-pi, pi]; skip the slow call there (same result)
+  if (std::abs(angle_rad) <= std::numbers::pi) return angle_rad;
   return std::remainder(angle_rad, 2.0 * std::numbers::pi);
 }
 
@@ -82,7 +86,7 @@ inline double wrap_angle(double angle_rad) {
 /// nearest periodic axial image when period_m > 0.
 inline double shell_distance(double radius_m, double period_m, double dtheta_rad, double daxial_m) {
   const double arc = radius_m * wrap_angle(dtheta_rad);
-  const double axial = period_m > 0.0 ? std::remainder(daxial_m, period_m) : daxial_m;
+  const double axial = period_m > 0.0 && std::abs(daxial_m) > 0.5 * period_m ? std::remainder(daxial_m, period_m) : daxial_m;
   return std::sqrt(arc * arc + axial * axial);
 }
 
