@@ -349,11 +349,17 @@ CalibrationResult calibrate(std::span<const double> y, double fs, const Calibrat
   clip(theta, lay, fs);
   Eigen::VectorXd r;
   res.initial_residual_rel = std::sqrt(2.0 * evaluate(y, w, lay, theta, r, nullptr) / y_norm2);
+  if (!theta.allFinite() || !std::isfinite(res.initial_residual_rel))
+    throw std::runtime_error("calibrate: the matrix-pencil estimate of " + std::to_string(o.modes) +
+                             " modes is not finite (degenerate recording?); check the signal or fit fewer modes");
 
   const LmOutcome lm = levenberg_marquardt(y, y_norm2, w, lay, theta, o);
   res.iterations = lm.iterations;
   res.converged = lm.converged;
   res.residual_rel = std::sqrt(2.0 * lm.cost / y_norm2);
+  if (!lm.theta.allFinite() || !std::isfinite(res.residual_rel))  // LM accepts finite steps only; never write NaN
+    throw std::runtime_error("calibrate: Levenberg-Marquardt produced a non-finite parameter after " +
+                             std::to_string(lm.iterations) + " iterations");
 
   double a_max = 0.0;
   for (std::size_t m = 0; m < o.modes; ++m) {

@@ -248,6 +248,9 @@ RegressionResult fit_e80(const Eigen::MatrixXd& peaks_pa, const Eigen::VectorXd&
                            "): the weights are not unique; some peaks are linear combinations of others");
 
   const Solution sol = solve(peaks_pa, e80_j, options);
+  if (!sol.weights.allFinite() || !std::isfinite(sol.intercept))
+    throw std::runtime_error("fit_e80: the least-squares solution is not finite (peaks or E80 too large to square "
+                             "in double precision?); rescale the data");
   res.weights_j_per_pa = to_std(sol.weights);
   res.intercept_j = sol.intercept;
   res.nnls_iterations = sol.nnls_iterations;

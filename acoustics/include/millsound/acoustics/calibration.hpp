@@ -60,7 +60,8 @@ struct CalibrationResult {
 };
 
 /// Fits options.modes damped sinusoids to samples taken at sample_rate_hz. Throws std::invalid_argument for
-/// input that cannot be fitted (non-finite samples, all zeros, too short, bad options), naming what and where.
+/// input that cannot be fitted (non-finite samples, all zeros, too short, bad options), naming what and where,
+/// and std::runtime_error if the fit itself breaks down (non-finite estimate); never returns NaN parameters.
 CalibrationResult calibrate(std::span<const double> samples, double sample_rate_hz, const CalibrationOptions& options = {});
 
 /// The model sum_i A_i e^{-beta_i (t-t0)} sin(2 pi f_i (t-t0) + phi_i) at t = n / fs, n < samples (0 before t0).
