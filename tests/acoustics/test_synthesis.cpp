@@ -196,6 +196,20 @@ TEST(Synthesis, ResponseMethodWithModalResponseMatchesModalOnGrid) {
   EXPECT_LE(relative_l2_error(response, modal), 1e-9);  // FFT rounding ~1e-15 x log N; impacts on the grid
 }
 
+TEST(Synthesis, ResponseMethodOffGridImpactsUseSubSamplePhases) {
+  AcousticsConfig config = three_sensor_config();
+  config.end_s = 0.05;
+  const ImpactList impacts = random_impacts(60, 0.0, 0.045, 13);  // arbitrary sub-sample times
+  const SourceTerms sources = prepare_sources(impacts, config);
+  const SampleGrid grid = signal_grid(sources, config);
+  const std::vector<double> h = modal_impulse_response(config.modes, grid.sample_rate_hz, grid.samples);
+  const double error = relative_l2_error(synthesise_response(sources, h, grid), synthesise_modal(sources, config.modes, grid));
+  // 16 phases quantise the delay to <= dt/32: phase error <= 2 pi 21.3 kHz dt/32 = 0.042 rad at the top mode,
+  // plus the band-limited shift's ringing at each onset jump; rounding to whole samples instead gives ~25%.
+  EXPECT_LT(error, 0.03);
+  ::testing::Test::RecordProperty("response_subsample_relative_l2_error", std::to_string(error));
+}
+
 TEST(Synthesis, DirectFiftyMsWindowErrorIsExpMinusBetaW) {
   AcousticsConfig config = one_sensor_config();
   config.end_s = 0.25;

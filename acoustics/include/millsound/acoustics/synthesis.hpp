@@ -5,8 +5,9 @@
 //            signal = sum_i Im z_i. Cost O(samples x modes x sensors + impacts x (modes + sensors)).
 //   direct   the paper's formulation: each impact adds its modes over a truncation window from a
 //            precomputed table e^{s j dt}; cost O(impacts x modes x window samples (+ sensors)).
-//   response an arbitrary impulse response convolved with the impact train (FFTW overlap-add); impact times
-//            are rounded to the nearest sample (timing error <= dt/2), so it is exact for on-grid impacts.
+//   response an arbitrary impulse response convolved with the impact train (FFTW overlap-add); sub-sample
+//            impact times via 16 phases of band-limited shifted responses (timing error <= dt/32); exact for
+//            on-grid impacts.
 // Every method is deterministic for any thread count (TBB over sensors / blocks, fixed-order sums).
 #include <cstddef>
 #include <limits>
