@@ -14,6 +14,15 @@ namespace fs = std::filesystem;
 namespace {
 std::atomic<unsigned> g_counter{0};
 std::string unique_suffix() { return std::to_string(::getpid()) + "-" + std::to_string(g_counter++); }
+// ".<name><tag><pid>-<n>": a hidden sibling of `target`, unique within this process. Built with append
+// rather than `"." + string&&`, which g++ 12 flags with a false -Wrestrict at -O2.
+std::string hidden_name(const fs::path& target, const char* tag) {
+  std::string name = ".";
+  name += target.filename().string();
+  name += tag;
+  name += unique_suffix();
+  return name;
+}
 }  // namespace
 
 StagedDirectory::StagedDirectory(fs::path target, bool allow_existing) : target_(std::move(target)) {
@@ -29,7 +38,7 @@ StagedDirectory::StagedDirectory(fs::path target, bool allow_existing) : target_
   }
   fs::create_directories(target_.parent_path(), ec);
   if (ec) throw std::invalid_argument(target_.parent_path().string() + ": cannot create the output's parent directory (" + ec.message() + ")");
-  staging_ = target_.parent_path() / ("." + target_.filename().string() + ".partial-" + unique_suffix());
+  staging_ = target_.parent_path() / hidden_name(target_, ".partial-");
   fs::create_directory(staging_, ec);
   if (ec) throw std::invalid_argument(staging_.string() + ": cannot create the staging directory (" + ec.message() + "); is the output location writable?");
 }
@@ -44,7 +53,7 @@ void StagedDirectory::commit() {
   std::error_code ec;
   fs::path old;
   if (fs::exists(target_, ec)) {
-    old = target_.parent_path() / ("." + target_.filename().string() + ".old-" + unique_suffix());
+    old = target_.parent_path() / hidden_name(target_, ".old-");
     fs::rename(target_, old, ec);
     if (ec) throw std::runtime_error(target_.string() + ": cannot move the old directory aside (" + ec.message() + ")");
   }
@@ -58,7 +67,7 @@ void StagedDirectory::commit() {
 }
 
 void write_text_file(const fs::path& file, std::string_view text) {
-  const fs::path tmp = file.parent_path() / ("." + file.filename().string() + ".tmp-" + unique_suffix());
+  const fs::path tmp = file.parent_path() / hidden_name(file, ".tmp-");
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error(tmp.string() + ": cannot open for writing (is the directory writable?)");
