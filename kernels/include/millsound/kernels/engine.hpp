@@ -131,7 +131,8 @@ class Engine {
   ParticleView particles() const;
   /// Current storage index of a particle id, kInvalidIndex if absent (removed or never inserted).
   ParticleIndex index_of(ParticleId id) const;
-  /// Inserts particles (no overlap check); returns their ids. The list is rebuilt before the next step.
+  /// Inserts particles (no overlap check: an overlap above max_overlap_ratio makes the next step throw);
+  /// returns their ids. The list is rebuilt before the next step (step(0) applies it at once).
   std::vector<ParticleId> add_particles(std::span<const ParticleInit> particles);
   /// Removes particles by id (unknown ids throw); their contact histories go with them.
   void remove_particles(std::span<const ParticleId> ids);
