@@ -1,0 +1,171 @@
+#pragma once
+// The paper's study (sections 3.1-4): a sweep over operating conditions (filling level x rotation speed by
+// default), each run end to end into its own sub-directory, resumable and shardable across machines.
+//
+// Layout of a sweep output directory DIR:
+//   DIR/sweep.json                 the expanded sweep (base scene, overrides, conditions) - identical from
+//                                  every shard, written atomically, read by `millsound report`
+//   DIR/<condition>/summary.json   a finished condition (written last by millsound::run, atomically)
+//   DIR/<condition>/checkpoint/    an interrupted condition (continued by the next `sweep`)
+//   DIR/<condition>.error.txt      why a condition failed (removed when it later succeeds)
+//
+//   auto sweep = millsound::study::load_sweep("drum/scenes/sweeps/paper.toml", shipped_scene);
+//   auto result = millsound::study::run_sweep(sweep, {.out_dir = "paper_sweep", .jobs = 2});
+#include <atomic>
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "millsound/drum/api.hpp"
+#include "millsound/drum/scene.hpp"
+
+namespace millsound::study {
+
+/// Bad sweep input (file, key, value and the fix are in the message).
+class SweepError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// One grid axis: a scene key and the values it takes, as TOML value text (e.g. "0.35", "45.0", "\"hann\"").
+struct GridAxis {
+  std::string key;
+  std::vector<std::string> values;
+};
+
+/// Which spectral peaks feed the Eq. 6 fit in the report (from the sweep file's [report] table).
+struct ReportSpec {
+  std::size_t sensor = 0;             ///< index of the sensor whose peaks are used (0 = first)
+  std::vector<std::size_t> peaks;     ///< 1-based mode peaks P_i used; empty = all modes
+  std::string featured;               ///< condition shown in Figs. 2 and 4; "" = closest to FL 0.5, 45 rpm
+};
+
+/// A parsed sweep file.
+struct Sweep {
+  std::string name;                              ///< resolved to the sweep file stem
+  std::filesystem::path source;                  ///< the sweep file
+  std::filesystem::path scene_file;              ///< base scene (resolved path)
+  std::vector<drum::Override> base_overrides;    ///< applied to every condition (before the grid values)
+  std::vector<GridAxis> grid;                    ///< outer axis first; conditions are its Cartesian product
+  ReportSpec report;
+};
+
+/// One operating condition of a sweep.
+struct Condition {
+  std::size_t index = 0;                    ///< position in the expanded grid (row-major, last axis fastest)
+  std::string name;                         ///< directory name, e.g. "FL0.35_N45rpm"
+  std::vector<drum::Override> overrides;    ///< the grid values of this condition (one per axis)
+};
+
+/// Maps a shipped scene name ("paper") to its file; the CLI passes its shipped-scene lookup.
+using SceneResolver = std::function<std::filesystem::path(const std::string& name)>;
+
+/// The paper's grid (section 3.1, Table 2): FL in {0.35, 0.5} x N in {30, 35, ..., 75} rpm.
+std::vector<GridAxis> paper_grid();
+
+/// Parses a sweep TOML file:
+///   scene = "paper"                       # path relative to the sweep file, or a shipped scene name
+///   name = "paper"                        # optional; default the file stem
+///   [set]                                 # base overrides: any scene keys, nested tables or "a.b" keys
+///   time.steady = "fixed"
+///   [grid]                                # optional; default paper_grid()
+///   "drum.fill_level" = [0.35, 0.5]
+///   "drum.rpm" = { from = 30, to = 75, step = 5 }   # or a list
+///   [report]
+///   sensor = 0, peaks = [1, 2, 3], featured = "FL0.5_N45rpm"
+/// Grid axes are ordered by key. The base scene with the base overrides is validated here (SceneError).
+/// When the base scene has no sensors, a shell-mounted sensor at the drum bottom is added (paper Fig. 4).
+Sweep load_sweep(const std::filesystem::path& file, const SceneResolver& shipped = {});
+
+/// The conditions of a sweep: the Cartesian product of its grid, in a fixed order.
+std::vector<Condition> expand(const Sweep& sweep);
+
+/// Directory name of a condition: FL<v> for drum.fill_level, N<v>rpm for drum.rpm, <last key part><v>
+/// otherwise, joined by '_' (characters outside [A-Za-z0-9.+-] become '-').
+std::string condition_name(const std::vector<drum::Override>& values);
+
+/// The scene of one condition: base scene + base overrides + the condition's values.
+drum::Scene condition_scene(const Sweep& sweep, const Condition& condition);
+
+/// A shard i/n (1-based i) of a sweep: it runs the conditions with index % n == i - 1.
+struct Shard {
+  std::size_t index = 1;
+  std::size_t count = 1;
+};
+/// Parses "i/n" (1 <= i <= n); throws SweepError naming the text otherwise.
+Shard parse_shard(const std::string& text);
+/// True when condition index `index` belongs to `shard` (round-robin: deterministic on every machine).
+bool in_shard(std::size_t index, const Shard& shard);
+
+/// What `run_sweep` calls per condition; resume_dir non-empty = continue the checkpoint in that directory.
+struct RunRequest {
+  const drum::Scene* scene = nullptr;
+  std::filesystem::path out_dir;
+  bool resume = false;
+  int threads = 1;
+  const std::atomic<bool>* stop = nullptr;
+};
+using Runner = std::function<nlohmann::json(const RunRequest&)>;
+
+/// The production runner: millsound::run (or millsound::resume for an interrupted condition).
+Runner default_runner();
+
+/// State of a condition directory on disk.
+enum class ConditionState { missing, finished, interrupted, stale };
+/// finished = summary.json parses and holds e80_J; interrupted = checkpoint/state.json present; stale = the
+/// directory exists with neither (removed and rerun).
+ConditionState condition_state(const std::filesystem::path& dir);
+
+/// Progress events of a sweep (the CLI prints them).
+struct SweepEvent {
+  enum class Kind { skipped, started, finished, failed, interrupted } kind;
+  const Condition* condition = nullptr;
+  std::size_t done = 0, total = 0;   ///< conditions of this shard settled so far / in this shard
+  double wall_s = 0.0;               ///< wall time of this condition (finished/failed) or of the sweep so far
+  std::string message;               ///< failed: the error
+  const nlohmann::json* summary = nullptr;  ///< finished: its summary
+};
+
+struct SweepOptions {
+  std::filesystem::path out_dir;
+  Shard shard;
+  int jobs = 1;                       ///< conditions run concurrently
+  int threads = 0;                    ///< total TBB threads (0 = all cores), split evenly over the jobs
+  Runner runner;                      ///< empty = default_runner()
+  const std::atomic<bool>* stop = nullptr;
+  std::function<void(const SweepEvent&)> on_event;  ///< called under a lock, in event order
+};
+
+struct FailedCondition {
+  std::string name;
+  std::string message;
+};
+
+struct SweepResult {
+  std::size_t total = 0;              ///< conditions in the sweep
+  std::size_t assigned = 0;           ///< conditions in this shard
+  std::size_t ran = 0;                ///< freshly computed (or resumed) by this call
+  std::size_t skipped = 0;            ///< already finished before this call
+  std::size_t interrupted = 0;        ///< stopped by options.stop (checkpointed)
+  std::vector<FailedCondition> failed;
+  double wall_s = 0.0;
+};
+
+/// Runs this shard's unfinished conditions (J at a time), writes DIR/sweep.json, records failures in
+/// DIR/<name>.error.txt and keeps going after one fails. Deterministic: the same condition gives the same
+/// summary (apart from wall times) whatever the shard, job or thread count.
+SweepResult run_sweep(const Sweep& sweep, const SweepOptions& options);
+
+/// The expanded sweep as JSON (what DIR/sweep.json holds).
+nlohmann::json sweep_to_json(const Sweep& sweep);
+
+/// Summary keys that measure the machine rather than the physics (wall times, rates, thread count);
+/// removed by strip_timing() so summaries of the same condition compare equal.
+nlohmann::json strip_timing(nlohmann::json summary);
+
+}  // namespace millsound::study

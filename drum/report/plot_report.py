@@ -1,0 +1,160 @@
+#!/usr/bin/python3
+"""Plots the figures of a millsound sweep report from the CSV files `millsound report` writes.
+
+Interpreter: Debian's /usr/bin/python3 with the apt packages python3-matplotlib and python3-numpy
+(`sudo apt-get install python3-matplotlib python3-numpy`).
+
+Usage: plot_report.py DATA_DIR FIG_DIR
+  DATA_DIR holds meta.json (figure list, pixel size, featured condition) and the CSV files; every figure in
+  meta.json is written to FIG_DIR/<id>.png (and <id>.svg when meta says so). The C++ side computes every
+  number; this script only draws.
+"""
+import csv
+import json
+import os
+import sys
+
+try:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+except ImportError as e:  # pragma: no cover - depends on the machine
+    sys.stderr.write("plot_report.py: %s: matplotlib and numpy are needed; install them with "
+                     "`sudo apt-get install python3-matplotlib python3-numpy` and run with /usr/bin/python3\n" % e)
+    sys.exit(3)
+
+DPI = 100
+
+
+def rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def column(data, key):
+    return np.array([float(r[key]) for r in data])
+
+
+def by_fill(data):
+    groups = {}
+    for r in data:
+        groups.setdefault(float(r["fill_level"] if "fill_level_requested" not in r else r["fill_level_requested"]), []).append(r)
+    return sorted(groups.items())
+
+
+def fig2(data_dir, ax, meta):
+    d = rows(os.path.join(data_dir, "fig2.csv"))
+    x, y, r, v = (column(d, k) for k in ("x_m", "y_m", "radius_m", "speed_mps"))
+    # balls drawn at their true size: ellipse widths in data units (units="xy")
+    from matplotlib.collections import EllipseCollection
+    sc = EllipseCollection(2 * r, 2 * r, np.zeros_like(r), units="xy", offsets=np.column_stack([x, y]),
+                           offset_transform=ax.transData, cmap="jet")
+    sc.set_array(v)
+    ax.add_collection(sc)
+    R = meta.get("drum_radius_m", 0.0) or float(np.max(np.hypot(x, y) + r))
+    ax.add_patch(plt.Circle((0, 0), R, fill=False, color="k", lw=1.5))
+    ax.set_xlim(-1.05 * R, 1.05 * R)
+    ax.set_ylim(-1.05 * R, 1.05 * R)
+    ax.set_aspect("equal")
+    ax.figure.colorbar(sc, ax=ax, label="speed (m/s)")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+
+
+def fig3a(data_dir, ax, meta):
+    d = rows(os.path.join(data_dir, "fig3a.csv"))
+    names = []
+    for r in d:
+        if r["name"] not in names:
+            names.append(r["name"])
+    for n in names:
+        sub = [r for r in d if r["name"] == n]
+        ax.plot(column(sub, "energy_J"), 100 * column(sub, "fraction"),
+                label="FL %g, %g rpm" % (float(sub[0]["fill_level"]), float(sub[0]["rpm"])))
+    ax.set_xscale("log")
+    ax.set_xlabel("impact energy E (J)")
+    ax.set_ylabel("cumulative fraction of impacts (%)")
+    ax.axhline(80, color="grey", lw=0.8, ls="--")
+    ax.legend(fontsize=7, ncol=2)
+
+
+def fig3b(data_dir, ax, meta):
+    d = rows(os.path.join(data_dir, "conditions.csv"))
+    for fl, sub in by_fill(d):
+        sub.sort(key=lambda r: float(r["rpm"]))
+        ax.plot(column(sub, "rpm"), column(sub, "e80_J"), "o-", label="FL = %g" % fl)
+    ax.set_xlabel("rotation speed N (rpm)")
+    ax.set_ylabel("E80 (J)")
+    ax.legend()
+
+
+def power(data_dir, ax, meta):
+    d = rows(os.path.join(data_dir, "conditions.csv"))
+    for fl, sub in by_fill(d):
+        sub.sort(key=lambda r: float(r["rpm"]))
+        ax.plot(column(sub, "rpm"), column(sub, "power_W"), "s-", label="FL = %g" % fl)
+    ax.set_xlabel("rotation speed N (rpm)")
+    ax.set_ylabel("power draw (W)")
+    ax.legend()
+
+
+def fig4a(data_dir, ax, meta):
+    d = np.loadtxt(os.path.join(data_dir, "fig4a.csv"), delimiter=",", skiprows=1, ndmin=2)
+    ax.plot(d[:, 0], d[:, 1], lw=0.4)
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel("acoustic pressure P (Pa)")
+
+
+def fig4b(data_dir, ax, meta):
+    d = np.loadtxt(os.path.join(data_dir, "fig4b.csv"), delimiter=",", skiprows=1, ndmin=2)
+    ax.plot(d[:, 0] / 1e3, d[:, 1], lw=0.6)
+    for p in rows(os.path.join(data_dir, "fig4b_peaks.csv")):
+        f, a = float(p["f_hz"]) / 1e3, float(p["amplitude_pa"])
+        ax.plot([f], [a], "rv")
+        ax.annotate(p["label"], (f, a), textcoords="offset points", xytext=(0, 6), ha="center", color="r")
+    ax.set_xlim(0, min(30.0, d[-1, 0] / 1e3))
+    ax.set_xlabel("frequency f (kHz)")
+    ax.set_ylabel("amplitude (Pa)")
+
+
+def fig5(data_dir, ax, meta):
+    d = rows(os.path.join(data_dir, "fig5.csv"))
+    e80, fit, loo = column(d, "e80_J"), column(d, "fitted_J"), column(d, "loo_J")
+    ax.plot(e80, fit, "o", label="Eq. 6, fitted to all conditions")
+    if np.isfinite(loo).any():
+        ax.plot(e80, loo, "x", label="Eq. 6, leave-one-out")
+    lo = min(np.nanmin(e80), np.nanmin(fit)) * 0.9
+    hi = max(np.nanmax(e80), np.nanmax(fit)) * 1.1
+    ax.plot([lo, hi], [lo, hi], "k--", lw=0.8, label="y = x")
+    ax.set_xlabel("simulated E80 (J)")
+    ax.set_ylabel("predicted E80 (J)")
+    ax.legend()
+
+
+PLOTS = {"fig2": fig2, "fig3a": fig3a, "fig3b": fig3b, "power": power, "fig4a": fig4a, "fig4b": fig4b, "fig5": fig5}
+
+
+def main(argv):
+    if len(argv) != 3:
+        sys.stderr.write(__doc__)
+        return 2
+    data_dir, fig_dir = argv[1], argv[2]
+    with open(os.path.join(data_dir, "meta.json")) as f:
+        meta = json.load(f)
+    w, h = meta["width_px"] / DPI, meta["height_px"] / DPI
+    for fig in meta["figures"]:
+        figure, ax = plt.subplots(figsize=(w, h), dpi=DPI)
+        PLOTS[fig["id"]](data_dir, ax, meta)
+        ax.set_title(fig["title"], fontsize=10)
+        figure.tight_layout()
+        # no bbox_inches="tight": the PNG keeps exactly width_px x height_px, which the C++ side checks
+        figure.savefig(os.path.join(fig_dir, fig["id"] + ".png"), dpi=DPI)
+        if fig.get("svg"):
+            figure.savefig(os.path.join(fig_dir, fig["id"] + ".svg"))
+        plt.close(figure)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

@@ -1,0 +1,479 @@
+// Sweeps: parse a sweep file, expand its grid into conditions, shard them and run the unfinished ones.
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <mutex>
+#include <numbers>
+#include <sstream>
+#include <thread>
+
+#include <tbb/info.h>
+#include <tbb/task_arena.h>
+#include <toml++/toml.h>
+
+#include "millsound/acoustics/atomic_file.hpp"
+#include "millsound/drum/study.hpp"
+
+namespace millsound::study {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string where(const fs::path& file, const toml::source_region& src) {
+  return file.string() + ":" + std::to_string(src.begin.line) + ":" + std::to_string(src.begin.column);
+}
+
+/// Shortest text that reads back to the same double, always with a '.' or exponent so TOML keeps it a float.
+std::string float_text(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, r.ptr);
+  if (s.find_first_of(".eE") == std::string::npos && s.find_first_of("ni") == std::string::npos) s += ".0";
+  return s;
+}
+
+/// A TOML value node as TOML value text (what an Override carries).
+std::string value_text(const toml::node& n, const fs::path& file, const std::string& key) {
+  if (auto v = n.as_floating_point()) {
+    if (!std::isfinite(v->get()))
+      throw SweepError(where(file, n.source()) + ": " + key + " = " + std::to_string(v->get()) +
+                       ": not a finite number (give a finite value)");
+    return float_text(v->get());
+  }
+  if (auto v = n.as_integer()) return std::to_string(v->get());
+  if (auto v = n.as_boolean()) return v->get() ? "true" : "false";
+  std::ostringstream os;
+  if (auto v = n.as_string()) os << *v;
+  else if (auto a = n.as_array()) os << *a;
+  else if (auto t = n.as_table()) os << *t;
+  else throw SweepError(where(file, n.source()) + ": " + key + ": dates and times are not scene values");
+  return os.str();
+}
+
+/// Flattens nested tables into dotted keys; leaves are given to `leaf(key, node)`.
+template <class Leaf>
+void flatten(const toml::table& t, const std::string& prefix, Leaf&& leaf) {
+  for (const auto& [k, v] : t) {
+    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    const toml::table* sub = v.as_table();
+    // a table with exactly from/to/step is a range (grid), not a nested section
+    const bool range = sub && sub->size() == 3 && sub->contains("from") && sub->contains("to") && sub->contains("step");
+    if (sub && !range) flatten(*sub, key, leaf);
+    else leaf(key, v);
+  }
+}
+
+double number(const toml::node& n, const fs::path& file, const std::string& key) {
+  if (auto v = n.as_floating_point()) return v->get();
+  if (auto v = n.as_integer()) return static_cast<double>(v->get());
+  throw SweepError(where(file, n.source()) + ": " + key + ": expected a number");
+}
+
+std::vector<std::string> range_values(const toml::table& r, const fs::path& file, const std::string& key) {
+  const double from = number(*r.get("from"), file, key + ".from");
+  const double to = number(*r.get("to"), file, key + ".to");
+  const double step = number(*r.get("step"), file, key + ".step");
+  const bool ints = r.get("from")->is_integer() && r.get("to")->is_integer() && r.get("step")->is_integer();
+  if (!(step > 0.0) || !(to >= from) || !std::isfinite(from) || !std::isfinite(to))
+    throw SweepError(where(file, r.source()) + ": [grid] " + key + ": a range needs step > 0 and to >= from (got from = " +
+                     std::to_string(from) + ", to = " + std::to_string(to) + ", step = " + std::to_string(step) + ")");
+  // count: the tolerance 1e-9 of a step keeps `to` itself when (to - from) / step is an integer up to rounding
+  const auto count = static_cast<std::size_t>(std::floor((to - from) / step + 1e-9)) + 1;
+  if (count > 100000)
+    throw SweepError(where(file, r.source()) + ": [grid] " + key + ": " + std::to_string(count) + " values; use a coarser step");
+  std::vector<std::string> out;
+  for (std::size_t k = 0; k < count; ++k) {
+    const double v = from + static_cast<double>(k) * step;
+    if (ints) {
+      out.push_back(std::to_string(static_cast<long long>(std::llround(v))));
+    } else {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.12g", v);  // 12 digits drop the k*step rounding noise (0.30000000000000004)
+      out.push_back(float_text(std::strtod(buf, nullptr)));
+    }
+  }
+  return out;
+}
+
+std::string short_value(std::string v) {
+  if (v.size() > 2 && v.compare(v.size() - 2, 2, ".0") == 0) v.resize(v.size() - 2);
+  if (v.size() >= 2 && v.front() == '"' && v.back() == '"') v = v.substr(1, v.size() - 2);
+  return v;
+}
+
+nlohmann::json overrides_json(const std::vector<drum::Override>& o) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& x : o) j.push_back({{"key", x.key}, {"value", x.value}});
+  return j;
+}
+
+fs::path error_file(const fs::path& out_dir, const std::string& name) { return out_dir / (name + ".error.txt"); }
+
+/// The first key path at which two JSON values differ ("" if equal).
+std::string first_difference(const nlohmann::json& a, const nlohmann::json& b, const std::string& path) {
+  if (a == b) return "";
+  if (a.is_object() && b.is_object()) {
+    for (const auto& [k, v] : a.items()) {
+      const std::string p = path.empty() ? k : path + "." + k;
+      if (!b.contains(k)) return p;
+      if (auto d = first_difference(v, b.at(k), p); !d.empty()) return d;
+    }
+    for (const auto& [k, v] : b.items())
+      if (!a.contains(k)) return path.empty() ? k : path + "." + k;
+  }
+  return path.empty() ? "(top level)" : path;
+}
+
+}  // namespace
+
+std::vector<GridAxis> paper_grid() {
+  GridAxis fl{"drum.fill_level", {"0.35", "0.5"}};
+  GridAxis n{"drum.rpm", {}};
+  for (int rpm = 30; rpm <= 75; rpm += 5) n.values.push_back(std::to_string(rpm) + ".0");
+  return {fl, n};
+}
+
+Sweep load_sweep(const fs::path& file, const SceneResolver& shipped) {
+  toml::table root;
+  try {
+    root = toml::parse_file(file.string());
+  } catch (const toml::parse_error& e) {
+    if (!fs::exists(file)) throw SweepError(file.string() + ": cannot open the sweep file (check the path)");
+    throw SweepError(where(file, e.source()) + ": malformed TOML: " + std::string(e.description()) + " (fix the syntax there)");
+  }
+  Sweep s;
+  s.source = file;
+  s.name = file.stem().string();
+  for (const auto& [k, v] : root) {
+    static const char* known[] = {"scene", "name", "set", "grid", "report"};
+    if (std::find(std::begin(known), std::end(known), k.str()) == std::end(known))
+      throw SweepError(where(file, v.source()) + ": unknown key '" + std::string(k.str()) +
+                       "' (a sweep file has scene, name, [set], [grid], [report])");
+  }
+  if (auto n = root["name"].as_string()) s.name = n->get();
+  const auto* scene = root["scene"].as_string();
+  if (!scene)
+    throw SweepError(file.string() + ": missing `scene = \"...\"` (a scene file relative to the sweep file, or a shipped scene name such as \"paper\")");
+  const fs::path rel = file.parent_path() / scene->get();
+  if (fs::exists(rel)) s.scene_file = rel;
+  else if (shipped && scene->get().find('/') == std::string::npos && fs::path(scene->get()).extension().empty())
+    s.scene_file = shipped(scene->get());
+  else
+    throw SweepError(where(file, scene->source()) + ": scene = \"" + scene->get() + "\": no such file " + rel.string() +
+                     " (give a path relative to the sweep file or a shipped scene name)");
+
+  if (auto set = root["set"].as_table())
+    flatten(*set, "", [&](const std::string& key, const toml::node& v) {
+      s.base_overrides.push_back({key, value_text(v, file, "[set] " + key)});
+    });
+  else if (root.contains("set"))
+    throw SweepError(where(file, root["set"].node()->source()) + ": `set` must be a table of scene keys");
+
+  if (auto grid = root["grid"].as_table()) {
+    flatten(*grid, "", [&](const std::string& key, const toml::node& v) {
+      GridAxis axis{key, {}};
+      if (auto a = v.as_array()) {
+        for (const auto& e : *a) {
+          if (e.is_array() || e.is_table())
+            throw SweepError(where(file, e.source()) + ": [grid] " + key + ": grid values must be scalars");
+          axis.values.push_back(value_text(e, file, "[grid] " + key));
+        }
+      } else if (auto r = v.as_table()) {
+        axis.values = range_values(*r, file, key);
+      } else {
+        throw SweepError(where(file, v.source()) + ": [grid] " + key +
+                         ": expected a list of values or { from = a, to = b, step = c }");
+      }
+      if (axis.values.empty()) throw SweepError(where(file, v.source()) + ": [grid] " + key + ": empty list of values");
+      s.grid.push_back(std::move(axis));
+    });
+    if (s.grid.empty()) throw SweepError(file.string() + ": [grid] is empty; remove it for the paper grid or list an axis");
+  } else {
+    s.grid = paper_grid();
+  }
+
+  if (auto rep = root["report"].as_table()) {
+    for (const auto& [k, v] : *rep) {
+      const std::string key(k.str());
+      if (key == "sensor") {
+        auto i = v.as_integer();
+        if (!i || i->get() < 0) throw SweepError(where(file, v.source()) + ": [report] sensor: expected a sensor index >= 0");
+        s.report.sensor = static_cast<std::size_t>(i->get());
+      } else if (key == "peaks") {
+        auto a = v.as_array();
+        if (!a) throw SweepError(where(file, v.source()) + ": [report] peaks: expected a list such as [1, 2, 3]");
+        for (const auto& e : *a) {
+          auto i = e.as_integer();
+          if (!i || i->get() < 1) throw SweepError(where(file, e.source()) + ": [report] peaks: 1-based peak numbers (P1 = 1)");
+          s.report.peaks.push_back(static_cast<std::size_t>(i->get()));
+        }
+      } else if (key == "featured") {
+        auto t = v.as_string();
+        if (!t) throw SweepError(where(file, v.source()) + ": [report] featured: expected a condition name");
+        s.report.featured = t->get();
+      } else {
+        throw SweepError(where(file, v.source()) + ": [report] unknown key '" + key + "' (sensor, peaks, featured)");
+      }
+    }
+  }
+
+  // The base scene must load; add the paper's default sensor when it has none.
+  drum::Scene base = drum::load_scene(s.scene_file, s.base_overrides);
+  if (base.kind == "drum" && base.acoustics.enabled && base.acoustics.sensors.empty()) {
+    // drum bottom: shell angle -pi/2 (scene convention, see SCENE_KEYS.md), mounted on the shell (paper Fig. 4)
+    s.base_overrides.push_back({"acoustics.sensors", "[{ name = \"bottom\", theta_rad = " +
+                                                         float_text(-std::numbers::pi / 2) + ", mount = \"shell\" }]"});
+    base = drum::load_scene(s.scene_file, s.base_overrides);
+  }
+  if (base.kind != "drum")
+    throw SweepError(file.string() + ": the base scene " + s.scene_file.string() + " has kind = \"" + base.kind +
+                     "\"; a sweep varies drum conditions (kind = \"drum\")");
+  return s;
+}
+
+std::vector<Condition> expand(const Sweep& sweep) {
+  std::size_t total = 1;
+  for (const auto& a : sweep.grid) total *= a.values.size();
+  std::vector<Condition> out;
+  out.reserve(total);
+  for (std::size_t i = 0; i < total; ++i) {
+    Condition c;
+    c.index = i;
+    std::size_t rest = i;
+    c.overrides.resize(sweep.grid.size());
+    for (std::size_t a = sweep.grid.size(); a-- > 0;) {
+      const auto& axis = sweep.grid[a];
+      c.overrides[a] = {axis.key, axis.values[rest % axis.values.size()]};
+      rest /= axis.values.size();
+    }
+    c.name = condition_name(c.overrides);
+    out.push_back(std::move(c));
+  }
+  for (std::size_t i = 0; i < out.size(); ++i)
+    for (std::size_t j = i + 1; j < out.size(); ++j)
+      if (out[i].name == out[j].name)
+        throw SweepError(sweep.source.string() + ": [grid] conditions " + std::to_string(i) + " and " + std::to_string(j) +
+                         " both get the directory name '" + out[i].name + "' (remove the duplicate grid value)");
+  return out;
+}
+
+std::string condition_name(const std::vector<drum::Override>& values) {
+  std::string name;
+  for (const auto& o : values) {
+    if (!name.empty()) name += '_';
+    const std::string v = short_value(o.value);
+    if (o.key == "drum.fill_level") name += "FL" + v;
+    else if (o.key == "drum.rpm") name += "N" + v + "rpm";
+    else name += o.key.substr(o.key.rfind('.') + 1) + v;
+  }
+  for (char& ch : name)
+    if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '+' || ch == '-' || ch == '_')) ch = '-';
+  return name.empty() ? "base" : name;
+}
+
+drum::Scene condition_scene(const Sweep& sweep, const Condition& condition) {
+  std::vector<drum::Override> o = sweep.base_overrides;
+  o.insert(o.end(), condition.overrides.begin(), condition.overrides.end());
+  o.push_back({"scene.name", "\"" + sweep.name + "/" + condition.name + "\""});
+  return drum::load_scene(sweep.scene_file, o);
+}
+
+Shard parse_shard(const std::string& text) {
+  const auto slash = text.find('/');
+  Shard s;
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("no slash");
+    std::size_t used = 0;
+    s.index = std::stoul(text.substr(0, slash), &used);
+    if (used != slash) throw std::invalid_argument("index");
+    const std::string n = text.substr(slash + 1);
+    s.count = std::stoul(n, &used);
+    if (used != n.size()) throw std::invalid_argument("count");
+  } catch (const std::exception&) {
+    throw SweepError("--shard " + text + ": expected i/n with whole numbers, e.g. --shard 2/4 (shard 2 of 4)");
+  }
+  if (s.count < 1 || s.index < 1 || s.index > s.count)
+    throw SweepError("--shard " + text + ": need 1 <= i <= n (e.g. $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT with a 1-based array)");
+  return s;
+}
+
+bool in_shard(std::size_t index, const Shard& shard) { return index % shard.count == shard.index - 1; }
+
+ConditionState condition_state(const fs::path& dir) {
+  if (!fs::exists(dir)) return ConditionState::missing;
+  if (fs::exists(dir / "summary.json")) {
+    std::ifstream in(dir / "summary.json");
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+    if (j.is_object() && j.contains("e80_J")) return ConditionState::finished;
+  }
+  if (fs::exists(dir / "checkpoint" / "state.json")) return ConditionState::interrupted;
+  return ConditionState::stale;
+}
+
+nlohmann::json sweep_to_json(const Sweep& sweep) {
+  nlohmann::json j;
+  j["name"] = sweep.name;
+  j["source"] = sweep.source.string();
+  j["scene_file"] = sweep.scene_file.string();
+  j["base_overrides"] = overrides_json(sweep.base_overrides);
+  nlohmann::json grid = nlohmann::json::array();
+  for (const auto& a : sweep.grid) grid.push_back({{"key", a.key}, {"values", a.values}});
+  j["grid"] = grid;
+  nlohmann::json conds = nlohmann::json::array();
+  for (const auto& c : expand(sweep)) conds.push_back({{"index", c.index}, {"name", c.name}, {"overrides", overrides_json(c.overrides)}});
+  j["conditions"] = conds;
+  j["report"] = {{"sensor", sweep.report.sensor}, {"peaks", sweep.report.peaks}, {"featured", sweep.report.featured}};
+  return j;
+}
+
+nlohmann::json strip_timing(nlohmann::json j) {
+  static const char* timing[] = {"wall_s", "particle_steps_per_s", "threads", "synthesis_s", "spectrum_s", "files"};
+  if (j.is_object()) {
+    for (const char* k : timing) j.erase(k);
+    for (auto& [k, v] : j.items()) v = strip_timing(std::move(v));
+  } else if (j.is_array()) {
+    for (auto& v : j) v = strip_timing(std::move(v));
+  }
+  return j;
+}
+
+SweepResult run_sweep(const Sweep& sweep, const SweepOptions& options) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+  if (options.out_dir.empty()) throw SweepError("run_sweep: no output directory given (--out DIR)");
+  const Runner runner = options.runner ? options.runner : default_runner();
+  const std::vector<Condition> all = expand(sweep);
+  fs::create_directories(options.out_dir);
+
+  // sweep.json: every shard writes the same text; a different sweep in the same directory is refused
+  const nlohmann::json desc = sweep_to_json(sweep);
+  const fs::path desc_file = options.out_dir / "sweep.json";
+  if (fs::exists(desc_file)) {
+    std::ifstream in(desc_file);
+    const nlohmann::json old = nlohmann::json::parse(in, nullptr, false);
+    const auto portable = [](nlohmann::json j) {  // paths differ between machines of one cluster job
+      if (j.is_object()) j.erase("source"), j.erase("scene_file");
+      return j;
+    };
+    if (!old.is_discarded() && portable(old) != portable(desc))
+      throw SweepError(options.out_dir.string() + " already holds a different sweep (sweep.json differs at '" +
+                       first_difference(portable(old), portable(desc), "") +
+                       "'); use another --out directory or delete the old results");
+  }
+  acoustics::write_text_atomically(desc_file, desc.dump(2) + "\n");
+
+  SweepResult result;
+  result.total = all.size();
+  std::vector<const Condition*> todo;
+  std::mutex mu;
+  std::size_t settled = 0;
+  const auto emit = [&](SweepEvent e) {  // caller holds mu
+    e.done = settled;
+    e.total = result.assigned;
+    if (options.on_event) options.on_event(e);
+  };
+  const auto fail = [&](const Condition& c, const std::string& msg, double wall) {  // caller holds mu
+    ++settled;
+    result.failed.push_back({c.name, msg});
+    try {
+      acoustics::write_text_atomically(error_file(options.out_dir, c.name), c.name + ": " + msg + "\n");
+    } catch (const std::exception&) {
+      // the failure is still reported through the result and the event
+    }
+    emit({SweepEvent::Kind::failed, &c, 0, 0, wall, msg, nullptr});
+  };
+
+  for (const auto& c : all) {
+    if (!in_shard(c.index, options.shard)) continue;
+    ++result.assigned;
+    const fs::path dir = options.out_dir / c.name;
+    if (condition_state(dir) != ConditionState::finished) {
+      todo.push_back(&c);
+      continue;
+    }
+    // finished: never recomputed, but it must be the result of this condition's scene
+    std::string stale;
+    try {
+      std::ifstream in(dir / "summary.json");
+      const nlohmann::json sum = nlohmann::json::parse(in);
+      if (sum.contains("scene")) {
+        const nlohmann::json want = drum::scene_to_json(condition_scene(sweep, c));
+        if (auto d = first_difference(sum.at("scene"), want, "scene"); !d.empty())
+          stale = "finished result in " + dir.string() + " was made with a different scene (" + d +
+                  "); delete that directory to recompute it, or use another --out";
+      }
+    } catch (const std::exception& e) {
+      stale = e.what();
+    }
+    std::lock_guard lock(mu);
+    if (!stale.empty()) {
+      fail(c, stale, 0.0);
+      continue;
+    }
+    ++result.skipped;
+    ++settled;
+    std::error_code ec;
+    fs::remove(error_file(options.out_dir, c.name), ec);
+    emit({SweepEvent::Kind::skipped, &c, 0, 0, 0.0, "", nullptr});
+  }
+
+  const int total_threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
+  const int jobs = std::max(1, std::min<int>(options.jobs, static_cast<int>(std::max<std::size_t>(todo.size(), 1))));
+  const int per_job = std::max(1, total_threads / jobs);
+  std::atomic<std::size_t> next{0};
+
+  const auto work = [&] {
+    tbb::task_arena arena(per_job);
+    for (;;) {
+      if (options.stop && options.stop->load()) return;
+      const std::size_t k = next.fetch_add(1);
+      if (k >= todo.size()) return;
+      const Condition& c = *todo[k];
+      const fs::path dir = options.out_dir / c.name;
+      const auto tc = Clock::now();
+      {
+        std::lock_guard lock(mu);
+        emit({SweepEvent::Kind::started, &c, 0, 0, since(t0), "", nullptr});
+      }
+      try {
+        const drum::Scene scene = condition_scene(sweep, c);
+        RunRequest req;
+        req.scene = &scene;
+        req.out_dir = dir;
+        req.threads = per_job;
+        req.stop = options.stop;
+        switch (condition_state(dir)) {
+          case ConditionState::interrupted: req.resume = true; break;
+          case ConditionState::stale: fs::remove_all(dir); break;
+          default: break;
+        }
+        nlohmann::json summary;
+        arena.execute([&] { summary = runner(req); });
+        std::lock_guard lock(mu);
+        ++result.ran;
+        ++settled;
+        std::error_code ec;
+        fs::remove(error_file(options.out_dir, c.name), ec);
+        emit({SweepEvent::Kind::finished, &c, 0, 0, since(tc), "", &summary});
+      } catch (const Interrupted& e) {
+        std::lock_guard lock(mu);
+        ++result.interrupted;
+        emit({SweepEvent::Kind::interrupted, &c, 0, 0, since(tc), e.what(), nullptr});
+      } catch (const std::exception& e) {
+        std::lock_guard lock(mu);
+        fail(c, e.what(), since(tc));
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 1; j < jobs; ++j) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  result.wall_s = since(t0);
+  return result;
+}
+
+}  // namespace millsound::study
