@@ -73,7 +73,7 @@ int run_command(const RunArgs& a) {
     throw;
   }
   if (opt.progress_bar) std::fputs("\n", stderr);
-  if (!a.quiet) {
+  if (!a.quiet && summary.value("kind", std::string()) == "drum") {
     std::printf("%s: %lld particles, FL %.3f, %.1f rpm, %lld steps (%.3f s simulated) in %.1f s wall, %.3g particle-steps/s\n",
                 opt.out_dir.string().c_str(), summary.value("particles", 0LL), summary.value("fill_level", 0.0),
                 summary.value("rpm", 0.0), summary.value("steps", 0LL), summary.value("simulated_s", 0.0),
@@ -82,6 +82,8 @@ int run_command(const RunArgs& a) {
       std::printf("impacts %lld counted (of %lld onsets), E80 %.4g J, E50 %.4g J, power %.4g W, Froude %.3g\n",
                   summary.value("impacts", 0LL), summary.value("onsets", 0LL), summary.value("e80_J", 0.0),
                   summary.value("e50_J", 0.0), summary.value("power_W", 0.0), summary.value("froude", 0.0));
+  }
+  if (!a.quiet) {
     if (summary.contains("peak_force_N"))
       std::printf("peak force %.5g N, contact %.5g s, restitution %.4f\n", summary.value("peak_force_N", 0.0),
                   summary.value("contact_duration_s", 0.0), summary.value("restitution", 0.0));

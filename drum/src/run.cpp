@@ -193,7 +193,7 @@ class Driver {
 
   nlohmann::json run_fresh(drum::StagedDirectory& out) {
     const auto t0 = Clock::now();
-    engine_.emplace(drum::engine_config(s_, false));
+    engine_.emplace(drum::engine_config(s_, s_.impacts.enabled));
     const std::int64_t n = drum::fill_particle_count(s_);
     const auto sites = drum::fill_sites(s_, n);
     engine_->add_particles(sites);
@@ -207,7 +207,7 @@ class Driver {
     nlohmann::json j = nlohmann::json::parse(std::ifstream(ckpt / "state.json"));
     st_.from_json(j);
     const bool events = st_.phase == kRecord && s_.impacts.enabled;
-    engine_.emplace(drum::engine_config(s_, events));
+    engine_.emplace(drum::engine_config(s_, s_.impacts.enabled));
     std::ifstream in(ckpt / "engine.bin", std::ios::binary);
     if (!in) throw std::runtime_error((ckpt / "engine.bin").string() + ": cannot open the checkpoint's engine state");
     engine_->load(in);
@@ -375,16 +375,11 @@ class Driver {
     }
   }
 
-  /// The engine collects wall events only in the recording window: the state moves into an engine built
-  /// with record_wall_events (save/load is bitwise), so the steps before pay nothing for recording.
-  void switch_to_recording() {
-    std::stringstream state;
-    engine_->save(state);
-    kernels::Engine recording(drum::engine_config(s_, true));
-    recording.load(state);
-    engine_.emplace(std::move(recording));
-    recorder_.emplace(s_.impacts.min_normal_velocity_mps, s_.drum.length_m);
-  }
+  /// The recorder exists only in the recording window. The engine's wall-event variant is chosen at
+  /// construction and Engine::load refuses a state saved by an engine of another variant, so a scene with
+  /// impacts runs the event-recording variant from the start (events outside the window are dropped unread);
+  /// a scene without impacts runs the variant without events and pays nothing.
+  void switch_to_recording() { recorder_.emplace(s_.impacts.min_normal_velocity_mps, s_.drum.length_m); }
 
   nlohmann::json finish(drum::StagedDirectory& out) {
     nlohmann::json j;

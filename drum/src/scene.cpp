@@ -132,6 +132,13 @@ std::string choices_text(const std::vector<std::string>& c) {
   return s;
 }
 
+/// Escapes the table separator for Markdown cells.
+std::string md_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
 /// Reads one key into its member with type and range checks.
 template <class G>
 void read_field(const Field<G>& f, G& obj, const toml::node& node, const std::string& full, const Context& ctx) {
@@ -275,7 +282,7 @@ struct Group final : Section {
     Scene defaults;
     const G& obj = get(defaults);
     for (const auto& f : fields) {
-      std::string allowed = f.choices.empty() ? "" : choices_text(f.choices);
+      std::string allowed = f.choices.empty() ? "" : md_escape(choices_text(f.choices));
       if (f.range.lo > -kInf || f.range.hi < kInf) allowed = range_text(f.key, f.range);
       std::string def = default_text(f, obj);
       os << "| `" << path_ << "." << f.key << "` | " << (f.unit[0] ? f.unit : "—") << " | `" << def << "` | "
@@ -333,9 +340,9 @@ struct ArrayGroup final : Section {
     os << "| `" << path_ << "` | — | " << default_note << " | array of tables | one entry per item; keys below |\n";
     static const E defaults{};
     for (const auto& f : fields) {
-      std::string allowed = f.choices.empty() ? "" : choices_text(f.choices);
+      std::string allowed = f.choices.empty() ? "" : md_escape(choices_text(f.choices));
       if (f.range.lo > -kInf || f.range.hi < kInf) allowed = range_text(f.key, f.range);
-      os << "| `" << path_ << "[].` `" << f.key << "` | " << (f.unit[0] ? f.unit : "—") << " | `"
+      os << "| `" << path_ << "[]."  << f.key << "` | " << (f.unit[0] ? f.unit : "—") << " | `"
          << default_text(f, defaults) << "` | " << (allowed.empty() ? "any" : allowed) << " | " << f.meaning << " |\n";
     }
   }
@@ -743,8 +750,9 @@ std::string scene_keys_markdown() {
         "**Filling level.** FL is the fraction of the drum cross-section π(D/2)² occupied by the bed, voids included.\n"
         "The filling inserts N = FL·π(D/2)²·L·0.6/(πd³/6) balls (solid fraction 0.6, as the LIGGGHTS anchor; for a\n"
         "size distribution the mean ball volume replaces πd³/6) and lets them settle. The achieved FL is measured from\n"
-        "the settled bed: the free-surface height h is the mean height of the topmost balls' tops, and FL = area of the\n"
-        "circular segment below h / π(D/2)².\n\n"
+        "the settled bed: in bins of width d along x, the highest ball top (y + r) in each bin; the free-surface height\n"
+        "h is the median of these over the central bins (|x| < 0.7 × the half chord); FL = area of the circular\n"
+        "segment below h / π(D/2)².\n\n"
         "**Impacts.** An impact is the onset of a new particle–wall contact. Every onset is written to impacts.csv; it\n"
         "is `counted` when its normal approach speed v_n ≥ `impacts.min_normal_velocity_mps`. A ball resting or\n"
         "rolling on the wall keeps its contact and makes no onset; its micro re-contacts have v_n far below the\n"

@@ -1,0 +1,176 @@
+// The run driver on small, softened scenes: filling level, co-rotation, steady state, power, impacts,
+// checkpoint/resume, the plate impact against Hertz, and the impact definition (rest vs drop).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "millsound/drum/api.hpp"
+#include "millsound/drum/impacts.hpp"
+#include "millsound/drum/simulation.hpp"
+#include "millsound/kernels/laws.hpp"
+
+namespace fs = std::filesystem;
+using millsound::drum::parse_scene;
+using millsound::drum::Scene;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("millsound_test_drum_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  return p;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// A small drum (D = 0.25 m) of 12.7 mm balls softened to E = 1.5e8 Pa, so dt = 0.2 T_R is 10× the
+/// Table 2 step (T_R ∝ 1/√E) and a test runs in well under a second.
+std::string small_drum(double fill_level) {
+  return "[particles]\nyoungs_modulus_pa = 1.5e8\n[drum]\ndiameter_m = 0.25\nfill_level = " + std::to_string(fill_level) +
+         "\n[time]\nsettle_s = 0.2\n";
+}
+
+}  // namespace
+
+TEST(Run, FillLevelAndCount) {
+  for (double fl : {0.35, 0.5}) {
+    const Scene s = parse_scene(small_drum(fl) + "record_s = 0\nsteady = \"fixed\"\nsteady_s = 0\n[impacts]\nenabled = false\n", "fill.toml");
+    const fs::path out = fresh_dir("fill");
+    const auto j = millsound::run(s, {.out_dir = out, .threads = 2});
+    // N = FL·π(D/2)²·L·0.6/(πd³/6)
+    const double n = fl * std::numbers::pi * 0.125 * 0.125 * 4 * 0.0127 * 0.6 / (std::numbers::pi * std::pow(0.0127, 3) / 6);
+    EXPECT_EQ(j["particles"].get<long>(), std::lround(n));
+    // ±3% of the request (issue 3): the bed's random packing differs from the assumed 0.6 by about that much
+    EXPECT_NEAR(j["fill_level"].get<double>(), fl, 0.03 * fl) << "FL " << fl;
+    fs::remove_all(out);
+  }
+}
+
+TEST(Run, BedCoRotatesReachesSteadyStateDrawsPower) {
+  const Scene s = parse_scene(small_drum(0.35) +
+                                  "steady_window_s = 0.1\nmax_s = 2.0\nrecord_s = 0.1\n[drum]\nrpm = 45\nramp_s = 0.05\n"
+                                  "[impacts]\nmin_normal_velocity_mps = 0.05\n",
+                              "rot.toml");
+  const fs::path out = fresh_dir("rot");
+  const auto j = millsound::run(s, {.out_dir = out, .threads = 2});
+  EXPECT_GT(j["power_W"].get<double>(), 0.0);
+  EXPECT_GT(j["steady"]["reached_after_s"].get<double>(), 0.0);
+  // the bed turns with the shell (a slipping bed would sit near 0), but slower than a rigid body (1)
+  EXPECT_GT(j["bed_rotation_ratio"].get<double>(), 0.2);
+  EXPECT_LT(j["bed_rotation_ratio"].get<double>(), 1.05);
+  EXPECT_GT(j["impacts"].get<long>(), 10);
+  // sane energies: every counted impact is below the energy of a fall across the whole drum, m g D
+  const double m = millsound::kernels::sphere_mass(0.00635, 7800.0);
+  EXPECT_LT(j["e80_J"].get<double>(), m * 9.81 * 0.25);
+  EXPECT_GT(j["e80_J"].get<double>(), 0.5 * m * 0.05 * 0.05);
+  EXPECT_GE(j["e80_J"].get<double>(), j["e50_J"].get<double>());
+  EXPECT_TRUE(fs::exists(out / "impacts.csv"));
+  EXPECT_TRUE(fs::exists(out / "monitors.csv"));
+  EXPECT_TRUE(fs::exists(out / "final.vtp"));
+  EXPECT_EQ(j["phases"].size(), 4u);
+  fs::remove_all(out);
+}
+
+TEST(Run, ResumeGivesIdenticalImpacts) {
+  const Scene s = parse_scene(small_drum(0.35) +
+                                  "settle_s = 0.1\nsteady = \"fixed\"\nsteady_s = 0.15\nrecord_s = 0.1\n[drum]\nramp_s = 0.05\n"
+                                  "[output]\nmonitors_every = 100\n",
+                              "resume.toml");
+  const fs::path a = fresh_dir("resume_a"), b = fresh_dir("resume_b");
+  millsound::run(s, {.out_dir = a, .threads = 2});
+  // stop inside the recording window (settle 2000 + rotate 3000 steps at dt = 5e-5 s), then resume
+  const auto record_start = static_cast<std::uint64_t>(std::llround(0.25 / s.time.dt_s));
+  EXPECT_THROW(millsound::run(s, {.out_dir = b, .threads = 1, .checkpoint_at_step = record_start + 777}), millsound::Interrupted);
+  EXPECT_TRUE(fs::exists(b / "checkpoint" / "engine.bin"));
+  EXPECT_FALSE(fs::exists(b / "summary.json"));
+  millsound::resume({.out_dir = b, .threads = 2});
+  EXPECT_FALSE(fs::exists(b / "checkpoint"));
+  const std::string ia = read(a / "impacts.csv"), ib = read(b / "impacts.csv");
+  EXPECT_GT(ia.size(), 200u);
+  EXPECT_EQ(ia, ib);
+  EXPECT_EQ(read(a / "monitors.csv"), read(b / "monitors.csv"));
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST(Run, PlateImpactMatchesHertz) {
+  // elastic: peak force and duration of the Hertz solution; ≥ 50 steps per contact gives < 1% (issue 2)
+  Scene s = millsound::drum::load_scene(std::string(MILLSOUND_SOURCE_DIR) + "/drum/scenes/plate_impact.toml",
+                                        {{"particles.restitution", "1.0"}, {"acoustics.enabled", "false"}});
+  fs::path out = fresh_dir("plate");
+  auto j = millsound::run(s, {.out_dir = out, .threads = 1});
+  ASSERT_GT(j["steps_per_contact"].get<double>(), 50.0);
+  EXPECT_EQ(j["impacts"].get<int>(), 1);
+  EXPECT_NEAR(j["peak_force_N"].get<double>(), j["hertz"]["peak_force_N"].get<double>(), 0.01 * j["hertz"]["peak_force_N"].get<double>());
+  EXPECT_NEAR(j["contact_duration_s"].get<double>(), j["hertz"]["contact_duration_s"].get<double>(),
+              0.01 * j["hertz"]["contact_duration_s"].get<double>());
+  EXPECT_NEAR(j["restitution"].get<double>(), 1.0, 0.01);
+  EXPECT_NEAR(j["impact_speed_mps"].get<double>(), 1.2, 0.012);
+  fs::remove_all(out);
+  // the shipped scene (e = 0.9): the requested restitution within 2% (the engine's damping law is exact for it)
+  s = millsound::drum::load_scene(std::string(MILLSOUND_SOURCE_DIR) + "/drum/scenes/plate_impact.toml");
+  out = fresh_dir("plate2");
+  j = millsound::run(s, {.out_dir = out, .threads = 1});
+  EXPECT_NEAR(j["restitution"].get<double>(), 0.9, 0.018);
+  EXPECT_TRUE(fs::exists(out / "signal.wav"));
+  fs::remove_all(out);
+}
+
+namespace {
+struct OneBall {
+  Scene scene = parse_scene("[drum]\ndiameter_m = 0.25\n", "one.toml");
+  double radius = 0.00635;
+  double drum_r = 0.125;
+  double mass = millsound::kernels::sphere_mass(0.00635, 7800.0);
+};
+}  // namespace
+
+TEST(Impacts, BallAtRestOnTheWallMakesNone) {
+  OneBall b;
+  // start at the static Hertz overlap m g = (4/3) E* √R δ^{3/2}, so the contact never opens
+  const auto cfg = millsound::drum::engine_config(b.scene, true);
+  const double e_star = millsound::kernels::effective_modulus(cfg.particle_material, cfg.wall_material);
+  const double delta = std::pow(b.mass * 9.81 / (4.0 / 3.0 * e_star * std::sqrt(b.radius)), 2.0 / 3.0);
+  millsound::kernels::ParticleInit p;
+  p.position_m = {0.0, -(b.drum_r - b.radius + delta), 0.5 * b.scene.drum.length_m};
+  millsound::kernels::Engine engine(cfg, std::span(&p, 1));
+  millsound::drum::ImpactRecorder rec(b.scene.impacts.min_normal_velocity_mps, b.scene.drum.length_m);
+  for (int i = 0; i < 20000; ++i) {  // 0.1 s
+    engine.step(1);
+    rec.observe(engine);
+  }
+  EXPECT_EQ(rec.impacts().size(), 0u);
+}
+
+TEST(Impacts, DroppedBallGivesOneFirstImpactOfEnergyMgh) {
+  OneBall b;
+  const double h = 0.05;  // fall of the centre until contact
+  millsound::kernels::ParticleInit p;
+  p.position_m = {0.0, -(b.drum_r - b.radius) + h, 0.5 * b.scene.drum.length_m};
+  millsound::kernels::Engine engine(millsound::drum::engine_config(b.scene, true), std::span(&p, 1));
+  millsound::drum::ImpactRecorder rec(b.scene.impacts.min_normal_velocity_mps, b.scene.drum.length_m);
+  // until the apex of the first rebound: fall time √(2h/g) plus the rise at e = 0.9
+  const double fall = std::sqrt(2 * h / 9.81);
+  const int steps = static_cast<int>((fall * 1.85) / engine.dt_s());
+  for (int i = 0; i < steps; ++i) {
+    engine.step(1);
+    rec.observe(engine);
+  }
+  ASSERT_EQ(rec.impacts().size(), 1u);
+  const auto im = rec.impacts().row(0);
+  // E = m g h within 1% (issue 3); the step-level onset interpolation is far more accurate than that
+  EXPECT_NEAR(im.energy_J, b.mass * 9.81 * h, 0.01 * b.mass * 9.81 * h);
+  EXPECT_EQ(im.counted, 1);
+  EXPECT_NEAR(im.t_s, fall, 0.01 * fall);
+  EXPECT_NEAR(im.theta_rad, -std::numbers::pi / 2, 1e-6);  // the drum bottom (drum frame at rest = lab)
+  EXPECT_GT(im.peak_force_N, 0.0);
+  EXPECT_GT(im.duration_s, 0.0);
+}
