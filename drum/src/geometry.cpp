@@ -130,15 +130,6 @@ double segment_area_below(double radius_m, double h) {
   return radius_m * radius_m * std::acos(h / radius_m) - h * std::sqrt(radius_m * radius_m - h * h);
 }
 
-namespace {
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-}  // namespace
-
 double measure_fill_level(const kernels::ParticleView& p, double drum_radius_m) {
   if (p.size() == 0) return 0.0;
   double d = 0.0;
@@ -151,18 +142,22 @@ double measure_fill_level(const kernels::ParticleView& p, double drum_radius_m) 
     top[static_cast<std::size_t>(k)] = std::max(top[static_cast<std::size_t>(k)], p.y[i] + p.radius(static_cast<kernels::ParticleIndex>(i)));
     filled[static_cast<std::size_t>(k)] = 1;
   }
-  auto surface = [&](double half_width) {
-    std::vector<double> v;
-    for (int k = 0; k < bins; ++k) {
-      const double xc = -drum_radius_m + (k + 0.5) * d;
-      if (filled[static_cast<std::size_t>(k)] && std::fabs(xc) < half_width) v.push_back(top[static_cast<std::size_t>(k)]);
+  // area under the surface profile, inside the circle: Σ_bins (top − shell bottom) × bin width
+  double area = 0.0;
+  for (int k = 0; k < bins; ++k) {
+    if (!filled[static_cast<std::size_t>(k)]) continue;
+    const double x0 = -drum_radius_m + k * d, x1 = std::min(drum_radius_m, x0 + d);
+    // exact segment area of the bin's slice below its top: integrate the chord column over [x0, x1]
+    const double h = std::min(top[static_cast<std::size_t>(k)], drum_radius_m);
+    constexpr int sub = 16;
+    for (int q = 0; q < sub; ++q) {
+      const double x = x0 + (q + 0.5) * (x1 - x0) / sub;
+      const double floor_y = -std::sqrt(std::max(0.0, drum_radius_m * drum_radius_m - x * x));
+      const double ceil_y = -floor_y;
+      area += std::max(0.0, std::min(h, ceil_y) - floor_y) * (x1 - x0) / sub;
     }
-    return median(v);
-  };
-  double h = surface(drum_radius_m);
-  const double half_chord = std::sqrt(std::max(0.0, drum_radius_m * drum_radius_m - h * h));
-  h = surface(0.7 * half_chord);
-  return segment_area_below(drum_radius_m, h) / (std::numbers::pi * drum_radius_m * drum_radius_m);
+  }
+  return area / (std::numbers::pi * drum_radius_m * drum_radius_m);
 }
 
 double bed_angular_velocity(const kernels::ParticleView& p) {
@@ -173,6 +168,19 @@ double bed_angular_velocity(const kernels::ParticleView& p) {
     den += m * (p.x[i] * p.x[i] + p.y[i] * p.y[i]);
   }
   return den > 0.0 ? num / den : 0.0;
+}
+
+double shell_layer_angular_velocity(const kernels::ParticleView& p, double drum_radius_m) {
+  double sum = 0.0;  // fixed-order sum (deterministic)
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double r2 = p.x[i] * p.x[i] + p.y[i] * p.y[i];
+    const double shell_gap = drum_radius_m - std::sqrt(r2);
+    if (shell_gap > 3.0 * p.radius(static_cast<kernels::ParticleIndex>(i))) continue;
+    sum += (p.x[i] * p.vy[i] - p.y[i] * p.vx[i]) / r2;
+    ++n;
+  }
+  return n ? sum / static_cast<double>(n) : 0.0;
 }
 
 double froude_number(double omega, double radius, double g) { return omega * omega * radius / g; }

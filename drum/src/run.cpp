@@ -126,7 +126,7 @@ struct DriverState {
   double record_start_s = 0.0;
   double record_angle0_rad = 0.0;          // drum angle at t = 0 extrapolated from the recording start
   // recording-window means
-  double rec_ke = 0.0, rec_torque = 0.0, rec_power = 0.0, rec_bed_omega = 0.0;
+  double rec_ke = 0.0, rec_torque = 0.0, rec_power = 0.0, rec_bed_omega = 0.0, rec_shell_omega = 0.0;
   std::uint64_t rec_samples = 0;
   std::vector<std::array<double, 7>> monitors;  // t, KE, torque, power, impacts, onsets, omega
 
@@ -143,7 +143,7 @@ struct DriverState {
     j["win_samples"] = win_samples;
     j["win_start_step"] = win_start_step;
     j["have_prev"] = have_prev;
-    j["rec"] = {rec_ke, rec_torque, rec_power, rec_bed_omega};
+    j["rec"] = {rec_ke, rec_torque, rec_power, rec_bed_omega, rec_shell_omega};
     j["rec_samples"] = rec_samples;
     j["monitors"] = monitors;
     return j;
@@ -162,7 +162,7 @@ struct DriverState {
     win_start_step = j.at("win_start_step");
     have_prev = j.at("have_prev");
     const auto& r = j.at("rec");
-    rec_ke = r.at(0), rec_torque = r.at(1), rec_power = r.at(2), rec_bed_omega = r.at(3);
+    rec_ke = r.at(0), rec_torque = r.at(1), rec_power = r.at(2), rec_bed_omega = r.at(3), rec_shell_omega = r.at(4);
     rec_samples = j.at("rec_samples");
     j.at("monitors").get_to(monitors);
   }
@@ -251,6 +251,7 @@ class Driver {
     if (st_.phase == kRecord) {
       st_.rec_ke += ke, st_.rec_torque += m.cylinder_torque_n_m, st_.rec_power += power;
       st_.rec_bed_omega += drum::bed_angular_velocity(engine_->particles());
+      st_.rec_shell_omega += drum::shell_layer_angular_velocity(engine_->particles(), 0.5 * s_.drum.diameter_m);
       ++st_.rec_samples;
     }
   }
@@ -421,6 +422,7 @@ class Driver {
     j["critical_speed_fraction"] = std::sqrt(fr);  // Ω/Ω_c with Ω_c = √(g/R): centrifuging at 1
     j["bed_angular_velocity_rad_s"] = st_.rec_bed_omega / n;
     j["bed_rotation_ratio"] = omega_target_ > 0.0 ? st_.rec_bed_omega / n / omega_target_ : 0.0;
+    j["shell_layer_rotation_ratio"] = omega_target_ > 0.0 ? st_.rec_shell_omega / n / omega_target_ : 0.0;
     j["steady"] = {{"mode", s_.time.steady}, {"reached_after_s", st_.steady_at_s}};
     j["record_start_s"] = st_.record_start_s;
     j["record_s"] = static_cast<double>(record_steps_) * dt_;

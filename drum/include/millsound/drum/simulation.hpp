@@ -28,12 +28,17 @@ std::vector<kernels::ParticleInit> fill_sites(const Scene& scene, std::int64_t c
 /// R² acos(h/R) − h √(R² − h²).
 double segment_area_below(double radius_m, double height_m);
 
-/// Filling level of a settled bed: the free surface h is the median, over the central bins (|x| < 0.7 half
-/// chord) of width d along x, of the highest ball top (y + r) in each bin; FL = segment area below h / πR².
+/// Filling level of a settled bed: in bins of width d along x the bed reaches from the shell up to the highest
+/// ball top (y + r) in the bin; FL = the area under this surface profile, inside the circle, / πR² (voids
+/// included; an uneven or heaped surface is measured as it is).
 double measure_fill_level(const kernels::ParticleView& particles, double drum_radius_m);
 
 /// Mean angular velocity of the bed about the drum axis, Σ m (x v_y − y v_x) / Σ m (x² + y²) [rad/s].
 double bed_angular_velocity(const kernels::ParticleView& particles);
+
+/// Mean angular velocity about the axis of the balls within 1.5 diameters of the shell [rad/s]: equal to Ω
+/// when the outer layer co-rotates with the shell, below it when the bed slips on a smooth wall.
+double shell_layer_angular_velocity(const kernels::ParticleView& particles, double drum_radius_m);
 
 /// Froude number Ω² R / g of the drum.
 double froude_number(double omega_rad_s, double drum_radius_m, double gravity_m_s2 = 9.81);
