@@ -14,6 +14,7 @@ constexpr millsound::cli::Register kCommands[] = {
     millsound::cli::add_synth,
     millsound::cli::add_calibrate,
     millsound::cli::add_keys,
+    millsound::cli::add_convergence,
 };
 
 int error(const std::string& what, int code) {
