@@ -4,9 +4,8 @@
 //
 //   build-*/bench/drum/bench_drum --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
-// Setup (once, shared by all cases): fill, settle 0.3 s, spin up and rotate 0.5 s at 45 rpm (the anchor
-// rotates 1.0 s before its timed steps; MILLSOUND_BENCH_ROTATE_S overrides). The same saved state feeds every
-// case, so on/off run the same trajectory side by side.
+// Setup (once per variant): fill, settle 0.3 s, spin up and rotate 0.5 s at 45 rpm (the anchor rotates 1.0 s
+// before its timed steps; MILLSOUND_BENCH_ROTATE_S overrides). On and off run the same trajectory side by side.
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -28,11 +27,13 @@ const drum::Scene& anchor_scene() {
   return s;
 }
 
-/// The rotating anchor bed, as a saved engine state.
-const std::string& rotating_state() {
-  static const std::string state = [] {
+/// The rotating anchor bed, as a saved engine state of the variant with (record) or without wall events.
+/// Engine::load refuses a state of another variant, so each variant prepares its own (same trajectory: the
+/// events do not change the physics).
+std::string prepare_rotating_state(bool record) {
+  {
     const drum::Scene& s = anchor_scene();
-    kernels::Engine e(drum::engine_config(s, false));
+    kernels::Engine e(drum::engine_config(s, record));
     e.add_particles(drum::fill_sites(s, drum::fill_particle_count(s)));
     e.step(static_cast<kernels::StepCount>(0.3 / s.time.dt_s));
     const double omega = drum::omega_from_rpm(s.drum.rpm);
@@ -48,8 +49,13 @@ const std::string& rotating_state() {
     std::stringstream ss;
     e.save(ss);
     return ss.str();
-  }();
-  return state;
+  }
+}
+
+const std::string& rotating_state(bool record) {
+  static const std::string off = prepare_rotating_state(false);
+  static const std::string on = prepare_rotating_state(true);
+  return record ? on : off;
 }
 
 /// range(0): impact recording off/on; range(1): threads.
@@ -58,7 +64,7 @@ void BM_AnchorRotatingStep(benchmark::State& state) {
   const auto threads = static_cast<std::size_t>(state.range(1));
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
   const drum::Scene& s = anchor_scene();
-  const std::string& saved = rotating_state();
+  const std::string& saved = rotating_state(record);
   kernels::Engine e(drum::engine_config(s, record));
   std::stringstream in(saved);
   e.load(in);
