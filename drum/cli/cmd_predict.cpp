@@ -1,0 +1,69 @@
+// `millsound predict FIT.json SUMMARY.json|DIR [--json]`: E80 of new conditions from their AE peaks (Eq. 6).
+#include <cstdio>
+#include <fstream>
+
+#include "commands.hpp"
+#include "millsound/drum/study.hpp"
+#include "millsound/drum/study_report.hpp"
+
+namespace millsound::cli {
+namespace {
+
+struct PredictArgs {
+  std::string fit;
+  std::string target;
+  bool json = false;
+};
+
+nlohmann::json read_json_file(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  if (!in) throw UsageError(p.string() + ": cannot open");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw UsageError(p.string() + ": not valid JSON (" + e.what() + ")");
+  }
+}
+
+int predict_command(const PredictArgs& a) {
+  namespace fs = std::filesystem;
+  study::Eq6Fit fit;
+  try {
+    fit = study::eq6_from_json(read_json_file(a.fit));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(a.fit + ": " + e.what());
+  }
+  std::vector<study::ConditionResult> conds;
+  const fs::path t = a.target;
+  if (fs::is_directory(t) && fs::exists(t / "summary.json")) {
+    conds.push_back(study::condition_from_summary(read_json_file(t / "summary.json"), t.filename().string(), t, (t / "summary.json").string()));
+  } else if (fs::is_directory(t)) {
+    conds = study::load_conditions(t);
+    if (conds.empty()) throw UsageError(a.target + ": no finished condition (no summary.json here or in its sub-directories)");
+  } else {
+    conds.push_back(study::condition_from_summary(read_json_file(t), t.parent_path().filename().string(), t.parent_path(), t.string()));
+  }
+  nlohmann::json out = nlohmann::json::array();
+  if (!a.json) std::printf("%-24s %14s %14s %9s\n", "condition", "E80 pred. (J)", "E80 sim. (J)", "error");
+  for (const auto& c : conds) {
+    const double pred = study::predict_e80(fit, c);
+    out.push_back({{"name", c.name}, {"e80_predicted_J", pred}, {"e80_J", c.e80_J}});
+    if (!a.json)
+      std::printf("%-24s %14.6g %14.6g %8.2f%%\n", c.name.c_str(), pred, c.e80_J, c.e80_J != 0.0 ? 100.0 * (pred - c.e80_J) / c.e80_J : 0.0);
+  }
+  if (a.json) std::printf("%s\n", out.dump(2).c_str());
+  return 0;
+}
+
+}  // namespace
+
+void add_predict(CLI::App& app, Action& action) {
+  auto args = std::make_shared<PredictArgs>();
+  auto* cmd = app.add_subcommand("predict", "Predict E80 of a condition from its AE peaks with a saved Eq. 6 fit");
+  cmd->add_option("fit", args->fit, "Fit file (eq6_fit.json written by `millsound report`)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("target", args->target, "A run's summary.json, its directory, or a sweep directory")->required()->check(CLI::ExistingPath);
+  cmd->add_flag("--json", args->json, "Print the predictions as JSON");
+  cmd->callback([&action, args] { action = [args] { return predict_command(*args); }; });
+}
+
+}  // namespace millsound::cli

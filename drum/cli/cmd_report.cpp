@@ -1,0 +1,76 @@
+// `millsound report DIR [--script PATH] [--python PATH] [--no-plots] [--intercept] [--sensor I] [--peaks 1,2,..]`
+#include <cstdio>
+#include <cstdlib>
+
+#include "commands.hpp"
+#include "millsound/drum/study_report.hpp"
+
+#ifndef MILLSOUND_SCENES_DIR
+#define MILLSOUND_SCENES_DIR ""
+#endif
+
+namespace millsound::cli {
+namespace {
+
+struct ReportArgs {
+  std::string dir;
+  std::string script;
+  std::string python = "/usr/bin/python3";
+  bool no_plots = false;
+  bool intercept = false;
+  int sensor = -1;
+  std::vector<std::size_t> peaks;
+  std::string featured;
+};
+
+/// The plotting script: --script, $MILLSOUND_REPORT_SCRIPT, drum/report/ of the source tree, or the install.
+std::filesystem::path find_script(const std::string& given) {
+  namespace fs = std::filesystem;
+  if (!given.empty()) return given;
+  if (const char* env = std::getenv("MILLSOUND_REPORT_SCRIPT")) return env;
+  std::vector<fs::path> tried;
+  if (*MILLSOUND_SCENES_DIR) tried.push_back(fs::path(MILLSOUND_SCENES_DIR).parent_path() / "report" / "plot_report.py");
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) tried.push_back(exe.parent_path().parent_path() / "share" / "millsound" / "report" / "plot_report.py");
+  std::string list;
+  for (const auto& p : tried) {
+    if (fs::exists(p)) return p;
+    list += (list.empty() ? "" : ", ") + p.string();
+  }
+  throw UsageError("cannot find the plotting script plot_report.py (looked in " + list +
+                   "); pass --script PATH, set MILLSOUND_REPORT_SCRIPT, or use --no-plots");
+}
+
+int report_command(const ReportArgs& a) {
+  study::ReportOptions opt;
+  opt.python = a.python;
+  if (!a.no_plots) opt.script = find_script(a.script);
+  opt.intercept = a.intercept;
+  if (a.sensor >= 0) opt.sensor = static_cast<std::size_t>(a.sensor);
+  opt.peaks = a.peaks;
+  opt.featured = a.featured;
+  const study::ReportResult r = study::write_report(a.dir, opt);
+  std::printf("%s: %zu conditions merged (%zu missing, %zu failed), %zu figures; see %s\n", a.dir.c_str(), r.conditions,
+              r.missing.size(), r.failed.size(), r.figures.size(), r.markdown.string().c_str());
+  for (const auto& w : r.warnings) std::fprintf(stderr, "millsound: warning: %s\n", w.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void add_report(CLI::App& app, Action& action) {
+  auto args = std::make_shared<ReportArgs>();
+  auto* cmd = app.add_subcommand("report", "Merge a sweep's finished conditions (any shards): figures, Eq. 6 fit, report.md");
+  cmd->add_option("dir", args->dir, "Sweep output directory")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("--script", args->script, "Plotting script (default: drum/report/plot_report.py)");
+  cmd->add_option("--python", args->python, "Python interpreter with matplotlib and numpy (default /usr/bin/python3)");
+  cmd->add_flag("--no-plots", args->no_plots, "Write the data, tables and fit but no figures");
+  cmd->add_flag("--intercept", args->intercept, "Also fit Eq. 6 with an intercept, E80 = sum w_i P_i + c");
+  cmd->add_option("--sensor", args->sensor, "Sensor index whose peaks are fitted (default: the sweep file's, else 0)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--peaks", args->peaks, "1-based peaks P_i used by the fit, e.g. --peaks 1,2,3 (default: all)")->delimiter(',')->check(CLI::PositiveNumber);
+  cmd->add_option("--featured", args->featured, "Condition shown in Figs. 2 and 4 (default: closest to FL 0.5, 45 rpm)");
+  cmd->callback([&action, args] { action = [args] { return report_command(*args); }; });
+}
+
+}  // namespace millsound::cli

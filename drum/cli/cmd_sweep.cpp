@@ -1,0 +1,92 @@
+// `millsound sweep SWEEP.toml --out DIR [--shard i/n] [--jobs J] [--threads N] [--quiet]`
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+
+#include "commands.hpp"
+#include "millsound/drum/study.hpp"
+
+namespace millsound::cli {
+namespace {
+
+std::atomic<bool> g_sweep_stop{false};
+extern "C" void on_sweep_signal(int) { g_sweep_stop.store(true); }
+
+struct SweepArgs {
+  std::string file;
+  std::string out;
+  std::string shard = "1/1";
+  int jobs = 1;
+  int threads = 0;
+  bool quiet = false;
+};
+
+int sweep_command(const SweepArgs& a) {
+  const std::string file = std::filesystem::exists(a.file) ? a.file : shipped_scene("sweeps/" + a.file);
+  study::Sweep sweep;
+  study::SweepOptions opt;
+  try {
+    sweep = study::load_sweep(file, [](const std::string& name) { return std::filesystem::path(shipped_scene(name)); });
+    opt.shard = study::parse_shard(a.shard);
+  } catch (const study::SweepError& e) {
+    throw UsageError(e.what());
+  }
+  opt.out_dir = a.out.empty() ? std::filesystem::path("out") / ("sweep_" + sweep.name) : std::filesystem::path(a.out);
+  opt.jobs = a.jobs;
+  opt.threads = a.threads;
+  opt.stop = &g_sweep_stop;
+  const bool quiet = a.quiet;
+  opt.on_event = [quiet](const study::SweepEvent& e) {
+    using K = study::SweepEvent::Kind;
+    if (quiet && e.kind != K::failed) return;
+    const char* name = e.condition->name.c_str();
+    switch (e.kind) {
+      case K::skipped: std::fprintf(stderr, "[%zu/%zu] %s: already finished, skipped\n", e.done, e.total, name); break;
+      case K::started: std::fprintf(stderr, "[%zu/%zu] %s: running (sweep %.0f s so far)\n", e.done, e.total, name, e.wall_s); break;
+      case K::finished:
+        std::fprintf(stderr, "[%zu/%zu] %s: done in %.1f s: %lld impacts, E80 %.4g J, power %.4g W\n", e.done, e.total, name,
+                     e.wall_s, e.summary->value("impacts", 0LL), e.summary->value("e80_J", 0.0), e.summary->value("power_W", 0.0));
+        break;
+      case K::failed: std::fprintf(stderr, "[%zu/%zu] %s: FAILED: %s\n", e.done, e.total, name, e.message.c_str()); break;
+      case K::interrupted: std::fprintf(stderr, "[%zu/%zu] %s: interrupted, checkpointed (rerun the sweep to continue)\n", e.done, e.total, name); break;
+    }
+    std::fflush(stderr);
+  };
+  std::signal(SIGINT, on_sweep_signal);
+  std::signal(SIGTERM, on_sweep_signal);
+  const study::SweepResult r = study::run_sweep(sweep, opt);
+  if (!a.quiet)
+    std::printf("%s: shard %zu/%zu: %zu of %zu conditions assigned, %zu run, %zu already finished, %zu failed, %zu interrupted, %.1f s\n",
+                opt.out_dir.string().c_str(), opt.shard.index, opt.shard.count, r.assigned, r.total, r.ran, r.skipped,
+                r.failed.size(), r.interrupted, r.wall_s);
+  if (!r.failed.empty()) {
+    std::string names;
+    for (const auto& f : r.failed) names += (names.empty() ? "" : ", ") + f.name;
+    std::fprintf(stderr, "millsound: error: %zu condition(s) failed: %s (details in %s/<name>.error.txt)\n", r.failed.size(),
+                 names.c_str(), opt.out_dir.string().c_str());
+    return 1;
+  }
+  if (r.interrupted > 0 || g_sweep_stop.load()) {
+    std::fprintf(stderr, "millsound: sweep interrupted; run the same command again to continue\n");
+    return kExitInterrupted;
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_sweep(CLI::App& app, Action& action) {
+  auto args = std::make_shared<SweepArgs>();
+  auto* cmd = app.add_subcommand("sweep", "Run a grid of conditions (paper: FL x rpm) into DIR/<condition>/, resumable and shardable");
+  cmd->add_option("sweep", args->file, "Sweep file (TOML), or a shipped sweep name (paper, tiny)")->required();
+  cmd->add_option("--out,-o", args->out, "Output directory (default out/sweep_<name>); finished conditions in it are skipped");
+  cmd->add_option("--shard", args->shard, "Run only shard i of n (round-robin over the conditions), e.g. --shard $SLURM_ARRAY_TASK_ID/4");
+  cmd->add_option("--jobs,-J", args->jobs, "Conditions run concurrently (threads are split between them)")->check(CLI::PositiveNumber);
+  cmd->add_option("--threads,-j", args->threads, "Total TBB worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--quiet,-q", args->quiet, "Print only failures");
+  cmd->callback([&action, args] { action = [args] { return sweep_command(*args); }; });
+}
+
+}  // namespace millsound::cli
