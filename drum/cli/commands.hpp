@@ -39,6 +39,9 @@ void add_run(CLI::App& app, Action& action);
 void add_synth(CLI::App& app, Action& action);
 void add_calibrate(CLI::App& app, Action& action);
 void add_keys(CLI::App& app, Action& action);
+void add_sweep(CLI::App& app, Action& action);
+void add_report(CLI::App& app, Action& action);
+void add_predict(CLI::App& app, Action& action);
 void add_convergence(CLI::App& app, Action& action);
 
 }  // namespace millsound::cli

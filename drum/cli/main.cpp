@@ -14,6 +14,9 @@ constexpr millsound::cli::Register kCommands[] = {
     millsound::cli::add_synth,
     millsound::cli::add_calibrate,
     millsound::cli::add_keys,
+    millsound::cli::add_sweep,
+    millsound::cli::add_report,
+    millsound::cli::add_predict,
     millsound::cli::add_convergence,
 };
 
