@@ -61,8 +61,10 @@ ImpactMeasure plane_impact(const Scene& s, double restitution, double dt_s, doub
   c.max_overlap_ratio = 0.5;  // measure, do not stop: the coarse steps are part of the study
   c.record_wall_events = true;
   c.skin_m = 0.2 * radius;
-  c.domain.lo = {-1.0, -0.5 * radius, -1.0};
-  c.domain.hi = {1.0, 1.0, 1.0};
+  // a box a few radii wide: the ball moves less than a radius, and a small box keeps the cell grid tiny so
+  // the wall time is that of the steps, not of setting up the grid
+  c.domain.lo = {-4.0 * radius, -0.5 * radius, -4.0 * radius};
+  c.domain.hi = {4.0 * radius, 6.0 * radius, 4.0 * radius};
   c.planes.push_back(kernels::PlaneWall{});
   const kernels::ParticleInit p{{0.0, radius + 0.3 * speed * dt_s, 0.0}, {0.0, -speed, 0.0}, {}, 0.0};
   kernels::Engine e(c, {&p, 1});
