@@ -160,6 +160,49 @@ double measure_fill_level(const kernels::ParticleView& p, double drum_radius_m) 
   return area / (std::numbers::pi * drum_radius_m * drum_radius_m);
 }
 
+FillMeasure measure_fill(const kernels::ParticleView& p, double drum_radius_m, double length_m) {
+  FillMeasure f;
+  f.envelope_fill_level = measure_fill_level(p, drum_radius_m);
+  f.fill_level = f.envelope_fill_level;
+  if (p.size() == 0) return f;
+  double d = 0.0, solid = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double r = p.radius(static_cast<kernels::ParticleIndex>(i));
+    d = std::max(d, 2.0 * r);
+    solid += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  }
+  // the ball-top profile in bins of width d (as measure_fill_level)
+  const int bins = static_cast<int>(std::ceil(2.0 * drum_radius_m / d));
+  std::vector<double> top(static_cast<std::size_t>(bins), -2.0 * drum_radius_m);
+  auto bin_of = [&](double x) { return static_cast<std::size_t>(std::clamp(static_cast<int>((x + drum_radius_m) / d), 0, bins - 1)); };
+  for (std::size_t i = 0; i < p.size(); ++i)
+    top[bin_of(p.x[i])] = std::max(top[bin_of(p.x[i])], p.y[i] + p.radius(static_cast<kernels::ParticleIndex>(i)));
+  // interior: inside the circle of radius R − 2d, below the profile − 2d
+  const double inner = drum_radius_m - 2.0 * d;
+  if (inner <= 0.0) return f;
+  auto ceiling = [&](double x) { return top[bin_of(x)] - 2.0 * d; };
+  double core_volume = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double x = p.x[i], y = p.y[i];
+    if (x * x + y * y < inner * inner && y < ceiling(x)) {
+      const double r = p.radius(static_cast<kernels::ParticleIndex>(i));
+      core_volume += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    }
+  }
+  double core_area = 0.0;  // midpoint rule over x, 16 columns per bin; y from the inner circle's bottom to the ceiling
+  const int columns = 16 * bins;
+  const double w = 2.0 * inner / columns;
+  for (int q = 0; q < columns; ++q) {
+    const double x = -inner + (q + 0.5) * w;
+    const double half = std::sqrt(std::max(0.0, inner * inner - x * x));
+    core_area += std::max(0.0, std::min(ceiling(x), half) + half) * w;
+  }
+  if (core_area < 10.0 * d * d || core_volume <= 0.0) return f;
+  f.bulk_solid_fraction = core_volume / (core_area * length_m);
+  f.fill_level = solid / (f.bulk_solid_fraction * std::numbers::pi * drum_radius_m * drum_radius_m * length_m);
+  return f;
+}
+
 double bed_angular_velocity(const kernels::ParticleView& p) {
   double num = 0.0, den = 0.0;  // fixed-order sums (deterministic)
   for (std::size_t i = 0; i < p.size(); ++i) {

@@ -113,6 +113,10 @@ struct DriverState {
   std::uint64_t phase_steps[3] = {0, 0, 0};
   double phase_wall_s[3] = {0.0, 0.0, 0.0};
   double fill_wall_s = 0.0;
+  std::uint64_t fill_steps = 0;            // steps of the frictionless compaction (its own engine)
+  double fill_level_compacted = 0.0;       // FL measured at the end of the compaction
+  double fill_solid_fraction = 0.0;        // bulk solid fraction of the settled bed's interior
+  double fill_level_envelope = 0.0;        // area under the settled bed's ball-top profile / πR²
   std::int64_t particles = 0;
   double fill_level = 0.0;                 // achieved, measured after settling
   std::uint64_t rotate_steps_target = 0;   // fixed steady state: steps of rotation before recording
@@ -136,6 +140,10 @@ struct DriverState {
     j["phase_steps"] = std::vector<std::uint64_t>(std::begin(phase_steps), std::end(phase_steps));
     j["phase_wall_s"] = std::vector<double>(std::begin(phase_wall_s), std::end(phase_wall_s));
     j["fill_wall_s"] = fill_wall_s;
+    j["fill_steps"] = fill_steps;
+    j["fill_level_compacted"] = fill_level_compacted;
+    j["fill_solid_fraction"] = fill_solid_fraction;
+    j["fill_level_envelope"] = fill_level_envelope;
     j["particles"] = particles;
     j["fill_level"] = fill_level;
     j["rotate_steps_target"] = rotate_steps_target;
@@ -152,6 +160,10 @@ struct DriverState {
     phase = j.at("phase");
     for (int i = 0; i < 3; ++i) phase_steps[i] = j.at("phase_steps").at(i), phase_wall_s[i] = j.at("phase_wall_s").at(i);
     fill_wall_s = j.at("fill_wall_s");
+    fill_steps = j.at("fill_steps");
+    fill_level_compacted = j.at("fill_level_compacted");
+    fill_solid_fraction = j.at("fill_solid_fraction");
+    fill_level_envelope = j.at("fill_level_envelope");
     particles = j.at("particles");
     fill_level = j.at("fill_level");
     rotate_steps_target = j.at("rotate_steps_target");
@@ -193,10 +205,9 @@ class Driver {
 
   nlohmann::json run_fresh(drum::StagedDirectory& out) {
     const auto t0 = Clock::now();
-    engine_.emplace(drum::engine_config(s_, s_.impacts.enabled));
     const std::int64_t n = drum::fill_particle_count(s_);
-    const auto sites = drum::fill_sites(s_, n);
-    engine_->add_particles(sites);
+    const auto settled = compact_bed(drum::fill_sites(s_, n));
+    engine_.emplace(drum::engine_config(s_, s_.impacts.enabled), settled);
     st_.particles = n;
     st_.fill_wall_s = seconds_since(t0);
     return drive(out);
@@ -221,6 +232,52 @@ class Driver {
   }
 
  private:
+  /// The fill phase: the lattice sites settle under gravity with frictionless (μ = μ_r = 0), strongly damped
+  /// (e = 0.3) contacts, so the bed compacts to a dense random packing instead of the loose (solid fraction
+  /// ~0.5) bed that μ = 0.3 freezes in; the fill count assumes 0.6. Stops once the mean kinetic energy per
+  /// ball is below kRestFraction·m g d (after at least kMinFillS), at most kMaxFillS. Returns the settled
+  /// positions at rest, in id order; the production engine (the scene's materials and variant) starts from
+  /// them — no tangential history to carry over at rest.
+  std::vector<kernels::ParticleInit> compact_bed(const std::vector<kernels::ParticleInit>& sites) {
+    constexpr double kMinFillS = 0.05;      // s: balls at the lattice's 0.03 d gaps start at rest (KE = 0)
+    constexpr double kMaxFillS = 1.0;       // s: cap; ~4 free falls across a 0.6 m drum, √(2D/g) = 0.35 s
+    constexpr double kRestFraction = 1e-4;  // ½ m v² < 1e-4 m g d: v < √(2e-4 g d) = 5 mm/s for d = 12.7 mm
+    constexpr std::uint64_t kChunk = 100;   // steps between kinetic-energy checks
+    kernels::EngineConfig c = drum::engine_config(s_, false);
+    for (kernels::Material* m : {&c.particle_material, &c.wall_material}) {
+      m->restitution = 0.3;
+      m->normal_damping_coefficient.reset();
+    }
+    // ball–ball contacts frictionless, so the bed compacts; the shell keeps the scene's friction, since a
+    // frictionless bed rocks in the circular shell like a pendulum and never comes to rest (measured: KE
+    // still above the threshold after 1 s)
+    c.particle_material.friction = 0.0;
+    c.particle_material.rolling_friction = 0.0;
+    kernels::Engine fill(c, sites);
+    const double mass = kernels::sphere_mass(0.5 * s_.particles.diameter_m, s_.particles.density_kg_m3);
+    const double ke_rest = kRestFraction * mass * 9.81 * s_.particles.diameter_m * static_cast<double>(sites.size());
+    const std::uint64_t min_steps = steps_for(kMinFillS), max_steps = steps_for(kMaxFillS);
+    while (fill.step_count() < max_steps) {
+      try {
+        fill.step(kChunk);
+      } catch (const kernels::NumericalError& e) {
+        throw NumericalFailure(std::string("numerical failure in the fill phase at t = ") + std::to_string(fill.time_s()) + " s: " + e.what());
+      }
+      const kernels::Monitors m = fill.monitors();
+      if (fill.step_count() >= min_steps && m.translational_kinetic_energy_j + m.rotational_kinetic_energy_j < ke_rest) break;
+    }
+    st_.fill_steps = fill.step_count();
+    const kernels::ParticleView p = fill.particles();
+    st_.fill_level_compacted = drum::measure_fill(p, 0.5 * s_.drum.diameter_m, s_.drum.length_m).fill_level;
+    std::vector<kernels::ParticleInit> out(sites.size());
+    for (std::size_t k = 0; k < out.size(); ++k) {
+      const kernels::ParticleIndex i = fill.index_of(static_cast<kernels::ParticleId>(k));
+      out[k].position_m = p.position(i);
+      out[k].radius_m = sites[k].radius_m;
+    }
+    return out;
+  }
+
   static double omega_from_rpm_(double rpm) { return drum::omega_from_rpm(rpm); }
   std::uint64_t steps_for(double seconds) const { return static_cast<std::uint64_t>(std::llround(seconds / dt_)); }
 
@@ -362,7 +419,10 @@ class Driver {
 
   void advance_phase() {
     if (st_.phase == kSettle) {
-      st_.fill_level = drum::measure_fill_level(engine_->particles(), 0.5 * s_.drum.diameter_m);
+      const drum::FillMeasure f = drum::measure_fill(engine_->particles(), 0.5 * s_.drum.diameter_m, s_.drum.length_m);
+      st_.fill_level = f.fill_level;
+      st_.fill_solid_fraction = f.bulk_solid_fraction;
+      st_.fill_level_envelope = f.envelope_fill_level;
       st_.phase = kRotate;
     } else if (st_.phase == kRotate) {
       if (s_.time.steady == "fixed") st_.steady_at_s = static_cast<double>(st_.phase_steps[kRotate]) * dt_;
@@ -391,12 +451,16 @@ class Driver {
     j["particles"] = st_.particles;
     j["fill_level"] = st_.fill_level;
     j["fill_level_requested"] = s_.drum.fill_level;
+    j["fill_level_compacted"] = st_.fill_level_compacted;
+    j["fill_solid_fraction"] = st_.fill_solid_fraction;
+    j["fill_level_envelope"] = st_.fill_level_envelope;
     j["rpm"] = s_.drum.rpm;
     j["dt_s"] = dt_;
     std::uint64_t steps = 0;
     double wall = st_.fill_wall_s;
     nlohmann::json phases = nlohmann::json::array();
-    phases.push_back({{"name", "fill"}, {"steps", 0}, {"wall_s", st_.fill_wall_s}, {"particle_steps_per_s", 0.0}});
+    phases.push_back({{"name", "fill"}, {"steps", st_.fill_steps}, {"wall_s", st_.fill_wall_s},
+                      {"particle_steps_per_s", st_.fill_wall_s > 0.0 ? static_cast<double>(st_.fill_steps) * static_cast<double>(st_.particles) / st_.fill_wall_s : 0.0}});
     double step_wall = 0.0;
     for (int i = 0; i < 3; ++i) {
       steps += st_.phase_steps[i];

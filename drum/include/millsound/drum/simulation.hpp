@@ -33,6 +33,19 @@ double segment_area_below(double radius_m, double height_m);
 /// included; an uneven or heaped surface is measured as it is).
 double measure_fill_level(const kernels::ParticleView& particles, double drum_radius_m);
 
+/// The achieved filling level of a settled bed by volume balance (the definition behind the fill count).
+struct FillMeasure {
+  double fill_level = 0.0;           // Σ V_i / (φ_bulk π R² L): the cross-section a bed of the bulk solid fraction fills
+  double bulk_solid_fraction = 0.0;  // φ_bulk: ball volume / volume in the bed's interior (0 if too small to measure)
+  double envelope_fill_level = 0.0;  // measure_fill_level: the area under the ball-top profile (upper bound)
+};
+
+/// φ_bulk counts the balls whose centres lie in the bed's interior — more than 2 d_max inside the shell and
+/// more than 2 d_max below the ball-top profile — so the wall layer's and the rough surface's extra voids do
+/// not count; FL = Σ V_i / (φ_bulk π R² L). An interior smaller than 10 d_max² (a very low fill) falls back
+/// to the envelope.
+FillMeasure measure_fill(const kernels::ParticleView& particles, double drum_radius_m, double length_m);
+
 /// Mean angular velocity of the bed about the drum axis, Σ m (x v_y − y v_x) / Σ m (x² + y²) [rad/s].
 double bed_angular_velocity(const kernels::ParticleView& particles);
 
