@@ -753,7 +753,7 @@ std::string scene_keys_markdown() {
         "gravity with frictionless (μ = μ_r = 0) ball–ball contacts, strongly damped (e = 0.3), the shell keeping its\n"
         "friction (a frictionless bed rocks in the shell without end), until the mean kinetic energy per ball is below\n"
         "1e-4·m g d (0.05–1 s); then the scene's own materials take over at rest for `time.settle_s`. With μ = 0.3\n"
-        "from the start the bed freezes loose (interior solid fraction ≈ 0.555, measured); compacted it is ≈ 0.585.\n"
+        "from the start the bed freezes loose (interior solid fraction ≈ 0.555, measured); compacted it is 0.57–0.59.\n"
         "The achieved FL (summary.json `fill_level`) is measured on the settled bed by volume balance, the definition\n"
         "behind the count: FL = ΣV_i/(φ·π(D/2)²·L), where φ (`fill_solid_fraction`) is the solid fraction of the bed's\n"
         "interior (ball centres more than 2d inside the shell and more than 2d below the ball-top profile), so a bed\n"
