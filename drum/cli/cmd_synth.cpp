@@ -25,7 +25,12 @@ int synth_command(const SynthArgs& a) {
   acoustics::ImpactCsvOptions csv;
   csv.particle_mass_kg = cfg.body.density_kg_m3 * 4.0 / 3.0 * 3.14159265358979323846 * std::pow(cfg.body.radius_m, 3);
   csv.impact_threshold_mps = scene.impacts.min_normal_velocity_mps;
-  const acoustics::ImpactList impacts = acoustics::read_impacts_csv(a.impacts, csv);
+  acoustics::ImpactList impacts;
+  try {
+    impacts = acoustics::read_impacts_csv(a.impacts, csv);
+  } catch (const std::runtime_error& e) {
+    throw UsageError(e.what());  // a damaged impacts file is bad input (exit 2), not an internal failure
+  }
   const nlohmann::json summary = synthesise(impacts, scene, a.out);
   if (!a.quiet)
     std::printf("%s: %s synthesis of %zu impacts at %zu sensor(s), %lld samples in %.3f s\n", a.out.c_str(),

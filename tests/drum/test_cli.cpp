@@ -43,8 +43,11 @@ fs::path write_scene(const std::string& name, const std::string& text) {
 
 bool leftovers(const fs::path& out) {
   if (fs::exists(out)) return true;
+  std::string staging = ".";  // built by append: g++ 12 flags "." + string&& with a false -Wrestrict
+  staging += out.filename().string();
+  staging += ".partial";
   for (const auto& e : fs::directory_iterator(out.parent_path()))
-    if (e.path().filename().string().rfind("." + out.filename().string() + ".partial", 0) == 0) return true;
+    if (e.path().filename().string().rfind(staging, 0) == 0) return true;
   return false;
 }
 

@@ -21,8 +21,11 @@ const char* kMechanics[] = {"particles", "fill_level", "steps", "power_W", "torq
 
 TEST(SpecialisationEquivalence, ImpactRecordingOffLeavesTheMechanicsBitwiseEqual) {
   ScratchDir dir;
-  const auto on = run_tiny(dir, "on", {{"impacts.enabled", "true"}});
-  const auto off = run_tiny(dir, "off", {{"impacts.enabled", "false"}});
+  // long enough for the compacted bed to be set tumbling against the shell, so that impacts occur
+  const std::vector<millsound::drum::Override> flow = {{"drum.rpm", "60"}, {"time.steady_s", "0.1"}, {"time.record_s", "0.05"}};
+  auto with = [&](const char* enabled) { auto v = flow; v.push_back({"impacts.enabled", enabled}); return v; };
+  const auto on = run_tiny(dir, "on", with("true"));
+  const auto off = run_tiny(dir, "off", with("false"));
   for (const char* k : kMechanics) EXPECT_EQ(on.at(k), off.at(k)) << k;
   EXPECT_GT(on.at("onsets").get<long long>(), 0) << "the scene must produce impacts for the comparison to mean something";
   EXPECT_EQ(off.at("onsets").get<long long>(), 0);

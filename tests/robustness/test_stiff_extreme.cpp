@@ -68,7 +68,9 @@ ImpactResult plane_impact(const EngineConfig& c, double vn, double vt = 0.0) {
     const double fy = v.fy[0], fx = v.fx[0];
     r.finite = r.finite && std::isfinite(fy) && std::isfinite(v.y[0]) && std::isfinite(v.vy[0]);
     r.max_overlap_ratio = std::max(r.max_overlap_ratio, e.monitors().max_overlap_ratio);
-    if (fy > 0.0) {
+    // In contact while the ball overlaps the plane (y < R). The force alone is no test: the unclamped
+    // Tsuji damping turns it attractive (fy < 0) late in the contact, and stopping there overstates e.
+    if (v.y[0] < kRadius) {
       touched = true;
       r.peak_force_n = std::max(r.peak_force_n, fy);
       r.duration_s += e.dt_s();
@@ -142,14 +144,15 @@ TEST(StiffExtreme, RestitutionExtremes) {
     EXPECT_TRUE(r.finite);
     EXPECT_NEAR(r.v_out.y / 1.2, 1.0, 0.01);
   }
-  // e = 0.1: heavy damping runs stably (finite, the ball leaves the plane, less rebound than e = 0.3). The
-  // Tsuji/LIGGGHTS beta(e) is exact for a linear spring only; with Hertz it overshoots at low e (measured:
-  // e = 0.1 gives 0.25, see ROBUSTNESS.md), so only stability and monotonicity are asserted here.
+  // e = 0.1 and 0.3: heavy damping runs stably and gives the requested restitution. The Tsuji/LIGGGHTS
+  // damping gamma ~ delta^{1/4} makes e exact in the continuous Hertz model; tolerance 2 % (issue 2) for
+  // the time discretisation at ~48 steps per contact (dt = 0.1 T_R), 5 % at e = 0.1.
   const ImpactResult low = plane_impact(plane_config(steel(1.5e10, 0.1, 0.0), 0.1), 1.2);
   const ImpactResult mid = plane_impact(plane_config(steel(1.5e10, 0.3, 0.0), 0.1), 1.2);
   EXPECT_TRUE(low.finite);
   EXPECT_GT(low.v_out.y, 0.0) << "ball must leave the plane";
-  EXPECT_LT(low.v_out.y, mid.v_out.y);
+  EXPECT_NEAR(low.v_out.y / 1.2 / 0.1, 1.0, 0.05);  // e = 0.1: the heavily damped pulse is sharper, 3.2 % measured
+  EXPECT_NEAR(mid.v_out.y / 1.2 / 0.3, 1.0, 0.02);
   EXPECT_LT(low.max_overlap_ratio, 0.01);
   std::printf("[ measured ] restitution requested 0.1 -> %.4f, 0.3 -> %.4f\n", low.v_out.y / 1.2, mid.v_out.y / 1.2);
 }
