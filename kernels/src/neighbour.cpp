@@ -152,6 +152,9 @@ void rebuild_neighbours(EngineState& s) {
     for (std::size_t i = 0; i < n; ++i) {
       if (!std::isfinite(c[i])) throw_guard(s, static_cast<ParticleIndex>(i), outside[a], c[i]);
       if (box.periodic[a]) {
+        // Between rebuilds (every skin/2 of motion) a particle cannot travel 100 periods: a blow-up, and
+        // wrapping a huge finite coordinate one period at a time would never end.
+        if (std::fabs(c[i] - lo[a]) > 100.0 * length) throw_guard(s, static_cast<ParticleIndex>(i), outside[a], c[i]);
         while (c[i] >= hi[a]) c[i] -= length;
         while (c[i] < lo[a]) c[i] += length;
       } else if (c[i] < lo[a] || c[i] >= hi[a]) {

@@ -157,6 +157,14 @@ TEST(StiffExtreme, RestitutionExtremes) {
   std::printf("[ measured ] restitution requested 0.1 -> %.4f, 0.3 -> %.4f\n", low.v_out.y / 1.2, mid.v_out.y / 1.2);
 }
 
+TEST(StiffExtreme, HugeCoordinateOnAPeriodicAxisIsAGuardErrorNotAHang) {
+  // found by fuzzing: z = 1e20 on a periodic axis used to loop forever in the wrap (one period per pass)
+  EngineConfig c = plane_config(steel(1.5e10, 0.9, 0.0), 0.1);
+  c.domain.periodic = {false, false, true};
+  ParticleInit p{{0.0, 0.5, 1e20}, {}, {}, 0.0};
+  EXPECT_THROW(Engine(c, {&p, 1}), NumericalError);
+}
+
 TEST(StiffExtreme, FrictionExtremes) {
   // mu = 0: the oblique impact leaves the tangential velocity and spin untouched (no tangential force at all).
   // mu = 1: the tangential impulse never exceeds mu x normal impulse (Coulomb), and no energy is gained.
