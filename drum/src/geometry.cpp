@@ -102,15 +102,11 @@ std::vector<kernels::ParticleInit> fill_sites(const Scene& s, std::int64_t count
   std::vector<double> radii(static_cast<std::size_t>(count), 0.0);
   const auto& sd = s.particles.size_distribution;
   if (!sd.diameters_m.empty()) {
-    std::vector<double> n(sd.fractions);
-    if (sd.basis == "mass")
-      for (std::size_t i = 0; i < n.size(); ++i) n[i] /= std::pow(sd.diameters_m[i], 3);
-    double sum = 0.0;
-    for (double x : n) sum += x;
+    const std::vector<double> n = number_fractions(sd);
     std::size_t at = 0;
     double cumulative = 0.0;
     for (std::size_t c = 0; c < n.size(); ++c) {
-      cumulative += n[c] / sum;
+      cumulative += n[c];
       const auto end = c + 1 == n.size() ? radii.size()
                                          : std::min(radii.size(), static_cast<std::size_t>(std::llround(cumulative * count)));
       for (; at < end; ++at) radii[at] = 0.5 * sd.diameters_m[c];

@@ -612,20 +612,26 @@ void resolve(Scene& s, const std::vector<std::string>& given, const std::string&
 
 }  // namespace
 
+std::vector<double> number_fractions(const SizeDistribution& sd) {
+  // a mass basis converts via n_i ∝ w_i / d_i³ (equal density); normalised to sum 1
+  std::vector<double> n(sd.fractions);
+  if (sd.basis == "mass")
+    for (std::size_t i = 0; i < n.size(); ++i) n[i] /= std::pow(sd.diameters_m[i], 3);
+  double sum = 0.0;
+  for (double x : n) sum += x;
+  for (double& x : n) x /= sum;
+  return n;
+}
+
 std::int64_t fill_particle_count(const Scene& s) {
   const double radius = 0.5 * s.drum.diameter_m;
   const double bed_solid_volume = s.drum.fill_level * std::numbers::pi * radius * radius * s.drum.length_m * kBedSolidFraction;
   const auto& sd = s.particles.size_distribution;
   double mean_volume = std::numbers::pi * std::pow(s.particles.diameter_m, 3) / 6.0;
   if (!sd.diameters_m.empty()) {
-    // number fractions n_i; a mass basis converts via n_i ∝ w_i / d_i³ (equal density)
-    std::vector<double> n(sd.fractions);
-    if (sd.basis == "mass")
-      for (std::size_t i = 0; i < n.size(); ++i) n[i] /= std::pow(sd.diameters_m[i], 3);
-    double sum = 0.0;
-    for (double x : n) sum += x;
+    const std::vector<double> n = number_fractions(sd);
     mean_volume = 0.0;
-    for (std::size_t i = 0; i < n.size(); ++i) mean_volume += n[i] / sum * std::numbers::pi * std::pow(sd.diameters_m[i], 3) / 6.0;
+    for (std::size_t i = 0; i < n.size(); ++i) mean_volume += n[i] * std::numbers::pi * std::pow(sd.diameters_m[i], 3) / 6.0;
   }
   return static_cast<std::int64_t>(std::llround(bed_solid_volume / mean_volume));
 }

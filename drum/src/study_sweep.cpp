@@ -367,7 +367,7 @@ SweepResult run_sweep(const Sweep& sweep, const SweepOptions& options) {
 
   SweepResult result;
   result.total = all.size();
-  std::vector<const Condition*> todo;
+  std::vector<const Condition*> pending;
   std::mutex mu;
   std::size_t settled = 0;
   const auto emit = [&](SweepEvent e) {  // caller holds mu
@@ -391,7 +391,7 @@ SweepResult run_sweep(const Sweep& sweep, const SweepOptions& options) {
     ++result.assigned;
     const fs::path dir = options.out_dir / c.name;
     if (condition_state(dir) != ConditionState::finished) {
-      todo.push_back(&c);
+      pending.push_back(&c);
       continue;
     }
     // finished: never recomputed, but it must be the result of this condition's scene
@@ -421,7 +421,7 @@ SweepResult run_sweep(const Sweep& sweep, const SweepOptions& options) {
   }
 
   const int total_threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
-  const int jobs = std::max(1, std::min<int>(options.jobs, static_cast<int>(std::max<std::size_t>(todo.size(), 1))));
+  const int jobs = std::max(1, std::min<int>(options.jobs, static_cast<int>(std::max<std::size_t>(pending.size(), 1))));
   const int per_job = std::max(1, total_threads / jobs);
   std::atomic<std::size_t> next{0};
 
@@ -430,8 +430,8 @@ SweepResult run_sweep(const Sweep& sweep, const SweepOptions& options) {
     for (;;) {
       if (options.stop && options.stop->load()) return;
       const std::size_t k = next.fetch_add(1);
-      if (k >= todo.size()) return;
-      const Condition& c = *todo[k];
+      if (k >= pending.size()) return;
+      const Condition& c = *pending[k];
       const fs::path dir = options.out_dir / c.name;
       const auto tc = Clock::now();
       {

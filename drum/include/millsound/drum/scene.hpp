@@ -165,6 +165,9 @@ std::string scene_to_toml(const Scene& scene);
 /// Markdown table of every scene key (name, unit, default, allowed values, meaning): drum/SCENE_KEYS.md.
 std::string scene_keys_markdown();
 
+/// Number fractions of a size distribution (a mass basis converted at equal density), summing to 1.
+std::vector<double> number_fractions(const SizeDistribution& distribution);
+
 /// Particle count the filling uses: N = FL·π(D/2)²·L·φ/(πd³/6) with solid fraction φ = 0.6 (the anchor's).
 std::int64_t fill_particle_count(const Scene& scene);
 
