@@ -1,2 +1,6 @@
 # kernels/: particle storage (SoA), neighbour search, contact and wall kernels, integrator. Knows nothing of drums or sound.
 millsound_module(kernels PUBLIC Eigen3::Eigen TBB::tbb Threads::Threads)
+# Lets the batched contact law (step_kernels.hpp) vectorise without changing any result: -fno-math-errno drops
+# sqrt's errno side path; -fno-trapping-math lets the branch-free selects of computed values become blends
+# (we never enable FP traps). Neither allows reassociation or contraction, so results stay IEEE-exact.
+target_compile_options(millsound_kernels PRIVATE -fno-math-errno -fno-trapping-math)

@@ -30,6 +30,149 @@ struct Variant {
 
 enum class PassMode { setup, finish, finish_and_start_next };
 
+/// A batch of touching pairs, structure of arrays, small enough for L1 (on the stack of pair_slab). The pair
+/// pass runs in three loops per batch: (1) distance test of list entries, appending the touching ones;
+/// (2) gather of both particles' velocities and the springs into the batch, then the contact law over the
+/// batch (contiguous arrays, no stores to particles: the compiler vectorises it); (3) scatter of forces and
+/// torques to i and j in batch order (fixed order: deterministic for any thread count).
+struct PairBatch {
+  static constexpr int kSize = 128;   // contacts per batch (~15 KB of doubles)
+  static constexpr int kChunk = 32;   // list entries tested per distance chunk (flush before it could overflow)
+  ParticleIndex i[kSize], j[kSize];
+  PairIndex k[kSize];
+  double dx[kSize], dy[kSize], dz[kSize], rsq[kSize];
+  double vx[kSize], vy[kSize], vz[kSize];  // v_i - v_j
+  double lx[kSize], ly[kSize], lz[kSize];  // R_i w_i + R_j w_j
+  double ax[kSize], ay[kSize], az[kSize];  // w_i - w_j
+  double hx[kSize], hy[kSize], hz[kSize];  // tangential spring in, updated spring out
+  double ri[kSize], rj[kSize], reff[kSize], meff[kSize];
+  double fx[kSize], fy[kSize], fz[kSize];
+  double tix[kSize], tiy[kSize], tiz[kSize], tjx[kSize], tjy[kSize], tjz[kSize];
+  double ratio[kSize];
+};
+
+/// Loops (2) and (3) of the pair pass on the `count` contacts of batch b.
+template <class V>
+inline void flush_pair_batch(EngineState& s, PairBatch& b, int count, std::size_t& contacts, double& max_ratio,
+                             ParticleIndex& worst) {
+  ParticleArrays& p = s.p;
+  const double* __restrict pvx = p.vx.data();
+  const double* __restrict pvy = p.vy.data();
+  const double* __restrict pvz = p.vz.data();
+  const double* __restrict pwx = p.wx.data();
+  const double* __restrict pwy = p.wy.data();
+  const double* __restrict pwz = p.wz.data();
+  const double* __restrict radius = p.radius.data();
+  const double* __restrict mass = p.mass.data();
+  double* __restrict history = s.nl.history.data();
+  const double mono_r = s.mono_radius;
+  const double mono_reff = effective_radius(s.mono_radius, s.mono_radius);
+  const double mono_meff = effective_mass(s.mono_mass, s.mono_mass);
+  // (2a) gather (MEM: 12 doubles of i and j, 3 of the spring)
+  for (int m = 0; m < count; ++m) {
+    const ParticleIndex i = b.i[m], j = b.j[m];
+    const double ri = V::polydisperse ? radius[i] : mono_r, rj = V::polydisperse ? radius[j] : mono_r;
+    b.ri[m] = ri;
+    b.rj[m] = rj;
+    if constexpr (V::polydisperse) {
+      b.reff[m] = effective_radius(ri, rj);
+      b.meff[m] = effective_mass(mass[i], mass[j]);
+    }
+    b.vx[m] = pvx[i] - pvx[j];
+    b.vy[m] = pvy[i] - pvy[j];
+    b.vz[m] = pvz[i] - pvz[j];
+    if constexpr (V::tangential_history) {
+      b.lx[m] = pwx[i] * ri + pwx[j] * rj;
+      b.ly[m] = pwy[i] * ri + pwy[j] * rj;
+      b.lz[m] = pwz[i] * ri + pwz[j] * rj;
+      const double* h = history + 3 * b.k[m];
+      b.hx[m] = h[0];
+      b.hy[m] = h[1];
+      b.hz[m] = h[2];
+    }
+    if constexpr (V::rolling_friction) {
+      b.ax[m] = pwx[i] - pwx[j];
+      b.ay[m] = pwy[i] - pwy[j];
+      b.az[m] = pwz[i] - pwz[j];
+    }
+  }
+  // (2b) the contact law over the batch: contiguous in, contiguous out (FLOPS ~ 90 + 4 sqrt + 2 div each)
+  const ContactLaw law = s.pair_law;
+  const double dt = s.dt;
+  const double mono_inv_r = 1.0 / s.mono_radius;
+#pragma GCC ivdep
+  for (int m = 0; m < count; ++m) {
+    const double dist = std::sqrt(b.rsq[m]);
+    const double inv_dist = 1.0 / dist;
+    ContactGeometry g;
+    g.normal = {b.dx[m] * inv_dist, b.dy[m] * inv_dist, b.dz[m] * inv_dist};
+    g.overlap_m = b.ri[m] + b.rj[m] - dist;
+    g.radius_i_m = b.ri[m];
+    g.radius_j_m = b.rj[m];
+    g.effective_radius_m = V::polydisperse ? b.reff[m] : mono_reff;
+    g.effective_mass_kg = V::polydisperse ? b.meff[m] : mono_meff;
+    g.relative_velocity_m_s = {b.vx[m], b.vy[m], b.vz[m]};
+    if constexpr (V::tangential_history) g.lever_angular_m_s = {b.lx[m], b.ly[m], b.lz[m]};
+    if constexpr (V::rolling_friction) g.relative_angular_rad_s = {b.ax[m], b.ay[m], b.az[m]};
+    Vec3 h;
+    if constexpr (V::tangential_history) h = {b.hx[m], b.hy[m], b.hz[m]};
+    const ContactResult c =
+        hertz_mindlin_contact<V::rolling_friction, V::tangential_history, V::damping>(law, g, h, dt);
+    if constexpr (V::tangential_history) {
+      b.hx[m] = h.x;
+      b.hy[m] = h.y;
+      b.hz[m] = h.z;
+    }
+    b.fx[m] = c.force_i_n.x;
+    b.fy[m] = c.force_i_n.y;
+    b.fz[m] = c.force_i_n.z;
+    if constexpr (V::tangential_history || V::rolling_friction) {
+      b.tix[m] = c.torque_i_n_m.x;
+      b.tiy[m] = c.torque_i_n_m.y;
+      b.tiz[m] = c.torque_i_n_m.z;
+      b.tjx[m] = c.torque_j_n_m.x;
+      b.tjy[m] = c.torque_j_n_m.y;
+      b.tjz[m] = c.torque_j_n_m.z;
+    }
+    b.ratio[m] = V::polydisperse ? g.overlap_m / std::min(b.ri[m], b.rj[m]) : g.overlap_m * mono_inv_r;
+  }
+  // (3) scatter in batch order (MEM: 6 doubles of i and of j read and written, the spring written)
+  double* __restrict fx = p.fx.data();
+  double* __restrict fy = p.fy.data();
+  double* __restrict fz = p.fz.data();
+  double* __restrict tx = p.tx.data();
+  double* __restrict ty = p.ty.data();
+  double* __restrict tz = p.tz.data();
+  for (int m = 0; m < count; ++m) {
+    const ParticleIndex i = b.i[m], j = b.j[m];
+    fx[i] += b.fx[m];
+    fy[i] += b.fy[m];
+    fz[i] += b.fz[m];
+    fx[j] -= b.fx[m];
+    fy[j] -= b.fy[m];
+    fz[j] -= b.fz[m];
+    if constexpr (V::tangential_history || V::rolling_friction) {
+      tx[i] += b.tix[m];
+      ty[i] += b.tiy[m];
+      tz[i] += b.tiz[m];
+      tx[j] += b.tjx[m];
+      ty[j] += b.tjy[m];
+      tz[j] += b.tjz[m];
+    }
+    if constexpr (V::tangential_history) {
+      double* h = history + 3 * b.k[m];
+      h[0] = b.hx[m];
+      h[1] = b.hy[m];
+      h[2] = b.hz[m];
+    }
+    if (b.ratio[m] > max_ratio) {
+      max_ratio = b.ratio[m];
+      worst = i;
+    }
+  }
+  contacts += static_cast<std::size_t>(count);
+}
+
 template <class V>
 void pair_slab(EngineState& s, int slab, SlabResult& out) {
   ParticleArrays& p = s.p;
@@ -37,48 +180,28 @@ void pair_slab(EngineState& s, int slab, SlabResult& out) {
   const double* __restrict x = p.x.data();
   const double* __restrict y = p.y.data();
   const double* __restrict z = p.z.data();
-  const double* __restrict vx = p.vx.data();
-  const double* __restrict vy = p.vy.data();
-  const double* __restrict vz = p.vz.data();
-  const double* __restrict wx = p.wx.data();
-  const double* __restrict wy = p.wy.data();
-  const double* __restrict wz = p.wz.data();
-  double* __restrict fx = p.fx.data();
-  double* __restrict fy = p.fy.data();
-  double* __restrict fz = p.fz.data();
-  double* __restrict tx = p.tx.data();
-  double* __restrict ty = p.ty.data();
-  double* __restrict tz = p.tz.data();
   const double* __restrict radius = p.radius.data();
-  const double* __restrict mass = p.mass.data();
   const PairIndex* __restrict row_start = s.nl.row_start.data();
   const ParticleIndex* __restrict partner = s.nl.partner.data();
   double* __restrict history = s.nl.history.data();
-  const ContactLaw law = s.pair_law;
   const double lx = s.box_length[0], ly = s.box_length[1], lz = s.box_length[2];
   const double hx = s.half_box[0], hy = s.half_box[1], hz = s.half_box[2];
-  const double dt = s.dt;
   const double mono_r = s.mono_radius;
-  const double mono_inv_r = 1.0 / s.mono_radius;
-  const double mono_reff = effective_radius(s.mono_radius, s.mono_radius);
-  const double mono_meff = effective_mass(s.mono_mass, s.mono_mass);
   std::size_t contacts = 0;
   double max_ratio = 0.0;
   ParticleIndex worst = kInvalidIndex;
+  PairBatch b;
+  int count = 0;
   for (ParticleIndex i = begin; i < end; ++i) {
     const double xi = x[i], yi = y[i], zi = z[i];
-    const Vec3 vi{vx[i], vy[i], vz[i]}, wi{wx[i], wy[i], wz[i]};
     const double ri = V::polydisperse ? radius[i] : mono_r;
-    Vec3 fi, ti;
-    // Two passes per chunk of the row: (1) branch-free distance test of every list entry, collecting the
-    // touching ones (the touching/not-touching pattern is random and would mispredict as a branch);
-    // (2) the contact law on the touching entries only.
-    constexpr PairIndex kChunk = 32;
-    PairIndex hit_k[kChunk];
-    double hit_dx[kChunk], hit_dy[kChunk], hit_dz[kChunk], hit_rsq[kChunk];
-    for (PairIndex k0 = row_start[i]; k0 < row_start[i + 1]; k0 += kChunk) {
-      const PairIndex k1 = std::min<PairIndex>(k0 + kChunk, row_start[i + 1]);
-      PairIndex hits = 0;
+    for (PairIndex k0 = row_start[i]; k0 < row_start[i + 1]; k0 += PairBatch::kChunk) {
+      if (count > PairBatch::kSize - PairBatch::kChunk) {
+        flush_pair_batch<V>(s, b, count, contacts, max_ratio, worst);
+        count = 0;
+      }
+      const PairIndex k1 = std::min<PairIndex>(k0 + PairBatch::kChunk, row_start[i + 1]);
+      // (1) branch-free distance test (the touching pattern is random and would mispredict as a branch)
       for (PairIndex k = k0; k < k1; ++k) {
         // MEM: 3 doubles of j (+ 3 of history); FLOPS ~ 12
         const ParticleIndex j = partner[k];
@@ -88,77 +211,23 @@ void pair_slab(EngineState& s, int slab, SlabResult& out) {
         const double r_sq = dx * dx + dy * dy + dz * dz;
         const double contact_distance = ri + (V::polydisperse ? radius[j] : mono_r);
         const bool touching = r_sq < contact_distance * contact_distance;
-        hit_k[hits] = k;
-        hit_dx[hits] = dx;
-        hit_dy[hits] = dy;
-        hit_dz[hits] = dz;
-        hit_rsq[hits] = r_sq;
-        hits += touching ? 1 : 0;
+        b.i[count] = i;
+        b.j[count] = j;
+        b.k[count] = k;
+        b.dx[count] = dx;
+        b.dy[count] = dy;
+        b.dz[count] = dz;
+        b.rsq[count] = r_sq;
+        count += touching ? 1 : 0;
         if constexpr (V::tangential_history) {
           double* h = history + 3 * k;
           const bool spring = (h[0] != 0.0) | (h[1] != 0.0) | (h[2] != 0.0);
           if (spring & !touching) h[0] = h[1] = h[2] = 0.0;  // contact ended: the spring resets
         }
       }
-      for (PairIndex m = 0; m < hits; ++m) {
-        // MEM: 6 doubles of j read, 6 written, history 3; FLOPS ~ 90 + 3 sqrt (+1 rolling, +1 sliding)
-        const PairIndex k = hit_k[m];
-        const ParticleIndex j = partner[k];
-        const double rj = V::polydisperse ? radius[j] : mono_r;
-        const double dist = std::sqrt(hit_rsq[m]);
-        const double inv_dist = 1.0 / dist;
-        ContactGeometry g;
-        g.normal = {hit_dx[m] * inv_dist, hit_dy[m] * inv_dist, hit_dz[m] * inv_dist};
-        g.overlap_m = ri + rj - dist;
-        g.radius_i_m = ri;
-        g.radius_j_m = rj;
-        if constexpr (V::polydisperse) {
-          g.effective_radius_m = effective_radius(ri, rj);
-          g.effective_mass_kg = effective_mass(mass[i], mass[j]);
-        } else {
-          g.effective_radius_m = mono_reff;
-          g.effective_mass_kg = mono_meff;
-        }
-        const Vec3 vj{vx[j], vy[j], vz[j]}, wj{wx[j], wy[j], wz[j]};
-        g.relative_velocity_m_s = vi - vj;
-        if constexpr (V::tangential_history) g.lever_angular_m_s = wi * ri + wj * rj;
-        if constexpr (V::rolling_friction) g.relative_angular_rad_s = wi - wj;
-        Vec3 h;
-        if constexpr (V::tangential_history) h = {history[3 * k], history[3 * k + 1], history[3 * k + 2]};
-        const ContactResult c =
-            hertz_mindlin_contact<V::rolling_friction, V::tangential_history, V::damping>(law, g, h, dt);
-        if constexpr (V::tangential_history) {
-          history[3 * k] = h.x;
-          history[3 * k + 1] = h.y;
-          history[3 * k + 2] = h.z;
-        }
-        fi += c.force_i_n;
-        fx[j] -= c.force_i_n.x;
-        fy[j] -= c.force_i_n.y;
-        fz[j] -= c.force_i_n.z;
-        if constexpr (V::tangential_history || V::rolling_friction) {
-          ti += c.torque_i_n_m;
-          tx[j] += c.torque_j_n_m.x;
-          ty[j] += c.torque_j_n_m.y;
-          tz[j] += c.torque_j_n_m.z;
-        }
-        ++contacts;
-        const double ratio = V::polydisperse ? g.overlap_m / std::min(ri, rj) : g.overlap_m * mono_inv_r;
-        if (ratio > max_ratio) {
-          max_ratio = ratio;
-          worst = i;
-        }
-      }
-    }
-    fx[i] += fi.x;
-    fy[i] += fi.y;
-    fz[i] += fi.z;
-    if constexpr (V::tangential_history || V::rolling_friction) {
-      tx[i] += ti.x;
-      ty[i] += ti.y;
-      tz[i] += ti.z;
     }
   }
+  if (count > 0) flush_pair_batch<V>(s, b, count, contacts, max_ratio, worst);
   out.contacts = contacts;
   out.max_overlap_ratio = max_ratio;
   out.worst_i = worst;

@@ -13,9 +13,9 @@ namespace millsound::kernels {
 struct ContactLaw {
   double effective_modulus_pa = 0.0;        // E*
   double effective_shear_modulus_pa = 0.0;  // G*
-  double damping_ratio = 0.0;               // beta from the restitution (restitution mode)
+  double damping_ratio = 0.0;               // beta from the restitution; 0 when a raw gamma_n is given
   bool raw_damping = false;                 // true: gamma_n = raw_normal_damping (N s/m)
-  double raw_normal_damping = 0.0;
+  double raw_normal_damping = 0.0;          // N s/m; 0 in restitution mode
   double tangential_damping_ratio = 0.0;    // gamma_t / gamma_n = sqrt(4 G*/E*)
   double friction = 0.0;                    // mu
   double rolling_friction = 0.0;            // mu_r
@@ -27,8 +27,8 @@ inline ContactLaw make_contact_law(const Material& a, const Material& b, const M
   ContactLaw law;
   law.effective_modulus_pa = effective_modulus(a, b);
   law.effective_shear_modulus_pa = effective_shear_modulus(a, b);
-  law.damping_ratio = damping_ratio_from_restitution(contact_material.restitution);
   law.raw_damping = contact_material.normal_damping_coefficient.has_value();
+  law.damping_ratio = law.raw_damping ? 0.0 : damping_ratio_from_restitution(contact_material.restitution);
   law.raw_normal_damping = contact_material.normal_damping_coefficient.value_or(0.0);
   law.tangential_damping_ratio =
       tangential_to_normal_damping_ratio(law.effective_modulus_pa, law.effective_shear_modulus_pa);
@@ -73,11 +73,11 @@ inline ContactResult hertz_mindlin_contact(const ContactLaw& law, const ContactG
   const double normal_velocity = dot(g.relative_velocity_m_s, n);  // < 0 approaching
   double gamma_n = 0.0;
   if constexpr (Damping) {
-    gamma_n = law.raw_damping ? law.raw_normal_damping
-                              : viscous_damping_coefficient(
-                                    law.damping_ratio,
-                                    normal_contact_stiffness(law.effective_modulus_pa, sqrt_radius_overlap),
-                                    g.effective_mass_kg);
+    // exactly one of the two terms is non-zero (make_contact_law); a sum instead of a select vectorises
+    const double gamma_restitution = viscous_damping_coefficient(
+        law.damping_ratio, normal_contact_stiffness(law.effective_modulus_pa, sqrt_radius_overlap),
+        g.effective_mass_kg);
+    gamma_n = law.raw_normal_damping + gamma_restitution;
     normal_force -= gamma_n * normal_velocity;
   }
   out.normal_force_n = normal_force;
@@ -95,13 +95,14 @@ inline ContactResult hertz_mindlin_contact(const ContactLaw& law, const ContactG
       gamma_t = gamma_n * law.tangential_damping_ratio;
       tangential_force -= tangential_velocity * gamma_t;
     }
+    // Branch-free (the batched kernels vectorise this law): scale == 1 when sticking, and F * 1.0 is exact.
     const double scale = coulomb_scale(law.friction, normal_force, dot(tangential_force, tangential_force));
-    if (scale < 1.0) {
-      // sliding: |F_t| = mu |F_n|, and the spring is rescaled so that it alone would give that force
-      tangential_force = tangential_force * scale;
-      spring = (tangential_force + tangential_velocity * gamma_t) * (-1.0 / k_t);
-    }
-    history = spring;
+    tangential_force = tangential_force * scale;
+    // sliding: |F_t| = mu |F_n|, and the spring is rescaled so that it alone would give that force
+    const Vec3 sliding_spring = (tangential_force + tangential_velocity * gamma_t) * (-1.0 / k_t);
+    const bool sliding = scale < 1.0;
+    history = {sliding ? sliding_spring.x : spring.x, sliding ? sliding_spring.y : spring.y,
+               sliding ? sliding_spring.z : spring.z};
     out.force_i_n += tangential_force;
     // Eq. 5: torque R_i x F_t with R_i = -R_i n (centre of i to the contact point); j: R_j = +R_j n, force -F_t
     const Vec3 n_cross_ft = cross(n, tangential_force);
@@ -113,12 +114,13 @@ inline ContactResult hertz_mindlin_contact(const ContactLaw& law, const ContactG
   }
   if constexpr (Rolling) {
     // Eq. 5 rolling term -mu_r R_i |F_n| w_hat, along the relative angular velocity (LIGGGHTS cdt)
+    // branch-free: a zero relative angular velocity gives w_hat = 0 (no torque), as the unit vector is undefined
     const double w_sq = dot(g.relative_angular_rad_s, g.relative_angular_rad_s);
-    if (w_sq > 0.0) {
-      const Vec3 w_hat = g.relative_angular_rad_s * (1.0 / std::sqrt(w_sq));
-      out.torque_i_n_m -= w_hat * rolling_torque_magnitude(law.rolling_friction, g.radius_i_m, normal_force);
-      out.torque_j_n_m += w_hat * rolling_torque_magnitude(law.rolling_friction, g.radius_j_m, normal_force);
-    }
+    const double inv_w_any = 1.0 / std::sqrt(w_sq);  // inf at w = 0, not selected then
+    const double inv_w = w_sq > 0.0 ? inv_w_any : 0.0;
+    const Vec3 w_hat = g.relative_angular_rad_s * inv_w;
+    out.torque_i_n_m -= w_hat * rolling_torque_magnitude(law.rolling_friction, g.radius_i_m, normal_force);
+    out.torque_j_n_m += w_hat * rolling_torque_magnitude(law.rolling_friction, g.radius_j_m, normal_force);
   }
   return out;
 }

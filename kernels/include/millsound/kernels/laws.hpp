@@ -76,8 +76,10 @@ inline double tangential_to_normal_damping_ratio(double effective_modulus_pa, do
 
 /// Coulomb limit: scale factor (<= 1) bringing a trial tangential force of magnitude |F_t| down to mu |F_n|.
 inline double coulomb_scale(double friction_mu, double normal_force_n, double tangential_force_sq_n2) {
+  // both sides computed, then selected: branch-free, so the batched pair kernel vectorises
   const double limit = friction_mu * std::fabs(normal_force_n);
-  return tangential_force_sq_n2 > limit * limit ? limit / std::sqrt(tangential_force_sq_n2) : 1.0;
+  const double sliding_scale = limit / std::sqrt(tangential_force_sq_n2);  // unused (maybe inf) when sticking
+  return tangential_force_sq_n2 > limit * limit ? sliding_scale : 1.0;
 }
 
 /// Rolling torque magnitude mu_r R_i |F_n| of paper Eq. 5 (applied against the relative angular velocity).
