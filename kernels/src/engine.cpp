@@ -415,6 +415,7 @@ void Engine::load(std::istream& in) {
                              " vs " + std::to_string(variant_bits(s.features)) + ", dt " + fmt(dt) + " vs " + fmt(s.dt) +
                              "); construct the Engine with the config of the saved run");
   visit_state(r, s);
+  s.nl.touching.clear();  // derived from the springs at the next pair pass (sync_touching)
   setup_grid(s);  // grid geometry and colouring from max_radius (slab ranges were restored)
   s.onsets.clear();
   s.ends.clear();
@@ -431,7 +432,7 @@ double Engine::bytes_per_particle() const {
   add(p.id); add(p.x_ref); add(p.y_ref); add(p.z_ref);
   add(s.wall_flags);
   for (const WallSlot& w : s.slots) { add(w.history); add(w.t_onset); add(w.peak_force); add(w.wall); }
-  add(s.nl.row_start); add(s.nl.partner); add(s.nl.history);
+  add(s.nl.row_start); add(s.nl.partner); add(s.nl.history); add(s.nl.touching);
   add(s.index_of_id);
   return p.size() ? static_cast<double>(bytes) / static_cast<double>(p.size()) : 0.0;
 }

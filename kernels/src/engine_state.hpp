@@ -71,6 +71,10 @@ struct NeighbourList {
   std::vector<PairIndex> row_start;  // N + 1
   std::vector<ParticleIndex> partner;
   std::vector<double> history;       // 3 per pair (tangential only)
+  // 1 per pair (tangential only): touching at the last pair pass, so the pass tests one byte, not the three
+  // spring components, to see a contact end. Derived state (not checkpointed): set from history != 0 when
+  // the list is rebuilt or loaded (sync_touching); a non-zero spring always has its flag set.
+  std::vector<std::uint8_t> touching;
 };
 
 /// Per-block (particle pass) and per-slab (pair pass) results, summed in fixed order afterwards.
@@ -104,10 +108,11 @@ struct SavedContact {
 };
 
 /// Minimum-image difference along one axis; half = +inf on non-periodic axes makes it the identity.
+/// Branch-free (selects of computed values): the pair distance test runs it three times per list entry.
 inline double min_image(double d, double length, double half) {
-  if (d > half) d -= length;
-  else if (d < -half) d += length;
-  return d;
+  const double minus = d - length, plus = d + length;
+  d = d > half ? minus : d;
+  return d < -half ? plus : d;
 }
 
 struct EngineState;
@@ -170,6 +175,8 @@ void reorder_particles(EngineState& s, const std::vector<ParticleIndex>& order);
 void resize_particle_arrays(EngineState& s, std::size_t n);
 /// Cell grid geometry for the current max radius (does not bin).
 void setup_grid(EngineState& s);
+/// nl.touching from the springs (history != 0) when its size does not match the list (rebuild, load).
+void sync_touching(EngineState& s);
 
 // engine.cpp
 [[noreturn]] void throw_guard(const EngineState& s, ParticleIndex i, const char* quantity, double value);

@@ -134,6 +134,7 @@ void stash_pair_contacts(EngineState& s) {
   s.nl.row_start.clear();
   s.nl.partner.clear();
   s.nl.history.clear();
+  s.nl.touching.clear();
 }
 
 void rebuild_neighbours(EngineState& s) {
@@ -258,7 +259,19 @@ void rebuild_neighbours(EngineState& s) {
     }
   }
   s.pending_contacts.clear();
+  s.nl.touching.clear();
+  sync_touching(s);
   ++s.rebuild_count;
+}
+
+void sync_touching(EngineState& s) {
+  NeighbourList& nl = s.nl;
+  if (!s.features.tangential_history || nl.touching.size() == nl.partner.size()) return;
+  nl.touching.resize(nl.partner.size());
+  for (std::size_t k = 0; k < nl.partner.size(); ++k) {
+    const double* h = &nl.history[3 * k];
+    nl.touching[k] = (h[0] != 0.0) | (h[1] != 0.0) | (h[2] != 0.0);
+  }
 }
 
 }  // namespace millsound::kernels

@@ -30,6 +30,17 @@ struct Variant {
 
 enum class PassMode { setup, finish, finish_and_start_next };
 
+// The hot passes are compiled twice in a portable build: baseline x86-64 and x86-64-v3 (AVX2), picked once at
+// load time by the CPU (GCC function multiversioning, an ifunc). Kernels build with -ffp-contract=off, so the
+// AVX2 clone performs the very same IEEE operations lane by lane: results are bitwise identical on either
+// path. Builds that already target AVX2 (MILLSOUND_NATIVE) or compilers without template clones (clang) get
+// one copy.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX2__)
+#define MILLSOUND_HOT_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define MILLSOUND_HOT_CLONES
+#endif
+
 /// A batch of touching pairs, structure of arrays, small enough for L1 (on the stack of pair_slab). The pair
 /// pass runs in three loops per batch: (1) distance test of list entries, appending the touching ones;
 /// (2) gather of both particles' velocities and the springs into the batch, then the contact law over the
@@ -37,7 +48,7 @@ enum class PassMode { setup, finish, finish_and_start_next };
 /// torques to i and j in batch order (fixed order: deterministic for any thread count).
 struct PairBatch {
   static constexpr int kSize = 128;   // contacts per batch (~15 KB of doubles)
-  static constexpr int kChunk = 32;   // list entries tested per distance chunk (flush before it could overflow)
+  static constexpr int kChunk = 64;   // list entries tested per distance chunk (flush before it could overflow)
   ParticleIndex i[kSize], j[kSize];
   PairIndex k[kSize];
   double dx[kSize], dy[kSize], dz[kSize], rsq[kSize];
@@ -53,7 +64,7 @@ struct PairBatch {
 
 /// Loops (2) and (3) of the pair pass on the `count` contacts of batch b.
 template <class V>
-inline void flush_pair_batch(EngineState& s, PairBatch& b, int count, std::size_t& contacts, double& max_ratio,
+MILLSOUND_HOT_CLONES void flush_pair_batch(EngineState& s, PairBatch& b, int count, std::size_t& contacts, double& max_ratio,
                              ParticleIndex& worst) {
   ParticleArrays& p = s.p;
   const double* __restrict pvx = p.vx.data();
@@ -174,7 +185,7 @@ inline void flush_pair_batch(EngineState& s, PairBatch& b, int count, std::size_
 }
 
 template <class V>
-void pair_slab(EngineState& s, int slab, SlabResult& out) {
+MILLSOUND_HOT_CLONES void pair_slab(EngineState& s, int slab, SlabResult& out) {
   ParticleArrays& p = s.p;
   const ParticleIndex begin = s.grid.slab_start[slab], end = s.grid.slab_start[slab + 1];
   const double* __restrict x = p.x.data();
@@ -184,6 +195,7 @@ void pair_slab(EngineState& s, int slab, SlabResult& out) {
   const PairIndex* __restrict row_start = s.nl.row_start.data();
   const ParticleIndex* __restrict partner = s.nl.partner.data();
   double* __restrict history = s.nl.history.data();
+  std::uint8_t* __restrict was_touching = s.nl.touching.data();
   const double lx = s.box_length[0], ly = s.box_length[1], lz = s.box_length[2];
   const double hx = s.half_box[0], hy = s.half_box[1], hz = s.half_box[2];
   const double mono_r = s.mono_radius;
@@ -192,37 +204,71 @@ void pair_slab(EngineState& s, int slab, SlabResult& out) {
   ParticleIndex worst = kInvalidIndex;
   PairBatch b;
   int count = 0;
-  for (ParticleIndex i = begin; i < end; ++i) {
-    const double xi = x[i], yi = y[i], zi = z[i];
-    const double ri = V::polydisperse ? radius[i] : mono_r;
-    for (PairIndex k0 = row_start[i]; k0 < row_start[i + 1]; k0 += PairBatch::kChunk) {
-      if (count > PairBatch::kSize - PairBatch::kChunk) {
-        flush_pair_batch<V>(s, b, count, contacts, max_ratio, worst);
-        count = 0;
-      }
-      const PairIndex k1 = std::min<PairIndex>(k0 + PairBatch::kChunk, row_start[i + 1]);
-      // (1) branch-free distance test (the touching pattern is random and would mispredict as a branch)
-      for (PairIndex k = k0; k < k1; ++k) {
-        // MEM: 3 doubles of j (+ 3 of history); FLOPS ~ 12
-        const ParticleIndex j = partner[k];
-        const double dx = min_image(xi - x[j], lx, hx);
-        const double dy = min_image(yi - y[j], ly, hy);
-        const double dz = min_image(zi - z[j], lz, hz);
-        const double r_sq = dx * dx + dy * dy + dz * dz;
-        const double contact_distance = ri + (V::polydisperse ? radius[j] : mono_r);
-        const bool touching = r_sq < contact_distance * contact_distance;
-        b.i[count] = i;
-        b.j[count] = j;
-        b.k[count] = k;
-        b.dx[count] = dx;
-        b.dy[count] = dy;
-        b.dz[count] = dz;
-        b.rsq[count] = r_sq;
-        count += touching ? 1 : 0;
-        if constexpr (V::tangential_history) {
+  // The slab's list entries row_start[begin] .. row_start[end] are walked flat, kChunk at a time, so the
+  // distance test is one loop over many entries (vectorisable, no per-row loop exits to mispredict):
+  // (1a) owner row of each entry of the chunk: row starts marked, then a running max fills them in;
+  // (1b) distance test of every entry into chunk arrays; (1c) compaction of the touching ones into the batch
+  // and the contact-ended spring resets.
+  constexpr int kChunk = PairBatch::kChunk;
+  ParticleIndex owner[kChunk];
+  double cdx[kChunk], cdy[kChunk], cdz[kChunk], crsq[kChunk];
+  std::uint8_t ctouch[kChunk];
+  int hit[kChunk];
+  ParticleIndex row = begin;
+  const PairIndex entries_end = row_start[end];
+  for (PairIndex k0 = row_start[begin]; k0 < entries_end; k0 += kChunk) {
+    if (count > PairBatch::kSize - kChunk) {
+      flush_pair_batch<V>(s, b, count, contacts, max_ratio, worst);
+      count = 0;
+    }
+    const int n = static_cast<int>(std::min<PairIndex>(kChunk, entries_end - k0));
+    const PairIndex k1 = k0 + static_cast<PairIndex>(n);
+    // (1a) `row` owns entry k0 (row_start[row] <= k0 < row_start[row + 1])
+    while (row_start[row + 1] <= k0) ++row;
+    for (int q = 0; q < n; ++q) owner[q] = row;
+    ParticleIndex r = row + 1;
+    for (; row_start[r] < k1; ++r) owner[row_start[r] - k0] = r;  // later (non-empty) rows overwrite empty ones
+    for (int q = 1; q < n; ++q) owner[q] = std::max(owner[q], owner[q - 1]);
+    row = r - 1;
+    // (1b) MEM: 3 doubles of i and of j per entry; FLOPS ~ 12
+    for (int q = 0; q < n; ++q) {
+      const ParticleIndex i = owner[q], j = partner[k0 + q];
+      const double dx = min_image(x[i] - x[j], lx, hx);
+      const double dy = min_image(y[i] - y[j], ly, hy);
+      const double dz = min_image(z[i] - z[j], lz, hz);
+      const double r_sq = dx * dx + dy * dy + dz * dz;
+      const double contact_distance = V::polydisperse ? radius[i] + radius[j] : 2.0 * mono_r;
+      cdx[q] = dx;
+      cdy[q] = dy;
+      cdz[q] = dz;
+      crsq[q] = r_sq;
+      ctouch[q] = r_sq < contact_distance * contact_distance;
+    }
+    // (1c) branch-free compaction (the touching pattern is random and would mispredict as a branch)
+    int hits = 0;
+    for (int q = 0; q < n; ++q) {
+      hit[hits] = q;
+      hits += ctouch[q];
+    }
+    for (int m = 0; m < hits; ++m) {
+      const int q = hit[m];
+      b.i[count + m] = owner[q];
+      b.j[count + m] = partner[k0 + q];
+      b.k[count + m] = k0 + static_cast<PairIndex>(q);
+      b.dx[count + m] = cdx[q];
+      b.dy[count + m] = cdy[q];
+      b.dz[count + m] = cdz[q];
+      b.rsq[count + m] = crsq[q];
+    }
+    count += hits;
+    if constexpr (V::tangential_history) {
+      for (int q = 0; q < n; ++q) {
+        const PairIndex k = k0 + static_cast<PairIndex>(q);
+        const bool was = was_touching[k] != 0, touching = ctouch[q] != 0;
+        was_touching[k] = ctouch[q];
+        if (was & !touching) {  // contact ended: the spring resets
           double* h = history + 3 * k;
-          const bool spring = (h[0] != 0.0) | (h[1] != 0.0) | (h[2] != 0.0);
-          if (spring & !touching) h[0] = h[1] = h[2] = 0.0;  // contact ended: the spring resets
+          h[0] = h[1] = h[2] = 0.0;
         }
       }
     }
@@ -237,6 +283,7 @@ template <class V>
 void pair_pass(EngineState& s) {
   const int slabs = s.grid.n[s.grid.slab_axis];
   s.slab_results.assign(slabs, SlabResult{});
+  if constexpr (V::tangential_history) sync_touching(s);  // no-op unless the list was just loaded
   for (int phase = 0; phase < s.grid.phases; ++phase) {
     const std::vector<int>& list = s.phase_slabs[phase];
     if (s.grid.phases == 1) {
@@ -349,7 +396,7 @@ inline void wall_contact(EngineState& s, const ContactLaw& law, int slot, WallIn
 }
 
 template <class V, PassMode Mode>
-void particle_block(EngineState& s, std::size_t b, BlockResult& br) {
+MILLSOUND_HOT_CLONES void particle_block(EngineState& s, std::size_t b, BlockResult& br) {
   ParticleArrays& p = s.p;
   br.kinetic_t = br.kinetic_r = br.torque = br.max_overlap_ratio = br.max_disp_sq = 0.0;
   br.wall_contacts = 0;
@@ -593,6 +640,8 @@ template <class V>
 void setup_forces(EngineState& s) {
   // forces of the current state; springs, contact flags and event state are left as they were
   const std::vector<double> pair_history = s.nl.history;
+  sync_touching(s);
+  const std::vector<std::uint8_t> pair_touching = s.nl.touching;
   const std::vector<WallFlags> flags = s.wall_flags;
   std::vector<std::vector<double>> wall_history;
   for (const WallSlot& w : s.slots) wall_history.push_back(w.history);
@@ -605,6 +654,7 @@ void setup_forces(EngineState& s) {
   pair_pass<V>(s);
   particle_pass<V, PassMode::setup>(s);
   s.nl.history = pair_history;
+  s.nl.touching = pair_touching;
   s.wall_flags = flags;
   for (std::size_t k = 0; k < s.slots.size(); ++k) s.slots[k].history = wall_history[k];
   finish_step(s, false);
