@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <tbb/blocked_range.h>
@@ -39,6 +40,12 @@ enum class PassMode { setup, finish, finish_and_start_next };
 #define MILLSOUND_HOT_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #define MILLSOUND_HOT_CLONES
+#endif
+// "these loop iterations do not alias": the kernel arrays are distinct, which the compiler cannot prove
+#if defined(__clang__)
+#define MILLSOUND_IVDEP _Pragma("clang loop vectorize(assume_safety)")
+#else
+#define MILLSOUND_IVDEP _Pragma("GCC ivdep")
 #endif
 
 /// A batch of touching pairs, structure of arrays, small enough for L1 (on the stack of pair_slab). The pair
@@ -111,7 +118,7 @@ MILLSOUND_HOT_CLONES void flush_pair_batch(EngineState& s, PairBatch& b, int cou
   const ContactLaw law = s.pair_law;
   const double dt = s.dt;
   const double mono_inv_r = 1.0 / s.mono_radius;
-#pragma GCC ivdep
+MILLSOUND_IVDEP
   for (int m = 0; m < count; ++m) {
     const double dist = std::sqrt(b.rsq[m]);
     const double inv_dist = 1.0 / dist;
@@ -262,15 +269,18 @@ MILLSOUND_HOT_CLONES void pair_slab(EngineState& s, int slab, SlabResult& out) {
     }
     count += hits;
     if constexpr (V::tangential_history) {
-      for (int q = 0; q < n; ++q) {
-        const PairIndex k = k0 + static_cast<PairIndex>(q);
-        const bool was = was_touching[k] != 0, touching = ctouch[q] != 0;
-        was_touching[k] = ctouch[q];
-        if (was & !touching) {  // contact ended: the spring resets
-          double* h = history + 3 * k;
-          h[0] = h[1] = h[2] = 0.0;
-        }
+      // contacts that ended reset their spring; ends are rare, so test the chunk at once (vectorised)
+      std::uint8_t* chunk_was = was_touching + k0;
+      std::uint8_t any_ended = 0;
+      for (int q = 0; q < n; ++q) any_ended |= chunk_was[q] & static_cast<std::uint8_t>(ctouch[q] ^ 1u);
+      if (any_ended) {
+        for (int q = 0; q < n; ++q)
+          if (chunk_was[q] & !ctouch[q]) {
+            double* h = history + 3 * (k0 + static_cast<PairIndex>(q));
+            h[0] = h[1] = h[2] = 0.0;
+          }
       }
+      std::copy(ctouch, ctouch + n, chunk_was);
     }
   }
   if (count > 0) flush_pair_batch<V>(s, b, count, contacts, max_ratio, worst);
@@ -415,51 +425,54 @@ MILLSOUND_HOT_CLONES void particle_block(EngineState& s, std::size_t b, BlockRes
   const ContactLaw law = s.wall_law;
   const WallIndex plane_wall0 = static_cast<WallIndex>(cylinder ? 1 : 0);
   const WallIndex lifter_wall0 = static_cast<WallIndex>(plane_wall0 + s.planes.size());
-  // block sums in locals: br's doubles could alias the particle arrays and would be reloaded every store
-  double kinetic_t = 0.0, kinetic_r = 0.0, max_disp_sq = 0.0;
+  // (1) walls: only particles touching (or near) a wall do work; their wall forces go into p.f / p.t
   for (std::size_t ii = begin; ii < end; ++ii) {
     const ParticleIndex i = static_cast<ParticleIndex>(ii);
+    const double radius_i = V::polydisperse ? p.radius[i] : s.mono_radius;
+    bool near_cylinder = false, near_lifter = false;
+    double px = 0.0, py = 0.0, r_sq = 0.0;
+    if (cylinder || V::lifters) {
+      px = p.x[i] - cx;
+      py = p.y[i] - cy;
+      r_sq = px * px + py * py;
+    }
+    if (cylinder) {
+      // cheap radial test first: only particles within one radius of the shell go further (FLOPS: 5)
+      const double inner = rc - radius_i;
+      near_cylinder = r_sq > inner * inner || (s.wall_flags[i] & (1u << s.slot_cylinder));
+    }
+    if constexpr (V::lifters) {
+      const double reach = s.lifters.inner_radius_m - radius_i;
+      near_lifter = r_sq > reach * reach || (s.wall_flags[i] & (1u << s.slot_lifters));
+    }
+    if (!near_cylinder && !near_lifter && s.planes.empty()) continue;
     ParticleLocal q;
     q.x = {p.x[i], p.y[i], p.z[i]};
     q.v = {p.vx[i], p.vy[i], p.vz[i]};
     q.w = {p.wx[i], p.wy[i], p.wz[i]};
     q.f = {p.fx[i], p.fy[i], p.fz[i]};
     q.t = {p.tx[i], p.ty[i], p.tz[i]};
-    if constexpr (V::polydisperse) {
-      q.radius = p.radius[i];
-      q.mass = p.mass[i];
-      q.inv_mass = p.inv_mass[i];
-      q.inv_inertia = p.inv_inertia[i];
-    } else {
-      q.radius = s.mono_radius;
-      q.mass = s.mono_mass;
-      q.inv_mass = s.mono_inv_mass;
-      q.inv_inertia = s.mono_inv_inertia;
-    }
-    // ---- walls ----
-    if (cylinder) {
-      // cheap radial test first: only particles within one radius of the shell go further (FLOPS: 5)
-      const double px = q.x.x - cx, py = q.x.y - cy;
-      const double r_sq = px * px + py * py;
-      const double inner = rc - q.radius;
-      const bool near = r_sq > inner * inner;
-      if (near || (s.wall_flags[i] & (1u << s.slot_cylinder))) {
-        WallTouch wt;
-        const double r = std::sqrt(r_sq);
-        if (r > rc + escape * q.radius && br.bad_particle == kInvalidIndex) {
-          br.bad_particle = i;
-          br.bad_quantity = "radial distance from the cylinder axis (escaped the shell), m";
-          br.bad_value = r;
-        }
-        const double inv_r = r > 0.0 ? 1.0 / r : 0.0;
-        wt.overlap = r + q.radius - rc;
-        wt.normal = {-px * inv_r, -py * inv_r, 0.0};
-        const Vec3 arm{px * inv_r * rc, py * inv_r * rc, 0.0};
-        wt.point = {cx + arm.x, cy + arm.y, q.x.z};
-        wt.wall_velocity = cross(omega_vec, arm);  // Omega x r
-        wt.wall_omega = omega_vec;
-        wall_contact<V, Mode>(s, law, s.slot_cylinder, 0, i, wt, near, q, br, true);
+    q.radius = radius_i;
+    q.mass = V::polydisperse ? p.mass[i] : s.mono_mass;
+    q.inv_mass = V::polydisperse ? p.inv_mass[i] : s.mono_inv_mass;
+    q.inv_inertia = V::polydisperse ? p.inv_inertia[i] : s.mono_inv_inertia;
+    if (near_cylinder) {
+      const bool near = r_sq > (rc - q.radius) * (rc - q.radius);
+      WallTouch wt;
+      const double r = std::sqrt(r_sq);
+      if (r > rc + escape * q.radius && br.bad_particle == kInvalidIndex) {
+        br.bad_particle = i;
+        br.bad_quantity = "radial distance from the cylinder axis (escaped the shell), m";
+        br.bad_value = r;
       }
+      const double inv_r = r > 0.0 ? 1.0 / r : 0.0;
+      wt.overlap = r + q.radius - rc;
+      wt.normal = {-px * inv_r, -py * inv_r, 0.0};
+      const Vec3 arm{px * inv_r * rc, py * inv_r * rc, 0.0};
+      wt.point = {cx + arm.x, cy + arm.y, q.x.z};
+      wt.wall_velocity = cross(omega_vec, arm);  // Omega x r
+      wt.wall_omega = omega_vec;
+      wall_contact<V, Mode>(s, law, s.slot_cylinder, 0, i, wt, near, q, br, true);
     }
     for (std::size_t k = 0; k < s.planes.size(); ++k) {
       const PlaneWall& pl = s.planes[k];
@@ -474,11 +487,10 @@ MILLSOUND_HOT_CLONES void particle_block(EngineState& s, std::size_t b, BlockRes
         wall_contact<V, Mode>(s, law, slot, static_cast<WallIndex>(plane_wall0 + k), i, wt, true, q, br, false);
     }
     if constexpr (V::lifters) {
-      const LifterGeometry& lg = s.lifters;
-      const double px = q.x.x - cx, py = q.x.y - cy;
-      const double reach = lg.inner_radius_m - q.radius;
-      const bool near = px * px + py * py > reach * reach;
-      if (near || (s.wall_flags[i] & (1u << s.slot_lifters))) {
+      if (near_lifter) {
+        const LifterGeometry& lg = s.lifters;
+        const double reach = lg.inner_radius_m - q.radius;
+        const bool near = px * px + py * py > reach * reach;
         // nearest bar by angle in the drum frame (bars are further apart than a particle diameter + width)
         const double base = lg.phase_rad + s.cylinder_angle;
         const double rel = std::atan2(py, px) - base;
@@ -518,46 +530,91 @@ MILLSOUND_HOT_CLONES void particle_block(EngineState& s, std::size_t b, BlockRes
                               br, true);
       }
     }
+    p.fx[i] = q.f.x; p.fy[i] = q.f.y; p.fz[i] = q.f.z;
+    p.tx[i] = q.t.x; p.ty[i] = q.t.y; p.tz[i] = q.t.z;
+  }
+  // (2) gravity and velocity Verlet over the block: no branches, vectorised; per-particle energies, the
+  // finiteness test and displacements go to block arrays, summed in particle order in (3) (same order as a
+  // plain loop: bitwise the same monitors)
+  const std::size_t count = end - begin;
+  double ke_t[kParticleBlock], ke_r[kParticleBlock], disp[kParticleBlock], checked[kParticleBlock];
+  std::uint8_t finite[kParticleBlock];
+  constexpr double kLargest = std::numeric_limits<double>::max();
+  double* __restrict x = p.x.data() + begin;
+  double* __restrict y = p.y.data() + begin;
+  double* __restrict z = p.z.data() + begin;
+  double* __restrict vx = p.vx.data() + begin;
+  double* __restrict vy = p.vy.data() + begin;
+  double* __restrict vz = p.vz.data() + begin;
+  double* __restrict wx = p.wx.data() + begin;
+  double* __restrict wy = p.wy.data() + begin;
+  double* __restrict wz = p.wz.data() + begin;
+  double* __restrict fx = p.fx.data() + begin;
+  double* __restrict fy = p.fy.data() + begin;
+  double* __restrict fz = p.fz.data() + begin;
+  double* __restrict tx = p.tx.data() + begin;
+  double* __restrict ty = p.ty.data() + begin;
+  double* __restrict tz = p.tz.data() + begin;
+  const float* __restrict x_ref = p.x_ref.data() + begin;
+  const float* __restrict y_ref = p.y_ref.data() + begin;
+  const float* __restrict z_ref = p.z_ref.data() + begin;
+  const double* __restrict mass_arr = V::polydisperse ? p.mass.data() + begin : nullptr;
+  const double* __restrict inv_mass_arr = V::polydisperse ? p.inv_mass.data() + begin : nullptr;
+  const double* __restrict inv_inertia_arr = V::polydisperse ? p.inv_inertia.data() + begin : nullptr;
+  // locals: s's fields could alias the arrays for all the compiler knows, and would be reloaded every store
+  const double mono_mass = s.mono_mass, mono_inv_mass = s.mono_inv_mass, mono_inv_inertia = s.mono_inv_inertia;
+MILLSOUND_IVDEP
+  for (std::size_t q = 0; q < count; ++q) {
+    const double mass = V::polydisperse ? mass_arr[q] : mono_mass;
+    const double inv_mass = V::polydisperse ? inv_mass_arr[q] : mono_inv_mass;
+    const double inv_inertia = V::polydisperse ? inv_inertia_arr[q] : mono_inv_inertia;
     // ---- gravity (Eq. 4 m_i g) ----
-    q.f += gravity * q.mass;
+    const double f_x = fx[q] + gravity.x * mass, f_y = fy[q] + gravity.y * mass, f_z = fz[q] + gravity.z * mass;
     if constexpr (Mode == PassMode::setup) {
-      const double check = q.f.x + q.f.y + q.f.z + q.t.x + q.t.y + q.t.z;
-      if (!std::isfinite(check) && br.bad_particle == kInvalidIndex) {
-        br.bad_particle = i;
-        br.bad_quantity = "force/torque (NaN or Inf)";
-        br.bad_value = check;
-      }
-      p.fx[i] = q.f.x; p.fy[i] = q.f.y; p.fz[i] = q.f.z;
-      p.tx[i] = q.t.x; p.ty[i] = q.t.y; p.tz[i] = q.t.z;
-      continue;
+      const double check = f_x + f_y + f_z + tx[q] + ty[q] + tz[q];
+      checked[q] = check;
+      finite[q] = std::fabs(check) <= kLargest;  // false for NaN and Inf
+      fx[q] = f_x; fy[q] = f_y; fz[q] = f_z;
     } else {
       // closing half kick: v_{n+1} = v_{n+1/2} + dt/2 F/m; w likewise with T/I
-      q.v += q.f * (half_dt * q.inv_mass);
-      q.w += q.t * (half_dt * q.inv_inertia);
-      kinetic_t += 0.5 * q.mass * dot(q.v, q.v);
-      kinetic_r += 0.5 / q.inv_inertia * dot(q.w, q.w);
-      const double check = q.v.x + q.v.y + q.v.z + q.w.x + q.w.y + q.w.z + q.x.x + q.x.y + q.x.z;
-      if (!std::isfinite(check) && br.bad_particle == kInvalidIndex) {
-        br.bad_particle = i;
-        br.bad_quantity = "position/velocity/angular velocity (NaN or Inf)";
-        br.bad_value = check;
-      }
+      const double a = half_dt * inv_mass, c = half_dt * inv_inertia;
+      double v_x = vx[q] + f_x * a, v_y = vy[q] + f_y * a, v_z = vz[q] + f_z * a;
+      double w_x = wx[q] + tx[q] * c, w_y = wy[q] + ty[q] * c, w_z = wz[q] + tz[q] * c;
+      ke_t[q] = 0.5 * mass * (v_x * v_x + v_y * v_y + v_z * v_z);
+      ke_r[q] = 0.5 / inv_inertia * (w_x * w_x + w_y * w_y + w_z * w_z);
+      const double check = v_x + v_y + v_z + w_x + w_y + w_z + x[q] + y[q] + z[q];
+      checked[q] = check;
+      finite[q] = std::fabs(check) <= kLargest;
       if constexpr (Mode == PassMode::finish_and_start_next) {
         // opening half kick + drift of the next step with the same force
-        q.v += q.f * (half_dt * q.inv_mass);
-        q.w += q.t * (half_dt * q.inv_inertia);
-        q.x += q.v * dt;
-        p.x[i] = q.x.x; p.y[i] = q.x.y; p.z[i] = q.x.z;
-        const double ex = q.x.x - p.x_ref[i], ey = q.x.y - p.y_ref[i], ez = q.x.z - p.z_ref[i];
-        max_disp_sq = std::max(max_disp_sq, ex * ex + ey * ey + ez * ez);
-        p.fx[i] = p.fy[i] = p.fz[i] = 0.0;
-        p.tx[i] = p.ty[i] = p.tz[i] = 0.0;
+        v_x += f_x * a; v_y += f_y * a; v_z += f_z * a;
+        w_x += tx[q] * c; w_y += ty[q] * c; w_z += tz[q] * c;
+        const double nx = x[q] + v_x * dt, ny = y[q] + v_y * dt, nz = z[q] + v_z * dt;
+        x[q] = nx; y[q] = ny; z[q] = nz;
+        const double ex = nx - x_ref[q], ey = ny - y_ref[q], ez = nz - z_ref[q];
+        disp[q] = ex * ex + ey * ey + ez * ez;
+        fx[q] = fy[q] = fz[q] = 0.0;
+        tx[q] = ty[q] = tz[q] = 0.0;
       } else {
-        p.fx[i] = q.f.x; p.fy[i] = q.f.y; p.fz[i] = q.f.z;
-        p.tx[i] = q.t.x; p.ty[i] = q.t.y; p.tz[i] = q.t.z;
+        fx[q] = f_x; fy[q] = f_y; fz[q] = f_z;
       }
-      p.vx[i] = q.v.x; p.vy[i] = q.v.y; p.vz[i] = q.v.z;
-      p.wx[i] = q.w.x; p.wy[i] = q.w.y; p.wz[i] = q.w.z;
+      vx[q] = v_x; vy[q] = v_y; vz[q] = v_z;
+      wx[q] = w_x; wy[q] = w_y; wz[q] = w_z;
+    }
+  }
+  // (3) block sums in particle order, first non-finite particle
+  double kinetic_t = 0.0, kinetic_r = 0.0, max_disp_sq = 0.0;
+  for (std::size_t q = 0; q < count; ++q) {
+    if constexpr (Mode != PassMode::setup) {
+      kinetic_t += ke_t[q];
+      kinetic_r += ke_r[q];
+    }
+    if constexpr (Mode == PassMode::finish_and_start_next) max_disp_sq = std::max(max_disp_sq, disp[q]);
+    if (!finite[q] && br.bad_particle == kInvalidIndex) {
+      br.bad_particle = static_cast<ParticleIndex>(begin + q);
+      br.bad_quantity = Mode == PassMode::setup ? "force/torque (NaN or Inf)"
+                                                : "position/velocity/angular velocity (NaN or Inf)";
+      br.bad_value = checked[q];
     }
   }
   br.kinetic_t = kinetic_t;
