@@ -122,6 +122,8 @@ struct DriverState {
   std::uint64_t rotate_steps_target = 0;   // fixed steady state: steps of rotation before recording
   // auto steady state: window means of KE and power
   double win_ke = 0.0, win_power = 0.0;
+  double win_ke_sq = 0.0, win_power_sq = 0.0;  // sums of squares: the fluctuation within a window
+  double prev_ke_sd = 0.0, prev_power_sd = 0.0;
   std::uint64_t win_samples = 0;
   std::uint64_t win_start_step = 0;
   double prev_ke = 0.0, prev_power = 0.0;
@@ -148,6 +150,7 @@ struct DriverState {
     j["fill_level"] = fill_level;
     j["rotate_steps_target"] = rotate_steps_target;
     j["win"] = {win_ke, win_power, prev_ke, prev_power, steady_at_s, record_start_s, record_angle0_rad};
+    j["win_sq"] = {win_ke_sq, win_power_sq, prev_ke_sd, prev_power_sd};
     j["win_samples"] = win_samples;
     j["win_start_step"] = win_start_step;
     j["have_prev"] = have_prev;
@@ -170,6 +173,8 @@ struct DriverState {
     const auto& w = j.at("win");
     win_ke = w.at(0), win_power = w.at(1), prev_ke = w.at(2), prev_power = w.at(3), steady_at_s = w.at(4),
     record_start_s = w.at(5), record_angle0_rad = w.at(6);
+    const auto& wq = j.at("win_sq");
+    win_ke_sq = wq.at(0), win_power_sq = wq.at(1), prev_ke_sd = wq.at(2), prev_power_sd = wq.at(3);
     win_samples = j.at("win_samples");
     win_start_step = j.at("win_start_step");
     have_prev = j.at("have_prev");
@@ -304,6 +309,7 @@ class Driver {
     st_.monitors.push_back({engine_->time_s(), ke, m.cylinder_torque_n_m, power, impacts, onsets, omega});
     if (st_.phase == kRotate && s_.time.steady == "auto" && st_.phase_steps[kRotate] > ramp_steps_) {
       st_.win_ke += ke, st_.win_power += power, ++st_.win_samples;
+      st_.win_ke_sq += ke * ke, st_.win_power_sq += power * power;
     }
     if (st_.phase == kRecord) {
       st_.rec_ke += ke, st_.rec_torque += m.cylinder_torque_n_m, st_.rec_power += power;
@@ -313,21 +319,34 @@ class Driver {
     }
   }
 
-  /// Auto steady state at the end of each window: KE and power window means within tolerance of the last.
+  /// Auto steady state at the end of each window: the KE and power window means differ from the last
+  /// window's by less than steady_tolerance (relative), or by less than the fluctuation within the windows
+  /// (pooled standard deviation of the samples). The second arm makes small beds, whose window means
+  /// scatter by 10-40 % (measured: 488 balls, 0.1 s windows), reach a steady state at all, while a bed still
+  /// spinning up cannot pass it: a linear trend makes two consecutive window means differ by 2 sqrt(3) = 3.5
+  /// standard deviations of the samples inside them.
   bool steady_window_closed() {
     const std::uint64_t rs = st_.phase_steps[kRotate];
     if (rs <= ramp_steps_ || rs - std::max(ramp_steps_, st_.win_start_step) < window_steps_) return false;
-    const double ke = st_.win_samples ? st_.win_ke / static_cast<double>(st_.win_samples) : 0.0;
-    const double power = st_.win_samples ? st_.win_power / static_cast<double>(st_.win_samples) : 0.0;
+    const double n = static_cast<double>(st_.win_samples);
+    const double ke = n > 0 ? st_.win_ke / n : 0.0;
+    const double power = n > 0 ? st_.win_power / n : 0.0;
+    auto deviation = [n](double sum, double sum_sq) {  // sample standard deviation of one window
+      return n > 1 ? std::sqrt(std::max(0.0, (sum_sq - sum * sum / n) / (n - 1.0))) : 0.0;
+    };
+    const double ke_sd = deviation(st_.win_ke, st_.win_ke_sq), power_sd = deviation(st_.win_power, st_.win_power_sq);
     bool steady = false;
     if (st_.have_prev) {
       const double tol = s_.time.steady_tolerance;
-      const double dke = std::fabs(ke - st_.prev_ke) / std::max(std::fabs(ke), 1e-300);
-      const double dp = std::fabs(power - st_.prev_power) / std::max(std::fabs(power), 1e-300);
-      steady = dke < tol && dp < tol;
+      auto settled = [tol](double now, double before, double sd_now, double sd_before) {
+        const double pooled = std::sqrt(0.5 * (sd_now * sd_now + sd_before * sd_before));
+        return std::fabs(now - before) < std::max(tol * std::fabs(now), pooled);
+      };
+      steady = settled(ke, st_.prev_ke, ke_sd, st_.prev_ke_sd) && settled(power, st_.prev_power, power_sd, st_.prev_power_sd);
     }
     st_.prev_ke = ke, st_.prev_power = power, st_.have_prev = true;
-    st_.win_ke = st_.win_power = 0.0, st_.win_samples = 0, st_.win_start_step = rs;
+    st_.prev_ke_sd = ke_sd, st_.prev_power_sd = power_sd;
+    st_.win_ke = st_.win_power = 0.0, st_.win_ke_sq = st_.win_power_sq = 0.0, st_.win_samples = 0, st_.win_start_step = rs;
     return steady;
   }
 
@@ -379,7 +398,7 @@ class Driver {
       if (st_.phase_steps[ph] >= phase_len) {
         if (ph == kRotate && s_.time.steady == "auto")
           throw NumericalFailure("no steady state after " + std::to_string(s_.time.max_s) +
-                                 " s of rotation (KE and power still change by more than time.steady_tolerance = " +
+                                 " s of rotation (KE and power window means still change by more than time.steady_tolerance = " +
                                  std::to_string(s_.time.steady_tolerance) + " between windows); raise time.max_s or time.steady_tolerance, or use time.steady = \"fixed\"");
         advance_phase();
         continue;

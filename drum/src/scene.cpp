@@ -402,7 +402,7 @@ const std::vector<std::unique_ptr<Section>>& schema() {
         {"dt_rayleigh_fraction", &TimeSpec::dt_rayleigh_fraction, "", open_range(0.0, 1.0), {}, "time step as a fraction of the Rayleigh time of the smallest ball (used when dt_s is not given)"},
         {"skin_m", &TimeSpec::skin_m, "m", positive(1.0), {}, "neighbour-list skin (list cutoff = r_i + r_j + skin; rebuilt after a move of skin/2)", "2 mm × d_max / 12.7 mm"},
         {"settle_s", &TimeSpec::settle_s, "s", nonneg(100.0), {}, "settling time of the filled bed in the still drum"},
-        {"steady", &TimeSpec::steady, "", {}, {"auto", "fixed"}, "steady state: `auto` = after the ramp, the means of KE and power draw over two consecutive windows of steady_window_s differ by less than steady_tolerance; `fixed` = after steady_s of rotation (paper: 4 s)"},
+        {"steady", &TimeSpec::steady, "", {}, {"auto", "fixed"}, "steady state: `auto` = after the ramp, the means of KE and power draw over two consecutive windows of steady_window_s differ by less than steady_tolerance (relative) or by less than the fluctuation of the samples within the windows (pooled standard deviation: no trend stands out of the noise); `fixed` = after steady_s of rotation (paper: 4 s)"},
         {"steady_s", &TimeSpec::steady_s, "s", nonneg(1000.0), {}, "fixed: rotation time before recording (paper: 4 s); unused by auto"},
         {"steady_tolerance", &TimeSpec::steady_tolerance, "", open_range(0.0, 1.0), {}, "auto: allowed relative change of the window means of KE and power between consecutive windows"},
         {"steady_window_s", &TimeSpec::steady_window_s, "s", positive(100.0), {}, "auto: length of each averaging window"},
