@@ -377,7 +377,6 @@ void visit_state(A& a, S& s) {
                   &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia})
     a(*v);
   a(p.id);
-  a(p.x_ref); a(p.y_ref); a(p.z_ref);
   a(s.wall_flags);
   for (auto& w : s.slots) { a(w.history); a(w.t_onset); a(w.peak_force); a(w.wall); }
   a(s.grid.slab_start);
@@ -385,7 +384,7 @@ void visit_state(A& a, S& s) {
   a(s.pending_contacts);
   a(s.index_of_id);
   a(s.next_id); a(s.time); a(s.cylinder_angle); a(s.omega); a(s.step); a(s.needs_setup); a(s.started);
-  a(s.max_disp_sq); a(s.rebuild_count); a(s.monitors); a(s.max_radius);
+  a(s.displacement_bound_m); a(s.rebuild_count); a(s.monitors); a(s.max_radius);
 }
 }  // namespace
 
@@ -429,7 +428,7 @@ double Engine::bytes_per_particle() const {
   for (auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz,
                   &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia})
     add(*v);
-  add(p.id); add(p.x_ref); add(p.y_ref); add(p.z_ref);
+  add(p.id);
   add(s.wall_flags);
   for (const WallSlot& w : s.slots) { add(w.history); add(w.t_onset); add(w.peak_force); add(w.wall); }
   add(s.nl.row_start); add(s.nl.partner); add(s.nl.history); add(s.nl.touching);

@@ -4,8 +4,6 @@
 //
 // PARTICLES (structure of arrays, length N, storage order = cell order after each rebuild):
 //   x,y,z [m]  vx,vy,vz [m/s]  wx,wy,wz [rad/s]  fx,fy,fz [N]  tx,ty,tz [N m]  id
-//   x_ref,y_ref,z_ref (float): position at the last rebuild, only for the skin/2 displacement test
-//   (float keeps 1e-8 m at 0.3 m, 5 orders below skin/2).
 //   Polydisperse only: radius, mass, inv_mass, inv_inertia. Mono-sized scenes keep them as scalars.
 //
 // CELL GRID: cubic-ish cells of edge >= cutoff = 2 r_max + skin over the domain box, n[a] cells per axis.
@@ -17,9 +15,9 @@
 //
 // NEIGHBOUR LIST (half, CSR): row i holds j > i with |x_i - x_j| < r_i + r_j + skin (minimum image),
 //   pair k in row_start[i] .. row_start[i+1]; partner[k]; history[3k..3k+2] the tangential spring of the
-//   pair as seen from i (tangential variants only). Rebuilt when some particle moved > skin/2 since the last
-//   rebuild; non-zero histories are carried across by particle id (zero history == no contact, so nothing
-//   is lost).
+//   pair as seen from i (tangential variants only). Rebuilt when the displacement bound (sum over drifts of
+//   dt x the largest speed) passes skin/2, so no particle can have moved further; non-zero histories
+//   are carried across by particle id (zero history == no contact, so nothing is lost).
 //
 // DETERMINISTIC PARALLEL FORCES: pair (i, j) of row i adds to i and subtracts from j directly; j lies in
 //   slab(i) - 1 .. slab(i) + 1. Slabs are processed in 3 phases (slab mod 3), one task per slab, so tasks of a
@@ -46,7 +44,6 @@ inline constexpr std::size_t kParticleBlock = 128;  // fixed particle block of t
 struct ParticleArrays {
   std::vector<double> x, y, z, vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz;
   std::vector<ParticleId> id;
-  std::vector<float> x_ref, y_ref, z_ref;
   std::vector<double> radius, mass, inv_mass, inv_inertia;  // polydisperse only
   std::size_t size() const { return id.size(); }
 };
@@ -79,7 +76,7 @@ struct NeighbourList {
 
 /// Per-block (particle pass) and per-slab (pair pass) results, summed in fixed order afterwards.
 struct BlockResult {
-  double kinetic_t = 0.0, kinetic_r = 0.0, torque = 0.0, max_overlap_ratio = 0.0, max_disp_sq = 0.0;
+  double kinetic_t = 0.0, kinetic_r = 0.0, torque = 0.0, max_overlap_ratio = 0.0, max_speed_sq = 0.0;
   std::size_t wall_contacts = 0;
   ParticleIndex bad_particle = kInvalidIndex;  // first guard violation in the block
   const char* bad_quantity = nullptr;
@@ -148,7 +145,10 @@ struct EngineState {
   StepCount step = 0;
   bool needs_setup = true;   // rebuild + initial forces before the next step (construction, add, remove)
   bool started = false;      // first half of the next step (kick + drift) already done by the last pass
-  double max_disp_sq = 0.0;  // since the last rebuild, from the last drift
+  // Bound on any particle's displacement since the last rebuild (m): the sum over drifts of dt x the largest
+  // speed of that drift. The list is rebuilt when it passes skin/2. Conservative, and needs no stored
+  // reference positions (saves 12 B per particle against a per-particle displacement test).
+  double displacement_bound_m = 0.0;
   std::size_t rebuild_count = 0;
   Monitors monitors;
   PhaseTimes times;

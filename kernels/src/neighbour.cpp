@@ -90,7 +90,6 @@ void resize_particle_arrays(EngineState& s, std::size_t n) {
   for (auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz})
     v->resize(n, 0.0);
   p.id.resize(n, 0);
-  for (auto* v : {&p.x_ref, &p.y_ref, &p.z_ref}) v->resize(n, 0.0f);
   if (s.features.polydisperse)
     for (auto* v : {&p.radius, &p.mass, &p.inv_mass, &p.inv_inertia}) v->resize(n, 0.0);
   s.wall_flags.resize(n, 0);
@@ -110,7 +109,6 @@ void reorder_particles(EngineState& s, const std::vector<ParticleIndex>& order) 
   for (auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz, &p.tx, &p.ty,
                   &p.tz, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia})
     permute(*v, order, 1);
-  for (auto* v : {&p.x_ref, &p.y_ref, &p.z_ref}) permute(*v, order, 1);
   permute(p.id, order, 1);
   permute(s.wall_flags, order, 1);
   for (WallSlot& w : s.slots) {
@@ -184,13 +182,8 @@ void rebuild_neighbours(EngineState& s) {
     for (std::size_t i = 0; i < n; ++i) order[fill[cell_of[i]]++] = static_cast<ParticleIndex>(i);
   }
   reorder_particles(s, order);
-  for (std::size_t i = 0; i < n; ++i) {
-    s.index_of_id[p.id[i]] = static_cast<ParticleIndex>(i);
-    p.x_ref[i] = static_cast<float>(p.x[i]);
-    p.y_ref[i] = static_cast<float>(p.y[i]);
-    p.z_ref[i] = static_cast<float>(p.z[i]);
-  }
-  s.max_disp_sq = 0.0;
+  for (std::size_t i = 0; i < n; ++i) s.index_of_id[p.id[i]] = static_cast<ParticleIndex>(i);
+  s.displacement_bound_m = 0.0;
   // slab ranges
   s.grid.slab_start.assign(g.n[g.slab_axis] + 1, 0);
   const std::size_t cells_per_slab = static_cast<std::size_t>(g.n[g.axis1]) * g.n[g.axis2];

@@ -408,7 +408,7 @@ inline void wall_contact(EngineState& s, const ContactLaw& law, int slot, WallIn
 template <class V, PassMode Mode>
 MILLSOUND_HOT_CLONES void particle_block(EngineState& s, std::size_t b, BlockResult& br) {
   ParticleArrays& p = s.p;
-  br.kinetic_t = br.kinetic_r = br.torque = br.max_overlap_ratio = br.max_disp_sq = 0.0;
+  br.kinetic_t = br.kinetic_r = br.torque = br.max_overlap_ratio = br.max_speed_sq = 0.0;
   br.wall_contacts = 0;
   br.bad_particle = kInvalidIndex;
   br.onsets.clear();
@@ -537,7 +537,7 @@ MILLSOUND_HOT_CLONES void particle_block(EngineState& s, std::size_t b, BlockRes
   // finiteness test and displacements go to block arrays, summed in particle order in (3) (same order as a
   // plain loop: bitwise the same monitors)
   const std::size_t count = end - begin;
-  double ke_t[kParticleBlock], ke_r[kParticleBlock], disp[kParticleBlock], checked[kParticleBlock];
+  double ke_t[kParticleBlock], ke_r[kParticleBlock], speed_sq[kParticleBlock], checked[kParticleBlock];
   std::uint8_t finite[kParticleBlock];
   constexpr double kLargest = std::numeric_limits<double>::max();
   double* __restrict x = p.x.data() + begin;
@@ -555,9 +555,6 @@ MILLSOUND_HOT_CLONES void particle_block(EngineState& s, std::size_t b, BlockRes
   double* __restrict tx = p.tx.data() + begin;
   double* __restrict ty = p.ty.data() + begin;
   double* __restrict tz = p.tz.data() + begin;
-  const float* __restrict x_ref = p.x_ref.data() + begin;
-  const float* __restrict y_ref = p.y_ref.data() + begin;
-  const float* __restrict z_ref = p.z_ref.data() + begin;
   const double* __restrict mass_arr = V::polydisperse ? p.mass.data() + begin : nullptr;
   const double* __restrict inv_mass_arr = V::polydisperse ? p.inv_mass.data() + begin : nullptr;
   const double* __restrict inv_inertia_arr = V::polydisperse ? p.inv_inertia.data() + begin : nullptr;
@@ -589,10 +586,8 @@ MILLSOUND_IVDEP
         // opening half kick + drift of the next step with the same force
         v_x += f_x * a; v_y += f_y * a; v_z += f_z * a;
         w_x += tx[q] * c; w_y += ty[q] * c; w_z += tz[q] * c;
-        const double nx = x[q] + v_x * dt, ny = y[q] + v_y * dt, nz = z[q] + v_z * dt;
-        x[q] = nx; y[q] = ny; z[q] = nz;
-        const double ex = nx - x_ref[q], ey = ny - y_ref[q], ez = nz - z_ref[q];
-        disp[q] = ex * ex + ey * ey + ez * ez;
+        x[q] += v_x * dt; y[q] += v_y * dt; z[q] += v_z * dt;
+        speed_sq[q] = v_x * v_x + v_y * v_y + v_z * v_z;  // of this drift, for the displacement bound
         fx[q] = fy[q] = fz[q] = 0.0;
         tx[q] = ty[q] = tz[q] = 0.0;
       } else {
@@ -603,13 +598,13 @@ MILLSOUND_IVDEP
     }
   }
   // (3) block sums in particle order, first non-finite particle
-  double kinetic_t = 0.0, kinetic_r = 0.0, max_disp_sq = 0.0;
+  double kinetic_t = 0.0, kinetic_r = 0.0, max_speed_sq = 0.0;
   for (std::size_t q = 0; q < count; ++q) {
     if constexpr (Mode != PassMode::setup) {
       kinetic_t += ke_t[q];
       kinetic_r += ke_r[q];
     }
-    if constexpr (Mode == PassMode::finish_and_start_next) max_disp_sq = std::max(max_disp_sq, disp[q]);
+    if constexpr (Mode == PassMode::finish_and_start_next) max_speed_sq = std::max(max_speed_sq, speed_sq[q]);
     if (!finite[q] && br.bad_particle == kInvalidIndex) {
       br.bad_particle = static_cast<ParticleIndex>(begin + q);
       br.bad_quantity = Mode == PassMode::setup ? "force/torque (NaN or Inf)"
@@ -619,7 +614,7 @@ MILLSOUND_IVDEP
   }
   br.kinetic_t = kinetic_t;
   br.kinetic_r = kinetic_r;
-  br.max_disp_sq = max_disp_sq;
+  br.max_speed_sq = max_speed_sq;
 }
 
 template <class V, PassMode Mode>
@@ -642,30 +637,30 @@ inline void kick_drift_pass(EngineState& s) {
   const bool poly = s.features.polydisperse;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t b = r.begin(); b < r.end(); ++b) {
-      double disp = 0.0;
+      double fastest_sq = 0.0;
       for (std::size_t i = b * kParticleBlock; i < std::min(p.size(), (b + 1) * kParticleBlock); ++i) {
         const double a = half_dt * (poly ? p.inv_mass[i] : s.mono_inv_mass);
         const double c = half_dt * (poly ? p.inv_inertia[i] : s.mono_inv_inertia);
         p.vx[i] += p.fx[i] * a; p.vy[i] += p.fy[i] * a; p.vz[i] += p.fz[i] * a;
         p.wx[i] += p.tx[i] * c; p.wy[i] += p.ty[i] * c; p.wz[i] += p.tz[i] * c;
         p.x[i] += p.vx[i] * dt; p.y[i] += p.vy[i] * dt; p.z[i] += p.vz[i] * dt;
-        const double ex = p.x[i] - p.x_ref[i], ey = p.y[i] - p.y_ref[i], ez = p.z[i] - p.z_ref[i];
-        disp = std::max(disp, ex * ex + ey * ey + ez * ez);
+        fastest_sq = std::max(fastest_sq, p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]);
         p.fx[i] = p.fy[i] = p.fz[i] = 0.0;
         p.tx[i] = p.ty[i] = p.tz[i] = 0.0;
       }
-      s.blocks[b].max_disp_sq = disp;
+      s.blocks[b].max_speed_sq = fastest_sq;
     }
   }, tbb::simple_partitioner());
-  s.max_disp_sq = 0.0;
-  for (std::size_t b = 0; b < blocks; ++b) s.max_disp_sq = std::max(s.max_disp_sq, s.blocks[b].max_disp_sq);
+  double fastest_sq = 0.0;
+  for (std::size_t b = 0; b < blocks; ++b) fastest_sq = std::max(fastest_sq, s.blocks[b].max_speed_sq);
+  s.displacement_bound_m += std::sqrt(fastest_sq) * dt;
 }
 
 /// Sums pair and block results in fixed order into the monitors and fires the guards.
-inline void finish_step(EngineState& s, bool collect_disp) {
+inline void finish_step(EngineState& s, bool drifted) {
   Monitors m;
   const std::size_t blocks = (s.p.size() + kParticleBlock - 1) / kParticleBlock;
-  double disp = 0.0;
+  double fastest_sq = 0.0;
   for (std::size_t b = 0; b < blocks; ++b) {  // non-finite state first: it also spoils the overlaps
     const BlockResult& r = s.blocks[b];
     if (r.bad_particle != kInvalidIndex) throw_guard(s, r.bad_particle, r.bad_quantity, r.bad_value);
@@ -684,13 +679,13 @@ inline void finish_step(EngineState& s, bool collect_disp) {
     m.cylinder_torque_n_m += r.torque;
     m.wall_contacts += r.wall_contacts;
     m.max_overlap_ratio = std::max(m.max_overlap_ratio, r.max_overlap_ratio);
-    disp = std::max(disp, r.max_disp_sq);
+    fastest_sq = std::max(fastest_sq, r.max_speed_sq);
     s.onsets.insert(s.onsets.end(), r.onsets.begin(), r.onsets.end());
     s.ends.insert(s.ends.end(), r.ends.begin(), r.ends.end());
   }
   m.drive_power_w = -m.cylinder_torque_n_m * s.omega;
   s.monitors = m;
-  if (collect_disp) s.max_disp_sq = disp;
+  if (drifted) s.displacement_bound_m += std::sqrt(fastest_sq) * s.dt;  // the opening drift of the next step
 }
 
 template <class V>
@@ -742,7 +737,7 @@ void run_steps(EngineState& s, StepCount n) {
     ++s.step;
     s.time = static_cast<double>(s.step) * s.dt;
     s.cylinder_angle += s.omega * s.dt;
-    if (s.max_disp_sq > half_skin * half_skin) {
+    if (s.displacement_bound_m > half_skin) {
       rebuild_neighbours(s);
       const Clock::time_point t1 = Clock::now();
       s.times.rebuild_s += seconds(t0, t1);
