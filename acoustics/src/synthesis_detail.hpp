@@ -110,11 +110,42 @@ struct DirectProblem {
   double* output = nullptr;                     // channel-major signal data
 };
 
+/// One group of W = 4 or 1 sensors the modal recursion runs together (its state: slots x W lanes).
+struct ModalTile {
+  std::size_t sensor0 = 0, width = 1;  // sensors [sensor0, sensor0 + width)
+  std::size_t slots = 0;               // modes per sensor in the state (W = 1: padded to a multiple of 4)
+  std::size_t lane0 = 0;               // first lane of the tile in the state vectors
+};
+
+/// Everything the modal method's kernels read (see synthesis_modal.cpp and modal_kernel.hpp).
+struct ModalPlan {
+  std::size_t slots = 0;     // modes padded to a multiple of 4 (padding: zero phasors, w = 1)
+  std::size_t sensors = 0, samples = 0;
+  double start_s = 0.0, sample_rate_hz = 0.0, dt_s = 0.0;
+  bool uniform_beta = false;  // one beta for every mode: e^{-beta r} is one real factor per impact
+  double neg_beta0 = 0.0;     // -beta when uniform
+  // Sub-sample phasor table, entries j = 0..L at j h (h = dt / L): [j * slots + i] = c_i e^{s_i j h}.
+  const double *table_re = nullptr, *table_im = nullptr;
+  double step_s = 0.0, inv_step = 0.0, last_entry = 0.0;  // h, 1/h, L
+  std::int64_t last_entry_index = 0;                      // L
+  const double *omega = nullptr, *neg_beta = nullptr;     // per slot: Im s_i = 2 pi f_i, Re s_i = -beta_i
+  const double *w_re = nullptr, *w_im = nullptr;          // per slot: e^{s_i dt}
+  const double* t_s = nullptr;                            // impact times (sources)
+  const double* amplitude = nullptr;                      // [impact * sensors + sensor]
+  std::size_t tiles = 0;
+  const ModalTile* tile = nullptr;
+  double* output = nullptr;  // channel-major signal data
+};
+
 namespace baseline {
 void direct_block(const DirectProblem& problem, SampleIndex b0, SampleIndex b1);
+void modal_block(const ModalPlan& plan, SampleIndex n0, SampleIndex n1, std::size_t k0, std::size_t k1, double* z_re, double* z_im);
+void modal_ringdown(const ModalPlan& plan, SampleIndex n0, SampleIndex n1, double* c_re, double* c_im);
 }
 namespace avx2 {
 void direct_block(const DirectProblem& problem, SampleIndex b0, SampleIndex b1);
+void modal_block(const ModalPlan& plan, SampleIndex n0, SampleIndex n1, std::size_t k0, std::size_t k1, double* z_re, double* z_im);
+void modal_ringdown(const ModalPlan& plan, SampleIndex n0, SampleIndex n1, double* c_re, double* c_im);
 bool available();  // compiled in and supported by this CPU
 }
 
