@@ -1,6 +1,6 @@
 // The `modal` method's inner loops (private to acoustics/src). Included by synthesis_modal.cpp (baseline ISA)
 // and synthesis_modal_avx2.cpp (compiled with -mavx2 -mfma, chosen at run time when the CPU has both), each
-// inside its own namespace MILLSOUND_MODAL_ISA so the two compilations never mix. Written with GCC/Clang
+// inside its own namespace MILLSOUND_SIMD_ISA so the two compilations never mix. Written with GCC/Clang
 // vector types (2 doubles on the baseline, 4 with AVX) so the loops vectorise regardless of the cost model.
 //
 // Work per block of samples, for each batch of <= kModalBatch impacts (in time order):
@@ -19,40 +19,11 @@
 #include <type_traits>
 #include <vector>
 
+#include "simd.hpp"
 #include "synthesis_detail.hpp"
 
-#ifndef MILLSOUND_MODAL_ISA
-#error "define MILLSOUND_MODAL_ISA before including modal_kernel.hpp"
-#endif
 
-namespace millsound::acoustics::detail::MILLSOUND_MODAL_ISA {
-
-#if defined(__AVX__)
-typedef double VecD __attribute__((vector_size(32)));
-typedef std::int64_t VecI __attribute__((vector_size(32)));
-#else
-typedef double VecD __attribute__((vector_size(16)));
-typedef std::int64_t VecI __attribute__((vector_size(16)));
-#endif
-constexpr std::size_t kVec = sizeof(VecD) / sizeof(double);  // 2 or 4; divides the 4-slot padding
-
-inline VecD vload(const double* p) {
-  VecD v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-inline void vstore(double* p, VecD v) { std::memcpy(p, &v, sizeof v); }
-inline VecD splat(double x) { return x - VecD{}; }  // x - 0 = x for every x, -0 included
-inline VecI as_int(VecD v) {
-  VecI i;
-  std::memcpy(&i, &v, sizeof i);
-  return i;
-}
-inline double hsum(VecD v) {  // fixed order
-  double s = v[0];
-  for (std::size_t l = 1; l < kVec; ++l) s += v[l];
-  return s;
-}
+namespace millsound::acoustics::detail::MILLSOUND_SIMD_ISA {
 
 constexpr std::size_t kModalBatch = 128;  // impacts per phasor batch: 2 x 128 x 8 slots x 8 B = 16 KB (L1)
 
@@ -68,7 +39,7 @@ struct ModalBatch {
 template <int PS, bool Uniform>
 void modal_phasors_fixed(const ModalPlan& p, std::size_t k, std::size_t count, ModalBatch& batch) {
   constexpr double kSnap = 1e-9;     // samples, as grid_position()
-  constexpr double kShift = 0x1.8p52;  // x + 1.5 2^52 - 1.5 2^52 rounds |x| < 2^51 to the nearest integer
+  constexpr double kShift = kRoundShift;
   const std::size_t P = PS > 0 ? static_cast<std::size_t>(PS) : p.slots;
   batch.count = count;
   alignas(32) double t[kModalBatch];
@@ -288,10 +259,7 @@ struct TileRun {
         write_output<W, false>(p, tile, n_cur, y);
         st.step();
       }
-      const double* a = amplitude + q * p.sensors;
-      bool audible = false;
-      for (int s = 0; s < W; ++s) audible |= a[s] != 0.0;
-      if (!audible) continue;  // every sensor of the tile skipped this impact (delta below the threshold)
+      const double* a = amplitude + q * p.sensors;  // 0 where delta < threshold: injecting it is cheaper than a branch
       const double* gr = batch.g_re.data() + q * stride;
       const double* gi = batch.g_im.data() + q * stride;
       st.inject(a, batch.decay[q], gr, gi);
@@ -382,4 +350,4 @@ void modal_ringdown(const ModalPlan& p, SampleIndex n0, SampleIndex n1, double* 
   }
 }
 
-}  // namespace millsound::acoustics::detail::MILLSOUND_MODAL_ISA
+}  // namespace millsound::acoustics::detail::MILLSOUND_SIMD_ISA

@@ -1,9 +1,16 @@
 // Impact list -> source terms: counted filter, time order, amplitude law (Eq. 2's u_max scaling) and the
 // spatial attenuation delta(x) of Eq. 1 for every (impact, sensor) pair.
+//   prepare_sources            the fast path: O(K) bucket sort by time (exactly the (t, row) order of a
+//                              comparison sort), then one vectorised pass per chunk of impacts in list order
+//                              (sources_kernel.hpp, no libm call in the common case), then the rows are put
+//                              in time order (skipped when the list is already in time order, as a DEM writes).
+//   prepare_sources_reference  the plain version (std::sort, model.hpp's functions per pair); tests compare.
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <numeric>
 #include <stdexcept>
+#include <utility>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -12,9 +19,172 @@
 #include "millsound/acoustics/model.hpp"
 #include "millsound/acoustics/synthesis.hpp"
 
+#define MILLSOUND_SIMD_ISA baseline
+#include "sources_kernel.hpp"
+#undef MILLSOUND_SIMD_ISA
+
 namespace millsound::acoustics {
+namespace {
+
+void check_columns(const ImpactList& impacts, const AcousticsConfig& config) {
+  if (config.sensors.empty())
+    throw std::invalid_argument("acoustics.sensors is empty: add at least one sensor to synthesise a signal");
+  const std::size_t rows = impacts.size();
+  if (impacts.vn_mps.size() != rows || impacts.theta_rad.size() != rows || impacts.axial_m.size() != rows ||
+      impacts.x_m.size() != rows || impacts.y_m.size() != rows || impacts.energy_J.size() != rows ||
+      impacts.peak_force_N.size() != rows || impacts.counted.size() != rows)
+    throw std::invalid_argument("ImpactList columns differ in length: fill every column for every row");
+}
+
+// Positions 0..n-1 sorted by (t[position], position), as std::sort on those pairs would give, in O(n) for
+// any spread-out set of times: a stable counting pass into n buckets over [t_min, t_max] (bucket index
+// floor((t - t_min) n / (t_max - t_min)) is monotone in t, so the buckets are in time order), then each
+// bucket sorted (insertion sort keeps the position order of equal times; large buckets: std::sort).
+std::vector<std::size_t> time_order(const double* t, std::size_t n) {
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  if (n < 2) return order;
+  const auto [lo, hi] = std::minmax_element(t, t + n);
+  const double t_min = *lo, span = *hi - *lo;
+  const double per_bucket = static_cast<double>(n) / span;
+  std::vector<std::pair<double, std::size_t>> keyed(n);
+  if (!(span > 0.0) || !std::isfinite(per_bucket)) {  // all equal, or a span too small to divide
+    for (std::size_t i = 0; i < n; ++i) keyed[i] = {t[i], i};
+    std::sort(keyed.begin(), keyed.end());
+    for (std::size_t i = 0; i < n; ++i) order[i] = keyed[i].second;
+    return order;
+  }
+  auto bucket = [&](double x) { return std::min(n - 1, static_cast<std::size_t>((x - t_min) * per_bucket)); };
+  std::vector<std::size_t> start(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) ++start[bucket(t[i]) + 1];
+  for (std::size_t b = 0; b < n; ++b) start[b + 1] += start[b];
+  std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) keyed[fill[bucket(t[i])]++] = {t[i], i};
+  constexpr std::size_t kInsertionMax = 32;
+  for (std::size_t b = 0; b < n; ++b) {
+    auto first = keyed.begin() + static_cast<std::ptrdiff_t>(start[b]);
+    auto last = keyed.begin() + static_cast<std::ptrdiff_t>(start[b + 1]);
+    if (last - first > static_cast<std::ptrdiff_t>(kInsertionMax)) {
+      std::sort(first, last);
+    } else {
+      for (auto it = first + (first == last ? 0 : 1); it < last; ++it)  // stable: moves only past larger t
+        for (auto j = it; j > first && j->first < (j - 1)->first; --j) std::iter_swap(j, j - 1);
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) order[i] = keyed[i].second;
+  return order;
+}
+
+}  // namespace
 
 SourceTerms prepare_sources(const ImpactList& impacts, const AcousticsConfig& config) {
+  check_columns(impacts, config);
+  const std::size_t rows = impacts.size(), sensors = config.sensors.size();
+  SourceTerms sources;
+  sources.impacts_in_list = rows;
+  for (const Sensor& sensor : config.sensors) sources.sensor_names.push_back(sensor.name);
+
+  // Kept rows (all rows unless counted_only drops some), checked finite. `kept` is built only when rows
+  // are dropped: large temporaries cost more in first-touch page faults than their contents cost to compute.
+  std::size_t used = 0;
+  bool in_time_order = true;
+  double last_t = 0.0;
+  for (std::size_t i = 0; i < rows; ++i) {
+    if (config.counted_only && impacts.counted[i] == 0) continue;
+    if (!std::isfinite(impacts.t_s[i]) || !std::isfinite(impacts.vn_mps[i]))
+      throw std::invalid_argument("impact row " + std::to_string(i) + " has a non-finite t_s or vn_mps");
+    if (used > 0 && impacts.t_s[i] < last_t) in_time_order = false;
+    last_t = impacts.t_s[i];
+    ++used;
+  }
+  std::vector<std::size_t> kept;  // kept rows in list order (empty = every row)
+  if (used < rows) {
+    kept.reserve(used);
+    for (std::size_t i = 0; i < rows; ++i)
+      if (!(config.counted_only && impacts.counted[i] == 0)) kept.push_back(i);
+  }
+  sources.impacts_used = used;
+
+  // Rows in (t, row) order, the total order of prepare_sources_reference: row_of[k] (empty = list order).
+  std::vector<std::size_t> row_of;
+  if (!in_time_order) {
+    std::vector<double> kept_t(used);
+    for (std::size_t q = 0; q < used; ++q) kept_t[q] = impacts.t_s[kept.empty() ? q : kept[q]];
+    row_of = time_order(kept_t.data(), used);
+    if (!kept.empty())
+      for (std::size_t& r : row_of) r = kept[r];
+  } else if (!kept.empty()) {
+    row_of = std::move(kept);
+  }
+
+  const AmplitudeReference reference = amplitude_reference(config);
+  detail::SourcePlan plan;
+  plan.law = config.amplitude_law;
+  plan.reference_force_N = reference.peak_force_N;
+  plan.reference_energy_J = reference.energy_J;
+  plan.body_mass_kg = reference.body_mass_kg;
+  plan.body_force_at_1mps_N = reference.body_force_at_1mps_N;
+  plan.alpha_per_m = config.alpha_per_m;
+  plan.delta_threshold = config.delta_threshold;
+  plan.radius_m = config.geometry.radius_m;
+  plan.period_m = config.geometry.length_m;
+  plan.drum_angle0_rad = config.geometry.drum_angle0_rad;
+  plan.omega_rad_per_s = config.geometry.omega_rad_per_s;
+  plan.sensors = sensors;
+  plan.sensor = config.sensors.data();
+  const bool avx2 = detail::avx2::available();
+  bool plate = false, shell = false;  // some sensor measures in the plate plane / on the shell
+  for (const Sensor& sensor : config.sensors) {
+    plate |= sensor.mount == SensorMount::plate;
+    shell |= sensor.mount != SensorMount::plate;
+  }
+  // Columns the kernel reads (the others are never gathered).
+  const std::vector<double>* columns[8] = {&impacts.t_s, &impacts.theta_rad, &impacts.axial_m, &impacts.x_m,
+                                           &impacts.y_m, &impacts.vn_mps, &impacts.energy_J, &impacts.peak_force_N};
+  const bool needed[8] = {true, shell, shell, plate, plate, true, config.amplitude_law != AmplitudeLaw::peak_force,
+                          config.amplitude_law == AmplitudeLaw::peak_force};
+
+  sources.t_s.resize(used);
+  sources.amplitude.resize(used * sensors);
+  const std::size_t chunks = (used + detail::kSourceChunk - 1) / detail::kSourceChunk;
+  // Integer counts: the reduction is exact, so its order cannot change the result.
+  sources.pairs_skipped_far = tbb::parallel_reduce(tbb::blocked_range<std::size_t>(0, chunks, 8), std::size_t{0},
+                                                   [&](const tbb::blocked_range<std::size_t>& range, std::size_t skipped) {
+    double gathered[8][detail::kSourceChunk];
+    for (std::size_t c = range.begin(); c != range.end(); ++c) {
+      const std::size_t k0 = c * detail::kSourceChunk, count = std::min(detail::kSourceChunk, used - k0);
+      const double* column[8];
+      for (int j = 0; j < 8; ++j) {
+        if (row_of.empty()) {  // list order: the columns are read in place
+          column[j] = columns[j]->data() + k0;
+        } else if (needed[j]) {  // gathered through the time order
+          const double* from = columns[j]->data();
+          for (std::size_t q = 0; q < count; ++q) gathered[j][q] = from[row_of[k0 + q]];
+          column[j] = gathered[j];
+        } else {
+          column[j] = gathered[5];  // never read (any valid column)
+        }
+      }
+      std::copy_n(column[0], count, sources.t_s.data() + k0);
+      detail::SourceChunk chunk;
+      chunk.count = count;
+      chunk.t_s = column[0];
+      chunk.theta_rad = column[1];
+      chunk.axial_m = column[2];
+      chunk.x_m = column[3];
+      chunk.y_m = column[4];
+      chunk.vn_mps = column[5];
+      chunk.energy_J = column[6];
+      chunk.peak_force_N = column[7];
+      double* out = sources.amplitude.data() + k0 * sensors;
+      skipped += avx2 ? detail::avx2::source_amplitudes(plan, chunk, out) : detail::baseline::source_amplitudes(plan, chunk, out);
+    }
+    return skipped;
+  }, std::plus<>());
+  return sources;
+}
+
+SourceTerms prepare_sources_reference(const ImpactList& impacts, const AcousticsConfig& config) {
   if (config.sensors.empty())
     throw std::invalid_argument("acoustics.sensors is empty: add at least one sensor to synthesise a signal");
   const std::size_t rows = impacts.size();

@@ -137,15 +137,35 @@ struct ModalPlan {
   double* output = nullptr;  // channel-major signal data
 };
 
+/// Everything the source preparation kernel reads per chunk of impacts (see sources.cpp, sources_kernel.hpp).
+struct SourcePlan {
+  AmplitudeLaw law = AmplitudeLaw::peak_force;
+  double reference_force_N = 1.0, reference_energy_J = 1.0;  // of the impact Table 1 is calibrated for
+  double body_mass_kg = 0.0, body_force_at_1mps_N = 0.0;     // of the impacting ball: F(v) = this v^{6/5}
+  double alpha_per_m = 0.0, delta_threshold = 0.0;
+  double radius_m = 0.0, period_m = 0.0, drum_angle0_rad = 0.0, omega_rad_per_s = 0.0;
+  std::size_t sensors = 0;
+  const Sensor* sensor = nullptr;
+};
+
+/// One chunk of <= kSourceChunk impacts as contiguous columns.
+struct SourceChunk {
+  std::size_t count = 0;
+  const double *t_s, *theta_rad, *axial_m, *x_m, *y_m, *vn_mps, *energy_J, *peak_force_N;
+};
+constexpr std::size_t kSourceChunk = 256;
+
 namespace baseline {
 void direct_block(const DirectProblem& problem, SampleIndex b0, SampleIndex b1);
 void modal_block(const ModalPlan& plan, SampleIndex n0, SampleIndex n1, std::size_t k0, std::size_t k1, double* z_re, double* z_im);
 void modal_ringdown(const ModalPlan& plan, SampleIndex n0, SampleIndex n1, double* c_re, double* c_im);
+std::size_t source_amplitudes(const SourcePlan& plan, const SourceChunk& chunk, double* amplitude);
 }
 namespace avx2 {
 void direct_block(const DirectProblem& problem, SampleIndex b0, SampleIndex b1);
 void modal_block(const ModalPlan& plan, SampleIndex n0, SampleIndex n1, std::size_t k0, std::size_t k1, double* z_re, double* z_im);
 void modal_ringdown(const ModalPlan& plan, SampleIndex n0, SampleIndex n1, double* c_re, double* c_im);
+std::size_t source_amplitudes(const SourcePlan& plan, const SourceChunk& chunk, double* amplitude);
 bool available();  // compiled in and supported by this CPU
 }
 

@@ -19,9 +19,9 @@
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
 
-#define MILLSOUND_MODAL_ISA baseline
+#define MILLSOUND_SIMD_ISA baseline
 #include "modal_kernel.hpp"
-#undef MILLSOUND_MODAL_ISA
+#undef MILLSOUND_SIMD_ISA
 
 namespace millsound::acoustics {
 

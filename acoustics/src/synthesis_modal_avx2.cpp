@@ -2,9 +2,9 @@
 // -mavx2 -mfma -ffp-contract=fast to the *_avx2.cpp files only, and these are called only when
 // detail::avx2::available() (the CPU has both).
 #if defined(__AVX2__) && defined(__FMA__)
-#define MILLSOUND_MODAL_ISA avx2
+#define MILLSOUND_SIMD_ISA avx2
 #include "modal_kernel.hpp"
-#undef MILLSOUND_MODAL_ISA
+#undef MILLSOUND_SIMD_ISA
 #else
 #include "synthesis_detail.hpp"
 namespace millsound::acoustics::detail::avx2 {

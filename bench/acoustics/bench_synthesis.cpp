@@ -1,6 +1,7 @@
 // Synthesis (modal / direct / response) over a 0.2 s window at 100 kHz for 1e3..1e6 impacts and 1..16 sensors,
 // with each method's relative L2 error against the exact signal as a counter beside its time, and FFT sizes.
-// Run: build-*/bench/acoustics/acoustics_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+// Run: build-*/bench/acoustics/acoustics_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// (the side-by-side ratio alone: --benchmark_filter=BM_ModalVsDirectRatio)
 #include <benchmark/benchmark.h>
 #include <tbb/task_arena.h>
 #include <time.h>
@@ -30,6 +31,7 @@ struct Case {
   ma::AcousticsConfig config;
   ma::SourceTerms sources;
   ma::SampleGrid grid;
+  ma::ImpactList list;  // the impacts the sources were prepared from (random time order)
   ma::Signal exact;  // modal (validated against the plain Eq. 3 reference in tests/acoustics)
 };
 
@@ -63,6 +65,7 @@ Case& get_case(std::size_t impacts, int sensors) {
   }
   c.sources = ma::prepare_sources(list, c.config);
   c.grid = ma::signal_grid(c.sources, c.config);
+  c.list = std::move(list);
   c.exact = ma::synthesise_modal(c.sources, c.config.modes, c.grid);
   return cache.emplace(std::make_pair(impacts, sensors), std::move(c)).first->second;
 }
@@ -110,9 +113,13 @@ void BM_Response50ms(benchmark::State& state) {
   report(state, c, signal, 0.0);  // error: 50 ms response length + impact times rounded to the sample grid
 }
 
-// modal and direct timed side by side in one process at 1e5 impacts, 1 sensor: the speed ratio as a counter.
-// threads:1 runs both in a one-thread TBB arena and times the thread's CPU (robust on a shared machine);
-// threads:0 uses every core and wall time.
+// modal and direct timed side by side in one process at 1e5 impacts over 0.2 s at 100 kHz, for 1 and 16
+// sensors. Each iteration prepares the sources from the impact list (prepare_sources + signal_grid: the
+// list is in random time order, so this includes the sort) and then runs both methods on them, so
+//   direct_over_modal           = direct / modal                    (synthesis alone)
+//   direct_over_modal_with_prep = (prep + direct) / (prep + modal)  (what `synthesise` / `millsound synth` waits for)
+// threads:1 runs everything in a one-thread TBB arena and times the thread's CPU (robust on a shared
+// machine); threads:0 uses every core and wall time.
 double thread_cpu_s() {
   timespec t{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
@@ -120,9 +127,9 @@ double thread_cpu_s() {
 }
 
 void BM_ModalVsDirectRatio(benchmark::State& state) {
-  const Case& c = get_case(100000, 1);
-  const bool one_thread = state.range(0) == 1;
-  double modal_s = 0, direct_s = 0;
+  const Case& c = get_case(100000, static_cast<int>(state.range(0)));
+  const bool one_thread = state.range(1) == 1;
+  double prep_s = 0, modal_s = 0, direct_s = 0;
   auto clock = [&] {
     return one_thread ? thread_cpu_s() : std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
   };
@@ -130,21 +137,27 @@ void BM_ModalVsDirectRatio(benchmark::State& state) {
   for (auto _ : state) {
     arena.execute([&] {
       const double t0 = clock();
-      ma::Signal a = ma::synthesise_modal(c.sources, c.config.modes, c.grid);
+      const ma::SourceTerms sources = ma::prepare_sources(c.list, c.config);
+      const ma::SampleGrid grid = ma::signal_grid(sources, c.config);
       const double t1 = clock();
-      ma::Signal b = ma::synthesise_direct(c.sources, c.config.modes, c.grid, 0.05);
+      ma::Signal a = ma::synthesise_modal(sources, c.config.modes, grid);
       const double t2 = clock();
+      ma::Signal b = ma::synthesise_direct(sources, c.config.modes, grid, 0.05);
+      const double t3 = clock();
       benchmark::DoNotOptimize(a.data.data());
       benchmark::DoNotOptimize(b.data.data());
-      modal_s += t1 - t0;
-      direct_s += t2 - t1;
+      prep_s += t1 - t0;
+      modal_s += t2 - t1;
+      direct_s += t3 - t2;
     });
   }
   const double n = static_cast<double>(state.iterations());
+  state.counters["prep_s"] = prep_s / n;
   state.counters["modal_s"] = modal_s / n;
   state.counters["direct_s"] = direct_s / n;
   state.counters["direct_over_modal"] = direct_s / modal_s;
-  state.counters["direct_s_per_term"] = direct_s / n / (1e5 * 6.0 * 0.05 * kSampleRate);
+  state.counters["direct_over_modal_with_prep"] = (prep_s + direct_s) / (prep_s + modal_s);
+  state.counters["direct_s_per_term"] = direct_s / n / (1e5 * 6.0 * 0.05 * kSampleRate);  // per impact x mode x sample
 }
 
 void BM_PrepareSources(benchmark::State& state) {
@@ -193,7 +206,7 @@ void SynthesisArgs(benchmark::internal::Benchmark* b, bool include_1e6) {
 BENCHMARK(BM_Modal)->Apply([](auto* b) { SynthesisArgs(b, true); });
 BENCHMARK(BM_Direct50ms)->Apply([](auto* b) { SynthesisArgs(b, false); });  // 1e6 x 16 sensors ~ minutes: skipped
 BENCHMARK(BM_Response50ms)->Apply([](auto* b) { SynthesisArgs(b, true); });
-BENCHMARK(BM_ModalVsDirectRatio)->Arg(1)->Arg(0)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ModalVsDirectRatio)->ArgsProduct({{1, 16}, {1, 0}})->ArgNames({"sensors", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_PrepareSources)->Args({100000, 1})->Args({100000, 16})->ArgNames({"impacts", "sensors"})->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_FftForward)->RangeMultiplier(4)->Range(1 << 12, 1 << 20)->Arg(20000)->Arg(20011)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
 

@@ -43,7 +43,12 @@ struct SampleGrid {
 };
 
 /// Builds the source terms: filters (counted_only), amplitude law, sensor distances, delta threshold.
+/// O(impacts x sensors) in one vectorised pass plus an O(impacts) sort when the list is not in time order.
 SourceTerms prepare_sources(const ImpactList& impacts, const AcousticsConfig& config);
+
+/// Plain reference of prepare_sources (std::sort, model.hpp's laws with std::exp/std::pow per pair; for
+/// tests): the same impacts in the same order, amplitudes equal to a few ulp.
+SourceTerms prepare_sources_reference(const ImpactList& impacts, const AcousticsConfig& config);
 
 /// The grid from config.start_s/end_s (NaN = first impact / last impact + tail_s), at config.sample_rate_hz.
 SampleGrid signal_grid(const SourceTerms& sources, const AcousticsConfig& config);
