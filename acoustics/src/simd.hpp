@@ -74,20 +74,14 @@ inline VecD vexp(VecD x) {
   const VecD shifted = x * kLog2e + kRoundShift;
   const VecD n = shifted - kRoundShift;
   const VecD r = (x - n * kLn2Hi) - n * kLn2Lo;
-  VecD p = splat(1.0 / 6227020800.0);  // 1/13!
-  p = p * r + 1.0 / 479001600.0;
-  p = p * r + 1.0 / 39916800.0;
-  p = p * r + 1.0 / 3628800.0;
-  p = p * r + 1.0 / 362880.0;
-  p = p * r + 1.0 / 40320.0;
-  p = p * r + 1.0 / 5040.0;
-  p = p * r + 1.0 / 720.0;
-  p = p * r + 1.0 / 120.0;
-  p = p * r + 1.0 / 24.0;
-  p = p * r + 1.0 / 6.0;
-  p = p * r + 0.5;
-  p = p * r + 1.0;
-  p = p * r + 1.0;
+  // Estrin's scheme (short dependency chains): sum_{j<=13} r^j / j!
+  const VecD r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
+  const VecD p01 = 1.0 + r, p23 = 0.5 + r * (1.0 / 6.0), p45 = 1.0 / 24.0 + r * (1.0 / 120.0),
+             p67 = 1.0 / 720.0 + r * (1.0 / 5040.0), p89 = 1.0 / 40320.0 + r * (1.0 / 362880.0),
+             pab = 1.0 / 3628800.0 + r * (1.0 / 39916800.0), pcd = 1.0 / 479001600.0 + r * (1.0 / 6227020800.0);
+  const VecD p03 = p01 + r2 * p23, p47 = p45 + r2 * p67, p8b = p89 + r2 * pab;
+  const VecD p07 = p03 + r4 * p47, p8d = p8b + r4 * pcd;
+  const VecD p = p07 + r8 * p8d;
   const VecI n_int = as_int(shifted) - as_int(splat(kRoundShift));
   return p * as_double((n_int + 1023) << 52);
 }

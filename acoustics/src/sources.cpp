@@ -7,7 +7,9 @@
 //   prepare_sources_reference  the plain version (std::sort, model.hpp's functions per pair); tests compare.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <utility>
@@ -37,39 +39,40 @@ void check_columns(const ImpactList& impacts, const AcousticsConfig& config) {
 }
 
 // Positions 0..n-1 sorted by (t[position], position), as std::sort on those pairs would give, in O(n) for
-// any spread-out set of times: a stable counting pass into n buckets over [t_min, t_max] (bucket index
-// floor((t - t_min) n / (t_max - t_min)) is monotone in t, so the buckets are in time order), then each
-// bucket sorted (insertion sort keeps the position order of equal times; large buckets: std::sort).
+// any spread-out set of times: a stable counting pass into ~n/4 buckets over [t_min, t_max] (bucket index
+// floor((t - t_min) B / (t_max - t_min)) is monotone in t, so the buckets are in time order; 32-bit counts
+// stay in L2), then each bucket sorted (insertion sort keeps the position order of equal times; large
+// buckets: std::sort on the pairs).
 std::vector<std::size_t> time_order(const double* t, std::size_t n) {
   std::vector<std::size_t> order(n);
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  if (n < 2) return order;
+  if (n == 0) return order;
   const auto [lo, hi] = std::minmax_element(t, t + n);
   const double t_min = *lo, span = *hi - *lo;
-  const double per_bucket = static_cast<double>(n) / span;
+  const std::size_t buckets = std::max<std::size_t>(1, n / 4);
+  const double per_bucket = static_cast<double>(buckets) / span;
   std::vector<std::pair<double, std::size_t>> keyed(n);
-  if (!(span > 0.0) || !std::isfinite(per_bucket)) {  // all equal, or a span too small to divide
-    for (std::size_t i = 0; i < n; ++i) keyed[i] = {t[i], i};
+  if (!(span > 0.0) || !std::isfinite(per_bucket) || n > std::numeric_limits<std::uint32_t>::max()) {
+    for (std::size_t i = 0; i < n; ++i) keyed[i] = {t[i], i};  // all equal, a span too small to divide, or huge
     std::sort(keyed.begin(), keyed.end());
     for (std::size_t i = 0; i < n; ++i) order[i] = keyed[i].second;
     return order;
   }
-  auto bucket = [&](double x) { return std::min(n - 1, static_cast<std::size_t>((x - t_min) * per_bucket)); };
-  std::vector<std::size_t> start(n + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) ++start[bucket(t[i]) + 1];
-  for (std::size_t b = 0; b < n; ++b) start[b + 1] += start[b];
-  std::vector<std::size_t> fill(start.begin(), start.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) keyed[fill[bucket(t[i])]++] = {t[i], i};
-  constexpr std::size_t kInsertionMax = 32;
-  for (std::size_t b = 0; b < n; ++b) {
-    auto first = keyed.begin() + static_cast<std::ptrdiff_t>(start[b]);
-    auto last = keyed.begin() + static_cast<std::ptrdiff_t>(start[b + 1]);
-    if (last - first > static_cast<std::ptrdiff_t>(kInsertionMax)) {
+  auto bucket = [&](double x) { return std::min(buckets - 1, static_cast<std::size_t>((x - t_min) * per_bucket)); };
+  std::vector<std::uint32_t> next(buckets + 1, 0);  // counts, then the next free slot of each bucket
+  for (std::size_t i = 0; i < n; ++i) ++next[bucket(t[i]) + 1];
+  for (std::size_t b = 0; b < buckets; ++b) next[b + 1] += next[b];
+  for (std::size_t i = 0; i < n; ++i) keyed[next[bucket(t[i])]++] = {t[i], i};  // next[b] -> end of bucket b
+  constexpr std::ptrdiff_t kInsertionMax = 32;
+  auto first = keyed.begin();
+  for (std::size_t b = 0; b < buckets; ++b) {
+    const auto last = keyed.begin() + static_cast<std::ptrdiff_t>(next[b]);
+    if (last - first > kInsertionMax) {
       std::sort(first, last);
-    } else {
-      for (auto it = first + (first == last ? 0 : 1); it < last; ++it)  // stable: moves only past larger t
+    } else if (first != last) {
+      for (auto it = first + 1; it < last; ++it)  // stable: moves only past larger t
         for (auto j = it; j > first && j->first < (j - 1)->first; --j) std::iter_swap(j, j - 1);
     }
+    first = last;
   }
   for (std::size_t i = 0; i < n; ++i) order[i] = keyed[i].second;
   return order;

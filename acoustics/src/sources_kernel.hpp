@@ -37,7 +37,9 @@ std::size_t source_amplitudes(const SourcePlan& p, const SourceChunk& chunk, dou
   const std::size_t count = chunk.count, S = p.sensors;
   if (count == 0) return 0;
   alignas(32) double scale[kSourceChunk];
-  alignas(32) double delta[kSourceChunk];
+  alignas(32) double delta[kSourceChunk];          // delta per impact, for the current sensor
+  alignas(32) double exponents[kSourceChunk];     // -alpha x per impact, for the current sensor
+  alignas(32) double amplitude_row[kSourceChunk];  // scale delta per impact, for the current sensor
   PaddedColumn vn, other;
   vn.load(chunk.vn_mps, count);
   switch (p.law) {  // u_max / u_max,ref (model.hpp amplitude_scale)
@@ -87,7 +89,7 @@ std::size_t source_amplitudes(const SourcePlan& p, const SourceChunk& chunk, dou
       y.load(chunk.y_m, count);
       plate_loaded = true;
     }
-    bool out_of_range = false;
+    VecI out_of_range = VecI{}, far_count = VecI{};
     for (std::size_t q = 0; q < count; q += kVec) {
       VecD distance;
       if (sensor.mount == SensorMount::plate) {
@@ -103,19 +105,34 @@ std::size_t source_amplitudes(const SourcePlan& p, const SourceChunk& chunk, dou
         distance = vsqrt(arc * arc + dz * dz);
       }
       const VecD exponent = -p.alpha_per_m * distance;  // Eq. 1: delta = e^{-alpha x}
-      const VecI outside = !(exponent >= -708.0);
-      for (std::size_t l = 0; l < kVec; ++l) out_of_range |= outside[l] != 0;
-      vstore(delta + q, vexp(exponent < -708.0 ? splat(0.0) : exponent));
-      if (out_of_range) {  // beyond vexp's range (x > 708 / alpha, ~51 m with the default alpha) or NaN
-        for (std::size_t l = 0; l < kVec; ++l)
-          if (!(exponent[l] >= -708.0)) delta[q + l] = std::exp(exponent[l]);
-        out_of_range = false;
+      vstore(exponents + q, exponent);
+      const VecI in_range = exponent >= -708.0;
+      out_of_range |= ~in_range;  // beyond vexp's range (x > 708 / alpha, ~51 m by default) or NaN: see below
+      const VecD d = vexp(in_range ? exponent : VecD{});
+      vstore(delta + q, d);
+      const VecI far = d < p.delta_threshold;
+      vstore(amplitude_row + q, far ? VecD{} : vload(scale + q) * d);
+      far_count -= far;  // far = -1 where true
+    }
+    std::int64_t far_pairs = 0;
+    for (std::size_t l = 0; l < kVec; ++l) far_pairs += far_count[l];
+    for (std::size_t q = count; q % kVec != 0; ++q) far_pairs -= delta[q] < p.delta_threshold ? 1 : 0;  // padding
+    bool any_out_of_range = false;
+    for (std::size_t l = 0; l < kVec; ++l) any_out_of_range |= out_of_range[l] != 0;
+    if (any_out_of_range) {
+      for (std::size_t q = 0; q < count; ++q) {
+        if (exponents[q] >= -708.0) continue;
+        const double d = std::exp(exponents[q]);  // the vector pass used e^0 = 1 here
+        const bool far = d < p.delta_threshold;
+        far_pairs += (far ? 1 : 0) - (delta[q] < p.delta_threshold ? 1 : 0);
+        amplitude_row[q] = far ? 0.0 : scale[q] * d;
       }
     }
-    for (std::size_t q = 0; q < count; ++q) {
-      const bool far = delta[q] < p.delta_threshold;
-      skipped += far ? 1 : 0;
-      amplitude[q * S + s] = far ? 0.0 : scale[q] * delta[q];
+    skipped += static_cast<std::size_t>(far_pairs);
+    if (S == 1) {
+      std::copy_n(amplitude_row, count, amplitude);
+    } else {
+      for (std::size_t q = 0; q < count; ++q) amplitude[q * S + s] = amplitude_row[q];
     }
   }
   return skipped;

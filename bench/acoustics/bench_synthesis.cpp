@@ -6,6 +6,7 @@
 #include <tbb/task_arena.h>
 #include <time.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -31,7 +32,8 @@ struct Case {
   ma::AcousticsConfig config;
   ma::SourceTerms sources;
   ma::SampleGrid grid;
-  ma::ImpactList list;  // the impacts the sources were prepared from (random time order)
+  ma::ImpactList list;         // the impacts the sources were prepared from (random time order)
+  ma::ImpactList sorted_list;  // the same impacts in time order, as `millsound run` writes them
   ma::Signal exact;  // modal (validated against the plain Eq. 3 reference in tests/acoustics)
 };
 
@@ -65,6 +67,10 @@ Case& get_case(std::size_t impacts, int sensors) {
   }
   c.sources = ma::prepare_sources(list, c.config);
   c.grid = ma::signal_grid(c.sources, c.config);
+  std::vector<std::size_t> by_time(list.size());
+  for (std::size_t k = 0; k < by_time.size(); ++k) by_time[k] = k;
+  std::sort(by_time.begin(), by_time.end(), [&](std::size_t a, std::size_t b) { return list.t_s[a] < list.t_s[b]; });
+  for (std::size_t k : by_time) c.sorted_list.push_back(list.row(k));
   c.list = std::move(list);
   c.exact = ma::synthesise_modal(c.sources, c.config.modes, c.grid);
   return cache.emplace(std::make_pair(impacts, sensors), std::move(c)).first->second;
@@ -114,8 +120,9 @@ void BM_Response50ms(benchmark::State& state) {
 }
 
 // modal and direct timed side by side in one process at 1e5 impacts over 0.2 s at 100 kHz, for 1 and 16
-// sensors. Each iteration prepares the sources from the impact list (prepare_sources + signal_grid: the
-// list is in random time order, so this includes the sort) and then runs both methods on them, so
+// sensors. Each iteration prepares the sources from the impact list (prepare_sources + signal_grid; the
+// list in time order as `millsound run` writes it, order:0, or shuffled as another code's export may be,
+// order:1, which adds the sort) and then runs both methods on them, so
 //   direct_over_modal           = direct / modal                    (synthesis alone)
 //   direct_over_modal_with_prep = (prep + direct) / (prep + modal)  (what `synthesise` / `millsound synth` waits for)
 // threads:1 runs everything in a one-thread TBB arena and times the thread's CPU (robust on a shared
@@ -129,6 +136,7 @@ double thread_cpu_s() {
 void BM_ModalVsDirectRatio(benchmark::State& state) {
   const Case& c = get_case(100000, static_cast<int>(state.range(0)));
   const bool one_thread = state.range(1) == 1;
+  const ma::ImpactList& list = state.range(2) == 0 ? c.sorted_list : c.list;
   double prep_s = 0, modal_s = 0, direct_s = 0;
   auto clock = [&] {
     return one_thread ? thread_cpu_s() : std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -137,7 +145,7 @@ void BM_ModalVsDirectRatio(benchmark::State& state) {
   for (auto _ : state) {
     arena.execute([&] {
       const double t0 = clock();
-      const ma::SourceTerms sources = ma::prepare_sources(c.list, c.config);
+      const ma::SourceTerms sources = ma::prepare_sources(list, c.config);
       const ma::SampleGrid grid = ma::signal_grid(sources, c.config);
       const double t1 = clock();
       ma::Signal a = ma::synthesise_modal(sources, c.config.modes, grid);
@@ -160,19 +168,11 @@ void BM_ModalVsDirectRatio(benchmark::State& state) {
   state.counters["direct_s_per_term"] = direct_s / n / (1e5 * 6.0 * 0.05 * kSampleRate);  // per impact x mode x sample
 }
 
+// order:0 impacts in time order (no sort), order:1 shuffled (bucket sort + gathers).
 void BM_PrepareSources(benchmark::State& state) {
-  const ma::AcousticsConfig config = bench_config(static_cast<int>(state.range(1)));
-  std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> u(0.0, 0.2);
-  ma::ImpactList list;
-  for (int64_t k = 0; k < state.range(0); ++k) {
-    ma::Impact impact;
-    impact.t_s = u(rng);
-    impact.theta_rad = u(rng);
-    impact.vn_mps = 1.0 + u(rng);
-    list.push_back(impact);
-  }
-  for (auto _ : state) benchmark::DoNotOptimize(ma::prepare_sources(list, config).amplitude.data());
+  const Case& c = get_case(static_cast<std::size_t>(state.range(0)), static_cast<int>(state.range(1)));
+  const ma::ImpactList& list = state.range(2) == 0 ? c.sorted_list : c.list;
+  for (auto _ : state) benchmark::DoNotOptimize(ma::prepare_sources(list, c.config).amplitude.data());
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
 
@@ -206,8 +206,8 @@ void SynthesisArgs(benchmark::internal::Benchmark* b, bool include_1e6) {
 BENCHMARK(BM_Modal)->Apply([](auto* b) { SynthesisArgs(b, true); });
 BENCHMARK(BM_Direct50ms)->Apply([](auto* b) { SynthesisArgs(b, false); });  // 1e6 x 16 sensors ~ minutes: skipped
 BENCHMARK(BM_Response50ms)->Apply([](auto* b) { SynthesisArgs(b, true); });
-BENCHMARK(BM_ModalVsDirectRatio)->ArgsProduct({{1, 16}, {1, 0}})->ArgNames({"sensors", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_PrepareSources)->Args({100000, 1})->Args({100000, 16})->ArgNames({"impacts", "sensors"})->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_ModalVsDirectRatio)->ArgsProduct({{1, 16}, {1, 0}, {0, 1}})->ArgNames({"sensors", "threads", "order"})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PrepareSources)->ArgsProduct({{100000}, {1, 16}, {0, 1}})->ArgNames({"impacts", "sensors", "order"})->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_FftForward)->RangeMultiplier(4)->Range(1 << 12, 1 << 20)->Arg(20000)->Arg(20011)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();
