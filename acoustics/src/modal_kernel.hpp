@@ -25,7 +25,8 @@
 
 namespace millsound::acoustics::detail::MILLSOUND_SIMD_ISA {
 
-constexpr std::size_t kModalBatch = 128;  // impacts per phasor batch: 2 x 128 x 8 slots x 8 B = 16 KB (L1)
+constexpr std::size_t kModalBatch = 128;
+constexpr std::size_t kPrefetchRows = 8;  // amplitude rows fetched ahead of the injection  // impacts per phasor batch: 2 x 128 x 8 slots x 8 B = 16 KB (L1)
 
 struct ModalBatch {
   std::size_t count = 0;
@@ -260,6 +261,7 @@ struct TileRun {
         st.step();
       }
       const double* a = amplitude + q * p.sensors;  // 0 where delta < threshold: injecting it is cheaper than a branch
+      if (q + kPrefetchRows < batch.count) __builtin_prefetch(a + kPrefetchRows * p.sensors);  // rows stream from L3/DRAM
       const double* gr = batch.g_re.data() + q * stride;
       const double* gi = batch.g_im.data() + q * stride;
       st.inject(a, batch.decay[q], gr, gi);

@@ -206,7 +206,7 @@ void SynthesisArgs(benchmark::internal::Benchmark* b, bool include_1e6) {
 BENCHMARK(BM_Modal)->Apply([](auto* b) { SynthesisArgs(b, true); });
 BENCHMARK(BM_Direct50ms)->Apply([](auto* b) { SynthesisArgs(b, false); });  // 1e6 x 16 sensors ~ minutes: skipped
 BENCHMARK(BM_Response50ms)->Apply([](auto* b) { SynthesisArgs(b, true); });
-BENCHMARK(BM_ModalVsDirectRatio)->ArgsProduct({{1, 16}, {1, 0}, {0, 1}})->ArgNames({"sensors", "threads", "order"})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ModalVsDirectRatio)->ArgsProduct({{1, 16}, {1, 0}, {0, 1}})->ArgNames({"sensors", "threads", "order"})->MinWarmUpTime(1.0)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_PrepareSources)->ArgsProduct({{100000}, {1, 16}, {0, 1}})->ArgNames({"impacts", "sensors", "order"})->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_FftForward)->RangeMultiplier(4)->Range(1 << 12, 1 << 20)->Arg(20000)->Arg(20011)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
 
