@@ -20,6 +20,7 @@
 
 #include "millsound/acoustics/model.hpp"
 #include "millsound/acoustics/synthesis.hpp"
+#include "synthesis_detail.hpp"
 
 #define MILLSOUND_SIMD_ISA baseline
 #include "sources_kernel.hpp"
@@ -147,8 +148,8 @@ SourceTerms prepare_sources(const ImpactList& impacts, const AcousticsConfig& co
   const bool needed[8] = {true, shell, shell, plate, plate, true, config.amplitude_law != AmplitudeLaw::peak_force,
                           config.amplitude_law == AmplitudeLaw::peak_force};
 
-  sources.t_s.resize(used);
-  sources.amplitude.resize(used * sensors);
+  detail::assign_prefaulted(sources.t_s, used);
+  detail::assign_prefaulted(sources.amplitude, used * sensors);
   const std::size_t chunks = (used + detail::kSourceChunk - 1) / detail::kSourceChunk;
   // Integer counts: the reduction is exact, so its order cannot change the result.
   sources.pairs_skipped_far = tbb::parallel_reduce(tbb::blocked_range<std::size_t>(0, chunks, 8), std::size_t{0},

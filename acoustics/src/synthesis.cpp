@@ -4,10 +4,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <stdexcept>
 
 #include <tbb/parallel_for.h>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#include <unistd.h>
+#endif
 
 #include "millsound/acoustics/signal_io.hpp"
 #include "synthesis_detail.hpp"
@@ -105,13 +111,29 @@ void SubSampleExp::phasors_batch(const double* tau_s, std::size_t count, double*
 
 namespace detail {
 
+void assign_prefaulted(std::vector<double>& v, std::size_t n, double value) {
+  v.clear();
+  v.reserve(n);
+#if defined(__linux__)
+  constexpr std::size_t kMinBytes = 256 * 1024;  // smaller buffers come from the heap, already mapped
+  constexpr int kPopulateWrite = 23;             // MADV_POPULATE_WRITE (linux/mman.h), absent from older headers
+  if (n * sizeof(double) >= kMinBytes) {
+    const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
+    const auto begin = (reinterpret_cast<std::uintptr_t>(v.data()) + page - 1) & ~(page - 1);
+    const auto end = (reinterpret_cast<std::uintptr_t>(v.data() + n)) & ~(page - 1);
+    if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, kPopulateWrite);  // EINVAL: older kernel
+  }
+#endif
+  v.assign(n, value);
+}
+
 Signal empty_signal(const SourceTerms& sources, const SampleGrid& grid) {
   Signal signal;
   signal.sample_rate_hz = grid.sample_rate_hz;
   signal.start_s = grid.start_s;
   signal.samples = grid.samples;
   signal.channels = sources.sensor_names;
-  signal.data.assign(grid.samples * sources.sensors(), 0.0);
+  assign_prefaulted(signal.data, grid.samples * sources.sensors());
   return signal;
 }
 

@@ -14,6 +14,11 @@ namespace millsound::acoustics::detail {
 
 using SampleIndex = std::int64_t;  // signed: impacts before the grid start have negative sample indices
 
+/// v.assign(n, value), but large fresh buffers are first populated by one madvise(MADV_POPULATE_WRITE)
+/// call (Linux >= 5.14; elsewhere a no-op) instead of one page fault per 4 KB page during the fill: on
+/// virtual machines a fault can cost ~20 us, more than the synthesis of the data it holds.
+void assign_prefaulted(std::vector<double>& v, std::size_t n, double value = 0.0);
+
 /// A zero signal on `grid` with one channel per sensor of `sources`.
 Signal empty_signal(const SourceTerms& sources, const SampleGrid& grid);
 
