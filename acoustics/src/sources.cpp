@@ -43,17 +43,19 @@ void check_columns(const ImpactList& impacts, const AcousticsConfig& config) {
 // any spread-out set of times: a stable counting pass into ~n/4 buckets over [t_min, t_max] (bucket index
 // floor((t - t_min) B / (t_max - t_min)) is monotone in t, so the buckets are in time order; 32-bit counts
 // stay in L2), then each bucket sorted (insertion sort keeps the position order of equal times; large
-// buckets: std::sort on the pairs).
+// buckets: std::sort on (t, position)). 32-bit positions: the temporaries are 5 bytes per impact, since on
+// a VM their first-touch page faults cost more than the sort.
 std::vector<std::size_t> time_order(const double* t, std::size_t n) {
-  std::vector<std::size_t> order(n);
+  std::vector<std::size_t> order;
+  detail::assign_prefaulted(order, n);
   if (n == 0) return order;
   const auto [lo, hi] = std::minmax_element(t, t + n);
   const double t_min = *lo, span = *hi - *lo;
   const std::size_t buckets = std::max<std::size_t>(1, n / 4);
   const double per_bucket = static_cast<double>(buckets) / span;
-  std::vector<std::pair<double, std::size_t>> keyed(n);
   if (!(span > 0.0) || !std::isfinite(per_bucket) || n > std::numeric_limits<std::uint32_t>::max()) {
-    for (std::size_t i = 0; i < n; ++i) keyed[i] = {t[i], i};  // all equal, a span too small to divide, or huge
+    std::vector<std::pair<double, std::size_t>> keyed(n);  // all equal, a span too small to divide, or huge
+    for (std::size_t i = 0; i < n; ++i) keyed[i] = {t[i], i};
     std::sort(keyed.begin(), keyed.end());
     for (std::size_t i = 0; i < n; ++i) order[i] = keyed[i].second;
     return order;
@@ -62,20 +64,23 @@ std::vector<std::size_t> time_order(const double* t, std::size_t n) {
   std::vector<std::uint32_t> next(buckets + 1, 0);  // counts, then the next free slot of each bucket
   for (std::size_t i = 0; i < n; ++i) ++next[bucket(t[i]) + 1];
   for (std::size_t b = 0; b < buckets; ++b) next[b + 1] += next[b];
-  for (std::size_t i = 0; i < n; ++i) keyed[next[bucket(t[i])]++] = {t[i], i};  // next[b] -> end of bucket b
+  std::vector<std::uint32_t> sorted;
+  detail::assign_prefaulted(sorted, n);
+  for (std::size_t i = 0; i < n; ++i) sorted[next[bucket(t[i])]++] = static_cast<std::uint32_t>(i);  // next[b] -> end of b
   constexpr std::ptrdiff_t kInsertionMax = 32;
-  auto first = keyed.begin();
+  auto before = [&](std::uint32_t a, std::uint32_t b) { return t[a] < t[b] || (t[a] == t[b] && a < b); };
+  auto first = sorted.begin();
   for (std::size_t b = 0; b < buckets; ++b) {
-    const auto last = keyed.begin() + static_cast<std::ptrdiff_t>(next[b]);
+    const auto last = sorted.begin() + static_cast<std::ptrdiff_t>(next[b]);
     if (last - first > kInsertionMax) {
-      std::sort(first, last);
+      std::sort(first, last, before);
     } else if (first != last) {
       for (auto it = first + 1; it < last; ++it)  // stable: moves only past larger t
-        for (auto j = it; j > first && j->first < (j - 1)->first; --j) std::iter_swap(j, j - 1);
+        for (auto j = it; j > first && t[*j] < t[*(j - 1)]; --j) std::iter_swap(j, j - 1);
     }
     first = last;
   }
-  for (std::size_t i = 0; i < n; ++i) order[i] = keyed[i].second;
+  for (std::size_t i = 0; i < n; ++i) order[i] = sorted[i];
   return order;
 }
 
@@ -112,11 +117,14 @@ SourceTerms prepare_sources(const ImpactList& impacts, const AcousticsConfig& co
   // Rows in (t, row) order, the total order of prepare_sources_reference: row_of[k] (empty = list order).
   std::vector<std::size_t> row_of;
   if (!in_time_order) {
-    std::vector<double> kept_t(used);
-    for (std::size_t q = 0; q < used; ++q) kept_t[q] = impacts.t_s[kept.empty() ? q : kept[q]];
-    row_of = time_order(kept_t.data(), used);
-    if (!kept.empty())
+    if (kept.empty()) {
+      row_of = time_order(impacts.t_s.data(), used);
+    } else {
+      std::vector<double> kept_t(used);
+      for (std::size_t q = 0; q < used; ++q) kept_t[q] = impacts.t_s[kept[q]];
+      row_of = time_order(kept_t.data(), used);
       for (std::size_t& r : row_of) r = kept[r];
+    }
   } else if (!kept.empty()) {
     row_of = std::move(kept);
   }

@@ -37,7 +37,6 @@ SubSampleExp::SubSampleExp(const ModeArrays& modes, double sample_rate_hz) : mod
   uniform_beta_ = std::all_of(modes.s_re.begin(), modes.s_re.end(), [&](double v) { return v == modes.s_re[0]; });
   s_re0_ = modes.m > 0 ? modes.s_re[0] : 0.0;
   table_size_ = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(max_s_dt / 2e-3)));
-  last_entry_ = static_cast<std::int64_t>(table_size_) - 1;
   step_s_ = dt / static_cast<double>(table_size_);
   inv_step_ = 1.0 / step_s_;
   table_re_.resize(table_size_ * modes.m);
@@ -90,41 +89,23 @@ void SubSampleExp::phasors(double tau_s, double* __restrict out_re, double* __re
   }
 }
 
-void SubSampleExp::phasors_batch(const double* tau_s, std::size_t count, double* out_re, double* out_im) const {
-  if (uniform_beta_) {
-    switch (modes_.m) {
-      case 1: return phasors_uniform_fixed<1>(tau_s, count, out_re, out_im);
-      case 2: return phasors_uniform_fixed<2>(tau_s, count, out_re, out_im);
-      case 3: return phasors_uniform_fixed<3>(tau_s, count, out_re, out_im);
-      case 4: return phasors_uniform_fixed<4>(tau_s, count, out_re, out_im);
-      case 5: return phasors_uniform_fixed<5>(tau_s, count, out_re, out_im);
-      case 6: return phasors_uniform_fixed<6>(tau_s, count, out_re, out_im);
-      case 7: return phasors_uniform_fixed<7>(tau_s, count, out_re, out_im);
-      case 8: return phasors_uniform_fixed<8>(tau_s, count, out_re, out_im);
-      default: break;
-    }
-  }
-  for (std::size_t q = 0; q < count; ++q) phasors(tau_s[q], out_re + q * modes_.m, out_im + q * modes_.m);
-}
-
 }  // namespace detail
 
 namespace detail {
 
-void assign_prefaulted(std::vector<double>& v, std::size_t n, double value) {
-  v.clear();
-  v.reserve(n);
+void prefault(void* data, std::size_t bytes) {
 #if defined(__linux__)
   constexpr std::size_t kMinBytes = 256 * 1024;  // smaller buffers come from the heap, already mapped
   constexpr int kPopulateWrite = 23;             // MADV_POPULATE_WRITE (linux/mman.h), absent from older headers
-  if (n * sizeof(double) >= kMinBytes) {
-    const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
-    const auto begin = (reinterpret_cast<std::uintptr_t>(v.data()) + page - 1) & ~(page - 1);
-    const auto end = (reinterpret_cast<std::uintptr_t>(v.data() + n)) & ~(page - 1);
-    if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, kPopulateWrite);  // EINVAL: older kernel
-  }
+  if (data == nullptr || bytes < kMinBytes) return;
+  const auto page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
+  const auto begin = (reinterpret_cast<std::uintptr_t>(data) + page - 1) & ~(page - 1);
+  const auto end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(page - 1);
+  if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, kPopulateWrite);  // EINVAL: older kernel
+#else
+  (void)data;
+  (void)bytes;
 #endif
-  v.assign(n, value);
 }
 
 Signal empty_signal(const SourceTerms& sources, const SampleGrid& grid) {
@@ -133,7 +114,7 @@ Signal empty_signal(const SourceTerms& sources, const SampleGrid& grid) {
   signal.start_s = grid.start_s;
   signal.samples = grid.samples;
   signal.channels = sources.sensor_names;
-  assign_prefaulted(signal.data, grid.samples * sources.sensors());
+  assign_prefaulted(signal.data, grid.samples * sources.sensors(), 0.0);
   return signal;
 }
 

@@ -14,10 +14,19 @@ namespace millsound::acoustics::detail {
 
 using SampleIndex = std::int64_t;  // signed: impacts before the grid start have negative sample indices
 
-/// v.assign(n, value), but large fresh buffers are first populated by one madvise(MADV_POPULATE_WRITE)
-/// call (Linux >= 5.14; elsewhere a no-op) instead of one page fault per 4 KB page during the fill: on
-/// virtual machines a fault can cost ~20 us, more than the synthesis of the data it holds.
-void assign_prefaulted(std::vector<double>& v, std::size_t n, double value = 0.0);
+/// Populates the pages of [data, data + bytes) for writing with one madvise(MADV_POPULATE_WRITE) call
+/// (Linux >= 5.14; elsewhere, or for small ranges, nothing) instead of one page fault per 4 KB page on first
+/// touch: on virtual machines a fault can cost ~20 us, more than computing the data the page holds.
+void prefault(void* data, std::size_t bytes);
+
+/// v.assign(n, value) with the new buffer prefaulted.
+template <class T>
+void assign_prefaulted(std::vector<T>& v, std::size_t n, T value = T{}) {
+  v.clear();
+  v.reserve(n);
+  prefault(v.data(), n * sizeof(T));
+  v.assign(n, value);
+}
 
 /// A zero signal on `grid` with one channel per sensor of `sources`.
 Signal empty_signal(const SourceTerms& sources, const SampleGrid& grid);
@@ -62,41 +71,12 @@ class SubSampleExp {
   SubSampleExp(const ModeArrays& modes, double sample_rate_hz);
   /// out_re[i] + i out_im[i] = c_i e^{s_i tau}.
   void phasors(double tau_s, double* out_re, double* out_im) const;
-  /// phasors() for `count` offsets at once, out[q * m + i]; unrolled for m <= 8 modes with one shared beta.
-  void phasors_batch(const double* tau_s, std::size_t count, double* out_re, double* out_im) const;
-
-  template <int M>
-  void phasors_uniform_fixed(const double* tau_s, std::size_t count, double* __restrict out_re, double* __restrict out_im) const {
-    const double* __restrict table_re = table_re_.data();
-    const double* __restrict table_im = table_im_.data();
-    double si[M];
-    for (int i = 0; i < M; ++i) si[i] = modes_.s_im[static_cast<std::size_t>(i)];
-    for (std::size_t q = 0; q < count; ++q) {
-      const double tau = tau_s[q];
-      // signed conversion (one instruction; unsigned needs a branch on x86-64 baseline)
-      const std::int64_t jj = static_cast<std::int64_t>(tau * inv_step_);
-      const std::size_t j = static_cast<std::size_t>(std::clamp<std::int64_t>(jj, 0, last_entry_));
-      const double r = tau - static_cast<double>(j) * step_s_;
-      const double y = s_re0_ * r;  // e^{-beta r}, degree-4 Taylor, |y| <= 2e-3
-      const double decay = 1.0 + y * (1.0 + y * 0.5 * (1.0 + y * (1.0 / 3.0) * (1.0 + y * 0.25)));
-      const double* tr = table_re + j * M;
-      const double* ti = table_im + j * M;
-      for (int i = 0; i < M; ++i) {  // cos/sin series of |theta| <= 2e-3   FLOPS: 17
-        const double theta = si[i] * r, theta2 = theta * theta;
-        const double c = decay * (1.0 - theta2 * (0.5 - theta2 * (1.0 / 24.0)));
-        const double sn = decay * theta * (1.0 - theta2 * (1.0 / 6.0 - theta2 * (1.0 / 120.0)));
-        out_re[q * M + static_cast<std::size_t>(i)] = tr[i] * c - ti[i] * sn;
-        out_im[q * M + static_cast<std::size_t>(i)] = tr[i] * sn + ti[i] * c;
-      }
-    }
-  }
 
  private:
   const ModeArrays& modes_;
   bool uniform_beta_ = false;  // every mode has the same beta (Table 1): cheaper factorised form
   double s_re0_ = 0.0;         // -beta when uniform
   std::size_t table_size_ = 1;
-  std::int64_t last_entry_ = 0;  // table_size_ - 1
   double step_s_ = 0.0, inv_step_ = 0.0;
   std::vector<double> table_re_, table_im_;  // [j * m + i] = c_i e^{s_i j step}
 };

@@ -2,7 +2,9 @@
 // Synthesis of the AE signal P(x, t) = eps delta(x) sum_i u_i(t) (Eq. 3) summed over impacts, three ways:
 //   modal    exact: per mode and sensor a complex one-pole recursion z[n] = e^{s dt} z[n-1] + injections,
 //            s = -beta + i 2 pi f, each impact injected with its exact sub-sample phase e^{s tau};
-//            signal = sum_i Im z_i. Cost O(samples x modes x sensors + impacts x (modes + sensors)).
+//            signal = sum_i Im z_i. Cost O(samples x modes x sensors + impacts x modes x (1 + sensors)): the
+//            phasors once per impact for all sensors (table + short series, no libm call), 2 FMA per mode
+//            and sensor to inject them.
 //   direct   the paper's formulation: each impact adds its modes over a truncation window from a
 //            precomputed table e^{s j dt}; cost O(impacts x modes x window samples (+ sensors)).
 //   response an arbitrary impulse response convolved with the impact train (FFTW overlap-add); sub-sample
