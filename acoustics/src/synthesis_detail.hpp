@@ -151,7 +151,7 @@ void direct_block(const DirectProblem& problem, SampleIndex b0, SampleIndex b1);
 void modal_block(const ModalPlan& plan, SampleIndex n0, SampleIndex n1, std::size_t k0, std::size_t k1, double* z_re, double* z_im);
 void modal_ringdown(const ModalPlan& plan, SampleIndex n0, SampleIndex n1, double* c_re, double* c_im);
 std::size_t source_amplitudes(const SourcePlan& plan, const SourceChunk& chunk, double* amplitude);
-bool available();  // compiled in and supported by this CPU
+bool available();  // compiled in, supported by this CPU, and MILLSOUND_NO_AVX2 unset
 }
 
 }  // namespace millsound::acoustics::detail

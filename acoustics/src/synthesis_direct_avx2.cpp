@@ -5,8 +5,13 @@
 #include "direct_kernel.hpp"
 #undef MILLSOUND_DIRECT_ISA
 
+#include <cstdlib>
+
 namespace millsound::acoustics::detail::avx2 {
-bool available() { return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"); }
+// MILLSOUND_NO_AVX2 set (to anything) selects the baseline kernels, so tests can run both on one machine.
+bool available() {
+  return std::getenv("MILLSOUND_NO_AVX2") == nullptr && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+}
 }  // namespace millsound::acoustics::detail::avx2
 #else
 #include "synthesis_detail.hpp"

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <numbers>
 #include <random>
@@ -158,6 +159,15 @@ ImpactList random_impacts(std::size_t count, double t0, double t1, unsigned seed
   return impacts;
 }
 
+// The fast preparation equals the plain reference: same impacts and order, amplitudes to 1e-13 (see
+// test_sources.cpp for the bound).
+void expect_same_prepared(const SourceTerms& fast, const SourceTerms& reference) {
+  ASSERT_EQ(fast.t_s, reference.t_s);
+  ASSERT_EQ(fast.amplitude.size(), reference.amplitude.size());
+  for (std::size_t i = 0; i < fast.amplitude.size(); ++i)
+    EXPECT_NEAR(fast.amplitude[i], reference.amplitude[i], 1e-13 * std::abs(reference.amplitude[i])) << i;
+}
+
 AcousticsConfig three_sensor_config() {
   AcousticsConfig config = one_sensor_config();
   config.sensors = {Sensor{"a", SensorMount::shell, 0.0, 0.0, 0, 0}, Sensor{"b", SensorMount::shell, 0.2, 0.03, 0, 0},
@@ -182,6 +192,35 @@ TEST(Synthesis, ModalDirectAndReferenceAgree) {
   const Signal windowed = synthesise_direct(sources, config.modes, grid, 0.02);
   const Signal windowed_reference = synthesise_reference(sources, config.modes, grid, 0.02);
   EXPECT_LE(relative_l2_error(windowed, windowed_reference), 1e-11);  // same truncation rule in both
+}
+
+// The modal kernel's other shapes: per-mode beta, <= 4 modes (4 slots), > 8 modes (runtime loops), sensor
+// tiles of 4 plus single sensors; and the baseline (non-AVX2) kernels via MILLSOUND_NO_AVX2.
+TEST(Synthesis, ModalKernelShapesAndBaselineIsaMatchReference) {
+  AcousticsConfig config = three_sensor_config();
+  config.end_s = 0.02;
+  config.sensors.push_back(Sensor{"d", SensorMount::shell, -0.2, 0.01, 0, 0});
+  config.sensors.push_back(Sensor{"e", SensorMount::shell, 0.1, -0.03, 0, 0});  // 5 sensors: a tile of 4 + 1
+  const ImpactList impacts = random_impacts(20, -0.005, 0.018, 17);
+  std::vector<std::vector<Mode>> tables;
+  tables.push_back({{9e3, 3.0, 0.4, 40.0}, {4.1e3, 5.0, -1.0, 90.0}, {17e3, 2.0, 2.0, 300.0}});  // per-mode beta
+  std::vector<Mode> many;
+  for (int i = 0; i < 10; ++i) many.push_back({2e3 + 1.7e3 * i, 1.0 + 0.3 * i, 0.2 * i, 50.0 + 5.0 * i});
+  tables.push_back(many);
+  tables.push_back(table1_modes());
+  for (const bool baseline : {false, true}) {
+    if (baseline) setenv("MILLSOUND_NO_AVX2", "1", 1);
+    for (const std::vector<Mode>& modes : tables) {
+      config.modes = modes;
+      const SourceTerms sources = prepare_sources(impacts, config);
+      expect_same_prepared(sources, prepare_sources_reference(impacts, config));
+      const SampleGrid grid = signal_grid(sources, config);
+      // 1e-11 as ModalDirectAndReferenceAgree: both exact up to rounding (the reference per term)
+      EXPECT_LE(relative_l2_error(synthesise_modal(sources, modes, grid), synthesise_reference(sources, modes, grid)), 1e-11)
+          << modes.size() << " modes" << (baseline ? ", baseline ISA" : "");
+    }
+    if (baseline) unsetenv("MILLSOUND_NO_AVX2");
+  }
 }
 
 TEST(Synthesis, ResponseMethodWithModalResponseMatchesModalOnGrid) {
