@@ -14,6 +14,20 @@ namespace millsound::acoustics::detail {
 
 using SampleIndex = std::int64_t;  // signed: impacts before the grid start have negative sample indices
 
+/// Populates the pages of [data, data + bytes) for writing with one madvise(MADV_POPULATE_WRITE) call
+/// (Linux >= 5.14; elsewhere, or for small ranges, nothing) instead of one page fault per 4 KB page on first
+/// touch: on virtual machines a fault can cost ~20 us, more than computing the data the page holds.
+void prefault(void* data, std::size_t bytes);
+
+/// v.assign(n, value) with the new buffer prefaulted.
+template <class T>
+void assign_prefaulted(std::vector<T>& v, std::size_t n, T value = T{}) {
+  v.clear();
+  v.reserve(n);
+  prefault(v.data(), n * sizeof(T));
+  v.assign(n, value);
+}
+
 /// A zero signal on `grid` with one channel per sensor of `sources`.
 Signal empty_signal(const SourceTerms& sources, const SampleGrid& grid);
 
@@ -57,41 +71,12 @@ class SubSampleExp {
   SubSampleExp(const ModeArrays& modes, double sample_rate_hz);
   /// out_re[i] + i out_im[i] = c_i e^{s_i tau}.
   void phasors(double tau_s, double* out_re, double* out_im) const;
-  /// phasors() for `count` offsets at once, out[q * m + i]; unrolled for m <= 8 modes with one shared beta.
-  void phasors_batch(const double* tau_s, std::size_t count, double* out_re, double* out_im) const;
-
-  template <int M>
-  void phasors_uniform_fixed(const double* tau_s, std::size_t count, double* __restrict out_re, double* __restrict out_im) const {
-    const double* __restrict table_re = table_re_.data();
-    const double* __restrict table_im = table_im_.data();
-    double si[M];
-    for (int i = 0; i < M; ++i) si[i] = modes_.s_im[static_cast<std::size_t>(i)];
-    for (std::size_t q = 0; q < count; ++q) {
-      const double tau = tau_s[q];
-      // signed conversion (one instruction; unsigned needs a branch on x86-64 baseline)
-      const std::int64_t jj = static_cast<std::int64_t>(tau * inv_step_);
-      const std::size_t j = static_cast<std::size_t>(std::clamp<std::int64_t>(jj, 0, last_entry_));
-      const double r = tau - static_cast<double>(j) * step_s_;
-      const double y = s_re0_ * r;  // e^{-beta r}, degree-4 Taylor, |y| <= 2e-3
-      const double decay = 1.0 + y * (1.0 + y * 0.5 * (1.0 + y * (1.0 / 3.0) * (1.0 + y * 0.25)));
-      const double* tr = table_re + j * M;
-      const double* ti = table_im + j * M;
-      for (int i = 0; i < M; ++i) {  // cos/sin series of |theta| <= 2e-3   FLOPS: 17
-        const double theta = si[i] * r, theta2 = theta * theta;
-        const double c = decay * (1.0 - theta2 * (0.5 - theta2 * (1.0 / 24.0)));
-        const double sn = decay * theta * (1.0 - theta2 * (1.0 / 6.0 - theta2 * (1.0 / 120.0)));
-        out_re[q * M + static_cast<std::size_t>(i)] = tr[i] * c - ti[i] * sn;
-        out_im[q * M + static_cast<std::size_t>(i)] = tr[i] * sn + ti[i] * c;
-      }
-    }
-  }
 
  private:
   const ModeArrays& modes_;
   bool uniform_beta_ = false;  // every mode has the same beta (Table 1): cheaper factorised form
   double s_re0_ = 0.0;         // -beta when uniform
   std::size_t table_size_ = 1;
-  std::int64_t last_entry_ = 0;  // table_size_ - 1
   double step_s_ = 0.0, inv_step_ = 0.0;
   std::vector<double> table_re_, table_im_;  // [j * m + i] = c_i e^{s_i j step}
 };
@@ -110,12 +95,63 @@ struct DirectProblem {
   double* output = nullptr;                     // channel-major signal data
 };
 
+/// One group of W = 4 or 1 sensors the modal recursion runs together (its state: slots x W lanes).
+struct ModalTile {
+  std::size_t sensor0 = 0, width = 1;  // sensors [sensor0, sensor0 + width)
+  std::size_t slots = 0;               // modes per sensor in the state (W = 1: padded to a multiple of 4)
+  std::size_t lane0 = 0;               // first lane of the tile in the state vectors
+};
+
+/// Everything the modal method's kernels read (see synthesis_modal.cpp and modal_kernel.hpp).
+struct ModalPlan {
+  std::size_t slots = 0;     // modes padded to a multiple of 4 (padding: zero phasors, w = 1)
+  std::size_t sensors = 0, samples = 0;
+  double start_s = 0.0, sample_rate_hz = 0.0, dt_s = 0.0;
+  bool uniform_beta = false;  // one beta for every mode: e^{-beta r} is one real factor per impact
+  double neg_beta0 = 0.0;     // -beta when uniform
+  // Sub-sample phasor table, entries j = 0..L at j h (h = dt / L): [j * slots + i] = c_i e^{s_i j h}.
+  const double *table_re = nullptr, *table_im = nullptr;
+  double step_s = 0.0, inv_step = 0.0, last_entry = 0.0;  // h, 1/h, L
+  std::int64_t last_entry_index = 0;                      // L
+  const double *omega = nullptr, *neg_beta = nullptr;     // per slot: Im s_i = 2 pi f_i, Re s_i = -beta_i
+  const double *w_re = nullptr, *w_im = nullptr;          // per slot: e^{s_i dt}
+  const double* t_s = nullptr;                            // impact times (sources)
+  const double* amplitude = nullptr;                      // [impact * sensors + sensor]
+  std::size_t tiles = 0;
+  const ModalTile* tile = nullptr;
+  double* output = nullptr;  // channel-major signal data
+};
+
+/// Everything the source preparation kernel reads per chunk of impacts (see sources.cpp, sources_kernel.hpp).
+struct SourcePlan {
+  AmplitudeLaw law = AmplitudeLaw::peak_force;
+  double reference_force_N = 1.0, reference_energy_J = 1.0;  // of the impact Table 1 is calibrated for
+  double body_mass_kg = 0.0, body_force_at_1mps_N = 0.0;     // of the impacting ball: F(v) = this v^{6/5}
+  double alpha_per_m = 0.0, delta_threshold = 0.0;
+  double radius_m = 0.0, period_m = 0.0, drum_angle0_rad = 0.0, omega_rad_per_s = 0.0;
+  std::size_t sensors = 0;
+  const Sensor* sensor = nullptr;
+};
+
+/// One chunk of <= kSourceChunk impacts as contiguous columns.
+struct SourceChunk {
+  std::size_t count = 0;
+  const double *t_s, *theta_rad, *axial_m, *x_m, *y_m, *vn_mps, *energy_J, *peak_force_N;
+};
+constexpr std::size_t kSourceChunk = 256;
+
 namespace baseline {
 void direct_block(const DirectProblem& problem, SampleIndex b0, SampleIndex b1);
+void modal_block(const ModalPlan& plan, SampleIndex n0, SampleIndex n1, std::size_t k0, std::size_t k1, double* z_re, double* z_im);
+void modal_ringdown(const ModalPlan& plan, SampleIndex n0, SampleIndex n1, double* c_re, double* c_im);
+std::size_t source_amplitudes(const SourcePlan& plan, const SourceChunk& chunk, double* amplitude);
 }
 namespace avx2 {
 void direct_block(const DirectProblem& problem, SampleIndex b0, SampleIndex b1);
-bool available();  // compiled in and supported by this CPU
+void modal_block(const ModalPlan& plan, SampleIndex n0, SampleIndex n1, std::size_t k0, std::size_t k1, double* z_re, double* z_im);
+void modal_ringdown(const ModalPlan& plan, SampleIndex n0, SampleIndex n1, double* c_re, double* c_im);
+std::size_t source_amplitudes(const SourcePlan& plan, const SourceChunk& chunk, double* amplitude);
+bool available();  // compiled in, supported by this CPU, and MILLSOUND_NO_AVX2 unset
 }
 
 }  // namespace millsound::acoustics::detail

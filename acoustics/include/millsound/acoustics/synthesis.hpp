@@ -2,7 +2,9 @@
 // Synthesis of the AE signal P(x, t) = eps delta(x) sum_i u_i(t) (Eq. 3) summed over impacts, three ways:
 //   modal    exact: per mode and sensor a complex one-pole recursion z[n] = e^{s dt} z[n-1] + injections,
 //            s = -beta + i 2 pi f, each impact injected with its exact sub-sample phase e^{s tau};
-//            signal = sum_i Im z_i. Cost O(samples x modes x sensors + impacts x (modes + sensors)).
+//            signal = sum_i Im z_i. Cost O(samples x modes x sensors + impacts x modes x (1 + sensors)): the
+//            phasors once per impact for all sensors (table + short series, no libm call), 2 FMA per mode
+//            and sensor to inject them.
 //   direct   the paper's formulation: each impact adds its modes over a truncation window from a
 //            precomputed table e^{s j dt}; cost O(impacts x modes x window samples (+ sensors)).
 //   response an arbitrary impulse response convolved with the impact train (FFTW overlap-add); sub-sample
@@ -43,7 +45,12 @@ struct SampleGrid {
 };
 
 /// Builds the source terms: filters (counted_only), amplitude law, sensor distances, delta threshold.
+/// O(impacts x sensors) in one vectorised pass plus an O(impacts) sort when the list is not in time order.
 SourceTerms prepare_sources(const ImpactList& impacts, const AcousticsConfig& config);
+
+/// Plain reference of prepare_sources (std::sort, model.hpp's laws with std::exp/std::pow per pair; for
+/// tests): the same impacts in the same order, amplitudes equal to a few ulp.
+SourceTerms prepare_sources_reference(const ImpactList& impacts, const AcousticsConfig& config);
 
 /// The grid from config.start_s/end_s (NaN = first impact / last impact + tail_s), at config.sample_rate_hz.
 SampleGrid signal_grid(const SourceTerms& sources, const AcousticsConfig& config);
