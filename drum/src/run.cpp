@@ -212,7 +212,7 @@ class Driver {
     const auto t0 = Clock::now();
     const std::int64_t n = drum::fill_particle_count(s_);
     const auto settled = compact_bed(drum::fill_sites(s_, n));
-    engine_.emplace(drum::engine_config(s_, s_.impacts.enabled), settled);
+    engine_.emplace(drum::engine_config(s_, false), settled);  // events only in the recording window
     st_.particles = n;
     st_.fill_wall_s = seconds_since(t0);
     return drive(out);
@@ -223,10 +223,17 @@ class Driver {
     nlohmann::json j = nlohmann::json::parse(std::ifstream(ckpt / "state.json"));
     st_.from_json(j);
     const bool events = st_.phase == kRecord && s_.impacts.enabled;
-    engine_.emplace(drum::engine_config(s_, s_.impacts.enabled));
+    engine_.emplace(drum::engine_config(s_, false));
     std::ifstream in(ckpt / "engine.bin", std::ios::binary);
     if (!in) throw std::runtime_error((ckpt / "engine.bin").string() + ": cannot open the checkpoint's engine state");
-    engine_->load(in);
+    engine_->load(in);  // restores the checkpoint's event setting
+    if (!j.contains("wall_events"))
+      engine_->set_record_wall_events(events);  // written before checkpoints said so (events on throughout): physics unchanged
+    else if (engine_->record_wall_events() != events || j.at("wall_events").get<bool>() != events)
+      throw std::runtime_error((ckpt / "engine.bin").string() + ": wall-event recording is " +
+                               (engine_->record_wall_events() ? "on" : "off") + " in the engine state but the run is in the " +
+                               kPhaseNames[st_.phase] + " phase (events " + (events ? "on" : "off") +
+                               " expected); the checkpoint is inconsistent, start the run afresh");
     if (events) {
       recorder_.emplace(s_.impacts.min_normal_velocity_mps, s_.drum.length_m);
       recorder_->load(j.at("recorder"));
@@ -359,6 +366,7 @@ class Driver {
       if (!bin) throw std::runtime_error((ck / "engine.bin").string() + ": writing the checkpoint failed (disk full?)");
     }
     nlohmann::json j = st_.to_json();
+    j["wall_events"] = engine_->record_wall_events();  // engine.bin says so too; cross-checked on resume
     if (recorder_) recorder_->save(j["recorder"]);
     drum::write_text_file(ck / "state.json", j.dump());
     drum::write_text_file(ck / "scene.toml", drum::scene_to_toml(s_));
@@ -455,11 +463,13 @@ class Driver {
     }
   }
 
-  /// The recorder exists only in the recording window. The engine's wall-event variant is chosen at
-  /// construction and Engine::load refuses a state saved by an engine of another variant, so a scene with
-  /// impacts runs the event-recording variant from the start (events outside the window are dropped unread);
-  /// a scene without impacts runs the variant without events and pays nothing.
-  void switch_to_recording() { recorder_.emplace(s_.impacts.min_normal_velocity_mps, s_.drum.length_m); }
+  /// The recorder and the engine's wall-event variant exist only in the recording window: fill, settle and
+  /// rotation run the variant without events, and a scene without impacts never switches. Contacts in
+  /// progress at the switch are not onsets (Engine::set_record_wall_events), as before the window opened.
+  void switch_to_recording() {
+    engine_->set_record_wall_events(true);
+    recorder_.emplace(s_.impacts.min_normal_velocity_mps, s_.drum.length_m);
+  }
 
   nlohmann::json finish(drum::StagedDirectory& out) {
     nlohmann::json j;

@@ -209,7 +209,62 @@ Engine::~Engine() = default;
 Engine::Engine(Engine&&) noexcept = default;
 Engine& Engine::operator=(Engine&&) noexcept = default;
 
-void Engine::step(StepCount n) { state_->step_fn(*state_, n); }
+namespace {
+/// t_onset of a contact that was in progress when event recording was switched on (its end is not reported).
+constexpr double kUntrackedOnset = -std::numeric_limits<double>::infinity();
+}  // namespace
+
+void Engine::step(StepCount n) {
+  EngineState& s = *state_;
+  s.step_fn(s, n);
+  if (s.features.wall_events)
+    std::erase_if(s.ends, [](const WallContactEnd& e) { return e.t_onset_s == kUntrackedOnset; });
+}
+
+bool Engine::record_wall_events() const { return state_->features.wall_events; }
+
+void Engine::set_record_wall_events(bool on) {
+  EngineState& s = *state_;
+  if (s.features.wall_events == on) return;
+  s.features.wall_events = on;
+  s.config.record_wall_events = on;
+  if (s.config.force_features) s.config.force_features->wall_events = on;
+  const VariantEntry entry = variant_for(s.features);
+  s.step_fn = entry.step;
+  s.setup_fn = entry.setup;
+  s.onsets.clear();
+  s.ends.clear();
+  const std::size_t n = s.p.size();
+  for (std::size_t k = 0; k < s.slots.size(); ++k) {
+    WallSlot& w = s.slots[k];
+    if (!on) {
+      std::vector<double>().swap(w.t_onset);
+      std::vector<float>().swap(w.peak_force);
+      std::vector<WallIndex>().swap(w.wall);
+      continue;
+    }
+    w.t_onset.assign(n, 0.0);
+    w.peak_force.assign(n, 0.0f);
+    const bool lifter_slot = static_cast<int>(k) == s.slot_lifters;
+    if (lifter_slot) w.wall.assign(n, 0);
+    const WallFlags bit = static_cast<WallFlags>(1u << k);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!(s.wall_flags[i] & bit)) continue;
+      w.t_onset[i] = kUntrackedOnset;
+      if (lifter_slot) {
+        // the bar of the contact in progress, exactly as the particle pass finds it (step_kernels.hpp): the
+        // last force evaluation used these positions and this shell angle (step() ends without the next drift)
+        const LifterGeometry& lg = s.lifters;
+        const double px = s.p.x[i] - s.config.cylinder->centre_x_m, py = s.p.y[i] - s.config.cylinder->centre_y_m;
+        const double rel = std::atan2(py, px) - (lg.phase_rad + s.cylinder_angle);
+        const long bar_k = std::lround(rel / lg.pitch_rad);
+        const int bar = static_cast<int>(((bar_k % lg.count) + lg.count) % lg.count);
+        const std::size_t lifter_wall0 = (s.slot_cylinder >= 0 ? 1 : 0) + s.planes.size();
+        w.wall[i] = static_cast<WallIndex>(lifter_wall0 + static_cast<std::size_t>(bar));
+      }
+    }
+  }
+}
 
 void Engine::set_cylinder_angular_velocity(double omega_rad_s) {
   if (!state_->config.cylinder) throw std::logic_error("set_cylinder_angular_velocity: the engine has no cylinder wall");
@@ -409,6 +464,11 @@ void Engine::load(std::istream& in) {
   std::int32_t bits = 0, slots = 0;
   double dt = 0, radius = 0;
   r(bits); r(slots); r(dt); r(radius);
+  // the event-recording bit may differ (set_record_wall_events): restore the checkpoint's setting
+  const std::int32_t events_bit = variant_bits(Features{false, false, false, false, true, false});
+  if ((bits & ~events_bit) == (variant_bits(s.features) & ~events_bit) && slots == s.slot_count && dt == s.dt &&
+      radius == s.mono_radius)
+    set_record_wall_events((bits & events_bit) != 0);
   if (bits != variant_bits(s.features) || slots != s.slot_count || dt != s.dt || radius != s.mono_radius)
     throw std::runtime_error("Engine::load: checkpoint written with a different config (variant " + std::to_string(bits) +
                              " vs " + std::to_string(variant_bits(s.features)) + ", dt " + fmt(dt) + " vs " + fmt(s.dt) +

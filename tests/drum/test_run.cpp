@@ -125,6 +125,38 @@ TEST(Run, ResumeGivesIdenticalImpacts) {
   fs::remove_all(b);
 }
 
+TEST(Run, EventsOnlyInTheRecordingWindowAndCheckpointsSaySo) {
+  // Impacts are recorded with the engine's event variant switched on only when the window opens: a
+  // checkpoint before the window has events off, one inside has them on, and both resume to the impacts of
+  // the uninterrupted run (which, since switching keeps the physics bitwise, are those of a run with events
+  // on throughout: kernels test EventSwitch).
+  const Scene s = parse_scene("[particles]\nyoungs_modulus_pa = 1.5e8\n[drum]\ndiameter_m = 0.25\nfill_level = 0.35\nramp_s = 0.05\n"
+                              "[time]\nsettle_s = 0.05\nsteady = \"fixed\"\nsteady_s = 0.1\nrecord_s = 0.04\n"
+                              "[output]\nmonitors_every = 100\nsnapshots = false\n",
+                              "events.toml");
+  const fs::path a = fresh_dir("events_a");
+  const auto whole = millsound::run(s, opts(a, 2));
+  EXPECT_NE(whole["variant"].get<std::string>().find("+events"), std::string::npos);
+  const auto record_start = static_cast<std::uint64_t>(std::llround(0.15 / s.time.dt_s));
+  for (const auto& [at, events_on] : {std::pair{record_start - 555, false}, std::pair{record_start + 333, true}}) {
+    const fs::path b = fresh_dir("events_b");
+    EXPECT_THROW(millsound::run(s, opts(b, 1, at)), millsound::Interrupted);
+    const auto state = nlohmann::json::parse(read(b / "checkpoint" / "state.json"));
+    EXPECT_EQ(state.at("wall_events").get<bool>(), events_on) << at;
+    millsound::resume(opts(b, 2));
+    EXPECT_EQ(read(a / "impacts.csv"), read(b / "impacts.csv")) << at;
+    EXPECT_EQ(read(a / "monitors.csv"), read(b / "monitors.csv")) << at;
+    fs::remove_all(b);
+  }
+  // a scene without impacts never switches events on
+  Scene quiet = s;
+  quiet.impacts.enabled = false;
+  const fs::path c = fresh_dir("events_c");
+  EXPECT_EQ(millsound::run(quiet, opts(c, 2))["variant"].get<std::string>().find("+events"), std::string::npos);
+  fs::remove_all(a);
+  fs::remove_all(c);
+}
+
 TEST(Run, PlateImpactMatchesHertz) {
   // elastic: peak force and duration of the Hertz solution; ≥ 50 steps per contact gives < 1% (issue 2)
   Scene s = millsound::drum::load_scene(std::string(MILLSOUND_SOURCE_DIR) + "/drum/scenes/plate_impact.toml",

@@ -118,6 +118,17 @@ class Engine {
   /// Advances n time steps. Throws NumericalError when a guard fires (state is then that of the failing step).
   void step(StepCount n = 1);
 
+  /// Switches wall-event recording (the compiled variant with or without events) at this step boundary.
+  /// The physics state is kept bitwise, so a run that switches events on at step K follows exactly the
+  /// trajectory of a run with events on (or off) throughout. Turning on allocates the per-particle event
+  /// state; turning off frees it and drops the events of the last step() call. Rule for contacts already in
+  /// progress when recording turns on: they began before the recording, so they are not onsets, and their
+  /// end is not reported either (their onset time and peak force are unknown); every contact that begins
+  /// after the switch is reported exactly as with events on throughout. Checkpoints record the setting and
+  /// load() restores it.
+  void set_record_wall_events(bool on);
+  bool record_wall_events() const;
+
   void set_cylinder_angular_velocity(double omega_rad_s);
   double cylinder_angular_velocity() const;
   double cylinder_angle_rad() const;  // integrated rotation of the shell since t = 0
@@ -146,7 +157,8 @@ class Engine {
 
   /// Full state (particles, neighbour list, contact histories, time, step, cylinder angle and speed), binary.
   void save(std::ostream& out) const;
-  /// Restores a state written by save() by an engine with the same config; continuation is bitwise identical.
+  /// Restores a state written by save() by an engine with the same config (record_wall_events may differ: the
+  /// checkpoint's setting is restored, see set_record_wall_events); continuation is bitwise identical.
   void load(std::istream& in);
 
   /// Persistent bytes per particle: particle arrays, neighbour list, pair and wall contact histories.
