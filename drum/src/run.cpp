@@ -485,24 +485,28 @@ class Driver {
     j["fill_level_envelope"] = st_.fill_level_envelope;
     j["rpm"] = s_.drum.rpm;
     j["dt_s"] = dt_;
+    // steps, simulated_s, wall_s and particle_steps_per_s are the sums over `phases` (fill included):
+    // simulated_s = steps·dt, particle_steps_per_s = steps·particles / wall_s. The time axis of impacts.csv and
+    // monitors.csv (and record_start_s) starts at 0 when the fill ends (the production engine's clock).
+    const double particles = static_cast<double>(st_.particles);
+    const std::uint64_t phase_steps[4] = {st_.fill_steps, st_.phase_steps[0], st_.phase_steps[1], st_.phase_steps[2]};
+    const double phase_wall[4] = {st_.fill_wall_s, st_.phase_wall_s[0], st_.phase_wall_s[1], st_.phase_wall_s[2]};
     std::uint64_t steps = 0;
-    double wall = st_.fill_wall_s;
+    double wall = 0.0;
     nlohmann::json phases = nlohmann::json::array();
-    phases.push_back({{"name", "fill"}, {"steps", st_.fill_steps}, {"wall_s", st_.fill_wall_s},
-                      {"particle_steps_per_s", st_.fill_wall_s > 0.0 ? static_cast<double>(st_.fill_steps) * static_cast<double>(st_.particles) / st_.fill_wall_s : 0.0}});
-    double step_wall = 0.0;
-    for (int i = 0; i < 3; ++i) {
-      steps += st_.phase_steps[i];
-      wall += st_.phase_wall_s[i];
-      step_wall += st_.phase_wall_s[i];
-      const double ps = static_cast<double>(st_.phase_steps[i]) * static_cast<double>(st_.particles);
-      phases.push_back({{"name", kPhaseNames[i]}, {"steps", st_.phase_steps[i]}, {"wall_s", st_.phase_wall_s[i]},
-                        {"particle_steps_per_s", st_.phase_wall_s[i] > 0.0 ? ps / st_.phase_wall_s[i] : 0.0}});
+    for (int i = 0; i < 4; ++i) {
+      steps += phase_steps[i];
+      wall += phase_wall[i];
+      const double ps = static_cast<double>(phase_steps[i]) * particles;
+      phases.push_back({{"name", i == 0 ? "fill" : kPhaseNames[i - 1]}, {"steps", phase_steps[i]}, {"wall_s", phase_wall[i]},
+                        {"simulated_s", static_cast<double>(phase_steps[i]) * dt_},
+                        {"particle_steps_per_s", phase_wall[i] > 0.0 ? ps / phase_wall[i] : 0.0}});
     }
     j["steps"] = steps;
-    j["simulated_s"] = engine_->time_s();
+    j["simulated_s"] = static_cast<double>(steps) * dt_;
     j["wall_s"] = wall;
-    j["particle_steps_per_s"] = step_wall > 0.0 ? static_cast<double>(steps) * static_cast<double>(st_.particles) / step_wall : 0.0;
+    j["particle_steps_per_s"] = wall > 0.0 ? static_cast<double>(steps) * particles / wall : 0.0;
+    j["fill_end_s"] = static_cast<double>(st_.fill_steps) * dt_;  // simulated time of the fill before t = 0 of impacts.csv
     j["threads"] = threads_;
     j["phases"] = phases;
     const double n = st_.rec_samples ? static_cast<double>(st_.rec_samples) : 1.0;
@@ -620,7 +624,7 @@ nlohmann::json run_plate(const drum::Scene& s, drum::StagedDirectory& out, int t
   j["energy_J"] = l.size() ? l.energy_J[0] : 0.0;
   j["hertz"] = {{"peak_force_N", f_hertz}, {"contact_duration_s", t_hertz}, {"effective_modulus_pa", e_star}};
   j["steps_per_contact"] = t_hertz / s.time.dt_s;
-  j["phases"] = nlohmann::json::array({{{"name", "impact"}, {"steps", steps}, {"wall_s", wall}, {"particle_steps_per_s", j["particle_steps_per_s"]}}});
+  j["phases"] = nlohmann::json::array({{{"name", "impact"}, {"steps", steps}, {"wall_s", wall}, {"simulated_s", engine.time_s()}, {"particle_steps_per_s", j["particle_steps_per_s"]}}});
   j["scene"] = drum::scene_to_json(s);
   acoustics::write_impacts_csv(out.path() / "impacts.csv", l);
   if (s.acoustics.enabled && !s.acoustics.sensors.empty()) {

@@ -103,6 +103,34 @@ TEST(Run, BedCoRotatesReachesSteadyStateDrawsPower) {
   fs::remove_all(out);
 }
 
+TEST(Run, SummaryTotalsAreTheSumsOfThePhasesFillIncluded) {
+  const Scene s = parse_scene(small_drum(0.35, "rpm = 30\nramp_s = 0.02\n", "steady = \"fixed\"\nsteady_s = 0.05\nrecord_s = 0.02\n"), "totals.toml");
+  const fs::path out = fresh_dir("totals");
+  const auto j = millsound::run(s, opts(out, 2));
+  const double dt = j["dt_s"].get<double>(), particles = j["particles"].get<double>();
+  ASSERT_EQ(j["phases"].size(), 4u);
+  EXPECT_EQ(j["phases"][0]["name"], "fill");
+  EXPECT_GT(j["phases"][0]["steps"].get<std::uint64_t>(), 0u);
+  std::uint64_t steps = 0;
+  double wall = 0.0;
+  for (const auto& ph : j["phases"]) {
+    steps += ph["steps"].get<std::uint64_t>();
+    wall += ph["wall_s"].get<double>();
+    EXPECT_DOUBLE_EQ(ph["simulated_s"].get<double>(), ph["steps"].get<double>() * dt) << ph["name"];
+  }
+  EXPECT_EQ(j["steps"].get<std::uint64_t>(), steps);
+  EXPECT_DOUBLE_EQ(j["wall_s"].get<double>(), wall);
+  EXPECT_DOUBLE_EQ(j["simulated_s"].get<double>(), static_cast<double>(steps) * dt);
+  EXPECT_DOUBLE_EQ(j["particle_steps_per_s"].get<double>(), static_cast<double>(steps) * particles / wall);
+  // settle 0.2 s + rotate 0.05 s + record 0.02 s after the fill; impacts.csv's clock starts when the fill ends
+  EXPECT_EQ(j["phases"][1]["steps"].get<std::uint64_t>() + j["phases"][2]["steps"].get<std::uint64_t>() +
+                j["phases"][3]["steps"].get<std::uint64_t>(),
+            static_cast<std::uint64_t>(std::llround(0.2 / dt) + std::llround(0.05 / dt) + std::llround(0.02 / dt)));
+  EXPECT_NEAR(j["fill_end_s"].get<double>() + j["record_start_s"].get<double>() + j["record_s"].get<double>(),
+              j["simulated_s"].get<double>(), 1e-9);
+  fs::remove_all(out);
+}
+
 TEST(Run, ResumeGivesIdenticalImpacts) {
   const Scene s = parse_scene("[particles]\nyoungs_modulus_pa = 1.5e8\n[drum]\ndiameter_m = 0.25\nfill_level = 0.35\nramp_s = 0.05\n"
                               "[time]\nsettle_s = 0.1\nsteady = \"fixed\"\nsteady_s = 0.15\nrecord_s = 0.1\n"
