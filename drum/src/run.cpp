@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <optional>
 #include <sstream>
@@ -103,6 +104,63 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// ---- checkpoint files: engine.bin, state.json, scene.toml, then manifest.json (sizes and checksums) ----
+
+const char* const kCheckpointFiles[] = {"engine.bin", "state.json", "scene.toml"};
+
+/// FNV-1a 64-bit hash: detects a damaged checkpoint file (not a cryptographic guarantee).
+std::string fnv1a64_hex(std::string_view data) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : data) h = (h ^ c) * 0x100000001b3ull;
+  char buf[19];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+std::string read_binary(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw drum::SceneError(file.string() + ": checkpoint file missing or unreadable; the checkpoint is incomplete, start the run afresh");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// The checkpoint's files, verified against manifest.json (present, sizes, checksums); throws SceneError
+/// naming the file and what is wrong.
+std::map<std::string, std::string> read_checkpoint(const std::filesystem::path& ck) {
+  const std::filesystem::path mf = ck / "manifest.json";
+  if (!std::filesystem::exists(mf))
+    throw drum::SceneError(mf.string() + ": missing; the checkpoint is incomplete (interrupted while it was written?) or was "
+                           "written by an older millsound; start the run afresh");
+  nlohmann::json manifest;
+  try {
+    manifest = nlohmann::json::parse(read_binary(mf));
+  } catch (const nlohmann::json::exception& e) {
+    throw drum::SceneError(mf.string() + ": damaged, not valid JSON (" + e.what() + "); start the run afresh");
+  }
+  std::map<std::string, std::string> files;
+  for (const char* name : kCheckpointFiles) {
+    const std::filesystem::path f = ck / name;
+    std::uint64_t bytes = 0;
+    std::string hash;
+    try {
+      bytes = manifest.at("files").at(name).at("bytes").get<std::uint64_t>();
+      hash = manifest.at("files").at(name).at("fnv1a64").get<std::string>();
+    } catch (const nlohmann::json::exception& e) {
+      throw drum::SceneError(mf.string() + ": damaged, no valid entry for " + name + " (" + e.what() + "); start the run afresh");
+    }
+    std::string data = read_binary(f);
+    if (data.size() != bytes)
+      throw drum::SceneError(f.string() + ": " + (data.size() < bytes ? "truncated" : "damaged") + ": " + std::to_string(data.size()) +
+                             " bytes, the checkpoint manifest says " + std::to_string(bytes) + "; start the run afresh");
+    if (fnv1a64_hex(data) != hash)
+      throw drum::SceneError(f.string() + ": damaged: its checksum (FNV-1a " + fnv1a64_hex(data) + ") differs from the manifest's (" +
+                             hash + "); start the run afresh");
+    files[name] = std::move(data);
+  }
+  return files;
+}
 
 enum Phase : int { kSettle = 0, kRotate = 1, kRecord = 2, kDone = 3 };
 const char* const kPhaseNames[] = {"settle", "rotate", "record", "done"};
@@ -218,26 +276,46 @@ class Driver {
     return drive(out);
   }
 
-  nlohmann::json run_resumed(drum::StagedDirectory& out, const std::filesystem::path& ckpt) {
+  /// Continues from a checkpoint verified by read_checkpoint (files = its contents).
+  nlohmann::json run_resumed(drum::StagedDirectory& out, const std::filesystem::path& ckpt,
+                             const std::map<std::string, std::string>& files) {
     resumed_ = true;
-    nlohmann::json j = nlohmann::json::parse(std::ifstream(ckpt / "state.json"));
-    st_.from_json(j);
-    const bool events = st_.phase == kRecord && s_.impacts.enabled;
+    const std::string state_file = (ckpt / "state.json").string(), engine_file = (ckpt / "engine.bin").string();
+    nlohmann::json j;
+    bool events = false;
+    try {
+      j = nlohmann::json::parse(files.at("state.json"));
+      st_.from_json(j);
+      if (st_.phase < kSettle || st_.phase > kRecord) throw std::out_of_range("phase " + std::to_string(st_.phase) + " is not 0..2");
+      events = st_.phase == kRecord && s_.impacts.enabled;
+      if (j.contains("wall_events") && j.at("wall_events").get<bool>() != events)
+        throw std::out_of_range(std::string("wall_events is ") + (events ? "false" : "true") + " in the " + kPhaseNames[st_.phase] + " phase");
+      if (events) {
+        recorder_.emplace(s_.impacts.min_normal_velocity_mps, s_.drum.length_m);
+        recorder_->load(j.at("recorder"));
+      }
+    } catch (const std::exception& e) {
+      throw drum::SceneError(state_file + ": damaged or inconsistent driver state (" + e.what() + "); start the run afresh");
+    }
     engine_.emplace(drum::engine_config(s_, false));
-    std::ifstream in(ckpt / "engine.bin", std::ios::binary);
-    if (!in) throw std::runtime_error((ckpt / "engine.bin").string() + ": cannot open the checkpoint's engine state");
-    engine_->load(in);  // restores the checkpoint's event setting
+    std::istringstream in(files.at("engine.bin"));
+    try {
+      engine_->load(in);  // restores the checkpoint's event setting
+    } catch (const std::exception& e) {
+      throw drum::SceneError(engine_file + ": damaged engine state (" + e.what() + "); start the run afresh");
+    }
+    if (in.peek() != std::char_traits<char>::eof())
+      throw drum::SceneError(engine_file + ": damaged engine state (" + std::to_string(files.at("engine.bin").size() - static_cast<std::size_t>(in.tellg())) +
+                             " bytes after its end); start the run afresh");
     if (!j.contains("wall_events"))
       engine_->set_record_wall_events(events);  // written before checkpoints said so (events on throughout): physics unchanged
-    else if (engine_->record_wall_events() != events || j.at("wall_events").get<bool>() != events)
-      throw std::runtime_error((ckpt / "engine.bin").string() + ": wall-event recording is " +
-                               (engine_->record_wall_events() ? "on" : "off") + " in the engine state but the run is in the " +
-                               kPhaseNames[st_.phase] + " phase (events " + (events ? "on" : "off") +
-                               " expected); the checkpoint is inconsistent, start the run afresh");
-    if (events) {
-      recorder_.emplace(s_.impacts.min_normal_velocity_mps, s_.drum.length_m);
-      recorder_->load(j.at("recorder"));
-    }
+    else if (engine_->record_wall_events() != events)
+      throw drum::SceneError(engine_file + ": wall-event recording is " + (engine_->record_wall_events() ? "on" : "off") +
+                             " in the engine state but the run is in the " + kPhaseNames[st_.phase] + " phase (events " +
+                             (events ? "on" : "off") + " expected); the checkpoint is inconsistent, start the run afresh");
+    if (engine_->particles().size() != static_cast<std::size_t>(st_.particles))
+      throw drum::SceneError(engine_file + ": holds " + std::to_string(engine_->particles().size()) + " particles, " + state_file +
+                             " says " + std::to_string(st_.particles) + "; the checkpoint is inconsistent, start the run afresh");
     const auto snaps = ckpt.parent_path() / "snapshots";
     if (std::filesystem::exists(snaps)) std::filesystem::copy(snaps, out.path() / "snapshots", std::filesystem::copy_options::recursive);
     return drive(out);
@@ -360,16 +438,23 @@ class Driver {
   void checkpoint(drum::StagedDirectory& out) {
     const auto ck = out.path() / "checkpoint";
     std::filesystem::create_directories(ck);
+    std::map<std::string, std::string> files;
     {
-      std::ofstream bin(ck / "engine.bin", std::ios::binary);
+      std::ostringstream bin(std::ios::binary);
       engine_->save(bin);
-      if (!bin) throw std::runtime_error((ck / "engine.bin").string() + ": writing the checkpoint failed (disk full?)");
+      files["engine.bin"] = bin.str();
     }
     nlohmann::json j = st_.to_json();
     j["wall_events"] = engine_->record_wall_events();  // engine.bin says so too; cross-checked on resume
     if (recorder_) recorder_->save(j["recorder"]);
-    drum::write_text_file(ck / "state.json", j.dump());
-    drum::write_text_file(ck / "scene.toml", drum::scene_to_toml(s_));
+    files["state.json"] = j.dump();
+    files["scene.toml"] = drum::scene_to_toml(s_);
+    nlohmann::json manifest;
+    for (const auto& [name, data] : files) {
+      drum::write_text_file(ck / name, data);
+      manifest["files"][name] = {{"bytes", data.size()}, {"fnv1a64", fnv1a64_hex(data)}};
+    }
+    drum::write_text_file(ck / "manifest.json", manifest.dump(1) + "\n");  // last: a checkpoint without it is incomplete
     out.commit();
     throw Interrupted(out.target(), engine_->time_s());
   }
@@ -657,16 +742,17 @@ nlohmann::json run(const drum::Scene& scene, const RunOptions& options) {
 
 nlohmann::json resume(const RunOptions& options) {
   const std::filesystem::path ck = options.out_dir / "checkpoint";
-  if (!std::filesystem::exists(ck / "state.json"))
-    throw drum::SceneError(options.out_dir.string() + ": no checkpoint here (expected " + (ck / "state.json").string() +
+  if (!std::filesystem::is_directory(ck))
+    throw drum::SceneError(options.out_dir.string() + ": no checkpoint here (expected the directory " + ck.string() +
                            "); --resume takes the output directory of an interrupted run");
+  const std::map<std::string, std::string> files = read_checkpoint(ck);  // verified before anything is written
   const drum::Scene scene = drum::load_scene(ck / "scene.toml");
   const int threads = thread_count(options.threads);
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   drum::StagedDirectory out(options.out_dir, /*allow_existing=*/true);
   Driver d(scene, options);
   d.threads_ = threads;
-  return d.run_resumed(out, ck);
+  return d.run_resumed(out, ck, files);
 }
 
 }  // namespace millsound
