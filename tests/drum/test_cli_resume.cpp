@@ -161,3 +161,58 @@ TEST(CliResume, DamagedOrTruncatedCheckpointIsRefusedNamingTheFile) {
   EXPECT_FALSE(fs::exists(out / "checkpoint"));
   fs::remove_all(out);
 }
+
+TEST(CliResume, SigintWritesACheckpointAndResumeGivesTheIdenticalImpacts) {
+  const fs::path scene = scene_file();
+  const fs::path whole = scratch() / "whole", cut = scratch() / "cut";
+  fs::remove_all(whole);
+  fs::remove_all(cut);
+  {
+    const auto [code, err] = cli("run " + scene.string() + " --out " + whole.string() + " --quiet --threads 2");
+    ASSERT_EQ(code, 0) << err;
+  }
+  // the interrupted run: a child process, SIGINT once its first snapshot shows that it is stepping
+  const std::string cli_path = MILLSOUND_CLI, log = (scratch() / "cut.log").string();
+  std::vector<std::string> args = {cli_path, "run", scene.string(), "--out", cut.string(), "--quiet", "--threads", "2"};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, cli_path.c_str(), &fa, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  bool stepping = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!stepping && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    for (const auto& e : fs::directory_iterator(scratch()))
+      if (e.path().filename().string().rfind(".cut.partial-", 0) == 0 && fs::exists(e.path() / "snapshots") &&
+          !fs::is_empty(e.path() / "snapshots"))
+        stepping = true;
+  }
+  ASSERT_TRUE(stepping) << "no snapshot within 20 s";
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 4) << read(log);  // README: 4 = interrupted (resumable)
+  EXPECT_NE(read(log).find("millsound run --resume " + cut.string()), std::string::npos) << read(log);
+  EXPECT_TRUE(fs::exists(cut / "checkpoint" / "manifest.json"));
+  for (const char* f : {"summary.json", "impacts.csv", "monitors.csv", "final.vtp", "spectrum.csv"}) EXPECT_FALSE(fs::exists(cut / f)) << f;
+  EXPECT_FALSE(hidden_leftovers(cut));
+  {
+    const auto [code, err] = cli("run --resume " + cut.string() + " --quiet --threads 1");
+    ASSERT_EQ(code, 0) << err;
+  }
+  const std::string a = read(whole / "impacts.csv"), b = read(cut / "impacts.csv");
+  EXPECT_GT(a.size(), 200u);
+  EXPECT_TRUE(a == b) << "impacts.csv differs after resume";
+  EXPECT_TRUE(read(whole / "monitors.csv") == read(cut / "monitors.csv"));
+  EXPECT_FALSE(fs::exists(cut / "checkpoint"));
+  EXPECT_FALSE(hidden_leftovers(cut));
+  fs::remove_all(whole);
+  fs::remove_all(cut);
+}
