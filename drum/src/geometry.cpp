@@ -64,7 +64,13 @@ kernels::EngineConfig engine_config(const Scene& s, bool record_events) {
   return c;
 }
 
-std::vector<kernels::ParticleInit> fill_sites(const Scene& s, std::int64_t count) {
+namespace {
+struct Site {
+  double y, x, z;
+};
+
+/// Every lattice site inside the shell, lowest first (ties: x, then z) — a bed growing from the drum bottom.
+std::vector<Site> lattice_sites(const Scene& s) {
   const double d = max_diameter(s);
   const double radius = 0.5 * s.drum.diameter_m;
   const double spacing = 1.03 * d;  // in-plane lattice spacing (anchor)
@@ -74,9 +80,6 @@ std::vector<kernels::ParticleInit> fill_sites(const Scene& s, std::int64_t count
   // sites must keep the ball inside the shell, clear of lifter bars (their tops reach R − height)
   const double r_max = radius - 0.6 * d - (s.drum.lifters.count > 0 ? s.drum.lifters.height_m : 0.0);
   const int m = static_cast<int>(radius / spacing) + 2;
-  struct Site {
-    double y, x, z;
-  };
   std::vector<Site> sites;
   for (int k = 0; k < layers; ++k) {
     const double z = (k + 0.5) * dz;
@@ -87,18 +90,32 @@ std::vector<kernels::ParticleInit> fill_sites(const Scene& s, std::int64_t count
         if (std::hypot(x, y) <= r_max) sites.push_back({y, x, z});
       }
   }
-  // lowest sites first (ties: x, then z) — a bed growing from the drum bottom
   std::sort(sites.begin(), sites.end(), [](const Site& a, const Site& b) {
     if (a.y != b.y) return a.y < b.y;
     if (a.x != b.x) return a.x < b.x;
     return a.z < b.z;
   });
+  return sites;
+}
+}  // namespace
+
+std::int64_t fill_site_count(const Scene& s) { return static_cast<std::int64_t>(lattice_sites(s).size()); }
+
+std::vector<kernels::ParticleInit> fill_sites(const Scene& s, std::int64_t count) {
+  const double d = max_diameter(s);
+  const std::vector<Site> sites = lattice_sites(s);
   if (static_cast<std::int64_t>(sites.size()) < count)
     throw SceneError("drum.fill_level: " + std::to_string(count) + " balls do not fit the filling lattice (" +
                      std::to_string(sites.size()) + " sites inside the shell); lower drum.fill_level or enlarge the drum");
   std::mt19937_64 rng(s.seed);
-  // jitter in [−0.008, 0.008] d per axis: the lattice gap 0.03 d leaves every pair at least 0.007 d apart
-  auto jitter = [&] { return (static_cast<double>(rng() >> 11) * 0x1.0p-53 * 2.0 - 1.0) * 0.008 * d; };
+  // jitter in [−0.008, 0.008] d in x and y: the lattice gap 0.03 d leaves every pair of a layer at least
+  // 0.007 d apart. Axially [−0.1, 0.1] d: balls of neighbouring layers (offset by half a cell in x and y,
+  // ≥ 0.705 d apart in-plane) stay ≥ √(0.705² + 0.8²) d = 1.066 d apart. Without it every ball sits exactly
+  // on its layer plane z = (k + ½)·dz with dz ≥ d: no contact between layers has an axial component, so the
+  // bed would stay four decoupled 2D disc packings for the whole run (measured: v_z = 0 to the last bit).
+  auto uniform = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53 * 2.0 - 1.0; };
+  auto jitter = [&] { return uniform() * 0.008 * d; };
+  auto axial_jitter = [&] { return uniform() * 0.1 * d; };
   std::vector<double> radii(static_cast<std::size_t>(count), 0.0);
   const auto& sd = s.particles.size_distribution;
   if (!sd.diameters_m.empty()) {
@@ -115,7 +132,7 @@ std::vector<kernels::ParticleInit> fill_sites(const Scene& s, std::int64_t count
   }
   std::vector<kernels::ParticleInit> out(static_cast<std::size_t>(count));
   for (std::size_t i = 0; i < out.size(); ++i) {
-    out[i].position_m = {sites[i].x + jitter(), sites[i].y + jitter(), sites[i].z};
+    out[i].position_m = {sites[i].x + jitter(), sites[i].y + jitter(), sites[i].z + axial_jitter()};
     out[i].radius_m = radii[i];
   }
   return out;

@@ -172,7 +172,9 @@ struct DriverState {
   double phase_wall_s[3] = {0.0, 0.0, 0.0};
   double fill_wall_s = 0.0;
   std::uint64_t fill_steps = 0;            // steps of the frictionless compaction (its own engine)
-  double fill_level_compacted = 0.0;       // FL measured at the end of the compaction
+  double fill_level_compacted = 0.0;       // FL measured at the end of the compaction (after the surplus is removed)
+  double fill_solid_fraction_compacted = 0.0;  // interior solid fraction of the compacted bed, sets the count
+  std::int64_t particles_inserted = 0;     // the surplus inserted before the count is known
   double fill_solid_fraction = 0.0;        // bulk solid fraction of the settled bed's interior
   double fill_level_envelope = 0.0;        // area under the settled bed's ball-top profile / πR²
   std::int64_t particles = 0;
@@ -202,6 +204,8 @@ struct DriverState {
     j["fill_wall_s"] = fill_wall_s;
     j["fill_steps"] = fill_steps;
     j["fill_level_compacted"] = fill_level_compacted;
+    j["fill_solid_fraction_compacted"] = fill_solid_fraction_compacted;
+    j["particles_inserted"] = particles_inserted;
     j["fill_solid_fraction"] = fill_solid_fraction;
     j["fill_level_envelope"] = fill_level_envelope;
     j["particles"] = particles;
@@ -223,6 +227,8 @@ struct DriverState {
     fill_wall_s = j.at("fill_wall_s");
     fill_steps = j.at("fill_steps");
     fill_level_compacted = j.at("fill_level_compacted");
+    fill_solid_fraction_compacted = j.at("fill_solid_fraction_compacted");
+    particles_inserted = j.at("particles_inserted");
     fill_solid_fraction = j.at("fill_solid_fraction");
     fill_level_envelope = j.at("fill_level_envelope");
     particles = j.at("particles");
@@ -268,10 +274,14 @@ class Driver {
 
   nlohmann::json run_fresh(drum::StagedDirectory& out) {
     const auto t0 = Clock::now();
-    const std::int64_t n = drum::fill_particle_count(s_);
-    const auto settled = compact_bed(drum::fill_sites(s_, n));
+    // a surplus at φ = kInsertSolidFraction (at least the nominal count, at most what the lattice holds) ...
+    const std::int64_t nominal = drum::fill_particle_count(s_);
+    const std::int64_t n = std::max(nominal, std::min(drum::fill_particle_count(s_, drum::kInsertSolidFraction), drum::fill_site_count(s_)));
+    st_.particles_inserted = n;
+    // ... packed, measured, and cut down to the requested FL at the packing it reached
+    const auto settled = compact_bed(drum::fill_sites(s_, n), nominal);
     engine_.emplace(drum::engine_config(s_, false), settled);  // events only in the recording window
-    st_.particles = n;
+    st_.particles = static_cast<std::int64_t>(settled.size());
     st_.fill_wall_s = seconds_since(t0);
     return drive(out);
   }
@@ -322,13 +332,15 @@ class Driver {
   }
 
  private:
-  /// The fill phase: the lattice sites settle under gravity with frictionless (μ = μ_r = 0), strongly damped
-  /// (e = 0.3) contacts, so the bed compacts to a dense random packing instead of the loose (solid fraction
-  /// ~0.5) bed that μ = 0.3 freezes in; the fill count assumes 0.6. Stops once the mean kinetic energy per
-  /// ball is below kRestFraction·m g d (after at least kMinFillS), at most kMaxFillS. Returns the settled
-  /// positions at rest, in id order; the production engine (the scene's materials and variant) starts from
-  /// them — no tangential history to carry over at rest.
-  std::vector<kernels::ParticleInit> compact_bed(const std::vector<kernels::ParticleInit>& sites) {
+  /// The fill phase. The lattice sites (a surplus of balls) settle under gravity with the scene's contacts but
+  /// strongly damped (e = 0.3), until the mean kinetic energy per ball is below kRestFraction·m g d (after at
+  /// least kMinFillS, at most kMaxFillS): a poured frictional bed. Then the bed is measured (measure_fill: the
+  /// solid fraction φ_c of its interior) and the balls above the requested FL are removed from the top — the
+  /// highest first, until the remaining solid volume is FL·π(D/2)²·L·φ_c (paper: FL = the cross-section the bed
+  /// occupies, voids included) — so the bed fills the requested FL at the packing it actually reached. If the
+  /// bed is too small to measure φ_c, the nominal count (φ = 0.6) stays. Returns the remaining balls at rest, in
+  /// id order; the production engine (the scene's materials and variant) starts from them.
+  std::vector<kernels::ParticleInit> compact_bed(const std::vector<kernels::ParticleInit>& sites, std::int64_t nominal) {
     constexpr double kMinFillS = 0.05;      // s: balls at the lattice's 0.03 d gaps start at rest (KE = 0)
     constexpr double kMaxFillS = 1.0;       // s: cap; ~4 free falls across a 0.6 m drum, √(2D/g) = 0.35 s
     constexpr double kRestFraction = 1e-4;  // ½ m v² < 1e-4 m g d: v < √(2e-4 g d) = 5 mm/s for d = 12.7 mm
@@ -338,11 +350,6 @@ class Driver {
       m->restitution = 0.3;
       m->normal_damping_coefficient.reset();
     }
-    // ball–ball contacts frictionless, so the bed compacts; the shell keeps the scene's friction, since a
-    // frictionless bed rocks in the circular shell like a pendulum and never comes to rest (measured: KE
-    // still above the threshold after 1 s)
-    c.particle_material.friction = 0.0;
-    c.particle_material.rolling_friction = 0.0;
     kernels::Engine fill(c, sites);
     const double mass = kernels::sphere_mass(0.5 * s_.particles.diameter_m, s_.particles.density_kg_m3);
     const double ke_rest = kRestFraction * mass * 9.81 * s_.particles.diameter_m * static_cast<double>(sites.size());
@@ -358,13 +365,66 @@ class Driver {
     }
     st_.fill_steps = fill.step_count();
     const kernels::ParticleView p = fill.particles();
-    st_.fill_level_compacted = drum::measure_fill(p, 0.5 * s_.drum.diameter_m, s_.drum.length_m).fill_level;
-    std::vector<kernels::ParticleInit> out(sites.size());
-    for (std::size_t k = 0; k < out.size(); ++k) {
-      const kernels::ParticleIndex i = fill.index_of(static_cast<kernels::ParticleId>(k));
-      out[k].position_m = p.position(i);
-      out[k].radius_m = sites[k].radius_m;
+    const double radius = 0.5 * s_.drum.diameter_m;
+    const double phi = drum::measure_fill(p, radius, s_.drum.length_m).bulk_solid_fraction;
+    st_.fill_solid_fraction_compacted = phi;
+    // keep the lowest balls (by ball top y + r; ties by id) up to the target solid volume
+    std::vector<kernels::ParticleId> order(sites.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<kernels::ParticleId>(k);
+    auto top = [&](kernels::ParticleId id) {
+      const kernels::ParticleIndex i = fill.index_of(id);
+      return p.y[i] + p.radius(i);
+    };
+    std::stable_sort(order.begin(), order.end(), [&](kernels::ParticleId a, kernels::ParticleId b) { return top(a) < top(b); });
+    auto count_for = [&](double solid_fraction) {
+      const double target = s_.drum.fill_level * std::numbers::pi * radius * radius * s_.drum.length_m * solid_fraction;  // m³ of balls
+      double volume = 0.0;
+      std::size_t n = 0;
+      for (; n < order.size(); ++n) {
+        const double r = p.radius(fill.index_of(order[n]));
+        const double v = 4.0 / 3.0 * std::numbers::pi * r * r * r;
+        if (volume + 0.5 * v > target) break;  // the ball whose inclusion comes closer to the target is kept
+        volume += v;
+      }
+      return n;
+    };
+    // the interior of the cut bed lies deeper than that of the whole surplus (and soft balls pack denser under
+    // load), so φ_c is measured again on the balls kept, to a fixed point (2–3 rounds)
+    std::vector<double> kx, ky, kr;
+    std::vector<kernels::ParticleId> kid;
+    auto solid_fraction_of_first = [&](std::size_t n) {
+      kx.clear(), ky.clear(), kr.clear(), kid.clear();
+      for (std::size_t k = 0; k < n; ++k) {
+        const kernels::ParticleIndex i = fill.index_of(order[k]);
+        kx.push_back(p.x[i]), ky.push_back(p.y[i]), kr.push_back(p.radius(i)), kid.push_back(order[k]);
+      }
+      kernels::ParticleView v;
+      v.x = kx, v.y = ky, v.z = kx, v.id = kid, v.radius_array = kr;
+      return drum::measure_fill(v, radius, s_.drum.length_m).bulk_solid_fraction;
+    };
+    std::size_t keep = std::min(order.size(), static_cast<std::size_t>(nominal));
+    if (phi > 0.0) {
+      keep = count_for(phi);
+      for (int round = 0; round < 5; ++round) {
+        const double phi_kept = solid_fraction_of_first(keep);
+        if (!(phi_kept > 0.0)) break;
+        st_.fill_solid_fraction_compacted = phi_kept;
+        const std::size_t next = count_for(phi_kept);
+        if (next == keep) break;
+        keep = next;
+      }
     }
+    std::vector<kernels::ParticleId> kept(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(keep));
+    std::sort(kept.begin(), kept.end());
+    std::vector<kernels::ParticleInit> out(kept.size());
+    for (std::size_t k = 0; k < out.size(); ++k) {
+      const kernels::ParticleIndex i = fill.index_of(kept[k]);
+      out[k].position_m = p.position(i);
+      out[k].radius_m = sites[kept[k]].radius_m;
+    }
+    std::vector<kernels::ParticleId> removed(order.begin() + static_cast<std::ptrdiff_t>(keep), order.end());
+    fill.remove_particles(removed);
+    st_.fill_level_compacted = drum::measure_fill(fill.particles(), radius, s_.drum.length_m).fill_level;
     return out;
   }
 
@@ -566,6 +626,9 @@ class Driver {
     j["fill_level"] = st_.fill_level;
     j["fill_level_requested"] = s_.drum.fill_level;
     j["fill_level_compacted"] = st_.fill_level_compacted;
+    j["fill_solid_fraction_compacted"] = st_.fill_solid_fraction_compacted;
+    j["particles_inserted"] = st_.particles_inserted;
+    j["particles_nominal"] = drum::fill_particle_count(s_);
     j["fill_solid_fraction"] = st_.fill_solid_fraction;
     j["fill_level_envelope"] = st_.fill_level_envelope;
     j["rpm"] = s_.drum.rpm;

@@ -623,9 +623,11 @@ std::vector<double> number_fractions(const SizeDistribution& sd) {
   return n;
 }
 
-std::int64_t fill_particle_count(const Scene& s) {
+std::int64_t fill_particle_count(const Scene& s) { return fill_particle_count(s, kBedSolidFraction); }
+
+std::int64_t fill_particle_count(const Scene& s, double solid_fraction) {
   const double radius = 0.5 * s.drum.diameter_m;
-  const double bed_solid_volume = s.drum.fill_level * std::numbers::pi * radius * radius * s.drum.length_m * kBedSolidFraction;
+  const double bed_solid_volume = s.drum.fill_level * std::numbers::pi * radius * radius * s.drum.length_m * solid_fraction;
   const auto& sd = s.particles.size_distribution;
   double mean_volume = std::numbers::pi * std::pow(s.particles.diameter_m, 3) / 6.0;
   if (!sd.diameters_m.empty()) {
@@ -754,18 +756,22 @@ std::string scene_keys_markdown() {
         "strings). Unknown keys, wrong types and values outside the allowed range are errors that name the key,\n"
         "the file:line:column (or the `--set`), and the allowed range.\n\n"
         "**Filling level.** FL is the fraction of the drum cross-section π(D/2)² occupied by the bed, voids included.\n"
-        "The filling inserts N = FL·π(D/2)²·L·0.6/(πd³/6) balls (solid fraction 0.6, as the LIGGGHTS anchor; for a\n"
-        "size distribution the mean ball volume replaces πd³/6) on a loose lattice and compacts them: they settle under\n"
-        "gravity with frictionless (μ = μ_r = 0) ball–ball contacts, strongly damped (e = 0.3), the shell keeping its\n"
-        "friction (a frictionless bed rocks in the shell without end), until the mean kinetic energy per ball is below\n"
-        "1e-4·m g d (0.05–1 s); then the scene's own materials take over at rest for `time.settle_s`. With μ = 0.3\n"
-        "from the start the bed freezes loose (interior solid fraction ≈ 0.555, measured); compacted it is 0.57–0.59.\n"
-        "The achieved FL (summary.json `fill_level`) is measured on the settled bed by volume balance, the definition\n"
-        "behind the count: FL = ΣV_i/(φ·π(D/2)²·L), where φ (`fill_solid_fraction`) is the solid fraction of the bed's\n"
-        "interior (ball centres more than 2d inside the shell and more than 2d below the ball-top profile), so a bed\n"
-        "packed at φ = 0.6 reads exactly the requested FL. `fill_level_envelope` is the area under the ball-top\n"
+        "It is measured by volume balance: FL = ΣV_i/(φ·π(D/2)²·L), where φ (summary.json `fill_solid_fraction`) is\n"
+        "the solid fraction of the bed's interior (ball centres more than 2d inside the shell and more than 2d below\n"
+        "the ball-top profile), so the wall layer's and the rough surface's extra voids do not count.\n"
+        "The filling inserts a surplus (φ = 0.68, at most what its lattice holds) on a loose lattice — jittered\n"
+        "±0.1 d along the axis, so the layers interlock into a 3D packing — and lets it settle under gravity with\n"
+        "the scene's contacts, strongly damped (e = 0.3), until the mean kinetic energy per ball is below\n"
+        "1e-4·m g d (0.05–1 s). It then measures the packed bed's interior solid fraction φ_c\n"
+        "(`fill_solid_fraction_compacted`) and removes the highest balls until N = FL·π(D/2)²·L·φ_c/(πd³/6) remain\n"
+        "(for a size distribution: until their volume is FL·π(D/2)²·L·φ_c), measuring φ_c again on the balls kept\n"
+        "(2–3 rounds); the scene's own materials then take over at rest for `time.settle_s`, and `fill_level` is\n"
+        "measured at the end of the settling (measured 0.998–1.006 × the request at FL 0.35 and 0.5). φ_c is\n"
+        "0.61–0.62 for Table 2 balls (quick.toml), 0.64–0.65 for balls softened to E = 1.5e8 Pa; the nominal count at\n"
+        "φ = 0.6 (`particles_nominal`, the LIGGGHTS anchor's: 3150 balls at FL 0.35, 4500 at FL 0.5 in the paper drum)\n"
+        "is kept only when the bed is too small to measure φ_c. `fill_level_envelope` is the area under the ball-top\n"
         "profile (bins of width d along x, from the shell to the highest y + r) / π(D/2)²: an upper bound that also\n"
-        "counts the rough surface's and the wall layer's extra voids (measured 11–15% above FL for D/d = 20).\n\n"
+        "counts the rough surface's and the wall layer's extra voids (measured 8–17% above FL).\n\n"
         "**Impacts.** An impact is the onset of a new particle–wall contact. Every onset is written to impacts.csv; it\n"
         "is `counted` when its normal approach speed v_n ≥ `impacts.min_normal_velocity_mps`. A ball resting or\n"
         "rolling on the wall keeps its contact and makes no onset; its micro re-contacts have v_n far below the\n"

@@ -49,27 +49,50 @@ millsound::RunOptions opts(const fs::path& out, int threads, std::uint64_t check
 
 }  // namespace
 
+/// z of every ball in a VTK snapshot written by write_vtp.
+std::vector<double> snapshot_z(const fs::path& vtp) {
+  const std::string t = read(vtp);
+  const std::string tag = "NumberOfComponents=\"3\" format=\"ascii\">";
+  const std::size_t at = t.find(tag) + tag.size();
+  std::istringstream in(t.substr(at, t.find("</DataArray>", at) - at));
+  std::vector<double> z;
+  double x, y, zz;
+  while (in >> x >> y >> zz) z.push_back(zz);
+  return z;
+}
+
 TEST(Run, FillLevelAndCount) {
   for (double fl : {0.35, 0.5}) {
     const Scene s = parse_scene(small_drum(fl, "", "record_s = 0\nsteady = \"fixed\"\nsteady_s = 0\n", "[impacts]\nenabled = false\n"), "fill.toml");
     const fs::path out = fresh_dir("fill");
     const auto j = millsound::run(s, opts(out, 2));
-    // N = FL·π(D/2)²·L·0.6/(πd³/6)
-    const double n = fl * std::numbers::pi * 0.125 * 0.125 * 4 * 0.0127 * 0.6 / (std::numbers::pi * std::pow(0.0127, 3) / 6);
-    EXPECT_EQ(j["particles"].get<long>(), std::lround(n));
-    // issue 3: the achieved FL within ±3% of the request. The frictionless compaction packs the bed's interior
-    // to φ = 0.588 / 0.585 (measured, FL 0.35 / 0.5; ≈ 0.59 / 0.56 estimated offline on the loose beds), so FL by volume
-    // balance reads 1.020 / 1.026 × the request (1.024 / 1.077 loose; the ball-top envelope read 1.19 before).
+    // SCENE_KEYS.md: a surplus is packed, φ_c measured, and N = FL·π(D/2)²·L·φ_c/(πd³/6) balls are kept
+    const double phi_c = j["fill_solid_fraction_compacted"].get<double>();
+    const double n = fl * std::numbers::pi * 0.125 * 0.125 * 4 * 0.0127 * phi_c / (std::numbers::pi * std::pow(0.0127, 3) / 6);
+    EXPECT_NEAR(j["particles"].get<double>(), n, 1.0);
+    EXPECT_GT(j["particles_inserted"].get<long>(), j["particles"].get<long>());
+    EXPECT_EQ(j["particles_nominal"].get<long>(), std::lround(n * 0.6 / phi_c));
+    // a poured μ = 0.3 bed of these softened balls (E = 1.5e8 Pa: overlaps ~1e-3 d under the bed's weight)
+    // packs its interior to φ = 0.64–0.66 (measured); stiff Table 2 balls 0.61–0.63 (quick.toml)
+    EXPECT_GT(phi_c, 0.58);
+    EXPECT_LT(phi_c, 0.68);
+    // issue 3: the achieved FL within ±3% of the request; measured 1.002 / 1.006 × the request (FL 0.35 / 0.5)
     const double achieved = j["fill_level"].get<double>();
-    std::printf("FL %.2f: achieved %.4f (ratio %.4f), bulk solid fraction %.4f, envelope %.4f, after compaction %.4f, fill steps %ld\n", fl,
-                achieved, achieved / fl, j["fill_solid_fraction"].get<double>(), j["fill_level_envelope"].get<double>(),
-                j["fill_level_compacted"].get<double>(), j["phases"][0]["steps"].get<long>());
+    std::printf("FL %.2f: achieved %.4f (ratio %.4f), solid fraction %.4f (compacted %.4f), envelope %.4f, after compaction %.4f, "
+                "%ld of %ld balls kept, fill steps %ld\n",
+                fl, achieved, achieved / fl, j["fill_solid_fraction"].get<double>(), phi_c, j["fill_level_envelope"].get<double>(),
+                j["fill_level_compacted"].get<double>(), j["particles"].get<long>(), j["particles_inserted"].get<long>(),
+                j["phases"][0]["steps"].get<long>());
     EXPECT_NEAR(achieved, fl, 0.03 * fl) << "FL " << fl;
-    // the count formula's 0.6 within 0.03: 3% of the volume balance is 0.018 in φ, and frictionless random
-    // packings in this thin (4 d) periodic drum reach 0.58–0.60 (random close packing 0.64 in bulk)
-    EXPECT_NEAR(j["fill_solid_fraction"].get<double>(), 0.6, 0.03) << "FL " << fl;
     // the ball-top envelope bounds the bed from above (its rough surface and wall layer add voids)
     EXPECT_GE(j["fill_level_envelope"].get<double>(), achieved);
+    // a 3D bed: the balls have left the lattice's axial layer planes z = (k + ½) d (they would never leave
+    // them without the fill's axial jitter: no contact between two layers would have an axial component)
+    std::size_t off_plane = 0;
+    const std::vector<double> z = snapshot_z(out / "final.vtp");
+    for (double q : z) off_plane += std::fabs(std::remainder(q / 0.0127 - 0.5, 1.0)) > 0.05;
+    ASSERT_EQ(z.size(), j["particles"].get<std::size_t>());
+    EXPECT_GT(off_plane, z.size() / 2);
     fs::remove_all(out);
   }
 }

@@ -168,10 +168,19 @@ std::string scene_keys_markdown();
 /// Number fractions of a size distribution (a mass basis converted at equal density), summing to 1.
 std::vector<double> number_fractions(const SizeDistribution& distribution);
 
-/// Particle count the filling uses: N = FL·π(D/2)²·L·φ/(πd³/6) with solid fraction φ = 0.6 (the anchor's).
+/// Nominal particle count N = FL·π(D/2)²·L·φ/(πd³/6) at solid fraction φ = 0.6 (the LIGGGHTS anchor's: 3150
+/// balls at FL 0.35, 4500 at FL 0.5 for the paper drum). A run fills the count at the bed's measured packing
+/// instead (SCENE_KEYS.md "Filling level"); for a size distribution the mean ball volume replaces πd³/6.
 std::int64_t fill_particle_count(const Scene& scene);
 
-/// Solid fraction of the random packed bed assumed by fill_particle_count (LIGGGHTS anchor: 0.6).
+/// Count at solid fraction φ (the formula above with φ in place of 0.6).
+std::int64_t fill_particle_count(const Scene& scene, double solid_fraction);
+
+/// Solid fraction of the nominal count (LIGGGHTS anchor: 0.6).
 inline constexpr double kBedSolidFraction = 0.6;
+
+/// Solid fraction of the surplus the filling inserts before it measures the packed bed and removes the balls
+/// above the requested FL: above every packing the fill reaches (measured 0.60–0.64 with μ = 0.3).
+inline constexpr double kInsertSolidFraction = 0.68;
 
 }  // namespace millsound::drum

@@ -19,10 +19,14 @@ kernels::EngineConfig engine_config(const Scene& scene, bool record_events);
 
 /// Initial positions for the filling: the lowest `count` sites of a loose lattice (spacing 1.03 d_max in x, y;
 /// axial layers ≥ d_max apart, alternate layers offset by half a cell, as the LIGGGHTS anchor) inside the
-/// shell (and clear of lifters), with a seeded jitter of ±0.008 d that keeps every pair apart. Sizes of a
-/// polydisperse scene are assigned to sites by a seeded shuffle of the class counts.
+/// shell (and clear of lifters), with a seeded jitter of ±0.008 d in x, y and ±0.1 d along the axis that keeps
+/// every pair apart (the axial jitter lets the layers interlock into a 3D packing). Sizes of a polydisperse
+/// scene are assigned to sites by a seeded shuffle of the class counts.
 /// Throws SceneError when the lattice cannot hold `count` balls (fill level too high for the drum).
 std::vector<kernels::ParticleInit> fill_sites(const Scene& scene, std::int64_t count);
+
+/// Number of sites of the filling lattice (the most balls fill_sites can place).
+std::int64_t fill_site_count(const Scene& scene);
 
 /// Area of the circular segment of a circle of radius R below the horizontal line y = h (centre at 0):
 /// R² acos(h/R) − h √(R² − h²).
