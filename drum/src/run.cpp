@@ -806,8 +806,8 @@ nlohmann::json run(const drum::Scene& scene, const RunOptions& options) {
 nlohmann::json resume(const RunOptions& options) {
   const std::filesystem::path ck = options.out_dir / "checkpoint";
   if (!std::filesystem::is_directory(ck))
-    throw drum::SceneError(options.out_dir.string() + ": no checkpoint here (expected the directory " + ck.string() +
-                           "); --resume takes the output directory of an interrupted run");
+    throw drum::SceneError(options.out_dir.string() + ": no checkpoint here (expected " + (ck / "state.json").string() +
+                           " with engine.bin, scene.toml and manifest.json beside it); --resume takes the output directory of an interrupted run");
   const std::map<std::string, std::string> files = read_checkpoint(ck);  // verified before anything is written
   const drum::Scene scene = drum::load_scene(ck / "scene.toml");
   const int threads = thread_count(options.threads);
