@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -237,6 +238,39 @@ double shell_layer_angular_velocity(const kernels::ParticleView& p, double drum_
     ++n;
   }
   return n ? sum / static_cast<double>(n) : 0.0;
+}
+
+double free_surface_angle(const kernels::ParticleView& p, double drum_radius_m) {
+  if (p.size() == 0) return 0.0;
+  double d = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) d = std::max(d, 2.0 * p.radius(static_cast<kernels::ParticleIndex>(i)));
+  const double w = 2.0 * d;
+  const int bins = static_cast<int>(std::ceil(2.0 * drum_radius_m / w));
+  std::vector<double> top(static_cast<std::size_t>(bins), -std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const auto k = static_cast<std::size_t>(std::clamp(static_cast<int>((p.x[i] + drum_radius_m) / w), 0, bins - 1));
+    top[k] = std::max(top[k], p.y[i] + p.radius(static_cast<kernels::ParticleIndex>(i)));
+  }
+  double sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;  // least-squares line through (bin centre, surface height)
+  int n = 0;
+  for (int k = 0; k < bins; ++k) {
+    const double x = -drum_radius_m + (k + 0.5) * w, y = top[static_cast<std::size_t>(k)];
+    if (!std::isfinite(y) || std::hypot(x, y) > drum_radius_m - 3.0 * d) continue;
+    sx += x, sy += y, sxx += x * x, sxy += x * y, ++n;
+  }
+  if (n < 3) return 0.0;
+  const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  return std::atan(slope);
+}
+
+double corotating_fraction(const kernels::ParticleView& p, double omega_rad_s) {
+  if (p.size() == 0 || omega_rad_s == 0.0) return 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double r2 = p.x[i] * p.x[i] + p.y[i] * p.y[i];
+    if (r2 > 0.0 && (p.x[i] * p.vy[i] - p.y[i] * p.vx[i]) / r2 > 0.5 * omega_rad_s) ++n;
+  }
+  return static_cast<double>(n) / static_cast<double>(p.size());
 }
 
 double froude_number(double omega, double radius, double g) { return omega * omega * radius / g; }

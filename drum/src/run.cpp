@@ -193,6 +193,7 @@ struct DriverState {
   double record_angle0_rad = 0.0;          // drum angle at t = 0 extrapolated from the recording start
   // recording-window means
   double rec_ke = 0.0, rec_torque = 0.0, rec_power = 0.0, rec_bed_omega = 0.0, rec_shell_omega = 0.0;
+  double rec_surface_angle = 0.0, rec_corotating = 0.0;  // free-surface angle (rad), co-rotating fraction
   std::uint64_t rec_samples = 0;
   std::vector<std::array<double, 7>> monitors;  // t, KE, torque, power, impacts, onsets, omega
 
@@ -216,7 +217,7 @@ struct DriverState {
     j["win_samples"] = win_samples;
     j["win_start_step"] = win_start_step;
     j["have_prev"] = have_prev;
-    j["rec"] = {rec_ke, rec_torque, rec_power, rec_bed_omega, rec_shell_omega};
+    j["rec"] = {rec_ke, rec_torque, rec_power, rec_bed_omega, rec_shell_omega, rec_surface_angle, rec_corotating};
     j["rec_samples"] = rec_samples;
     j["monitors"] = monitors;
     return j;
@@ -244,6 +245,7 @@ struct DriverState {
     have_prev = j.at("have_prev");
     const auto& r = j.at("rec");
     rec_ke = r.at(0), rec_torque = r.at(1), rec_power = r.at(2), rec_bed_omega = r.at(3), rec_shell_omega = r.at(4);
+    rec_surface_angle = r.at(5), rec_corotating = r.at(6);
     rec_samples = j.at("rec_samples");
     j.at("monitors").get_to(monitors);
   }
@@ -460,6 +462,8 @@ class Driver {
       st_.rec_ke += ke, st_.rec_torque += m.cylinder_torque_n_m, st_.rec_power += power;
       st_.rec_bed_omega += drum::bed_angular_velocity(engine_->particles());
       st_.rec_shell_omega += drum::shell_layer_angular_velocity(engine_->particles(), 0.5 * s_.drum.diameter_m);
+      st_.rec_surface_angle += drum::free_surface_angle(engine_->particles(), 0.5 * s_.drum.diameter_m);
+      st_.rec_corotating += drum::corotating_fraction(engine_->particles(), omega_target_);
       ++st_.rec_samples;
     }
   }
@@ -668,6 +672,8 @@ class Driver {
     j["bed_angular_velocity_rad_s"] = st_.rec_bed_omega / n;
     j["bed_rotation_ratio"] = omega_target_ > 0.0 ? st_.rec_bed_omega / n / omega_target_ : 0.0;
     j["shell_layer_rotation_ratio"] = omega_target_ > 0.0 ? st_.rec_shell_omega / n / omega_target_ : 0.0;
+    j["surface_angle_deg"] = st_.rec_surface_angle / n * 180.0 / std::numbers::pi;  // dynamic angle of repose
+    j["corotating_fraction"] = st_.rec_corotating / n;
     j["steady"] = {{"mode", s_.time.steady}, {"reached_after_s", st_.steady_at_s}};
     j["record_start_s"] = st_.record_start_s;
     j["record_s"] = static_cast<double>(record_steps_) * dt_;

@@ -123,7 +123,42 @@ TEST(Run, BedCoRotatesReachesSteadyStateDrawsPower) {
   EXPECT_TRUE(fs::exists(out / "monitors.csv"));
   EXPECT_TRUE(fs::exists(out / "final.vtp"));
   EXPECT_EQ(j["phases"].size(), 4u);
+  // flow regime: the surface is inclined up towards the rising (+x) side and part of the bed is carried up
+  // with the shell, the rest flows back down (cascading/rolling, not a bed sliding flat in place)
+  std::printf("surface angle %.1f deg, co-rotating fraction %.3f, bed %.3f, shell layer %.3f\n", j["surface_angle_deg"].get<double>(),
+              j["corotating_fraction"].get<double>(), j["bed_rotation_ratio"].get<double>(), j["shell_layer_rotation_ratio"].get<double>());
+  EXPECT_GT(j["surface_angle_deg"].get<double>(), 10.0);
+  EXPECT_LT(j["surface_angle_deg"].get<double>(), 60.0);
+  EXPECT_GT(j["corotating_fraction"].get<double>(), 0.1);
+  EXPECT_LT(j["corotating_fraction"].get<double>(), 0.95);
   fs::remove_all(out);
+}
+
+TEST(Run, FreeSurfaceAngleOfAnInclinedBed) {
+  // Balls on a square grid of spacing d below the line y = tan(a) x - 0.02 m inside R = 0.3 m: the fitted
+  // surface angle is a within 1.5 deg (each bin's top is resolved to one grid step d over a bin of 2 d, an
+  // error of at most d/(chord ~ 40 d) in the slope). The co-rotating fraction counts balls turning faster
+  // than half of Omega.
+  const double d = 0.0127, radius = 0.3;
+  for (double deg : {0.0, 20.0, 35.0}) {
+    const double slope = std::tan(deg * std::numbers::pi / 180.0);
+    std::vector<double> x, y, vx, vy;
+    std::vector<millsound::kernels::ParticleId> id;
+    for (double px = -radius; px <= radius; px += d)
+      for (double py = -radius; py <= radius; py += d)
+        if (std::hypot(px, py) < radius - 0.5 * d && py + 0.5 * d < slope * px - 0.02) {
+          x.push_back(px), y.push_back(py), id.push_back(static_cast<millsound::kernels::ParticleId>(id.size()));
+          const bool carried = py < -0.2;  // solid-body rotation at Omega = 2 rad/s below y = -0.2 m, at rest above
+          vx.push_back(carried ? -2.0 * py : 0.0), vy.push_back(carried ? 2.0 * px : 0.0);
+        }
+    millsound::kernels::ParticleView v;
+    v.x = x, v.y = y, v.z = x, v.vx = vx, v.vy = vy, v.id = id;
+    v.mono_radius_m = 0.5 * d;
+    EXPECT_NEAR(millsound::drum::free_surface_angle(v, radius) * 180.0 / std::numbers::pi, deg, 1.5) << deg;
+    std::size_t carried = 0;
+    for (double q : y) carried += q < -0.2;
+    EXPECT_DOUBLE_EQ(millsound::drum::corotating_fraction(v, 2.0), static_cast<double>(carried) / static_cast<double>(y.size()));
+  }
 }
 
 TEST(Run, SummaryTotalsAreTheSumsOfThePhasesFillIncluded) {

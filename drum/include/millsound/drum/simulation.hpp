@@ -57,6 +57,16 @@ double bed_angular_velocity(const kernels::ParticleView& particles);
 /// when the outer layer co-rotates with the shell, below it when the bed slips on a smooth wall.
 double shell_layer_angular_velocity(const kernels::ParticleView& particles, double drum_radius_m);
 
+/// Dynamic angle of repose [rad]: slope angle of a straight line fitted (least squares) to the free surface,
+/// the highest ball top in bins of width 2 d_max along x, over the bins whose surface point lies more than
+/// 3 d_max inside the shell. Positive when the surface rises towards +x, the side a counter-clockwise shell
+/// lifts the bed on. 0 with fewer than 3 such bins.
+double free_surface_angle(const kernels::ParticleView& particles, double drum_radius_m);
+
+/// Fraction of the balls turning with the shell at more than half its angular speed, (x v_y − y v_x)/r² >
+/// Ω/2: the passive region carried up by the shell (the rest flows down in the active layer, or slips).
+double corotating_fraction(const kernels::ParticleView& particles, double omega_rad_s);
+
 /// Froude number Ω² R / g of the drum.
 double froude_number(double omega_rad_s, double drum_radius_m, double gravity_m_s2 = 9.81);
 
