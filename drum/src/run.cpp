@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -338,8 +339,9 @@ class Driver {
   /// strongly damped (e = 0.3), until the mean kinetic energy per ball is below kRestFraction·m g d (after at
   /// least kMinFillS, at most kMaxFillS): a poured frictional bed. Then the bed is measured (measure_fill: the
   /// solid fraction φ_c of its interior) and the balls above the requested FL are removed from the top — the
-  /// highest first, until the remaining solid volume is FL·π(D/2)²·L·φ_c (paper: FL = the cross-section the bed
-  /// occupies, voids included) — so the bed fills the requested FL at the packing it actually reached. If the
+  /// highest first, until the remaining solid volume is about FL·π(D/2)²·L·φ_c (paper: FL = the cross-section the
+  /// bed occupies, voids included; the count kept is the one within ±10 % whose own measured FL is closest to
+  /// the request) — so the bed fills the requested FL at the packing it actually reached. If the
   /// bed is too small to measure φ_c, the nominal count (φ = 0.6) stays. Returns the remaining balls at rest, in
   /// id order; the production engine (the scene's materials and variant) starts from them.
   std::vector<kernels::ParticleInit> compact_bed(const std::vector<kernels::ParticleInit>& sites, std::int64_t nominal) {
@@ -390,11 +392,12 @@ class Driver {
       }
       return n;
     };
-    // the interior of the cut bed lies deeper than that of the whole surplus (and soft balls pack denser under
-    // load), so φ_c is measured again on the balls kept, to a fixed point (2–3 rounds)
+    // the interior of the cut bed lies deeper than that of the whole surplus (soft balls pack denser under
+    // load), and which balls form the surface changes the interior measured, so rather than trust φ of the
+    // surplus the count is the one (within ±10 % of that estimate) whose own measured FL is closest to the request
     std::vector<double> kx, ky, kr;
     std::vector<kernels::ParticleId> kid;
-    auto solid_fraction_of_first = [&](std::size_t n) {
+    auto measure_first = [&](std::size_t n) {
       kx.clear(), ky.clear(), kr.clear(), kid.clear();
       for (std::size_t k = 0; k < n; ++k) {
         const kernels::ParticleIndex i = fill.index_of(order[k]);
@@ -402,18 +405,16 @@ class Driver {
       }
       kernels::ParticleView v;
       v.x = kx, v.y = ky, v.z = kx, v.id = kid, v.radius_array = kr;
-      return drum::measure_fill(v, radius, s_.drum.length_m).bulk_solid_fraction;
+      return drum::measure_fill(v, radius, s_.drum.length_m);
     };
     std::size_t keep = std::min(order.size(), static_cast<std::size_t>(nominal));
     if (phi > 0.0) {
-      keep = count_for(phi);
-      for (int round = 0; round < 5; ++round) {
-        const double phi_kept = solid_fraction_of_first(keep);
-        if (!(phi_kept > 0.0)) break;
-        st_.fill_solid_fraction_compacted = phi_kept;
-        const std::size_t next = count_for(phi_kept);
-        if (next == keep) break;
-        keep = next;
+      const std::size_t lo = std::max<std::size_t>(1, count_for(0.9 * phi)), hi = count_for(1.1 * phi);
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t n = lo; n <= hi; ++n) {
+        const drum::FillMeasure f = measure_first(n);
+        const double miss = std::fabs(f.fill_level - s_.drum.fill_level);
+        if (f.bulk_solid_fraction > 0.0 && miss < best) best = miss, keep = n, st_.fill_solid_fraction_compacted = f.bulk_solid_fraction;
       }
     }
     std::vector<kernels::ParticleId> kept(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(keep));

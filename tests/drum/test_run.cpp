@@ -69,9 +69,11 @@ TEST(Run, FillLevelAndCount) {
     // SCENE_KEYS.md: a surplus is packed, φ_c measured, and N = FL·π(D/2)²·L·φ_c/(πd³/6) balls are kept
     const double phi_c = j["fill_solid_fraction_compacted"].get<double>();
     const double n = fl * std::numbers::pi * 0.125 * 0.125 * 4 * 0.0127 * phi_c / (std::numbers::pi * std::pow(0.0127, 3) / 6);
-    EXPECT_NEAR(j["particles"].get<double>(), n, 1.0);
+    // the count kept is the one whose own measured FL is closest to the request: the formula within 1 %
+    EXPECT_NEAR(j["particles"].get<double>(), n, 0.01 * n);
+    EXPECT_NEAR(j["fill_level_compacted"].get<double>(), fl, 0.01 * fl);
     EXPECT_GT(j["particles_inserted"].get<long>(), j["particles"].get<long>());
-    EXPECT_EQ(j["particles_nominal"].get<long>(), std::lround(n * 0.6 / phi_c));
+    EXPECT_EQ(j["particles_nominal"].get<long>(), std::lround(fl * std::numbers::pi * 0.125 * 0.125 * 4 * 0.0127 * 0.6 / (std::numbers::pi * std::pow(0.0127, 3) / 6)));
     // a poured μ = 0.3 bed of these softened balls (E = 1.5e8 Pa: overlaps ~1e-3 d under the bed's weight)
     // packs its interior to φ = 0.64–0.66 (measured); stiff Table 2 balls 0.61–0.63 (quick.toml)
     EXPECT_GT(phi_c, 0.58);
