@@ -278,7 +278,12 @@ class Driver {
   nlohmann::json run_fresh(drum::StagedDirectory& out) {
     const auto t0 = Clock::now();
     // a surplus at φ = kInsertSolidFraction (at least the nominal count, at most what the lattice holds) ...
-    const std::int64_t nominal = drum::fill_particle_count(s_);
+    const std::int64_t pinned = s_.drum.particle_count;  // > 0: exactly this many balls
+    const std::int64_t nominal = pinned > 0 ? pinned : drum::fill_particle_count(s_);
+    if (pinned > drum::fill_site_count(s_))
+      throw drum::SceneError((s_.source.empty() ? std::string("scene") : s_.source) + ": drum.particle_count = " +
+                             std::to_string(pinned) + " balls do not fit the fill lattice of this drum (at most " +
+                             std::to_string(drum::fill_site_count(s_)) + "); lower drum.particle_count or enlarge the drum");
     const std::int64_t n = std::max(nominal, std::min(drum::fill_particle_count(s_, drum::kInsertSolidFraction), drum::fill_site_count(s_)));
     st_.particles_inserted = n;
     // ... packed, measured, and cut down to the requested FL at the packing it reached
@@ -408,7 +413,7 @@ class Driver {
       return drum::measure_fill(v, radius, s_.drum.length_m);
     };
     std::size_t keep = std::min(order.size(), static_cast<std::size_t>(nominal));
-    if (phi > 0.0) {
+    if (phi > 0.0 && s_.drum.particle_count == 0) {
       const std::size_t lo = std::max<std::size_t>(1, count_for(0.9 * phi)), hi = count_for(1.1 * phi);
       double best = std::numeric_limits<double>::infinity();
       for (std::size_t n = lo; n <= hi; ++n) {

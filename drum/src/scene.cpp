@@ -391,6 +391,7 @@ const std::vector<std::unique_ptr<Section>>& schema() {
         {"fill_level", &DrumSpec::fill_level, "", open_range(0.0, 0.9), {}, "filling level FL: fraction of the drum cross-section occupied by the bed, voids included"},
         {"rpm", &DrumSpec::rpm, "1/min", nonneg(1000.0), {}, "rotation speed N about +z (counter-clockwise seen from +z)"},
         {"ramp_s", &DrumSpec::ramp_s, "s", nonneg(100.0), {}, "linear spin-up time from rest to rpm"},
+        {"particle_count", &DrumSpec::particle_count, "", closed(0, 1000000000), {}, "0 = the count that fills fill_level (see above); > 0 = exactly this many balls, the lowest of the packed surplus (to run the very scene of a peer code, e.g. the LIGGGHTS anchor's 3150)"},
     }));
     v.push_back(std::make_unique<Group<Lifters>>("drum.lifters", [](Scene& s) -> Lifters& { return s.drum.lifters; }, std::vector<Field<Lifters>>{
         {"count", &Lifters::count, "", closed(0, 360), {}, "number of lifter bars, evenly spaced; 0 = smooth shell"},

@@ -99,6 +99,27 @@ TEST(Run, FillLevelAndCount) {
   }
 }
 
+TEST(Run, PinnedParticleCount) {
+  // drum.particle_count runs a peer code's exact scene: that many balls, whatever FL they fill
+  const Scene s = parse_scene(small_drum(0.35, "particle_count = 300\n", "record_s = 0\nsteady = \"fixed\"\nsteady_s = 0\n",
+                                         "[impacts]\nenabled = false\n"), "pinned.toml");
+  const fs::path out = fresh_dir("pinned");
+  const auto j = millsound::run(s, opts(out, 2));
+  EXPECT_EQ(j["particles"].get<long>(), 300);
+  fs::remove_all(out);
+  // more balls than the fill lattice holds: a scene error naming the key, nothing written
+  const Scene big = parse_scene(small_drum(0.35, "particle_count = 100000\n", "record_s = 0\n"), "big.toml");
+  const fs::path out_big = fresh_dir("pinned_big");
+  try {
+    millsound::run(big, opts(out_big, 1));
+    ADD_FAILURE() << "expected a SceneError";
+  } catch (const millsound::drum::SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("drum.particle_count"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(out_big / "summary.json"));
+  fs::remove_all(out_big);
+}
+
 TEST(Run, BedCoRotatesReachesSteadyStateDrawsPower) {
   const Scene s = parse_scene(small_drum(0.35, "rpm = 45\nramp_s = 0.05\n", "steady_window_s = 0.1\nmax_s = 2.0\nrecord_s = 0.1\n",
                                          "[impacts]\nmin_normal_velocity_mps = 0.05\n"),

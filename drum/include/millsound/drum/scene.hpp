@@ -55,6 +55,7 @@ struct DrumSpec {
   double fill_level = 0.5;   ///< fraction of the cross-section occupied by the bed, voids included
   double rpm = 45.0;
   double ramp_s = 0.1;       ///< linear spin-up time from rest to rpm
+  int particle_count = 0;    ///< > 0: exactly this many balls (same scene as a peer code's); 0: from fill_level
   Lifters lifters;
 };
 
