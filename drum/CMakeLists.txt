@@ -19,3 +19,14 @@ target_compile_definitions(millsound_cli PRIVATE
 set_target_properties(millsound_cli PROPERTIES OUTPUT_NAME millsound RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 install(TARGETS millsound_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/millsound/scenes)
+
+# The report's plotting script (run by `millsound report` with Debian's /usr/bin/python3, python3-numpy,
+# python3-matplotlib). The CLI looks for it next to its own executable (<bindir>/<this relative path>, so an
+# install moved with --prefix or DESTDIR still finds it), then in this source tree (the build-tree binary).
+set(MILLSOUND_REPORT_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/millsound/report)
+install(PROGRAMS report/plot_report.py DESTINATION ${MILLSOUND_REPORT_INSTALL_DIR})
+cmake_path(ABSOLUTE_PATH MILLSOUND_REPORT_INSTALL_DIR BASE_DIRECTORY ${CMAKE_INSTALL_PREFIX} OUTPUT_VARIABLE report_full_dir)
+file(RELATIVE_PATH report_from_bindir ${CMAKE_INSTALL_FULL_BINDIR} ${report_full_dir})
+target_compile_definitions(millsound_cli PRIVATE
+  MILLSOUND_REPORT_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/report"
+  MILLSOUND_REPORT_FROM_BINDIR="${report_from_bindir}")

@@ -5,8 +5,11 @@
 #include "commands.hpp"
 #include "millsound/drum/study_report.hpp"
 
-#ifndef MILLSOUND_SCENES_DIR
-#define MILLSOUND_SCENES_DIR ""
+#ifndef MILLSOUND_REPORT_SOURCE_DIR
+#define MILLSOUND_REPORT_SOURCE_DIR ""
+#endif
+#ifndef MILLSOUND_REPORT_FROM_BINDIR
+#define MILLSOUND_REPORT_FROM_BINDIR "../share/millsound/report"
 #endif
 
 namespace millsound::cli {
@@ -23,23 +26,26 @@ struct ReportArgs {
   std::string featured;
 };
 
-/// The plotting script: --script, $MILLSOUND_REPORT_SCRIPT, drum/report/ of the source tree, or the install.
+/// The plotting script: --script, $MILLSOUND_REPORT_SCRIPT, the install next to this executable
+/// (<prefix>/bin/millsound -> <prefix>/share/millsound/report/plot_report.py), else drum/report/ of the
+/// source tree this binary was built from (the build-tree binary).
 std::filesystem::path find_script(const std::string& given) {
   namespace fs = std::filesystem;
   if (!given.empty()) return given;
   if (const char* env = std::getenv("MILLSOUND_REPORT_SCRIPT")) return env;
   std::vector<fs::path> tried;
-  if (*MILLSOUND_SCENES_DIR) tried.push_back(fs::path(MILLSOUND_SCENES_DIR).parent_path() / "report" / "plot_report.py");
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) tried.push_back(exe.parent_path().parent_path() / "share" / "millsound" / "report" / "plot_report.py");
+  if (!ec) tried.push_back((exe.parent_path() / MILLSOUND_REPORT_FROM_BINDIR / "plot_report.py").lexically_normal());
+  if (*MILLSOUND_REPORT_SOURCE_DIR) tried.push_back(fs::path(MILLSOUND_REPORT_SOURCE_DIR) / "plot_report.py");
   std::string list;
   for (const auto& p : tried) {
-    if (fs::exists(p)) return p;
+    if (fs::is_regular_file(p, ec)) return p;
     list += (list.empty() ? "" : ", ") + p.string();
   }
   throw UsageError("cannot find the plotting script plot_report.py (looked in " + list +
-                   "); pass --script PATH, set MILLSOUND_REPORT_SCRIPT, or use --no-plots");
+                   "; `cmake --install` puts it in <prefix>/share/millsound/report/); pass --script PATH, set "
+                   "MILLSOUND_REPORT_SCRIPT, or use --no-plots");
 }
 
 int report_command(const ReportArgs& a) {
@@ -53,6 +59,7 @@ int report_command(const ReportArgs& a) {
   const study::ReportResult r = study::write_report(a.dir, opt);
   std::printf("%s: %zu conditions merged (%zu missing, %zu failed), %zu figures; see %s\n", a.dir.c_str(), r.conditions,
               r.missing.size(), r.failed.size(), r.figures.size(), r.markdown.string().c_str());
+  if (!opt.script.empty()) std::printf("figures drawn by %s %s\n", opt.python.c_str(), opt.script.c_str());
   for (const auto& w : r.warnings) std::fprintf(stderr, "millsound: warning: %s\n", w.c_str());
   return 0;
 }
@@ -63,8 +70,8 @@ void add_report(CLI::App& app, Action& action) {
   auto args = std::make_shared<ReportArgs>();
   auto* cmd = app.add_subcommand("report", "Merge a sweep's finished conditions (any shards): figures, Eq. 6 fit, report.md");
   cmd->add_option("dir", args->dir, "Sweep output directory")->required()->check(CLI::ExistingDirectory);
-  cmd->add_option("--script", args->script, "Plotting script (default: drum/report/plot_report.py)");
-  cmd->add_option("--python", args->python, "Python interpreter with matplotlib and numpy (default /usr/bin/python3)");
+  cmd->add_option("--script", args->script, "Plotting script (default: <prefix>/share/millsound/report/plot_report.py, else the source tree's drum/report/)");
+  cmd->add_option("--python", args->python, "Python 3 interpreter with numpy and matplotlib (default Debian's /usr/bin/python3 with python3-numpy, python3-matplotlib)");
   cmd->add_flag("--no-plots", args->no_plots, "Write the data, tables and fit but no figures");
   cmd->add_flag("--intercept", args->intercept, "Also fit Eq. 6 with an intercept, E80 = sum w_i P_i + c");
   cmd->add_option("--sensor", args->sensor, "Sensor index whose peaks are fitted (default: the sweep file's, else 0)")->check(CLI::NonNegativeNumber);

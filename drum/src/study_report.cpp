@@ -1,10 +1,12 @@
 // `millsound report DIR`: merges finished conditions, writes the figure data, fits Eq. 6, plots, writes
 // report.md / report.json / eq6_fit.json.
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -101,6 +103,22 @@ std::string shell_quote(const std::string& s) {
   return q + "'";
 }
 
+/// Whether `program` runs: a path (with a '/') to an executable file, or a name found in $PATH as the shell
+/// finds it.
+bool is_executable(const fs::path& program) {
+  const auto runs = [](const fs::path& p) {
+    std::error_code ec;
+    return fs::is_regular_file(p, ec) && ::access(p.c_str(), X_OK) == 0;
+  };
+  if (program.string().find('/') != std::string::npos) return runs(program);
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "");
+  std::string d;
+  while (std::getline(dirs, d, ':'))
+    if (runs(fs::path(d.empty() ? "." : d) / program)) return true;
+  return false;
+}
+
 struct FitVariant {
   std::string id, title;
   acoustics::FitOptions options;
@@ -135,6 +153,15 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
     throw std::runtime_error(dir.string() + ": no finished condition (no <condition>/summary.json with e80_J); run `millsound sweep` first" +
                              (failures.empty() ? std::string() : " (" + std::to_string(failures.size()) + " failed, see *.error.txt)"));
   rr.conditions = conds.size();
+  // the figures need Python: say so before anything is written
+  if (!opt.script.empty() && !is_executable(opt.python))
+    throw std::runtime_error(opt.python.string() +
+                             ": Python interpreter not found or not executable. The report's figures are drawn by " +
+                             opt.script.filename().string() +
+                             ", which needs Debian's /usr/bin/python3 with python3-numpy and python3-matplotlib "
+                             "(`sudo apt-get install python3 python3-numpy python3-matplotlib`); pass --python PATH "
+                             "for another Python 3 that has numpy and matplotlib, or --no-plots for the data, tables "
+                             "and fit without figures");
 
   // report settings: options override the sweep file's [report] table
   std::size_t sensor = 0;

@@ -13,3 +13,15 @@ set_tests_properties(package.install PROPERTIES FIXTURES_SETUP millsound_install
 set_tests_properties(package.configure_consumer PROPERTIES FIXTURES_REQUIRED millsound_installed FIXTURES_SETUP consumer_configured)
 set_tests_properties(package.build_consumer PROPERTIES FIXTURES_REQUIRED consumer_configured FIXTURES_SETUP consumer_built)
 set_tests_properties(package.run_consumer PROPERTIES FIXTURES_REQUIRED consumer_built PASS_REGULAR_EXPRESSION "consumer ok")
+
+# The installed `millsound report` draws the figures with the installed plot_report.py (found relative to
+# the installed executable, not through this source tree) on a tiny synthetic finished sweep.
+add_executable(package_installed_report installed_report.cpp)
+target_link_libraries(package_installed_report PRIVATE millsound::millsound millsound_options)
+target_include_directories(package_installed_report PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../study)
+target_compile_definitions(package_installed_report PRIVATE MILLSOUND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME package.installed_report
+  COMMAND package_installed_report ${prefix}/${CMAKE_INSTALL_BINDIR}/millsound
+          ${prefix}/${CMAKE_INSTALL_DATADIR}/millsound/report/plot_report.py)
+set_tests_properties(package.installed_report PROPERTIES FIXTURES_REQUIRED millsound_installed
+  PASS_REGULAR_EXPRESSION "installed report ok: 7 figures")

@@ -112,6 +112,22 @@ TEST(Report, MissingMatplotlibOrScriptFailsClearly) {
   }
   EXPECT_TRUE(fs::exists(d.path / "report.md"));  // the tables and fit are still written
   EXPECT_THROW(study::write_report(d.path, report_opts(d.path / "nope.py")), std::runtime_error);
+  // no interpreter at all: refused before anything is written, naming the interpreter and packages it needs
+  ScratchDir np("nopython");
+  study::run_sweep(tiny(), sweep_opts(np.path, synthetic_runner()));
+  for (const fs::path& python : {np.path / "no" / "python3", fs::path("millsound-no-such-python3"), np.path}) {
+    try {
+      study::write_report(np.path, report_opts(plot_script(), python));
+      FAIL() << python << ": expected the missing interpreter to be reported";
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(python.string() + ": Python interpreter not found"), std::string::npos) << what;
+      EXPECT_NE(what.find("/usr/bin/python3 with python3-numpy and python3-matplotlib"), std::string::npos) << what;
+      EXPECT_NE(what.find("--no-plots"), std::string::npos) << what;
+    }
+    EXPECT_FALSE(fs::exists(np.path / "report.md")) << python;
+    EXPECT_FALSE(fs::exists(np.path / "report")) << python;
+  }
   ScratchDir empty("empty");
   EXPECT_THROW(study::write_report(empty.path, report_opts()), std::runtime_error);
 }

@@ -107,7 +107,7 @@ std::optional<PngSize> png_size(const std::filesystem::path& file);
 
 struct ReportOptions {
   std::filesystem::path python = "/usr/bin/python3";  ///< Debian's interpreter (python3-matplotlib, python3-numpy)
-  std::filesystem::path script;        ///< drum/report/plot_report.py; empty = no figures
+  std::filesystem::path script;        ///< plot_report.py (installed in <prefix>/share/millsound/report/); empty = no figures
   bool intercept = false;              ///< also fit E80 = sum w_i P_i + c
   std::optional<std::size_t> sensor;   ///< overrides the sweep file's [report] sensor
   std::vector<std::size_t> peaks;      ///< overrides the sweep file's [report] peaks when non-empty
@@ -126,7 +126,8 @@ struct ReportResult {
 /// Merges every finished condition under dir (any shards), writes dir/report/data/*.csv (the numbers each
 /// figure shows), dir/report.json (table + fits), dir/eq6_fit.json (primary fit for `predict`),
 /// dir/report.md, and runs the plotting script; checks every PNG it lists exists at kFigureWidthPx x
-/// kFigureHeightPx. Throws when no condition has finished or the plotting fails (data files stay).
+/// kFigureHeightPx. Throws when no condition has finished, when options.script is set but options.python
+/// is not an executable (before anything is written), or when the plotting fails (data files stay).
 ReportResult write_report(const std::filesystem::path& dir, const ReportOptions& options);
 
 }  // namespace millsound::study
