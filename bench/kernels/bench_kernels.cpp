@@ -10,7 +10,6 @@
 #include <map>
 #include <memory>
 #include <mutex>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -19,6 +18,7 @@
 #include "millsound/kernels/engine.hpp"
 #include "millsound/kernels/laws.hpp"
 #include "millsound/kernels/reference.hpp"
+#include "scenes.hpp"  // tests/kernels: the anchor drum and its lattice
 
 using namespace millsound::kernels;
 
@@ -27,43 +27,18 @@ namespace {
 constexpr double kOmega45Rpm = 45.0 * 2.0 * 3.141592653589793 / 60.0;  // 4.712 rad/s
 constexpr double kDiameter = 12.7e-3;
 
-/// The anchor drum: D = 635 mm, periodic axial length (4 d for <= 5000 balls, 12 d above), dt 5e-6 s, skin
-/// 2 mm, steel E = 1.5e10, nu = 0.27, e = 0.9, mu = 0.3, mu_r = 1e-6 (wall the same material).
+/// The anchor drum of the kernels tests (tests/kernels/scenes.hpp): D = 635 mm, dt 5e-6 s, skin 2 mm, steel
+/// E = 1.5e10, nu = 0.27, e = 0.9, mu = 0.3, mu_r = 1e-6 (wall the same material); periodic axial length
+/// 4 d for <= 5000 balls, 12 d above.
 EngineConfig anchor_config(std::size_t n) {
-  EngineConfig c;
-  c.particle_radius_m = 0.5 * kDiameter;
-  c.dt_s = 5e-6;
-  c.skin_m = 2e-3;
-  c.gravity_m_s2 = {0.0, -9.81, 0.0};
-  CylinderWall cy;
-  cy.radius_m = 0.3175;
-  c.cylinder = cy;
-  c.domain.lo = {-0.33, -0.33, 0.0};
-  c.domain.hi = {0.33, 0.33, (n > 5000 ? 12.0 : 4.0) * kDiameter};
-  c.domain.periodic = {false, false, true};
+  EngineConfig c = test::drum_config();
+  c.domain.hi.z = (n > 5000 ? 12.0 : 4.0) * kDiameter;
   return c;
 }
 
 /// Ring lattice in the lower drum, lowest points first (spacing 1.0005 d), random velocities up to
 /// 0.5 m/s so the metastable lattice collapses into a random dense bed.
-std::vector<ParticleInit> lattice(const EngineConfig& c, std::size_t n) {
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<double> u(-0.5, 0.5);
-  const double r = c.particle_radius_m, a = 1.0005 * 2.0 * r;
-  std::vector<Vec3> points;
-  const int nz = static_cast<int>((c.domain.hi.z - c.domain.lo.z) / a);
-  for (double rho = c.cylinder->radius_m - 1.005 * r; rho > a; rho -= a) {
-    const int per_ring = static_cast<int>(2.0 * 3.141592653589793 / (2.0 * std::asin(a / (2.0 * rho))));
-    for (int k = 0; k < per_ring; ++k) {
-      const double phi = -0.5 * 3.141592653589793 + 2.0 * 3.141592653589793 * k / per_ring;
-      for (int j = 0; j < nz; ++j) points.push_back({rho * std::cos(phi), rho * std::sin(phi), (j + 0.5) * a});
-    }
-  }
-  std::stable_sort(points.begin(), points.end(), [](const Vec3& p, const Vec3& q) { return p.y < q.y; });
-  std::vector<ParticleInit> out;
-  for (std::size_t k = 0; k < n && k < points.size(); ++k) out.push_back({points[k], {u(rng), u(rng), u(rng)}, {}, 0.0});
-  return out;
-}
+std::vector<ParticleInit> lattice(const EngineConfig& c, std::size_t n) { return test::drum_lattice(c, n, 1, 0.5); }
 
 /// Settled, rotating bed of n balls, built once per size: 0.15 s settling in the still drum, then 0.1 s at
 /// 45 rpm. Stored as particle states (histories are rebuilt by each benchmark's warm-up).

@@ -28,6 +28,34 @@ struct ImpactResult {
 /// the gap changes linearly at the impact speed).
 double crossing(double t0, double g0, double t1, double g1) { return t0 + (t1 - t0) * g0 / (g0 - g1); }
 
+/// Steps `e` through one contact whose signed gap is gap_of(particles) (gap0 before the first step): start
+/// and end times interpolated at the gap's zero crossings, the largest overlap, `in_contact(particles)` on
+/// every step in contact; at most 20 contact durations, then two more steps so the ball is clear.
+template <class GapOf, class InContact>
+void track_contact(Engine& e, double steps_per_contact, double gap0, ImpactResult& r, GapOf&& gap_of,
+                   InContact&& in_contact) {
+  double t_prev = 0.0, g_prev = gap0;
+  bool in = false;
+  for (int s = 0; s < 20 * static_cast<int>(steps_per_contact); ++s) {
+    e.step(1);
+    const ParticleView v = e.particles();
+    const double gap = gap_of(v);
+    if (gap < 0.0) {
+      if (!in) r.t_start = crossing(t_prev, g_prev, e.time_s(), gap);
+      in = true;
+      r.max_overlap = std::max(r.max_overlap, -gap);
+      in_contact(v);
+    } else if (in) {
+      r.t_end = crossing(t_prev, g_prev, e.time_s(), gap);
+      break;
+    }
+    t_prev = e.time_s();
+    g_prev = gap;
+  }
+  e.step(2);
+  r.duration = r.t_end - r.t_start;
+}
+
 /// Sphere onto the plane y = 0 with normal speed v_n (and tangential v_t along x), dt = t_c / steps.
 ImpactResult plane_impact(EngineConfig c, double v_n, double v_t, double steps_per_contact) {
   const double m = sphere_mass(kRadius, c.particle_material.density_kg_m3);
@@ -38,30 +66,15 @@ ImpactResult plane_impact(EngineConfig c, double v_n, double v_t, double steps_p
   std::vector<ParticleInit> p = {{{0.0, kRadius + gap0, 0.0}, {v_t, -v_n, 0.0}, {}, 0.0}};
   Engine e(c, p);
   ImpactResult r;
-  double t_prev = 0.0, g_prev = gap0;
-  bool in = false;
-  for (int s = 0; s < 20 * static_cast<int>(steps_per_contact); ++s) {
-    e.step(1);
-    const ParticleView v = e.particles();
-    const double gap = v.y[0] - kRadius;
-    if (gap < 0.0) {
-      if (!in) r.t_start = crossing(t_prev, g_prev, e.time_s(), gap);
-      in = true;
-      r.peak_force = std::max(r.peak_force, v.fy[0]);
-      r.max_overlap = std::max(r.max_overlap, -gap);
-      r.peak_tangential_force = std::max(r.peak_tangential_force, std::fabs(v.fx[0]));
-      if (c.particle_material.friction > 0.0)
-        r.max_friction_ratio = std::max(r.max_friction_ratio, std::fabs(v.fx[0]) / (c.wall_material.friction * std::fabs(v.fy[0])));
-    } else if (in) {
-      r.t_end = crossing(t_prev, g_prev, e.time_s(), gap);
-      break;
-    }
-    t_prev = e.time_s();
-    g_prev = gap;
-  }
-  e.step(2);
+  track_contact(
+      e, steps_per_contact, gap0, r, [](const ParticleView& v) { return v.y[0] - kRadius; },
+      [&](const ParticleView& v) {
+        r.peak_force = std::max(r.peak_force, v.fy[0]);
+        r.peak_tangential_force = std::max(r.peak_tangential_force, std::fabs(v.fx[0]));
+        if (c.particle_material.friction > 0.0)
+          r.max_friction_ratio = std::max(r.max_friction_ratio, std::fabs(v.fx[0]) / (c.wall_material.friction * std::fabs(v.fy[0])));
+      });
   const ParticleView v = e.particles();
-  r.duration = r.t_end - r.t_start;
   r.v_out = v.velocity(0);
   r.w_out = v.angular_velocity(0);
   r.speed_out = v.vy[0];
@@ -78,31 +91,11 @@ ImpactResult pair_impact(EngineConfig c, double v, double steps_per_contact) {
                                  {{kRadius + 0.5 * gap0, 0.0, 0.0}, {-0.5 * v, 0.0, 0.0}, {}, 0.0}};
   Engine e(c, p);
   ImpactResult r;
-  double t_prev = 0.0, g_prev = gap0;
-  bool in = false;
-  auto gap_of = [&](const ParticleView& pv) {
-    const ParticleIndex a = e.index_of(0), b = e.index_of(1);
-    return pv.x[b] - pv.x[a] - 2.0 * kRadius;
-  };
-  for (int s = 0; s < 20 * static_cast<int>(steps_per_contact); ++s) {
-    e.step(1);
-    const ParticleView pv = e.particles();
-    const double gap = gap_of(pv);
-    if (gap < 0.0) {
-      if (!in) r.t_start = crossing(t_prev, g_prev, e.time_s(), gap);
-      in = true;
-      r.peak_force = std::max(r.peak_force, std::fabs(pv.fx[e.index_of(0)]));
-      r.max_overlap = std::max(r.max_overlap, -gap);
-    } else if (in) {
-      r.t_end = crossing(t_prev, g_prev, e.time_s(), gap);
-      break;
-    }
-    t_prev = e.time_s();
-    g_prev = gap;
-  }
-  e.step(2);
+  track_contact(
+      e, steps_per_contact, gap0, r,
+      [&](const ParticleView& pv) { return pv.x[e.index_of(1)] - pv.x[e.index_of(0)] - 2.0 * kRadius; },
+      [&](const ParticleView& pv) { r.peak_force = std::max(r.peak_force, std::fabs(pv.fx[e.index_of(0)])); });
   const ParticleView pv = e.particles();
-  r.duration = r.t_end - r.t_start;
   r.speed_out = pv.vx[e.index_of(1)] - pv.vx[e.index_of(0)];  // separating relative speed
   return r;
 }
