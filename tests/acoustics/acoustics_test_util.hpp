@@ -5,33 +5,15 @@
 #include <random>
 #include <string>
 
-#include <unistd.h>
-
 #include "millsound/acoustics/config.hpp"
 #include "millsound/acoustics/impacts.hpp"
 #include "millsound/acoustics/signal.hpp"
+#include "../common/test_util.hpp"
 
 namespace millsound::acoustics::testing {
 
-/// A fresh empty directory under the system temp dir, removed by the destructor.
-class TempDir {
- public:
-  explicit TempDir(const std::string& tag) {
-    static int counter = 0;
-    path_ = std::filesystem::temp_directory_path() /
-            ("millsound_acoustics_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
+/// A fresh empty directory under the system temp dir, removed by the destructor (tests/common).
+using TempDir = millsound::testutil::ScratchDir;
 
 /// Config with one shell sensor at theta = 0, axial = 0 and the reference impact equal to the body.
 inline AcousticsConfig one_sensor_config() {

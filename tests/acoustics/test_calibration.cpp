@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "../common/test_util.hpp"
+
 namespace ma = millsound::acoustics;
 
 namespace {
@@ -67,17 +69,32 @@ const ma::Mode& nearest(const ma::CalibrationResult& r, double f_hz) {
 
 double phase_difference(double a, double b) { return std::abs(std::remainder(a - b, 2.0 * std::numbers::pi)); }
 
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
+// Every Table 1 mode recovered to rounding (1e-8 relative in f and A, 1e-8 rad in phase, and in beta unless
+// check_beta is false): for noise-free recordings of the exact model.
+void expect_table1_exact(const ma::CalibrationResult& r, bool check_beta = true) {
+  for (const TrueMode& t : table1) {
+    const ma::Mode& m = nearest(r, t.f_hz);
+    EXPECT_NEAR(m.f_hz, t.f_hz, 1e-8 * t.f_hz);
+    EXPECT_NEAR(m.amplitude_pa, t.amplitude_pa, 1e-8 * t.amplitude_pa);
+    EXPECT_LT(phase_difference(m.phase_rad, t.phase_rad), 1e-8);
+    if (check_beta) {
+      EXPECT_NEAR(m.beta_per_s, beta_table1, 1e-8 * beta_table1);
+    }
   }
-  return "";
 }
 
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+// Every Table 1 mode within issue 4's acceptance tolerances for 5 % noise: f 0.5 %, A 5 %, beta 5 %.
+void expect_table1_within_noise_tolerances(const ma::CalibrationResult& r, const std::string& label = "") {
+  for (const TrueMode& t : table1) {
+    const ma::Mode& m = nearest(r, t.f_hz);
+    EXPECT_NEAR(m.f_hz, t.f_hz, 0.005 * t.f_hz) << label;
+    EXPECT_NEAR(m.amplitude_pa, t.amplitude_pa, 0.05 * t.amplitude_pa) << label;
+    EXPECT_NEAR(m.beta_per_s, beta_table1, 0.05 * beta_table1) << label;
+  }
+}
+
+using millsound::testutil::contains;
+using millsound::testutil::error_of;
 
 }  // namespace
 
@@ -90,13 +107,7 @@ TEST(Calibration, RecoversTable1FromNoiselessRecordingToHighPrecision) {
   EXPECT_TRUE(r.converged);
   // Exact model, exact data: LM converges to the true parameters up to rounding in the 5000-sample sums
   // (relative ~1e-13 per parameter, amplified by the conditioning of the Jacobian); 1e-8 leaves ample margin.
-  for (const TrueMode& t : table1) {
-    const ma::Mode& m = nearest(r, t.f_hz);
-    EXPECT_NEAR(m.f_hz, t.f_hz, 1e-8 * t.f_hz);
-    EXPECT_NEAR(m.amplitude_pa, t.amplitude_pa, 1e-8 * t.amplitude_pa);
-    EXPECT_LT(phase_difference(m.phase_rad, t.phase_rad), 1e-8);
-    EXPECT_NEAR(m.beta_per_s, beta_table1, 1e-8 * beta_table1);
-  }
+  expect_table1_exact(r);
   EXPECT_LT(r.residual_rel, 1e-10);
   EXPECT_TRUE(r.warnings.empty());
 }
@@ -113,12 +124,7 @@ TEST(Calibration, RecoversTable1WithFivePercentNoise) {
     EXPECT_TRUE(r.converged);
     // Acceptance tolerances of issue 4. The Cramer-Rao bounds at this noise level are far tighter (f ~ 0.1 Hz,
     // A ~ 0.3 %, beta ~ 1 % per mode), so these bounds test the fit, not the luck of the seed.
-    for (const TrueMode& t : table1) {
-      const ma::Mode& m = nearest(r, t.f_hz);
-      EXPECT_NEAR(m.f_hz, t.f_hz, 0.005 * t.f_hz) << to_string(beta);
-      EXPECT_NEAR(m.amplitude_pa, t.amplitude_pa, 0.05 * t.amplitude_pa) << to_string(beta);
-      EXPECT_NEAR(m.beta_per_s, beta_table1, 0.05 * beta_table1) << to_string(beta);
-    }
+    expect_table1_within_noise_tolerances(r, to_string(beta));
     // The residual is the noise: 5 % of the RMS over the same window, so residual_rel ~ 0.05.
     EXPECT_NEAR(r.residual_rel, 0.05, 0.005);
   }
@@ -162,12 +168,7 @@ TEST(Calibration, DetectsOnsetAfterQuietPreTrigger) {
   EXPECT_TRUE(r.t0_detected);
   EXPECT_EQ(r.first_sample, 300u);
   EXPECT_NEAR(r.t0_s, t0, 1e-12);
-  for (const TrueMode& t : table1) {
-    const ma::Mode& m = nearest(r, t.f_hz);
-    EXPECT_NEAR(m.f_hz, t.f_hz, 1e-8 * t.f_hz);
-    EXPECT_NEAR(m.amplitude_pa, t.amplitude_pa, 1e-8 * t.amplitude_pa);
-    EXPECT_LT(phase_difference(m.phase_rad, t.phase_rad), 1e-8);
-  }
+  expect_table1_exact(r, /*check_beta=*/false);
 }
 
 TEST(Calibration, DetectsOnsetInNoisyRecording) {
@@ -181,12 +182,7 @@ TEST(Calibration, DetectsOnsetInNoisyRecording) {
   EXPECT_GE(r.first_sample, 300u);
   EXPECT_LE(r.first_sample, 305u);
   // An onset delta samples late rescales amplitudes by e^{-beta delta / fs} (< 0.3 %) and shifts phases only.
-  for (const TrueMode& t : table1) {
-    const ma::Mode& m = nearest(r, t.f_hz);
-    EXPECT_NEAR(m.f_hz, t.f_hz, 0.005 * t.f_hz);
-    EXPECT_NEAR(m.amplitude_pa, t.amplitude_pa, 0.05 * t.amplitude_pa);
-    EXPECT_NEAR(m.beta_per_s, beta_table1, 0.05 * beta_table1);
-  }
+  expect_table1_within_noise_tolerances(r);
 }
 
 TEST(Calibration, InvertsModalSynthesisOfOneOffGridImpact) {
@@ -241,19 +237,7 @@ namespace {
 
 namespace stdfs = std::filesystem;
 
-// A fresh directory under the system temp dir, removed at the end of the test.
-struct TempDir {
-  stdfs::path path;
-  explicit TempDir(const std::string& name)
-      : path(stdfs::temp_directory_path() / ("millsound_calibration_" + name + "_" + std::to_string(::getpid()))) {
-    stdfs::remove_all(path);
-    stdfs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    stdfs::remove_all(path, ignored);
-  }
-};
+using TempDir = millsound::testutil::ScratchDir;
 
 void write_csv(const stdfs::path& path, const std::vector<double>& y, double start_s) {
   std::ofstream out(path);
@@ -280,12 +264,12 @@ void write_wav(const stdfs::path& path, const std::vector<std::vector<double>>& 
 }  // namespace
 
 TEST(CalibrationFiles, CsvRecordingToDirectoryWritesJsonAndSceneToml) {
-  TempDir dir("csv");
+  TempDir dir("calibration_csv");
   // 1 ms of silence, then the impact; the CSV clock starts at 0.25 s (t0 on that clock = 0.251 s).
   const std::vector<double> y = synthetic_recording(100 + 2000, 0.001, 0.0, 0);
-  write_csv(dir.path / "impact.csv", y, 0.25);
-  const stdfs::path out = dir.path / "out";
-  const nlohmann::json summary = ma::calibrate_recording_to_directory(dir.path / "impact.csv", {}, out);
+  write_csv(dir.path() / "impact.csv", y, 0.25);
+  const stdfs::path out = dir.path() / "out";
+  const nlohmann::json summary = ma::calibrate_recording_to_directory(dir.path() / "impact.csv", {}, out);
 
   std::ifstream json_file(out / "calibration.json");
   const nlohmann::json j = nlohmann::json::parse(json_file);
@@ -326,13 +310,13 @@ TEST(CalibrationFiles, CsvRecordingToDirectoryWritesJsonAndSceneToml) {
 }
 
 TEST(CalibrationFiles, WavChannelsAndErrors) {
-  TempDir dir("wav");
+  TempDir dir("calibration_wav");
   const std::vector<double> y = synthetic_recording(3000, 0.0, 0.0, 0);
-  write_wav(dir.path / "two.wav", {std::vector<double>(y.size(), 0.0), y});
+  write_wav(dir.path() / "two.wav", {std::vector<double>(y.size(), 0.0), y});
   ma::CalibrationOptions opt;
   opt.channel = 1;
   opt.t0_s = 0.0;
-  const ma::Recording rec = ma::read_recording(dir.path / "two.wav", opt);
+  const ma::Recording rec = ma::read_recording(dir.path() / "two.wav", opt);
   EXPECT_EQ(rec.channels, 2u);
   EXPECT_EQ(rec.sample_rate_hz, fs);
   ASSERT_EQ(rec.samples.size(), y.size());
@@ -347,12 +331,12 @@ TEST(CalibrationFiles, WavChannelsAndErrors) {
 
   ma::CalibrationOptions missing;
   missing.channel = 2;
-  EXPECT_TRUE(contains(error_of([&] { ma::read_recording(dir.path / "two.wav", missing); }),
+  EXPECT_TRUE(contains(error_of([&] { ma::read_recording(dir.path() / "two.wav", missing); }),
                        "channel 2 requested but the file has 2 channel(s)"));
-  EXPECT_TRUE(contains(error_of([&] { ma::calibrate_recording_to_directory(dir.path / "two.wav", {}, dir.path / "o"); }),
+  EXPECT_TRUE(contains(error_of([&] { ma::calibrate_recording_to_directory(dir.path() / "two.wav", {}, dir.path() / "o"); }),
                        "channel 0: calibrate: every one of the 3000 samples is zero"));
-  EXPECT_FALSE(stdfs::exists(dir.path / "o" / "calibration.json"));
-  std::ofstream(dir.path / "text.wav") << "this is not audio\n";
-  EXPECT_TRUE(contains(error_of([&] { ma::read_recording(dir.path / "text.wav"); }), "text.wav"));
-  EXPECT_TRUE(contains(error_of([&] { ma::read_recording(dir.path / "absent.csv"); }), "absent.csv"));
+  EXPECT_FALSE(stdfs::exists(dir.path() / "o" / "calibration.json"));
+  std::ofstream(dir.path() / "text.wav") << "this is not audio\n";
+  EXPECT_TRUE(contains(error_of([&] { ma::read_recording(dir.path() / "text.wav"); }), "text.wav"));
+  EXPECT_TRUE(contains(error_of([&] { ma::read_recording(dir.path() / "absent.csv"); }), "absent.csv"));
 }

@@ -12,6 +12,8 @@
 #include <random>
 #include <string>
 
+#include "../common/test_util.hpp"
+
 namespace ma = millsound::acoustics;
 
 namespace {
@@ -33,17 +35,8 @@ Eigen::VectorXd known_weights() {
   return w;
 }
 
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using millsound::testutil::contains;
+using millsound::testutil::error_of;
 
 }  // namespace
 
@@ -262,9 +255,8 @@ TEST(RegressionE80, JsonRoundTrip) {
 }
 
 TEST(RegressionE80, FitFileRoundTripAndErrors) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("millsound_regression_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
+  const millsound::testutil::ScratchDir scratch("regression");
+  const std::filesystem::path& dir = scratch.path();
   const Eigen::MatrixXd p = random_peaks(10, 6, 14);
   const ma::RegressionResult fit = ma::fit_e80(p, Eigen::VectorXd(p * known_weights()));
   ma::write_regression_json(dir / "fit.json", fit);
@@ -275,7 +267,6 @@ TEST(RegressionE80, FitFileRoundTripAndErrors) {
   std::ofstream(dir / "empty.json") << "{\"weights_j_per_pa\": [], \"intercept_j\": 0}";
   EXPECT_TRUE(contains(error_of([&] { ma::read_regression_json(dir / "empty.json"); }), "must be a non-empty array"));
   EXPECT_TRUE(contains(error_of([&] { ma::read_regression_json(dir / "absent.json"); }), "cannot open"));
-  std::filesystem::remove_all(dir);
 }
 
 TEST(RegressionE80, RejectsBadInputWithClearMessages) {

@@ -23,11 +23,11 @@ int main(int argc, char** argv) {
       const std::vector<double> peaks = {rpm / 10.0, 1.0 + fl, 0.02 * rpm * rpm * fl, 4.0, 5.0, 6.0};
       char name[64];
       std::snprintf(name, sizeof name, "FL%g_N%grpm", fl, rpm);
-      study_test::write_synthetic_condition(d.path / name, fl, rpm, 2e-4 * peaks[0] + 5e-4 * peaks[2], peaks);
+      study_test::write_synthetic_condition(d.path() / name, fl, rpm, 2e-4 * peaks[0] + 5e-4 * peaks[2], peaks);
     }
-  const fs::path out = d.path / "report.out";
+  const fs::path out = d.path() / "report.out";
   // no MILLSOUND_REPORT_SCRIPT and no --script: the installed binary must find its installed script itself
-  const std::string cmd = "unset MILLSOUND_REPORT_SCRIPT; '" + cli.string() + "' report '" + d.path.string() + "' > '" +
+  const std::string cmd = "unset MILLSOUND_REPORT_SCRIPT; '" + cli.string() + "' report '" + d.path().string() + "' > '" +
                           out.string() + "' 2>&1";
   const int status = std::system(cmd.c_str());
   std::ifstream in(out);
@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   }
   int figures = 0;
   for (const char* id : {"fig2", "fig3a", "fig3b", "power", "fig4a", "fig4b", "fig5"}) {
-    const fs::path png = d.path / "report" / (std::string(id) + ".png");
+    const fs::path png = d.path() / "report" / (std::string(id) + ".png");
     const auto size = millsound::study::png_size(png);
     if (!size || fs::file_size(png) < 5000 || size->width != millsound::study::kFigureWidthPx ||
         size->height != millsound::study::kFigureHeightPx) {

@@ -3,7 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <atomic>
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -13,38 +13,31 @@
 
 #include <gtest/gtest.h>
 
+#include "../common/test_util.hpp"
+
 namespace millsound::robustness {
 
 namespace fs = std::filesystem;
 
 /// A fresh empty directory per test (removed at the end), named after the running test.
-class ScratchDir {
+class ScratchDir : public testutil::ScratchDir {
  public:
-  ScratchDir() {
-    static std::atomic<int> counter{0};
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() /
-            ("millsound-rb-" + std::string(info ? info->name() : "x") + "-" + std::to_string(::getpid()) + "-" +
-             std::to_string(counter++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-  fs::path operator/(const std::string& name) const { return path_ / name; }
+  ScratchDir() : testutil::ScratchDir("rb_" + test_name()) {}
   /// Names in the directory (hidden staging directories included), sorted.
   std::vector<std::string> entries() const {
     std::vector<std::string> v;
-    for (const auto& e : fs::directory_iterator(path_)) v.push_back(e.path().filename().string());
+    for (const auto& e : fs::directory_iterator(path())) v.push_back(e.path().filename().string());
     std::sort(v.begin(), v.end());
     return v;
   }
 
  private:
-  fs::path path_;
+  static std::string test_name() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = info ? info->name() : "x";
+    std::replace(name.begin(), name.end(), '/', '_');  // parameterised tests are named Suite/Name/0
+    return name;
+  }
 };
 
 inline void write_file(const fs::path& p, const std::string& text) {

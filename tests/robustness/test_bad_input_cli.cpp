@@ -29,7 +29,7 @@ void expect_clean_failure(const CliResult& r, const ScratchDir& dir, const std::
   EXPECT_EQ(dir.entries(), expected) << "a half-written result or staging directory was left behind";
 }
 
-bool contains(const std::string& text, const std::string& what) { return text.find(what) != std::string::npos; }
+using millsound::testutil::contains;
 
 TEST(BadInputCli, MalformedTomlNamesFileLineAndColumn) {
   ScratchDir dir;

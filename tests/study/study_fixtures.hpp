@@ -1,8 +1,6 @@
 #pragma once
 // Shared helpers of the study tests: scratch directories and synthetic condition directories that look like
 // the output of `millsound run` (summary.json with peaks, signal.csv, spectrum.csv, final.vtp).
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -15,6 +13,7 @@
 
 #include "millsound/drum/study.hpp"
 #include "millsound/drum/study_report.hpp"
+#include "../common/test_util.hpp"
 
 namespace study_test {
 namespace fs = std::filesystem;
@@ -23,20 +22,8 @@ inline fs::path source_dir() { return fs::path(MILLSOUND_SOURCE_DIR); }
 inline fs::path sweeps_dir() { return source_dir() / "drum" / "scenes" / "sweeps"; }
 inline fs::path plot_script() { return source_dir() / "drum" / "report" / "plot_report.py"; }
 
-/// A fresh empty directory under the system temp dir, removed at scope exit.
-struct ScratchDir {
-  fs::path path;
-  explicit ScratchDir(const std::string& tag) {
-    static int counter = 0;
-    path = fs::temp_directory_path() / ("millsound_study_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
+/// A fresh empty directory under the system temp dir, removed at scope exit (tests/common).
+using ScratchDir = millsound::testutil::ScratchDir;
 
 inline void write(const fs::path& p, const std::string& text) {
   fs::create_directories(p.parent_path());

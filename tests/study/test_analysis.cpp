@@ -52,10 +52,10 @@ TEST(Eq6, RecoversKnownWeightsFromSyntheticConditions) {
       for (int i = 0; i < 6; ++i) e80 += w[i] * (p[i] = u(rng));
       char name[32];
       std::snprintf(name, sizeof name, "FL%g_N%drpm", fl, rpm);
-      write_synthetic_condition(d.path / name, fl, rpm, e80, p);
+      write_synthetic_condition(d.path() / name, fl, rpm, e80, p);
       p_all.push_back(p);
     }
-  const auto conds = study::load_conditions(d.path);
+  const auto conds = study::load_conditions(d.path());
   ASSERT_EQ(conds.size(), 20u);
   for (bool nonneg : {false, true}) {
     acoustics::FitOptions o;
@@ -91,9 +91,9 @@ TEST(Eq6, NoisyDataGivesHonestLeaveOneOutAndASubsetOfPeaks) {
     const double e80 = 4e-4 * p[0] + 2e-4 * p[2] + noise(rng);
     std::string name = "c";
     name += std::to_string(10 + k);  // appended, not "c" + ...: g++ 12 reports a false -Wrestrict on operator+
-    write_synthetic_condition(d.path / name, 0.5, 30.0 + k, e80, p);
+    write_synthetic_condition(d.path() / name, 0.5, 30.0 + k, e80, p);
   }
-  const auto conds = study::load_conditions(d.path);
+  const auto conds = study::load_conditions(d.path());
   const auto fit = study::fit_eq6(conds, 0, {1, 3}, {});
   ASSERT_EQ(fit.peaks, (std::vector<std::size_t>{1, 3}));
   // noise sigma = 1e-4 J on 12 points: a weight's standard error is about sigma / sqrt(sum P^2) ~ 1e-5 (2e-5 with
@@ -111,12 +111,12 @@ TEST(Analysis, PngSizeReadsTheHeader) {
   // 8-byte signature, IHDR length 13, "IHDR", width 960, height 720 (big-endian)
   const unsigned char png[24] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0, 0, 13, 'I', 'H', 'D', 'R',
                                  0, 0, 0x03, 0xC0, 0, 0, 0x02, 0xD0};
-  std::ofstream(d.path / "a.png", std::ios::binary).write(reinterpret_cast<const char*>(png), sizeof png);
-  const auto s = study::png_size(d.path / "a.png");
+  std::ofstream(d.path() / "a.png", std::ios::binary).write(reinterpret_cast<const char*>(png), sizeof png);
+  const auto s = study::png_size(d.path() / "a.png");
   ASSERT_TRUE(s.has_value());
   EXPECT_EQ(s->width, 960u);
   EXPECT_EQ(s->height, 720u);
-  write(d.path / "b.png", "not a png at all, but long enough");
-  EXPECT_FALSE(study::png_size(d.path / "b.png").has_value());
-  EXPECT_FALSE(study::png_size(d.path / "missing.png").has_value());
+  write(d.path() / "b.png", "not a png at all, but long enough");
+  EXPECT_FALSE(study::png_size(d.path() / "b.png").has_value());
+  EXPECT_FALSE(study::png_size(d.path() / "missing.png").has_value());
 }

@@ -64,18 +64,18 @@ const std::vector<std::string> kAllFigures = {"fig2", "fig3a", "fig3b", "power",
 
 TEST(Report, SyntheticSweepGivesEveryFigureTableAndFit) {
   ScratchDir d("synrep");
-  study::run_sweep(tiny(), sweep_opts(d.path, synthetic_runner()));
-  const auto r = study::write_report(d.path, report_opts(plot_script()));
+  study::run_sweep(tiny(), sweep_opts(d.path(), synthetic_runner()));
+  const auto r = study::write_report(d.path(), report_opts(plot_script()));
   EXPECT_EQ(r.conditions, 4u);
   EXPECT_TRUE(r.missing.empty());
   EXPECT_EQ(r.figures.size(), kAllFigures.size());
-  expect_report(d.path, 4, kAllFigures);
+  expect_report(d.path(), 4, kAllFigures);
   // the fit the report saved recovers the synthetic weights (P1, P3 as the tiny sweep file asks)
-  const auto fit = study::eq6_from_json(read_json(d.path / "eq6_fit.json"));
+  const auto fit = study::eq6_from_json(read_json(d.path() / "eq6_fit.json"));
   ASSERT_EQ(fit.peaks, (std::vector<std::size_t>{1, 3}));
   EXPECT_NEAR(fit.result.weights_j_per_pa[0], 2e-4, 1e-12);
   EXPECT_NEAR(fit.result.weights_j_per_pa[1], 5e-4, 1e-12);
-  const auto rep = read_json(d.path / "report.json");
+  const auto rep = read_json(d.path() / "report.json");
   EXPECT_EQ(rep["featured"], "FL0.5_N45rpm");
   EXPECT_EQ(rep["conditions"][0]["regime"], "cataracting");  // Fr = 0.17 at 45 rpm in D = 0.15 m, r = 0.8
 }
@@ -87,37 +87,37 @@ TEST(Report, PartialSweepListsMissingAndFailedConditions) {
     if (r.out_dir.filename() == "FL0.5_N60rpm") throw std::runtime_error("no steady state within time.max_s = 3 s");
     return runner(r);
   };
-  study::run_sweep(tiny(), sweep_opts(d.path, failing, 1, 2));  // conditions 0 and 2
-  study::run_sweep(tiny(), sweep_opts(d.path, failing, 2, 2));  // 1 and 3 (3 fails)
-  fs::remove_all(d.path / "FL0.35_N60rpm");                                              // a shard that never ran
-  const auto r = study::write_report(d.path, report_opts());                                        // no script: data only
+  study::run_sweep(tiny(), sweep_opts(d.path(), failing, 1, 2));  // conditions 0 and 2
+  study::run_sweep(tiny(), sweep_opts(d.path(), failing, 2, 2));  // 1 and 3 (3 fails)
+  fs::remove_all(d.path() / "FL0.35_N60rpm");                                              // a shard that never ran
+  const auto r = study::write_report(d.path(), report_opts());                                        // no script: data only
   EXPECT_EQ(r.conditions, 2u);
   EXPECT_EQ(r.missing, (std::vector<std::string>{"FL0.35_N60rpm", "FL0.5_N60rpm"}));
   EXPECT_EQ(r.failed, std::vector<std::string>{"FL0.5_N60rpm"});
-  std::ifstream md(d.path / "report.md");
+  std::ifstream md(d.path() / "report.md");
   std::stringstream ss;
   ss << md.rdbuf();
   EXPECT_NE(ss.str().find("no steady state within time.max_s"), std::string::npos);
-  EXPECT_TRUE(fs::exists(d.path / "report" / "data" / "conditions.csv"));
+  EXPECT_TRUE(fs::exists(d.path() / "report" / "data" / "conditions.csv"));
 }
 
 TEST(Report, MissingMatplotlibOrScriptFailsClearly) {
   ScratchDir d("noplot");
-  study::run_sweep(tiny(), sweep_opts(d.path, synthetic_runner()));
+  study::run_sweep(tiny(), sweep_opts(d.path(), synthetic_runner()));
   try {
-    study::write_report(d.path, report_opts(plot_script(), "/bin/false"));
+    study::write_report(d.path(), report_opts(plot_script(), "/bin/false"));
     FAIL() << "expected the plotting failure to be reported";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("plotting failed"), std::string::npos);
   }
-  EXPECT_TRUE(fs::exists(d.path / "report.md"));  // the tables and fit are still written
-  EXPECT_THROW(study::write_report(d.path, report_opts(d.path / "nope.py")), std::runtime_error);
+  EXPECT_TRUE(fs::exists(d.path() / "report.md"));  // the tables and fit are still written
+  EXPECT_THROW(study::write_report(d.path(), report_opts(d.path() / "nope.py")), std::runtime_error);
   // no interpreter at all: refused before anything is written, naming the interpreter and packages it needs
   ScratchDir np("nopython");
-  study::run_sweep(tiny(), sweep_opts(np.path, synthetic_runner()));
-  for (const fs::path& python : {np.path / "no" / "python3", fs::path("millsound-no-such-python3"), np.path}) {
+  study::run_sweep(tiny(), sweep_opts(np.path(), synthetic_runner()));
+  for (const fs::path& python : {np.path() / "no" / "python3", fs::path("millsound-no-such-python3"), np.path()}) {
     try {
-      study::write_report(np.path, report_opts(plot_script(), python));
+      study::write_report(np.path(), report_opts(plot_script(), python));
       FAIL() << python << ": expected the missing interpreter to be reported";
     } catch (const std::runtime_error& e) {
       const std::string what = e.what();
@@ -125,11 +125,11 @@ TEST(Report, MissingMatplotlibOrScriptFailsClearly) {
       EXPECT_NE(what.find("/usr/bin/python3 with python3-numpy and python3-matplotlib"), std::string::npos) << what;
       EXPECT_NE(what.find("--no-plots"), std::string::npos) << what;
     }
-    EXPECT_FALSE(fs::exists(np.path / "report.md")) << python;
-    EXPECT_FALSE(fs::exists(np.path / "report")) << python;
+    EXPECT_FALSE(fs::exists(np.path() / "report.md")) << python;
+    EXPECT_FALSE(fs::exists(np.path() / "report")) << python;
   }
   ScratchDir empty("empty");
-  EXPECT_THROW(study::write_report(empty.path, report_opts()), std::runtime_error);
+  EXPECT_THROW(study::write_report(empty.path(), report_opts()), std::runtime_error);
 }
 
 // Real runs of the tiny sweep (2 x 2 conditions, 150 mm drum, ~200 balls, 0.35 s simulated each).
@@ -138,9 +138,9 @@ class TinyRuns : public ::testing::Test {
   static void SetUpTestSuite() {
     whole_ = new ScratchDir("whole");
     sharded_ = new ScratchDir("sharded");
-    whole_result_ = study::run_sweep(tiny(), sweep_opts(whole_->path, {}, 1, 1, 1, 1));
+    whole_result_ = study::run_sweep(tiny(), sweep_opts(whole_->path(), {}, 1, 1, 1, 1));
     for (std::size_t i = 1; i <= 2; ++i)
-      study::run_sweep(tiny(), sweep_opts(sharded_->path, {}, i, 2, 2, 2));
+      study::run_sweep(tiny(), sweep_opts(sharded_->path(), {}, i, 2, 2, 2));
   }
   static void TearDownTestSuite() {
     delete whole_;
@@ -157,7 +157,7 @@ study::SweepResult TinyRuns::whole_result_;
 TEST_F(TinyRuns, EveryConditionFinishesWithImpactsAndPeaks) {
   ASSERT_TRUE(whole_result_.failed.empty()) << whole_result_.failed[0].name << ": " << whole_result_.failed[0].message;
   EXPECT_EQ(whole_result_.ran, 4u);
-  for (const auto& c : study::load_conditions(whole_->path)) {
+  for (const auto& c : study::load_conditions(whole_->path())) {
     EXPECT_GT(c.impacts, 0) << c.name;
     EXPECT_GT(c.e80_J, 0.0) << c.name;
     EXPECT_GT(c.power_W, 0.0) << c.name;
@@ -168,54 +168,54 @@ TEST_F(TinyRuns, EveryConditionFinishesWithImpactsAndPeaks) {
 
 TEST_F(TinyRuns, ShardedRunsMergedEqualTheUnshardedRun) {
   for (const auto& c : study::expand(tiny())) {
-    const auto a = read_json(whole_->path / c.name / "summary.json");
-    const auto b = read_json(sharded_->path / c.name / "summary.json");
+    const auto a = read_json(whole_->path() / c.name / "summary.json");
+    const auto b = read_json(sharded_->path() / c.name / "summary.json");
     EXPECT_EQ(study::strip_timing(a), study::strip_timing(b)) << c.name;
     EXPECT_EQ(a["e80_J"].get<double>(), b["e80_J"].get<double>()) << c.name;  // bitwise
   }
 }
 
 TEST_F(TinyRuns, ReportOfTheMergedShards) {
-  const auto r = study::write_report(sharded_->path, report_opts(plot_script()));
+  const auto r = study::write_report(sharded_->path(), report_opts(plot_script()));
   EXPECT_EQ(r.conditions, 4u);
-  expect_report(sharded_->path, 4, kAllFigures);
+  expect_report(sharded_->path(), 4, kAllFigures);
 }
 
 TEST_F(TinyRuns, CommandLineSweepResumeFailureReportPredict) {
   const std::string cli = MILLSOUND_CLI;
   ScratchDir d("cli");
   // one good and one impossible condition (FL 0.95 is outside the scene's (0, 0.9) range)
-  write(d.path / "s.toml", "scene = \"" + (sweeps_dir() / "tiny_drum.toml").string() +
+  write(d.path() / "s.toml", "scene = \"" + (sweeps_dir() / "tiny_drum.toml").string() +
                                "\"\n[grid]\n\"drum.fill_level\" = [0.35, 0.95]\n\"drum.rpm\" = [45.0]\n");
-  const std::string out = (d.path / "out").string();
-  const auto [rc, text] = shell(cli + " sweep " + (d.path / "s.toml").string() + " --out " + out + " --threads 2");
+  const std::string out = (d.path() / "out").string();
+  const auto [rc, text] = shell(cli + " sweep " + (d.path() / "s.toml").string() + " --out " + out + " --threads 2");
   EXPECT_NE(rc, 0) << text;
   EXPECT_NE(text.find("FL0.95_N45rpm: FAILED"), std::string::npos) << text;
   EXPECT_NE(text.find("fill_level"), std::string::npos) << text;
-  EXPECT_TRUE(fs::exists(d.path / "out" / "FL0.35_N45rpm" / "summary.json"));
-  const auto mtime = fs::last_write_time(d.path / "out" / "FL0.35_N45rpm" / "summary.json");
-  const auto [rc2, text2] = shell(cli + " sweep " + (d.path / "s.toml").string() + " --out " + out);
+  EXPECT_TRUE(fs::exists(d.path() / "out" / "FL0.35_N45rpm" / "summary.json"));
+  const auto mtime = fs::last_write_time(d.path() / "out" / "FL0.35_N45rpm" / "summary.json");
+  const auto [rc2, text2] = shell(cli + " sweep " + (d.path() / "s.toml").string() + " --out " + out);
   EXPECT_NE(rc2, 0);
   EXPECT_NE(text2.find("FL0.35_N45rpm: already finished, skipped"), std::string::npos) << text2;
-  EXPECT_EQ(fs::last_write_time(d.path / "out" / "FL0.35_N45rpm" / "summary.json"), mtime);
+  EXPECT_EQ(fs::last_write_time(d.path() / "out" / "FL0.35_N45rpm" / "summary.json"), mtime);
 
   const auto [rc3, text3] = shell(cli + " report " + out + " --no-plots");
   EXPECT_EQ(rc3, 0) << text3;
   EXPECT_NE(text3.find("1 conditions merged (1 missing, 1 failed)"), std::string::npos) << text3;
 
   // predict with the fit of the real tiny sweep, on its own conditions: equals the report's fitted values
-  study::write_report(whole_->path, report_opts());
-  const auto [rc4, text4] = shell(cli + " predict " + (whole_->path / "eq6_fit.json").string() + " " + whole_->path.string() + " --json");
+  study::write_report(whole_->path(), report_opts());
+  const auto [rc4, text4] = shell(cli + " predict " + (whole_->path() / "eq6_fit.json").string() + " " + whole_->path().string() + " --json");
   ASSERT_EQ(rc4, 0) << text4;
   const auto pred = nlohmann::json::parse(text4);
-  const auto rep = read_json(whole_->path / "report.json");
+  const auto rep = read_json(whole_->path() / "report.json");
   ASSERT_EQ(pred.size(), 4u);
   for (std::size_t i = 0; i < 4; ++i)
     EXPECT_NEAR(pred[i]["e80_predicted_J"].get<double>(), rep["conditions"][i]["e80_fitted_J"].get<double>(),
                 1e-12 * std::abs(rep["conditions"][i]["e80_J"].get<double>()))
         << "in-sample prediction = fitted value, up to rounding";
-  const auto [rc5, text5] = shell(cli + " predict " + (whole_->path / "eq6_fit.json").string() + " " +
-                                  (whole_->path / "FL0.5_N45rpm" / "summary.json").string());
+  const auto [rc5, text5] = shell(cli + " predict " + (whole_->path() / "eq6_fit.json").string() + " " +
+                                  (whole_->path() / "FL0.5_N45rpm" / "summary.json").string());
   EXPECT_EQ(rc5, 0) << text5;
   EXPECT_NE(text5.find("FL0.5_N45rpm"), std::string::npos) << text5;
 }

@@ -73,9 +73,9 @@ TEST(Sweep, PaperSweepIsTheFullGridOnThePaperScene) {
 
 TEST(Sweep, DefaultGridIsThePapersAndSensorlessScenesGetOneAtTheBottom) {
   ScratchDir d("grid");
-  write(d.path / "s.toml", "[drum]\ndiameter_m = 0.15\n");
-  write(d.path / "w.toml", "scene = \"s.toml\"\n");
-  const auto s = study::load_sweep(d.path / "w.toml");
+  write(d.path() / "s.toml", "[drum]\ndiameter_m = 0.15\n");
+  write(d.path() / "w.toml", "scene = \"s.toml\"\n");
+  const auto s = study::load_sweep(d.path() / "w.toml");
   EXPECT_EQ(study::expand(s).size(), 20u);
   const drum::Scene sc = study::condition_scene(s, study::expand(s)[0]);
   ASSERT_EQ(sc.acoustics.sensors.size(), 1u);
@@ -85,11 +85,11 @@ TEST(Sweep, DefaultGridIsThePapersAndSensorlessScenesGetOneAtTheBottom) {
 
 TEST(Sweep, RangesNestedKeysAndBaseOverrides) {
   ScratchDir d("range");
-  write(d.path / "s.toml", "[drum]\ndiameter_m = 0.15\n");
-  write(d.path / "w.toml",
+  write(d.path() / "s.toml", "[drum]\ndiameter_m = 0.15\n");
+  write(d.path() / "w.toml",
         "scene = \"s.toml\"\n[set]\ndrum.ramp_s = 0.02\n\"time.record_s\" = 0.1\n"
         "[grid.drum]\nfill_level = { from = 0.3, to = 0.5, step = 0.1 }\n");
-  const auto s = study::load_sweep(d.path / "w.toml");
+  const auto s = study::load_sweep(d.path() / "w.toml");
   const auto c = study::expand(s);
   ASSERT_EQ(c.size(), 3u);
   EXPECT_EQ(c[0].name, "FL0.3");
@@ -103,11 +103,11 @@ TEST(Sweep, RangesNestedKeysAndBaseOverrides) {
 
 TEST(Sweep, BadSweepFilesNameTheProblem) {
   ScratchDir d("bad");
-  write(d.path / "s.toml", "[drum]\ndiameter_m = 0.15\n");
+  write(d.path() / "s.toml", "[drum]\ndiameter_m = 0.15\n");
   const auto msg = [&](const std::string& text) {
-    write(d.path / "w.toml", text);
+    write(d.path() / "w.toml", text);
     try {
-      study::load_sweep(d.path / "w.toml");
+      study::load_sweep(d.path() / "w.toml");
     } catch (const std::exception& e) {
       return std::string(e.what());
     }
@@ -140,26 +140,26 @@ TEST(Sweep, ShardsPartitionTheConditionsDeterministically) {
 TEST(Sweep, ResumeSkipsFinishedConditionsAndRerunsNothing) {
   ScratchDir d("resume");
   FakeRunner fake;
-  auto opt = sweep_opts(d.path, fake.runner());
+  auto opt = sweep_opts(d.path(), fake.runner());
   const auto r1 = study::run_sweep(tiny(), opt);
   EXPECT_EQ(r1.ran, 4u);
   EXPECT_EQ(r1.skipped, 0u);
-  const auto mtime = fs::last_write_time(d.path / "FL0.5_N60rpm" / "summary.json");
+  const auto mtime = fs::last_write_time(d.path() / "FL0.5_N60rpm" / "summary.json");
   // an interrupted-and-lost condition (directory without summary or checkpoint) is rerun, the rest skipped
-  fs::remove(d.path / "FL0.35_N45rpm" / "summary.json");
+  fs::remove(d.path() / "FL0.35_N45rpm" / "summary.json");
   const auto r2 = study::run_sweep(tiny(), opt);
   EXPECT_EQ(r2.ran, 1u);
   EXPECT_EQ(r2.skipped, 3u);
   EXPECT_EQ(fake.calls["FL0.35_N45rpm"], 2);
   EXPECT_EQ(fake.calls["FL0.5_N60rpm"], 1);
-  EXPECT_EQ(fs::last_write_time(d.path / "FL0.5_N60rpm" / "summary.json"), mtime);
-  EXPECT_TRUE(fs::exists(d.path / "sweep.json"));
+  EXPECT_EQ(fs::last_write_time(d.path() / "FL0.5_N60rpm" / "summary.json"), mtime);
+  EXPECT_TRUE(fs::exists(d.path() / "sweep.json"));
 }
 
 TEST(Sweep, InterruptedConditionIsResumedFromItsCheckpoint) {
   ScratchDir d("ckpt");
-  write(d.path / "FL0.5_N45rpm" / "checkpoint" / "state.json", "{}");
-  EXPECT_EQ(study::condition_state(d.path / "FL0.5_N45rpm"), study::ConditionState::interrupted);
+  write(d.path() / "FL0.5_N45rpm" / "checkpoint" / "state.json", "{}");
+  EXPECT_EQ(study::condition_state(d.path() / "FL0.5_N45rpm"), study::ConditionState::interrupted);
   std::vector<std::string> resumed;
   std::mutex mu;
   const study::Runner runner = [&](const study::RunRequest& r) {
@@ -170,7 +170,7 @@ TEST(Sweep, InterruptedConditionIsResumedFromItsCheckpoint) {
     write_synthetic_condition(r.out_dir, 0.5, 45.0, 1e-3, {1, 2, 3, 4, 5, 6}, drum::scene_to_json(*r.scene));
     return read_json(r.out_dir / "summary.json");
   };
-  const auto r = study::run_sweep(tiny(), sweep_opts(d.path, runner, 1, 1, 2, 2));
+  const auto r = study::run_sweep(tiny(), sweep_opts(d.path(), runner, 1, 1, 2, 2));
   EXPECT_EQ(r.ran, 4u);
   EXPECT_EQ(resumed, std::vector<std::string>{"FL0.5_N45rpm"});
 }
@@ -180,7 +180,7 @@ TEST(Sweep, AFailingConditionIsReportedAndTheOthersComplete) {
   FakeRunner fake;
   fake.fail_name = "FL0.35_N60rpm";
   std::vector<std::string> failed_events;
-  auto opt = sweep_opts(d.path, fake.runner(), 1, 1, 2, 2);
+  auto opt = sweep_opts(d.path(), fake.runner(), 1, 1, 2, 2);
   opt.on_event = [&](const study::SweepEvent& e) {
     if (e.kind == study::SweepEvent::Kind::failed) failed_events.push_back(e.condition->name + ": " + e.message);
   };
@@ -190,23 +190,23 @@ TEST(Sweep, AFailingConditionIsReportedAndTheOthersComplete) {
   EXPECT_EQ(r.failed[0].name, "FL0.35_N60rpm");
   EXPECT_NE(r.failed[0].message.find("synthetic blow-up"), std::string::npos);
   ASSERT_EQ(failed_events.size(), 1u);
-  EXPECT_TRUE(fs::exists(d.path / "FL0.35_N60rpm.error.txt"));
-  EXPECT_EQ(study::condition_state(d.path / "FL0.5_N60rpm"), study::ConditionState::finished);
+  EXPECT_TRUE(fs::exists(d.path() / "FL0.35_N60rpm.error.txt"));
+  EXPECT_EQ(study::condition_state(d.path() / "FL0.5_N60rpm"), study::ConditionState::finished);
   // fixed: the rerun computes only the failed condition and clears its error file
   fake.fail_name.clear();
   const auto r2 = study::run_sweep(tiny(), opt);
   EXPECT_EQ(r2.ran, 1u);
   EXPECT_TRUE(r2.failed.empty());
-  EXPECT_FALSE(fs::exists(d.path / "FL0.35_N60rpm.error.txt"));
+  EXPECT_FALSE(fs::exists(d.path() / "FL0.35_N60rpm.error.txt"));
 }
 
 TEST(Sweep, AnOutDirOfAnotherSweepIsRefused) {
   ScratchDir d("other");
   FakeRunner fake;
-  study::run_sweep(tiny(), sweep_opts(d.path, fake.runner()));
+  study::run_sweep(tiny(), sweep_opts(d.path(), fake.runner()));
   auto other = tiny();
   other.grid[1].values = {"45.0", "70.0"};
-  EXPECT_THROW(study::run_sweep(other, sweep_opts(d.path, fake.runner())), study::SweepError);
+  EXPECT_THROW(study::run_sweep(other, sweep_opts(d.path(), fake.runner())), study::SweepError);
 }
 
 TEST(Sweep, StripTimingRemovesOnlyMachineDependentKeys) {
