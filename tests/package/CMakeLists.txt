@@ -25,3 +25,4 @@ add_test(NAME package.installed_report
           ${prefix}/${CMAKE_INSTALL_DATADIR}/millsound/report/plot_report.py)
 set_tests_properties(package.installed_report PROPERTIES FIXTURES_REQUIRED millsound_installed
   PASS_REGULAR_EXPRESSION "installed report ok: 7 figures")
+set_tests_properties(package.run_consumer package.installed_report PROPERTIES ${MILLSOUND_TEST_PROPERTIES})
