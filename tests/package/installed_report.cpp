@@ -26,8 +26,9 @@ int main(int argc, char** argv) {
       study_test::write_synthetic_condition(d.path() / name, fl, rpm, 2e-4 * peaks[0] + 5e-4 * peaks[2], peaks);
     }
   const fs::path out = d.path() / "report.out";
-  // no MILLSOUND_REPORT_SCRIPT and no --script: the installed binary must find its installed script itself
-  const std::string cmd = "unset MILLSOUND_REPORT_SCRIPT; '" + cli.string() + "' report '" + d.path().string() + "' > '" +
+  // no MILLSOUND_REPORT_SCRIPT and no --script: the installed binary must find its installed script itself.
+  // Four conditions fit two weights (Fig. 5 needs the fit): E80 = 2e-4 P1 + 5e-4 P3 exactly.
+  const std::string cmd = "unset MILLSOUND_REPORT_SCRIPT; '" + cli.string() + "' report '" + d.path().string() + "' --peaks 1,3 > '" +
                           out.string() + "' 2>&1";
   const int status = std::system(cmd.c_str());
   std::ifstream in(out);
