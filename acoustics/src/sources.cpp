@@ -197,13 +197,8 @@ SourceTerms prepare_sources(const ImpactList& impacts, const AcousticsConfig& co
 }
 
 SourceTerms prepare_sources_reference(const ImpactList& impacts, const AcousticsConfig& config) {
-  if (config.sensors.empty())
-    throw std::invalid_argument("acoustics.sensors is empty: add at least one sensor to synthesise a signal");
+  check_columns(impacts, config);
   const std::size_t rows = impacts.size();
-  if (impacts.vn_mps.size() != rows || impacts.theta_rad.size() != rows || impacts.axial_m.size() != rows ||
-      impacts.x_m.size() != rows || impacts.y_m.size() != rows || impacts.energy_J.size() != rows ||
-      impacts.peak_force_N.size() != rows || impacts.counted.size() != rows)
-    throw std::invalid_argument("ImpactList columns differ in length: fill every column for every row");
 
   SourceTerms sources;
   sources.impacts_in_list = rows;

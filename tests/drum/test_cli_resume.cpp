@@ -2,6 +2,8 @@
 // the file and what is wrong (exit 2, nothing written), and SIGINT end to end (exit 4, checkpoint, resume to
 // a byte-identical impacts.csv).
 #include <gtest/gtest.h>
+
+#include "../common/test_util.hpp"
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -32,12 +34,7 @@ fs::path scratch() {
   return p;
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string read(const fs::path& p) { return millsound::testutil::read_file(p); }
 
 void write(const fs::path& p, const std::string& data) { std::ofstream(p, std::ios::binary) << data; }
 

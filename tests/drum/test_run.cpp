@@ -2,6 +2,8 @@
 // checkpoint/resume, the plate impact against Hertz, and the impact definition (rest vs drop).
 #include <gtest/gtest.h>
 
+#include "../common/test_util.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -25,12 +27,7 @@ fs::path fresh_dir(const std::string& name) {
   return p;
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string read(const fs::path& p) { return millsound::testutil::read_file(p); }
 
 /// A small drum (D = 0.25 m) of 12.7 mm balls softened to E = 1.5e8 Pa, so dt = 0.2 T_R is 10× the
 /// Table 2 step (T_R ∝ 1/√E) and a test runs in well under a second. Extra keys go into [drum] / [time] / rest.
