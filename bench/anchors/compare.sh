@@ -6,8 +6,9 @@
 # Needs the peers prepared once (apt-get install -y liggghts lammps, then
 #   /work/shared/anchors/liggghts/prepare.sh /tmp/liggghts-drum
 #   /work/shared/anchors/lammps/prepare.sh   /tmp/lammps-drum ).
-# Each repeat runs, back to back: millsound on 2 threads (the anchor scene: fill, settle 0.3 s,
-# rotate 0.5 s, then 20,000 recorded steps), then the peers' bench.sh (20,000 rotating steps, 1 and 2 ranks). Prints every
+# Each repeat runs, back to back: millsound on 2 threads (the anchor scene: fill, settle 0.3 s, rotate 1.0 s,
+# then 20,000 timed steps; once with impact recording off, once on), then the peers' bench.sh (20,000 rotating
+# steps from their restart after 1.0 s of rotation, 1 and 2 ranks). Prints every
 # line and, at the end, the medians and the millsound/peer ratios for FL 0.35 on 2 threads/ranks.
 # Interpreter: /usr/bin/python3 or python3 (standard library only) for the JSON and the medians.
 set -euo pipefail
@@ -18,15 +19,19 @@ lig=${LIGGGHTS_WORK:-/tmp/liggghts-drum}; lmp=${LAMMPS_WORK:-/tmp/lammps-drum}
 py=$(command -v /usr/bin/python3 || command -v python3)
 log=$(mktemp -d)/compare.log
 for r in $(seq 1 "$repeats"); do
-  out=$(mktemp -d)/run
-  "$build/bin/millsound" run "$here/anchor_FL035.toml" --out "$out" --threads 2 --quiet
-  "$py" - "$out/summary.json" <<'PY' | tee -a "$log"
+  # twice, impacts off and on: the same seed gives the same trajectory (bitwise), so the two record phases
+  # time the very same 20,000 steps and their ratio is the cost of impact recording
+  for imp in false true; do
+    out=$(mktemp -d)/run
+    "$build/bin/millsound" run "$here/anchor_FL035.toml" --out "$out" --threads 2 --quiet --set impacts.enabled=$imp
+    "$py" - "$out/summary.json" "$imp" <<'PY' | tee -a "$log"
 import json, sys
 s = json.load(open(sys.argv[1]))
 ph = {p["name"]: p for p in s["phases"]}
-print("millsound FL035 threads=2 particles=%d rotate_particle_steps_per_s=%.4g record_particle_steps_per_s=%.4g bytes_per_particle=%s"
-      % (s["particles"], ph["rotate"]["particle_steps_per_s"], ph["record"]["particle_steps_per_s"], s.get("bytes_per_particle", "n/a")))
+print("millsound FL035 threads=2 impacts=%s particles=%d rotate_particle_steps_per_s=%.4g record_particle_steps_per_s=%.4g bytes_per_particle=%s"
+      % (sys.argv[2], s["particles"], ph["rotate"]["particle_steps_per_s"], ph["record"]["particle_steps_per_s"], s.get("bytes_per_particle", "n/a")))
 PY
+  done
   if [ -d "$lig/restart" ]; then (cd "$anchors/liggghts" && ./bench.sh "$lig") | sed 's/^/liggghts /' | tee -a "$log"; fi
   if [ -d "$lmp/restart" ]; then (cd "$anchors/lammps" && ./bench.sh "$lmp") | sed 's/^/lammps /' | tee -a "$log"; fi
 done
@@ -36,12 +41,13 @@ rows = [l.split() for l in open(sys.argv[1])]
 def med(pred, key):
     v = [float(re.search(key + r"=([0-9.e+-]+)", " ".join(r)).group(1)) for r in rows if pred(r)]
     return statistics.median(v) if v else float("nan"), len(v)
-ms_rot, n = med(lambda r: r[0] == "millsound", "rotate_particle_steps_per_s")
-ms_rec, _ = med(lambda r: r[0] == "millsound", "record_particle_steps_per_s")
+ms_off, n = med(lambda r: r[0] == "millsound" and "impacts=false" in r, "record_particle_steps_per_s")
+ms_rec, _ = med(lambda r: r[0] == "millsound" and "impacts=true" in r, "record_particle_steps_per_s")
+ms_rot = ms_off
 lg, _ = med(lambda r: r[:2] == ["liggghts", "FL035"] and "ranks=2" in r, "particle_steps_per_s")
 lm, _ = med(lambda r: r[:3] == ["lammps", "FL035", "np2bal"], "particle_steps_per_s")
 print("\nmedians over %d repeats, FL 0.35, 3150 balls, 2 threads / 2 ranks, particle-steps/s:" % n)
-print("  millsound rotating, no recording  %.3g" % ms_rot)
+print("  millsound rotating, no recording  %.3g   (the 20,000 steps after 1.0 s of rotation, as the peers)" % ms_rot)
 print("  millsound rotating, recording     %.3g   (recording cost %.1f %%)" % (ms_rec, 100 * (1 - ms_rec / ms_rot)))
 print("  LIGGGHTS 2 ranks                  %.3g   millsound/LIGGGHTS = %.2f" % (lg, ms_rot / lg))
 print("  LAMMPS 2 ranks balanced           %.3g   millsound/LAMMPS   = %.2f" % (lm, ms_rot / lm))

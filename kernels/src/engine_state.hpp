@@ -20,9 +20,10 @@
 //   are carried across by particle id (zero history == no contact, so nothing is lost).
 //
 // DETERMINISTIC PARALLEL FORCES: pair (i, j) of row i adds to i and subtracts from j directly; j lies in
-//   slab(i) - 1 .. slab(i) + 1. Slabs are processed in 3 phases (slab mod 3), one task per slab, so tasks of a
+//   slab(i) - 1 .. slab(i) + 1. Slabs are processed in 3 phases (slab mod 3), one item per slab, so items of a
 //   phase write disjoint slab triples and every particle receives its contributions in a fixed order
-//   (phase, slab, row, pair) whatever the thread count. No atomics, no per-pair force slots.
+//   (phase, slab, row, pair) whatever the thread count. No atomics on forces, no per-pair force slots. The
+//   phases of many steps run inside one TBB region, a persistent thread team (StepTeam, step_kernels.hpp).
 //
 // WALL SLOTS: slot 0..P-1 = cylinder shell (if any) then planes, then one slot for all lifter bars (a
 //   particle touches at most one bar). Per slot and particle: spring history (3 doubles, tangential only),
