@@ -747,6 +747,7 @@ struct StepTeam {
   Range range[kMaxThreads];
   int threads = 1;
   int colour_phases = 1;  // phases per step before the particle phase
+  std::uint32_t blocks = 0;  // particle blocks (items of the particle phase; an empty pass has one no-op item)
   std::uint32_t items[4] = {1, 1, 1, 1};  // items per phase within a step
   std::array<std::uint32_t, kMaxThreads + 1> cut[4];  // chunk of thread r in local phase l: cut[l][r] .. cut[l][r+1]
   // written only by the serial part (published by the release store to `open`)
@@ -804,7 +805,7 @@ void run_team_item(EngineState& s, StepTeam& t, std::uint32_t phase, std::uint32
       const int slab = s.phase_slabs[l][item];
       pair_slab<V>(s, slab, s.slab_results[slab]);
     }
-  } else if (item < s.p.size() / kParticleBlock + (s.p.size() % kParticleBlock != 0)) {
+  } else if (item < t.blocks) {
     if (t.k + 1 < t.n) particle_block<V, PassMode::finish_and_start_next>(s, item, s.blocks[item]);
     else particle_block<V, PassMode::finish>(s, item, s.blocks[item]);
   }
@@ -933,7 +934,8 @@ StepCount run_stretch(EngineState& s, StepCount k, StepCount n, bool& begun) {
   s.slab_results.resize(static_cast<std::size_t>(s.grid.n[s.grid.slab_axis]));
   for (int l = 0; l < t.colour_phases; ++l)
     t.items[l] = s.grid.phases == 1 ? 1u : static_cast<std::uint32_t>(s.phase_slabs[l].size());
-  t.items[t.colour_phases] = static_cast<std::uint32_t>(blocks);
+  t.blocks = static_cast<std::uint32_t>(blocks);
+  t.items[t.colour_phases] = t.blocks;
   for (std::uint32_t& c : t.items)
     if (c == 0) c = 1;  // an empty phase is one no-op item
   int threads = tbb::this_task_arena::max_concurrency();

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <tbb/global_control.h>
+#include <tbb/task_arena.h>
 
 #include "millsound/kernels/engine.hpp"
 #include "millsound/kernels/reference.hpp"
@@ -278,16 +279,22 @@ TEST(Engine, BitwiseIdenticalForOneTwoAndFourThreads) {
   const auto init = drum_lattice(c, 1200, 3);
   std::vector<std::string> states;
   std::vector<std::size_t> onsets;
+  // In an arena of that many slots, so 4 gives a step team of 4 (kernels/src/step_kernels.hpp) even on a
+  // 2-core machine: more team members than cores, whose chunks the running threads take over when the OS
+  // deschedules their owners.
   for (int threads : {1, 2, 4}) {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
-    Engine e(c, init);
-    std::size_t n = 0;
-    for (int k = 0; k < 30; ++k) {
-      e.step(10);
-      n += e.wall_contact_onsets().size();
-    }
-    states.push_back(snapshot(e));
-    onsets.push_back(n);
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+      Engine e(c, init);
+      std::size_t n = 0;
+      for (int k = 0; k < 30; ++k) {
+        e.step(10);
+        n += e.wall_contact_onsets().size();
+      }
+      states.push_back(snapshot(e));
+      onsets.push_back(n);
+    });
   }
   EXPECT_GT(onsets[0], 0u);
   EXPECT_TRUE(states[0] == states[1]);
