@@ -30,9 +30,30 @@ std::mutex& planner_mutex() {
   return mutex;
 }
 
+// The cache owns its plans: FFTW never frees a plan by itself, so the destructor (run at exit) destroys them.
+// The constructor touches planner_mutex() first, so the mutex is constructed earlier and destroyed later than the
+// cache (statics are destroyed in reverse order of construction) and the destructor can hold it.
+struct PlanCache {
+  std::map<std::size_t, PlanPair> plans;
+  PlanCache() { planner_mutex(); }
+  PlanCache(const PlanCache&) = delete;
+  PlanCache& operator=(const PlanCache&) = delete;
+  ~PlanCache() {
+    std::lock_guard<std::mutex> lock(planner_mutex());
+    for (auto& [n, pair] : plans) destroy(pair);
+    plans.clear();
+  }
+  static void destroy(PlanPair& pair) {
+    if (pair.forward != nullptr) fftw_destroy_plan(pair.forward);
+    if (pair.inverse != nullptr) fftw_destroy_plan(pair.inverse);
+    pair = PlanPair{};
+  }
+};
+
+// Plans live until exit; call only with planner_mutex() held.
 std::map<std::size_t, PlanPair>& plan_cache() {
-  static std::map<std::size_t, PlanPair> cache;  // plans live for the process (FFTW frees them at exit)
-  return cache;
+  static PlanCache cache;
+  return cache.plans;
 }
 
 const PlanPair& plans_for(std::size_t n) {
@@ -46,8 +67,16 @@ const PlanPair& plans_for(std::size_t n) {
   const int size = static_cast<int>(n);
   pair.forward = fftw_plan_dft_r2c_1d(size, real.data(), spectrum.data(), FFTW_ESTIMATE);
   pair.inverse = fftw_plan_dft_c2r_1d(size, spectrum.data(), real.data(), FFTW_ESTIMATE);
-  if (pair.forward == nullptr || pair.inverse == nullptr) throw std::runtime_error("FFTW could not plan a transform of size " + std::to_string(n));
-  return cache.emplace(n, pair).first->second;
+  if (pair.forward == nullptr || pair.inverse == nullptr) {
+    PlanCache::destroy(pair);  // the one that was made, if any
+    throw std::runtime_error("FFTW could not plan a transform of size " + std::to_string(n));
+  }
+  try {
+    return cache.emplace(n, pair).first->second;
+  } catch (...) {
+    PlanCache::destroy(pair);
+    throw;
+  }
 }
 
 bool aligned(const void* p) { return fftw_alignment_of(static_cast<double*>(const_cast<void*>(p))) == 0; }
