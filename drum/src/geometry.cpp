@@ -1,11 +1,13 @@
 // Drum geometry for the run driver: engine config, filling lattice, fill-level measurement, flow regime, VTK.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <limits>
 #include <numbers>
 #include <random>
+#include <vector>
 
 #include "millsound/drum/output.hpp"
 #include "millsound/drum/simulation.hpp"
@@ -271,6 +273,59 @@ double corotating_fraction(const kernels::ParticleView& p, double omega_rad_s) {
     if (r2 > 0.0 && (p.x[i] * p.vy[i] - p.y[i] * p.vx[i]) / r2 > 0.5 * omega_rad_s) ++n;
   }
   return static_cast<double>(n) / static_cast<double>(p.size());
+}
+
+double airborne_fraction(const kernels::ParticleView& p, double drum_radius_m, double length_m) {
+  const std::size_t n = p.size();
+  if (n == 0) return 0.0;
+  double d = 0.0;
+  for (std::size_t i = 0; i < n; ++i) d = std::max(d, 2.0 * p.radius(static_cast<kernels::ParticleIndex>(i)));
+  const double reach = kAirborneNeighbourRadius * d, reach2 = reach * reach;
+  // cells of edge >= reach over the drum's square section and the periodic length: a neighbour within reach is
+  // in one of the 27 cells around a ball's own (fewer distinct z cells when the length holds fewer than 3)
+  const int nxy = std::max(1, static_cast<int>(2.0 * drum_radius_m / reach));
+  const int nz = length_m > 0.0 ? std::max(1, static_cast<int>(length_m / reach)) : 1;
+  const double cxy = 2.0 * drum_radius_m / nxy, cz = length_m > 0.0 ? length_m / nz : 1.0;
+  auto wrap_z = [&](double z) { return length_m > 0.0 ? z - length_m * std::floor(z / length_m) : 0.0; };
+  auto cell_xy = [&](double v) { return std::clamp(static_cast<int>((v + drum_radius_m) / cxy), 0, nxy - 1); };
+  auto cell_z = [&](double z) { return std::clamp(static_cast<int>(wrap_z(z) / cz), 0, nz - 1); };
+  const std::size_t cells = static_cast<std::size_t>(nxy) * nxy * nz;
+  std::vector<std::uint32_t> start(cells + 1, 0), order(n);
+  std::vector<std::uint32_t> cell_of(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    cell_of[i] = static_cast<std::uint32_t>((static_cast<std::size_t>(cell_z(p.z[i])) * nxy + cell_xy(p.y[i])) * nxy + cell_xy(p.x[i]));
+    ++start[cell_of[i] + 1];
+  }
+  for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
+  {
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+  }
+  const int z_offsets = std::min(nz, 3);  // distinct z cells: -1, 0, +1 (wrapped), fewer when nz < 3
+  std::size_t airborne = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double ri = p.radius(static_cast<kernels::ParticleIndex>(i));
+    if (drum_radius_m - std::hypot(p.x[i], p.y[i]) - ri <= 0.5 * d) continue;  // on or near the shell
+    const int ix = cell_xy(p.x[i]), iy = cell_xy(p.y[i]), iz = cell_z(p.z[i]);
+    int neighbours = 0;
+    for (int oz = 0; oz < z_offsets && neighbours <= kAirborneMaxNeighbours; ++oz) {
+      const int kz = ((iz + (oz == 0 ? 0 : oz == 1 ? 1 : -1)) % nz + nz) % nz;
+      for (int ky = std::max(0, iy - 1); ky <= std::min(nxy - 1, iy + 1); ++ky)
+        for (int kx = std::max(0, ix - 1); kx <= std::min(nxy - 1, ix + 1); ++kx) {
+          const std::size_t c = (static_cast<std::size_t>(kz) * nxy + ky) * nxy + kx;
+          for (std::uint32_t q = start[c]; q < start[c + 1]; ++q) {
+            const std::uint32_t j = order[q];
+            if (j == i) continue;
+            double dz = p.z[j] - p.z[i];
+            if (length_m > 0.0) dz -= length_m * std::round(dz / length_m);  // minimum image along the axis
+            const double dx = p.x[j] - p.x[i], dy = p.y[j] - p.y[i];
+            if (dx * dx + dy * dy + dz * dz < reach2) ++neighbours;
+          }
+        }
+    }
+    if (neighbours <= kAirborneMaxNeighbours) ++airborne;
+  }
+  return static_cast<double>(airborne) / static_cast<double>(n);
 }
 
 double froude_number(double omega, double radius, double g) { return omega * omega * radius / g; }

@@ -195,6 +195,7 @@ struct DriverState {
   // recording-window means
   double rec_ke = 0.0, rec_torque = 0.0, rec_power = 0.0, rec_bed_omega = 0.0, rec_shell_omega = 0.0;
   double rec_surface_angle = 0.0, rec_corotating = 0.0;  // free-surface angle (rad), co-rotating fraction
+  double rec_airborne = 0.0;                              // fraction of balls in flight above the bed
   std::uint64_t rec_samples = 0;
   std::vector<std::array<double, 7>> monitors;  // t, KE, torque, power, impacts, onsets, omega
 
@@ -218,7 +219,7 @@ struct DriverState {
     j["win_samples"] = win_samples;
     j["win_start_step"] = win_start_step;
     j["have_prev"] = have_prev;
-    j["rec"] = {rec_ke, rec_torque, rec_power, rec_bed_omega, rec_shell_omega, rec_surface_angle, rec_corotating};
+    j["rec"] = {rec_ke, rec_torque, rec_power, rec_bed_omega, rec_shell_omega, rec_surface_angle, rec_corotating, rec_airborne};
     j["rec_samples"] = rec_samples;
     j["monitors"] = monitors;
     return j;
@@ -247,6 +248,7 @@ struct DriverState {
     const auto& r = j.at("rec");
     rec_ke = r.at(0), rec_torque = r.at(1), rec_power = r.at(2), rec_bed_omega = r.at(3), rec_shell_omega = r.at(4);
     rec_surface_angle = r.at(5), rec_corotating = r.at(6);
+    rec_airborne = r.size() > 7 ? r.at(7).get<double>() : 0.0;  // checkpoints before airborne_fraction
     rec_samples = j.at("rec_samples");
     j.at("monitors").get_to(monitors);
   }
@@ -470,6 +472,7 @@ class Driver {
       st_.rec_shell_omega += drum::shell_layer_angular_velocity(engine_->particles(), 0.5 * s_.drum.diameter_m);
       st_.rec_surface_angle += drum::free_surface_angle(engine_->particles(), 0.5 * s_.drum.diameter_m);
       st_.rec_corotating += drum::corotating_fraction(engine_->particles(), omega_target_);
+      st_.rec_airborne += drum::airborne_fraction(engine_->particles(), 0.5 * s_.drum.diameter_m, s_.drum.length_m);
       ++st_.rec_samples;
     }
   }
@@ -680,6 +683,7 @@ class Driver {
     j["shell_layer_rotation_ratio"] = omega_target_ > 0.0 ? st_.rec_shell_omega / n / omega_target_ : 0.0;
     j["surface_angle_deg"] = st_.rec_surface_angle / n * 180.0 / std::numbers::pi;  // dynamic angle of repose
     j["corotating_fraction"] = st_.rec_corotating / n;
+    j["airborne_fraction"] = st_.rec_airborne / n;  // balls in flight above the bed (cataracting)
     j["steady"] = {{"mode", s_.time.steady}, {"reached_after_s", st_.steady_at_s}};
     j["record_start_s"] = st_.record_start_s;
     j["record_s"] = static_cast<double>(record_steps_) * dt_;

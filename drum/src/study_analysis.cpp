@@ -1,6 +1,7 @@
 // Analysis of finished sweep conditions: regime, summary reading, the Eq. 6 fit and its JSON, PNG sizes.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <stdexcept>
@@ -11,18 +12,35 @@
 namespace millsound::study {
 namespace fs = std::filesystem;
 
-FlowRegime classify_regime(double froude, std::optional<double> ratio) {
+FlowRegime classify_regime(double froude, const FlowMeasures& m) {
   FlowRegime r;
   r.froude = froude;
   r.critical_speed_fraction = std::sqrt(std::max(froude, 0.0));  // Omega/Omega_c, Omega_c = sqrt(g/R)
-  r.bed_rotation_ratio = ratio;
-  const double rr = ratio ? std::clamp(*ratio, 0.0, 1.0) : 1.0;  // a bed cannot be carried faster than its shell
-  r.froude_bed = rr * rr * froude;                                 // Fr of the bed's own rotation, (r Omega)^2 R / g
-  if (ratio && *ratio < kSlipRotationRatio) r.name = "slipping";
-  else if (r.froude_bed < kFroudeRollingCascading) r.name = "rolling";
-  else if (r.froude_bed < kFroudeCascadingCataracting) r.name = "cascading";
-  else if (r.froude_bed < kFroudeCataractingCentrifuging) r.name = "cataracting";
-  else r.name = "centrifuging";
+  r.measures = m;
+  const auto& wall = m.shell_layer_rotation_ratio;
+  const double rr = wall ? std::clamp(*wall, 0.0, 1.0) : 1.0;  // a layer cannot be carried faster than its shell
+  r.froude_bed = rr * rr * froude;                               // Fr of the wall layer's rotation, (r Omega)^2 R / g
+  char buf[160];
+  auto named = [&](const char* name, const char* fmt, double value, double threshold) {
+    r.name = name;
+    std::snprintf(buf, sizeof buf, fmt, value, threshold);
+    r.reason = buf;
+  };
+  if (wall && *wall < kSlipShellLayerRatio)
+    named("slipping", "wall layer turns at %.3g of the shell speed (< %.3g)", *wall, kSlipShellLayerRatio);
+  else if (m.corotating_fraction && *m.corotating_fraction >= kCentrifugingCorotatingFraction)
+    named("centrifuging", "%.3g of the balls turn with the shell (>= %.3g)", *m.corotating_fraction, kCentrifugingCorotatingFraction);
+  else if (m.airborne_fraction && *m.airborne_fraction >= kCataractingAirborneFraction)
+    named("cataracting", "%.3g of the balls in flight (>= %.3g)", *m.airborne_fraction, kCataractingAirborneFraction);
+  else if (m.airborne_fraction && m.corotating_fraction) {
+    if (r.froude_bed < kFroudeRollingCascading) named("rolling", "Fr_bed %.3g < %.3g, no flight", r.froude_bed, kFroudeRollingCascading);
+    else named("cascading", "Fr_bed %.3g >= %.3g, no flight", r.froude_bed, kFroudeRollingCascading);
+  } else {  // an older summary without the flight and co-rotation measures: Mellmann's Froude ranges on Fr_bed
+    if (r.froude_bed < kFroudeRollingCascading) named("rolling", "Fr_bed %.3g < %.3g (Froude ranges only)", r.froude_bed, kFroudeRollingCascading);
+    else if (r.froude_bed < kFroudeCascadingCataracting) named("cascading", "Fr_bed %.3g < %.3g (Froude ranges only)", r.froude_bed, kFroudeCascadingCataracting);
+    else if (r.froude_bed < kFroudeCataractingCentrifuging) named("cataracting", "Fr_bed %.3g < %.3g (Froude ranges only)", r.froude_bed, kFroudeCataractingCentrifuging);
+    else named("centrifuging", "Fr_bed %.3g >= %.3g (Froude ranges only)", r.froude_bed, kFroudeCataractingCentrifuging);
+  }
   return r;
 }
 
@@ -62,9 +80,17 @@ ConditionResult condition_from_summary(const nlohmann::json& s, const std::strin
   c.e50_J = s.value("e50_J", 0.0);
   c.e80_all_J = s.value("e80_all_J", c.e80_J);
   c.power_W = num(s, "power_W", origin);
-  std::optional<double> ratio;
-  if (s.contains("bed_rotation_ratio") && s["bed_rotation_ratio"].is_number()) ratio = s["bed_rotation_ratio"].get<double>();
-  c.regime = classify_regime(num(s, "froude", origin), ratio);
+  auto optional_number = [&](const char* key) -> std::optional<double> {
+    if (s.contains(key) && s.at(key).is_number()) return s.at(key).get<double>();
+    return std::nullopt;
+  };
+  FlowMeasures m;
+  m.shell_layer_rotation_ratio = optional_number("shell_layer_rotation_ratio");
+  m.corotating_fraction = optional_number("corotating_fraction");
+  m.airborne_fraction = optional_number("airborne_fraction");
+  m.bed_rotation_ratio = optional_number("bed_rotation_ratio");
+  m.surface_angle_deg = optional_number("surface_angle_deg");
+  c.regime = classify_regime(num(s, "froude", origin), m);
   c.wall_s = s.value("wall_s", 0.0);
   c.simulated_s = s.value("simulated_s", 0.0);
   c.particle_steps_per_s = s.value("particle_steps_per_s", 0.0);
@@ -197,6 +223,38 @@ std::optional<PngSize> png_size(const fs::path& file) {
     return (std::uint32_t{h[o]} << 24) | (std::uint32_t{h[o + 1]} << 16) | (std::uint32_t{h[o + 2]} << 8) | std::uint32_t{h[o + 3]};
   };
   return PngSize{be32(16), be32(20)};
+}
+
+double pearson(const std::vector<double>& a, const std::vector<double>& b) {
+  const std::size_t n = a.size();
+  if (n != b.size()) throw std::invalid_argument("pearson: series of " + std::to_string(n) + " and " + std::to_string(b.size()) + " values");
+  if (n < 2) return NAN;
+  double ma = 0.0, mb = 0.0;
+  for (std::size_t k = 0; k < n; ++k) ma += a[k], mb += b[k];
+  ma /= static_cast<double>(n), mb /= static_cast<double>(n);
+  double sab = 0.0, saa = 0.0, sbb = 0.0;
+  for (std::size_t k = 0; k < n; ++k) sab += (a[k] - ma) * (b[k] - mb), saa += (a[k] - ma) * (a[k] - ma), sbb += (b[k] - mb) * (b[k] - mb);
+  if (!(saa > 0.0) || !(sbb > 0.0)) return NAN;
+  return sab / std::sqrt(saa * sbb);
+}
+
+PeakCorrelations peak_correlations(const Eq6Fit& fit, const std::vector<ConditionResult>& conditions) {
+  PeakCorrelations pc;
+  pc.peaks = fit.peaks;
+  std::vector<std::vector<double>> p(fit.peaks.size());
+  std::vector<double> e80, rate;
+  for (const auto& name : fit.conditions) {
+    const auto it = std::find_if(conditions.begin(), conditions.end(), [&](const ConditionResult& c) { return c.name == name; });
+    if (it == conditions.end()) throw std::runtime_error("peak_correlations: fitted condition '" + name + "' is not among the conditions");
+    const std::vector<double> row = peak_row(*it, fit.sensor, fit.peaks);
+    for (std::size_t k = 0; k < row.size(); ++k) p[k].push_back(row[k]);
+    e80.push_back(it->e80_J);
+    const double record_s = it->summary.value("record_s", 0.0);
+    rate.push_back(it->summary.value("impacts_per_s", record_s > 0.0 ? static_cast<double>(it->impacts) / record_s : static_cast<double>(it->impacts)));
+  }
+  for (const auto& col : p) pc.with_e80.push_back(pearson(col, e80)), pc.with_impact_rate.push_back(pearson(col, rate));
+  pc.e80_with_impact_rate = pearson(e80, rate);
+  return pc;
 }
 
 }  // namespace millsound::study

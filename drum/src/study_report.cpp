@@ -12,6 +12,7 @@
 
 #include "millsound/acoustics/atomic_file.hpp"
 #include "millsound/drum/study.hpp"
+#include "millsound/drum/simulation.hpp"
 #include "millsound/drum/study_report.hpp"
 
 namespace millsound::study {
@@ -126,6 +127,13 @@ struct FitVariant {
   std::string error;
 };
 
+nlohmann::json json_number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }  // NaN -> null
+nlohmann::json json_numbers(const std::vector<double>& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (double x : v) a.push_back(json_number(x));
+  return a;
+}
+
 }  // namespace
 
 ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
@@ -206,6 +214,9 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
       break;
     }
 
+  std::optional<PeakCorrelations> correlations;
+  if (primary) correlations = peak_correlations(*primary->fit, with_peaks);
+
   // featured condition (Figs. 2, 4): named, else the one closest to the paper's FL 0.5, 45 rpm
   const ConditionResult* feat = nullptr;
   for (const auto& c : conds)
@@ -227,7 +238,8 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
   // conditions table
   std::ostringstream ct;
   ct << "name,fill_level_requested,fill_level,rpm,particles,impacts,e80_J,e50_J,power_W,froude,critical_speed_fraction,"
-        "bed_rotation_ratio,froude_bed,regime,e80_fitted_J,e80_loo_J\n";
+        "bed_rotation_ratio,shell_layer_rotation_ratio,corotating_fraction,airborne_fraction,surface_angle_deg,froude_bed,regime,"
+        "e80_fitted_J,e80_loo_J\n";
   nlohmann::json table = nlohmann::json::array();
   for (const auto& c : conds) {
     double fitted = NAN, loo = NAN;
@@ -240,18 +252,25 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
         if (k < primary->fit->result.loo_predictions_j.size()) loo = primary->fit->result.loo_predictions_j[k];
       }
     }
-    const double ratio = c.regime.bed_rotation_ratio.value_or(NAN);
+    const FlowMeasures& fm = c.regime.measures;
     ct << csv_escape(c.name) << ',' << g17(c.fill_level_requested) << ',' << g17(c.fill_level) << ',' << g17(c.rpm) << ','
        << c.particles << ',' << c.impacts << ',' << g17(c.e80_J) << ',' << g17(c.e50_J) << ',' << g17(c.power_W) << ','
-       << g17(c.regime.froude) << ',' << g17(c.regime.critical_speed_fraction) << ',' << g17(ratio) << ','
+       << g17(c.regime.froude) << ',' << g17(c.regime.critical_speed_fraction) << ',' << g17(fm.bed_rotation_ratio.value_or(NAN)) << ','
+       << g17(fm.shell_layer_rotation_ratio.value_or(NAN)) << ',' << g17(fm.corotating_fraction.value_or(NAN)) << ','
+       << g17(fm.airborne_fraction.value_or(NAN)) << ',' << g17(fm.surface_angle_deg.value_or(NAN)) << ','
        << g17(c.regime.froude_bed) << ',' << c.regime.name << ',' << g17(fitted) << ',' << g17(loo) << '\n';
     nlohmann::json row = {{"name", c.name}, {"fill_level_requested", c.fill_level_requested}, {"fill_level", c.fill_level},
                           {"rpm", c.rpm}, {"particles", c.particles}, {"impacts", c.impacts}, {"onsets", c.onsets},
                           {"e80_J", c.e80_J}, {"e50_J", c.e50_J}, {"e80_all_J", c.e80_all_J}, {"power_W", c.power_W},
                           {"froude", c.regime.froude}, {"critical_speed_fraction", c.regime.critical_speed_fraction},
-                          {"froude_bed", c.regime.froude_bed}, {"regime", c.regime.name}, {"wall_s", c.wall_s},
+                          {"froude_bed", c.regime.froude_bed}, {"regime", c.regime.name},
+                          {"regime_reason", c.regime.reason}, {"wall_s", c.wall_s},
                           {"simulated_s", c.simulated_s}, {"particle_steps_per_s", c.particle_steps_per_s}};
-    if (c.regime.bed_rotation_ratio) row["bed_rotation_ratio"] = *c.regime.bed_rotation_ratio;
+    if (fm.bed_rotation_ratio) row["bed_rotation_ratio"] = *fm.bed_rotation_ratio;
+    if (fm.shell_layer_rotation_ratio) row["shell_layer_rotation_ratio"] = *fm.shell_layer_rotation_ratio;
+    if (fm.corotating_fraction) row["corotating_fraction"] = *fm.corotating_fraction;
+    if (fm.airborne_fraction) row["airborne_fraction"] = *fm.airborne_fraction;
+    if (fm.surface_angle_deg) row["surface_angle_deg"] = *fm.surface_angle_deg;
     if (std::isfinite(fitted)) row["e80_fitted_J"] = fitted;
     if (std::isfinite(loo)) row["e80_loo_J"] = loo;
     if (sensor < c.peaks.size()) {
@@ -370,10 +389,18 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
       {"fit_sensor", sensor},
       {"fits", fits_json},
       {"primary_fit", primary ? primary->id : ""},
-      {"regime_thresholds", {{"source", "Mellmann, Powder Technol. 118 (2001) 251-270, Table 1"},
-                             {"slip_rotation_ratio", kSlipRotationRatio}, {"rolling_cascading", kFroudeRollingCascading},
+      {"regime_thresholds", {{"source", "Mellmann, Powder Technol. 118 (2001) 251-270 (forms of motion; Table 1 Froude ranges)"},
+                             {"slip_shell_layer_ratio", kSlipShellLayerRatio},
+                             {"centrifuging_corotating_fraction", kCentrifugingCorotatingFraction},
+                             {"cataracting_airborne_fraction", kCataractingAirborneFraction},
+                             {"rolling_cascading", kFroudeRollingCascading},
                              {"cascading_cataracting", kFroudeCascadingCataracting},
                              {"cataracting_centrifuging", kFroudeCataractingCentrifuging}}},
+      {"peak_correlations", correlations ? nlohmann::json{{"peaks", correlations->peaks},
+                                                          {"with_e80", json_numbers(correlations->with_e80)},
+                                                          {"with_impact_rate", json_numbers(correlations->with_impact_rate)},
+                                                          {"e80_with_impact_rate", json_number(correlations->e80_with_impact_rate)}}
+                                         : nlohmann::json()},
       {"condition_wall_s_total", total_wall},
       {"warnings", rr.warnings}};
   write_text_atomically(rr.json, report.dump(2) + "\n");
@@ -415,20 +442,40 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
     for (const auto& w : r.warnings) md << "- " << w << "\n";
     md << "\n";
   }
-  md << "## Conditions\n\n| condition | FL req. | FL | N (rpm) | particles | impacts | E80 (J) | E50 (J) | power (W) | Fr | N/N_c | bed/shell | regime | E80 fit (J) | E80 LOO (J) |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  if (correlations) {
+    md << "### How the peaks follow E80 and the impact rate\n\nPearson correlation over the " << primary->fit->conditions.size()
+       << " fitted conditions (sensor `" << primary->fit->sensor_name << "`). Eq. 6 needs peaks that follow E80, a quantile of the "
+          "energy per impact; a peak's amplitude sums the impacts near the sensor, so it also follows how many there are.\n\n"
+          "| peak | r(P, E80) | r(P, impacts/s) |\n|---|---|---|\n";
+    auto r3 = [](double v) { return std::isfinite(v) ? g4(v) : std::string("n/a"); };
+    for (std::size_t k = 0; k < correlations->peaks.size(); ++k)
+      md << "| P" << correlations->peaks[k] << " | " << r3(correlations->with_e80[k]) << " | " << r3(correlations->with_impact_rate[k]) << " |\n";
+    md << "\nr(E80, impacts/s) = " << r3(correlations->e80_with_impact_rate) << ".\n\n";
+  }
+  md << "## Conditions\n\n| condition | FL req. | FL | N (rpm) | particles | impacts | E80 (J) | E50 (J) | power (W) | Fr | N/N_c "
+        "| bed | wall layer | co-rot. | airborne | angle (°) | regime | E80 fit (J) | E80 LOO (J) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  auto cell = [&](const nlohmann::json& row, const char* key) { return row.contains(key) ? g4(row[key]) : std::string(); };
   for (const auto& row : table) {
     md << "| " << row["name"].get<std::string>() << " | " << g4(row["fill_level_requested"]) << " | " << g4(row["fill_level"]) << " | "
        << g4(row["rpm"]) << " | " << row["particles"].get<std::int64_t>() << " | " << row["impacts"].get<std::int64_t>() << " | "
        << g4(row["e80_J"]) << " | " << g4(row["e50_J"]) << " | " << g4(row["power_W"]) << " | " << g4(row["froude"]) << " | "
-       << g4(row["critical_speed_fraction"]) << " | " << (row.contains("bed_rotation_ratio") ? g4(row["bed_rotation_ratio"]) : "") << " | "
-       << row["regime"].get<std::string>() << " | " << (row.contains("e80_fitted_J") ? g4(row["e80_fitted_J"]) : "") << " | "
-       << (row.contains("e80_loo_J") ? g4(row["e80_loo_J"]) : "") << " |\n";
+       << g4(row["critical_speed_fraction"]) << " | " << cell(row, "bed_rotation_ratio") << " | " << cell(row, "shell_layer_rotation_ratio")
+       << " | " << cell(row, "corotating_fraction") << " | " << cell(row, "airborne_fraction") << " | " << cell(row, "surface_angle_deg")
+       << " | " << row["regime"].get<std::string>() << " | " << cell(row, "e80_fitted_J") << " | " << cell(row, "e80_loo_J") << " |\n";
   }
-  md << "\nRegime: Froude ranges of Mellmann (Powder Technol. 118 (2001) 251–270, Table 1), split in the middle of his overlaps: "
-        "rolling below Fr_bed = 10^-2.5, cascading below 0.1, cataracting below 1, centrifuging above; Fr_bed = (r Ω)² R / g uses "
-        "the measured bed/shell rotation ratio r, and r < "
-     << kSlipRotationRatio << " is slipping. Fr = Ω² R / g and N/N_c = √Fr are the shell's.\n";
+  md << "\nColumns: bed = the bed's mean rotation (angular momentum / moment of inertia) and wall layer = the rotation of the "
+        "balls within 1.5 d of the shell, both / Ω; co-rot. = fraction of balls turning faster than Ω/2; airborne = fraction "
+        "in flight above the bed (fewer than "
+     << drum::kAirborneMaxNeighbours + 1 << " ball centres within " << drum::kAirborneNeighbourRadius
+     << " d, off the shell); angle = dynamic angle of repose; recording-window means. Fr = Ω² R / g and N/N_c = √Fr are the "
+        "shell's.\n\nRegime (forms of motion of Mellmann, Powder Technol. 118 (2001) 251–270), in this order: slipping when "
+        "the wall layer turns at less than "
+     << kSlipShellLayerRatio << " Ω (the smooth shell slides under the bed); centrifuging when at least " << kCentrifugingCorotatingFraction
+     << " of the balls co-rotate; cataracting when at least " << kCataractingAirborneFraction
+     << " of the balls are airborne; otherwise rolling below Fr_bed = (r Ω)² R / g = 10^-2.5 (r = wall layer), cascading "
+        "above. Summaries without these measurements fall back to Mellmann's Froude ranges on Fr_bed (cascading < 0.1 ≤ "
+        "cataracting < 1 ≤ centrifuging). Each condition's deciding test is `regime_reason` in report.json.\n";
   if (!rr.warnings.empty()) {
     md << "\n## Warnings\n\n";
     for (const auto& w : rr.warnings) md << "- " << w << "\n";

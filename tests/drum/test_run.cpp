@@ -183,6 +183,44 @@ TEST(Run, FreeSurfaceAngleOfAnInclinedBed) {
   }
 }
 
+TEST(Run, AirborneFractionCountsBallsAwayFromTheBed) {
+  // Exact counts on a constructed snapshot (neighbour = another ball centre within 1.5 d; airborne = at most
+  // 2 neighbours and more than d/2 off the shell):
+  // - a dense block on a simple cubic grid of spacing d: every ball has 3-6 axial neighbours plus diagonals
+  //   (sqrt(2) d < 1.5 d), so none is airborne (a corner ball has 3 axial + 3 diagonal);
+  // - 5 isolated balls (0 neighbours), a pair 0.8 d apart (1 each), a stream of 4 at spacing d (1-2 each):
+  //   11 airborne;
+  // - one ball resting on the shell: not counted (carried by the wall);
+  // - a 2 x 2 cluster straddling the periodic seam (z = d/2 and L - d/2, L = 4 d): through the minimum image
+  //   each ball has its x partner, its z image and the diagonal (3: in the bed); without the periodic axis
+  //   (length 0) only the x partner (1: airborne).
+  const double d = 0.0127, radius = 0.3, length = 4.0 * d;
+  std::vector<double> x, y, z;
+  auto add = [&](double px, double py, double pz) { x.push_back(px), y.push_back(py), z.push_back(pz); };
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 5; ++j)
+      for (int k = 0; k < 4; ++k) add(-0.06 + i * d, -0.2 + j * d, (k + 0.5) * d);  // 200 balls
+  for (int i = 0; i < 5; ++i) add(-0.1 + 0.05 * i, 0.1, 0.5 * d);                       // isolated
+  add(0.0, 0.2, 0.5 * d), add(0.8 * d, 0.2, 0.5 * d);                                  // a pair
+  for (int i = 0; i < 4; ++i) add(-0.15 + i * d, 0.0, 2.0 * d);                         // a stream
+  add(0.0, -(radius - 0.5 * d), 0.5 * d);                                              // on the shell
+  for (double pz : {0.5 * d, length - 0.5 * d}) add(0.15, -0.05, pz), add(0.15 + d, -0.05, pz);  // the seam cluster
+  std::vector<millsound::kernels::ParticleId> id(x.size());
+  for (std::size_t i = 0; i < id.size(); ++i) id[i] = static_cast<millsound::kernels::ParticleId>(i);
+  millsound::kernels::ParticleView v;
+  v.x = x, v.y = y, v.z = z, v.id = id;
+  v.mono_radius_m = 0.5 * d;
+  ASSERT_EQ(x.size(), 216u);
+  EXPECT_DOUBLE_EQ(millsound::drum::airborne_fraction(v, radius, length), 11.0 / 216.0);
+  EXPECT_DOUBLE_EQ(millsound::drum::airborne_fraction(v, radius, 0.0), 15.0 / 216.0);
+  // the same through the general path: L = 8 d holds 5 neighbour cells along z (4 d held 2, where the -1 and
+  // +1 cells are one cell); the seam cluster's upper pair moves to 8 d - d/2
+  std::vector<double> z8 = z;
+  z8[214] += 4.0 * d, z8[215] += 4.0 * d;
+  v.z = z8;
+  EXPECT_DOUBLE_EQ(millsound::drum::airborne_fraction(v, radius, 2.0 * length), 11.0 / 216.0);
+}
+
 TEST(Run, SummaryTotalsAreTheSumsOfThePhasesFillIncluded) {
   const Scene s = parse_scene(small_drum(0.35, "rpm = 30\nramp_s = 0.02\n", "steady = \"fixed\"\nsteady_s = 0.05\nrecord_s = 0.02\n"), "totals.toml");
   const fs::path out = fresh_dir("totals");

@@ -2,6 +2,7 @@
 // known weights), its JSON and predictions.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "millsound/drum/study.hpp"
@@ -11,21 +12,86 @@
 using namespace millsound;
 using namespace study_test;
 
-TEST(Regime, MellmannFroudeRangesOnTheBedsRotation) {
-  // shell Froude numbers straddling each boundary, bed fully carried (r = 1)
-  EXPECT_EQ(study::classify_regime(1e-3, 1.0).name, "rolling");
-  EXPECT_EQ(study::classify_regime(1e-2, 1.0).name, "cascading");
-  EXPECT_EQ(study::classify_regime(0.5, 1.0).name, "cataracting");
-  EXPECT_EQ(study::classify_regime(1.2, 1.0).name, "centrifuging");
-  // a bed turning at 40% of the shell speed slips, whatever the Froude number
-  EXPECT_EQ(study::classify_regime(1.2, 0.4).name, "slipping");
-  // Fr_bed = r^2 Fr: the paper's 60 rpm in D = 635 mm (Fr = 1.28) with r = 0.8 cataracts instead of centrifuging
-  const auto r = study::classify_regime(1.28, 0.8);
+namespace {
+study::FlowMeasures measured(double wall_layer, double corotating, double airborne) {
+  study::FlowMeasures m;
+  m.shell_layer_rotation_ratio = wall_layer, m.corotating_fraction = corotating, m.airborne_fraction = airborne;
+  return m;
+}
+}  // namespace
+
+TEST(Regime, NamedFromTheMeasuredFlowInMellmannsOrder) {
+  // the paper sweep's recording-window means (drum/report/paper_sweep): FL 0.35, 45 rpm slips on the smooth
+  // shell (wall layer 0.36, 2 % co-rotating); FL 0.5, 45 rpm cascades (0.65, 44 %); the thresholds decide in
+  // the order slip, centrifuge, flight, Froude
+  const double fr45 = 0.7187;
+  EXPECT_EQ(study::classify_regime(fr45, measured(0.36, 0.02, 0.004)).name, "slipping");
+  EXPECT_EQ(study::classify_regime(fr45, measured(0.65, 0.44, 0.003)).name, "cascading");
+  EXPECT_EQ(study::classify_regime(1.28, measured(0.61, 0.36, 0.015)).name, "cataracting");
+  EXPECT_EQ(study::classify_regime(1.5, measured(0.99, 0.95, 0.0)).name, "centrifuging");
+  // slip decides first: a slipping bed with balls in flight is still slipping
+  EXPECT_EQ(study::classify_regime(2.0, measured(0.4, 0.02, 0.05)).name, "slipping");
+  // at each threshold the named side is the >= side for fractions and the < side for the slip ratio
+  EXPECT_EQ(study::classify_regime(fr45, measured(study::kSlipShellLayerRatio, 0.4, 0.0)).name, "cascading");
+  EXPECT_EQ(study::classify_regime(fr45, measured(0.7, 0.4, study::kCataractingAirborneFraction)).name, "cataracting");
+  EXPECT_EQ(study::classify_regime(fr45, measured(0.7, study::kCentrifugingCorotatingFraction, 0.0)).name, "centrifuging");
+  // a carried bed without flight: rolling below Fr_bed = 10^-2.5 on the wall layer's rotation, cascading above
+  const auto slow = study::classify_regime(4e-3, measured(0.8, 0.5, 0.0));
+  EXPECT_NEAR(slow.froude_bed, 0.64 * 4e-3, 1e-15);
+  EXPECT_EQ(slow.name, "rolling");
+  EXPECT_EQ(study::classify_regime(1e-2, measured(0.8, 0.5, 0.0)).name, "cascading");
+  // the bed's mean rotation is reported, never decides (a cascading bed reads 0.35-0.47)
+  auto m = measured(0.65, 0.44, 0.003);
+  m.bed_rotation_ratio = 0.2;
+  const auto r = study::classify_regime(fr45, m);
+  EXPECT_EQ(r.name, "cascading");
+  EXPECT_NEAR(r.critical_speed_fraction, std::sqrt(fr45), 1e-12);
+  EXPECT_NE(r.reason.find("Fr_bed"), std::string::npos) << r.reason;
+  EXPECT_NE(study::classify_regime(fr45, measured(0.36, 0.02, 0.0)).reason.find("0.36"), std::string::npos);
+}
+
+TEST(Regime, OlderSummariesFallBackToMellmannsFroudeRanges) {
+  // no flight or co-rotation measured: Table 1 ranges on Fr_bed (wall layer ratio when known, else 1)
+  const study::FlowMeasures none;
+  EXPECT_EQ(study::classify_regime(1e-3, none).name, "rolling");
+  EXPECT_EQ(study::classify_regime(1e-2, none).name, "cascading");
+  EXPECT_EQ(study::classify_regime(0.5, none).name, "cataracting");
+  EXPECT_EQ(study::classify_regime(1.2, none).name, "centrifuging");
+  study::FlowMeasures wall_only;
+  wall_only.shell_layer_rotation_ratio = 0.8;
+  const auto r = study::classify_regime(1.28, wall_only);  // Fr_bed = 0.64 * 1.28 = 0.82
   EXPECT_NEAR(r.froude_bed, 0.64 * 1.28, 1e-12);
   EXPECT_EQ(r.name, "cataracting");
-  EXPECT_NEAR(r.critical_speed_fraction, std::sqrt(1.28), 1e-12);
-  // without a measured bed rotation the shell's Froude number decides
-  EXPECT_EQ(study::classify_regime(0.05, std::nullopt).name, "cascading");
+  EXPECT_NE(r.reason.find("Froude ranges only"), std::string::npos);
+  wall_only.shell_layer_rotation_ratio = 0.4;
+  EXPECT_EQ(study::classify_regime(1.28, wall_only).name, "slipping");
+}
+
+TEST(Analysis, PearsonAndPeakCorrelations) {
+  EXPECT_NEAR(study::pearson({1, 2, 3, 4}, {2, 4, 6, 8}), 1.0, 1e-15);
+  EXPECT_NEAR(study::pearson({1, 2, 3, 4}, {8, 6, 4, 2}), -1.0, 1e-15);
+  EXPECT_NEAR(study::pearson({1, 2, 3}, {1, 3, 2}), 0.5, 1e-15);  // cov 0.5 / (1 * 1)
+  EXPECT_TRUE(std::isnan(study::pearson({1, 1, 1}, {1, 2, 3})));
+  EXPECT_THROW(study::pearson({1, 2}, {1, 2, 3}), std::invalid_argument);
+  // conditions whose P1 follows E80 exactly and whose P2 follows the impact rate exactly
+  std::vector<study::ConditionResult> conds;
+  const std::vector<double> e80 = {1e-4, 2e-4, 1.5e-4, 3e-4}, rate = {5000, 4000, 9000, 7000};
+  for (std::size_t k = 0; k < e80.size(); ++k) {
+    study::ConditionResult c;
+    c.name = "c" + std::to_string(k);
+    c.e80_J = e80[k];
+    c.summary = {{"impacts_per_s", rate[k]}};
+    c.sensors = {"bottom"};
+    c.peaks = {{{5810.0, 2e3 * e80[k]}, {7180.0, 1e-4 * rate[k]}}};
+    conds.push_back(c);
+  }
+  const auto fit = study::fit_eq6(conds, 0, {}, {});
+  const auto pc = study::peak_correlations(fit, conds);
+  ASSERT_EQ(pc.peaks, (std::vector<std::size_t>{1, 2}));
+  EXPECT_NEAR(pc.with_e80[0], 1.0, 1e-12);
+  EXPECT_NEAR(pc.with_impact_rate[1], 1.0, 1e-12);
+  EXPECT_NEAR(pc.with_impact_rate[0], pc.e80_with_impact_rate, 1e-12);
+  EXPECT_NEAR(pc.with_e80[1], pc.e80_with_impact_rate, 1e-12);
 }
 
 TEST(Analysis, SummaryWithoutE80IsRejectedNamingTheKey) {

@@ -67,6 +67,15 @@ double free_surface_angle(const kernels::ParticleView& particles, double drum_ra
 /// Ω/2: the passive region carried up by the shell (the rest flows down in the active layer, or slips).
 double corotating_fraction(const kernels::ParticleView& particles, double omega_rad_s);
 
+/// Fraction of the balls in free flight above the bed, the cataracting curtain: balls with fewer than
+/// kAirborneMaxNeighbours other ball centres within kAirborneNeighbourRadius d_max (minimum image along the
+/// periodic axis of length length_m) and more than d_max / 2 off the shell. A ball in the dense bed or in the
+/// cascading layer has 6-12 such neighbours even while its contacts rattle open and shut; a ball thrown off the
+/// shoulder has 0-2. Cell grid of 1.5 d_max cells, O(N); fixed-order count (deterministic).
+double airborne_fraction(const kernels::ParticleView& particles, double drum_radius_m, double length_m);
+inline constexpr double kAirborneNeighbourRadius = 1.5;  // neighbour sphere radius, in d_max
+inline constexpr int kAirborneMaxNeighbours = 2;          // at most this many neighbours = airborne
+
 /// Froude number Ω² R / g of the drum.
 double froude_number(double omega_rad_s, double drum_radius_m, double gravity_m_s2 = 9.81);
 

@@ -3,16 +3,23 @@
 // energy distributions (Fig. 3a), flow regime and power draw per condition, the Eq. 6 fit E80 = sum w_i P_i
 // (through acoustics/regression.hpp), and `millsound report` / `millsound predict`.
 //
-// Flow regime (classify_regime): the names and Froude ranges are those of Mellmann, "The transverse motion of
-// solids in rotating cylinders - forms of motion and transition behavior", Powder Technol. 118 (2001) 251-270,
-// Table 1: slumping 1e-5..1e-3, rolling 1e-4..1e-2, cascading 1e-3..0.1, cataracting 0.1..1, centrifuging >= 1.
-// Where his ranges overlap (they depend on fill and wall friction) we split at the geometric middle of the
-// overlap, so rolling < 10^-2.5 <= cascading < 0.1 <= cataracting < 1 <= centrifuging (slumping is folded
-// into rolling). Because the paper's smooth shell (mu = 0.3) lets the bed slip, the Froude number used is the
-// bed's: Fr_bed = (r Omega)^2 R / g with r = bed_rotation_ratio (mean bed angular velocity / shell angular
-// velocity) when the summary reports it; a bed turning at r < 0.5 of the shell speed is "slipping"
-// (Mellmann's slipping motion, the bed does not follow the wall). The shell's Froude number Omega^2 R / g and
-// the fraction of critical speed sqrt(Fr) are reported beside it.
+// Flow regime (classify_regime): named from what the recording window measured, in the order of Mellmann,
+// "The transverse motion of solids in rotating cylinders - forms of motion and transition behavior", Powder
+// Technol. 118 (2001) 251-270 (slipping, cascading and cataracting forms of motion):
+//   slipping     the wall layer (balls within 1.5 d of the shell) turns at less than kSlipShellLayerRatio of
+//                the shell speed: the smooth shell slides under the bed (Mellmann's sliding/surging);
+//   centrifuging at least kCentrifugingCorotatingFraction of the balls turn with the shell (> Omega/2);
+//   cataracting  at least kCataractingAirborneFraction of the balls are in flight above the bed
+//                (drum::airborne_fraction: the curtain thrown off the shoulder);
+//   rolling / cascading  the rest, split at Mellmann's Froude boundary (Table 1, the middle of his overlap,
+//                Fr_bed = 10^-2.5) on the wall layer's Froude number Fr_bed = (r Omega)^2 R / g, r = the
+//                wall-layer rotation ratio.
+// The bed's mean rotation (angular momentum / moment of inertia) is reported but does not decide: in a
+// cascading bed the layer running down the surface pulls it to 0.35-0.47 Omega although nothing slips.
+// The airborne threshold was set against snapshots of the paper sweep (drum/report/paper_sweep): the curtain
+// visible at FL 0.5 from 60 rpm is 1.2-2.5 % of the balls in single snapshots, the cascading S flows below
+// it 0.1-0.6 %. Summaries without these measurements (written before them) fall back to Mellmann's Froude
+// ranges on Fr_bed: cascading < 0.1 <= cataracting < 1 <= centrifuging.
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -27,24 +34,36 @@
 
 namespace millsound::study {
 
-/// Slip threshold of classify_regime: a bed turning slower than this fraction of the shell speed slips.
-inline constexpr double kSlipRotationRatio = 0.5;
+/// Thresholds of classify_regime (see the header comment).
+inline constexpr double kSlipShellLayerRatio = 0.5;              // wall-layer / shell angular velocity
+inline constexpr double kCentrifugingCorotatingFraction = 0.9;   // balls turning faster than Omega/2
+inline constexpr double kCataractingAirborneFraction = 0.01;     // balls in flight above the bed
 /// Mellmann (2001) regime boundaries in Froude number (see the header comment for the overlap rule).
 inline constexpr double kFroudeRollingCascading = 3.1622776601683794e-3;  // 10^-2.5, middle of 1e-3..1e-2
 inline constexpr double kFroudeCascadingCataracting = 0.1;
 inline constexpr double kFroudeCataractingCentrifuging = 1.0;
 
+/// Recording-window means a run summary reports on the flow (absent in summaries written before them).
+struct FlowMeasures {
+  std::optional<double> shell_layer_rotation_ratio;  ///< wall layer's angular velocity / Omega
+  std::optional<double> corotating_fraction;         ///< balls turning faster than Omega/2
+  std::optional<double> airborne_fraction;           ///< balls in flight above the bed
+  std::optional<double> bed_rotation_ratio;          ///< bed angular momentum / (moment of inertia Omega); reported only
+  std::optional<double> surface_angle_deg;           ///< dynamic angle of repose; reported only
+};
+
 /// The flow regime of one condition.
 struct FlowRegime {
   double froude = 0.0;                       ///< shell: Omega^2 R / g
   double critical_speed_fraction = 0.0;      ///< Omega / Omega_c = sqrt(Fr)
-  std::optional<double> bed_rotation_ratio;  ///< bed angular velocity / Omega, when measured
-  double froude_bed = 0.0;                   ///< r^2 Fr (= Fr when r is unknown)
+  FlowMeasures measures;                     ///< what decided it
+  double froude_bed = 0.0;                   ///< r^2 Fr with r the wall-layer ratio (= Fr when not measured)
   std::string name;                          ///< slipping | rolling | cascading | cataracting | centrifuging
+  std::string reason;                        ///< the test that named it, e.g. "wall layer 0.36 < 0.5"
 };
 
-/// Regime from the shell's Froude number and the measured bed rotation ratio (thresholds above).
-FlowRegime classify_regime(double froude, std::optional<double> bed_rotation_ratio);
+/// Regime from the shell's Froude number and the measured flow (rules and thresholds above).
+FlowRegime classify_regime(double froude, const FlowMeasures& measures);
 
 /// One finished condition, read from its summary.json.
 struct ConditionResult {
@@ -94,6 +113,18 @@ nlohmann::json eq6_to_json(const Eq6Fit& fit);
 Eq6Fit eq6_from_json(const nlohmann::json& j);
 /// E80 (J) that the fit predicts from a condition's peaks (Eq. 6).
 double predict_e80(const Eq6Fit& fit, const ConditionResult& condition);
+
+/// How the peaks of a fit follow E80 and the impact rate (impacts_per_s of each summary) over its conditions:
+/// Pearson correlation coefficients, NaN where a quantity does not vary.
+struct PeakCorrelations {
+  std::vector<std::size_t> peaks;          ///< 1-based P_i, as in the fit
+  std::vector<double> with_e80;            ///< r(P_i, E80)
+  std::vector<double> with_impact_rate;    ///< r(P_i, impacts per second)
+  double e80_with_impact_rate = 0.0;       ///< r(E80, impacts per second)
+};
+PeakCorrelations peak_correlations(const Eq6Fit& fit, const std::vector<ConditionResult>& conditions);
+/// Pearson correlation coefficient of two equally long series; NaN when either has no variance or n < 2.
+double pearson(const std::vector<double>& a, const std::vector<double>& b);
 
 /// Pixel size of every PNG figure the report makes.
 inline constexpr std::uint32_t kFigureWidthPx = 960;
