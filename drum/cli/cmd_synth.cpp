@@ -1,5 +1,7 @@
 // `millsound synth IMPACTS.csv [--scene S] [--method m] [--set k=v]... --out DIR`
 #include <cstdio>
+#include <optional>
+#include <string>
 
 #include "commands.hpp"
 #include "millsound/drum/api.hpp"
@@ -13,6 +15,7 @@ struct SynthArgs {
   std::string method;
   std::vector<std::string> sets;
   std::string out;
+  std::optional<double> start_s, end_s;
   bool quiet = false;
 };
 
@@ -31,7 +34,12 @@ int synth_command(const SynthArgs& a) {
   } catch (const std::runtime_error& e) {
     throw UsageError(e.what());  // a damaged impacts file is bad input (exit 2), not an internal failure
   }
-  const nlohmann::json summary = synthesise(impacts, scene, a.out);
+  SynthesisWindow window;
+  if (a.start_s) window.start_s = *a.start_s;
+  if (a.end_s) window.end_s = *a.end_s;
+  if (a.start_s && a.end_s && !(*a.end_s > *a.start_s))
+    throw UsageError("--end (" + std::to_string(*a.end_s) + " s) must be after --start (" + std::to_string(*a.start_s) + " s)");
+  const nlohmann::json summary = synthesise(impacts, scene, a.out, window);
   if (!a.quiet)
     std::printf("%s: %s synthesis of %zu impacts at %zu sensor(s), %lld samples in %.3f s\n", a.out.c_str(),
                 summary.value("method", std::string("?")).c_str(), impacts.size(), cfg.sensors.size(),
@@ -49,6 +57,10 @@ void add_synth(CLI::App& app, Action& action) {
   cmd->add_option("--method", args->method, "modal | direct | response (overrides acoustics.method)");
   cmd->add_option("--set", args->sets, "Override a scene key: section.key=value; repeatable");
   cmd->add_option("--out,-o", args->out, "Output directory (must not exist or be empty)")->required();
+  cmd->add_option("--start", args->start_s,
+                  "Signal start time [s] (default: the first impact); a run's window is its summary's record_start_s");
+  cmd->add_option("--end", args->end_s,
+                  "Signal end time [s] (default: the last impact + 0.05 s ring-out); a run's is record_start_s + record_s");
   cmd->add_flag("--quiet,-q", args->quiet, "No summary line");
   cmd->callback([&action, args] { action = [args] { return synth_command(*args); }; });
 }

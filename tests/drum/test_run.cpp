@@ -377,3 +377,79 @@ TEST(Impacts, DroppedBallGivesOneFirstImpactOfEnergyMgh) {
   EXPECT_GT(im.peak_force_N, 0.0);
   EXPECT_GT(im.duration_s, 0.0);
 }
+
+TEST(Run, SynthOfTheRunsImpactsGivesBackTheRunsSignalAtLabAndShellSensors) {
+  // A run synthesises its AE in the recording window with the drum angle it integrated; `millsound synth`
+  // re-reads impacts.csv and must recover where the turning drum was at each impact from the list's own lab
+  // (x, y) and drum-frame (theta) angles. Same window, same scene: same samples, to rounding of the drum angle
+  // (the run extrapolates it from the recording start, synth takes the circular mean over the rows: ~1e-12 rad,
+  // a relative change of alpha R dtheta ~ 1e-11 in any amplitude). A lab sensor computed with the drum at rest
+  // (the old behaviour) differs at the 100 % level.
+  const std::string sensors =
+      "[impacts]\nmin_normal_velocity_mps = 0.02\n[acoustics]\n"
+      "[[acoustics.sensors]]\nname = \"lab\"\nmount = \"lab\"\ntheta_rad = -1.5707963267948966\n"
+      "[[acoustics.sensors]]\nname = \"shell\"\nmount = \"shell\"\ntheta_rad = -1.5707963267948966\n";
+  const Scene s = parse_scene(small_drum(0.35, "rpm = 45\nramp_s = 0.02\n", "steady = \"fixed\"\nsteady_s = 0.1\nrecord_s = 0.1\n", sensors),
+                              "synth_back.toml");
+  const fs::path out = fresh_dir("synth_run"), again = fresh_dir("synth_again");
+  const auto j = millsound::run(s, opts(out, 2));
+  ASSERT_GT(j["impacts"].get<long>(), 5);
+  millsound::acoustics::ImpactCsvOptions csv;
+  csv.impact_threshold_mps = 0.02;
+  const auto impacts = millsound::acoustics::read_impacts_csv(out / "impacts.csv", csv);
+  millsound::SynthesisWindow window;
+  window.start_s = j["record_start_s"].get<double>();
+  window.end_s = window.start_s + j["record_s"].get<double>();
+  const auto k = millsound::synthesise(impacts, s, again, window);
+  EXPECT_EQ(k["samples"], j["acoustics"]["samples"]);
+  auto columns = [](const fs::path& csv_file) {
+    std::istringstream in(read(csv_file));
+    std::string line;
+    std::getline(in, line);  // header
+    std::vector<double> lab, shell;
+    while (std::getline(in, line)) {
+      double t, a, b;
+      if (std::sscanf(line.c_str(), "%lf,%lf,%lf", &t, &a, &b) == 3) lab.push_back(a), shell.push_back(b);
+    }
+    return std::pair{lab, shell};
+  };
+  const auto [lab_run, shell_run] = columns(out / "signal.csv");
+  const auto [lab_synth, shell_synth] = columns(again / "signal.csv");
+  ASSERT_EQ(lab_run.size(), lab_synth.size());
+  ASSERT_GT(lab_run.size(), 1000u);
+  double peak = 0.0, lab_err = 0.0, shell_err = 0.0, lab_vs_shell = 0.0;
+  for (std::size_t i = 0; i < lab_run.size(); ++i) {
+    peak = std::max(peak, std::abs(lab_run[i]));
+    lab_err = std::max(lab_err, std::abs(lab_run[i] - lab_synth[i]));
+    shell_err = std::max(shell_err, std::abs(shell_run[i] - shell_synth[i]));
+    lab_vs_shell = std::max(lab_vs_shell, std::abs(lab_run[i] - shell_run[i]));
+  }
+  ASSERT_GT(peak, 0.0);
+  EXPECT_LT(lab_err, 1e-9 * peak);
+  EXPECT_LT(shell_err, 1e-9 * peak);
+  EXPECT_GT(lab_vs_shell, 0.1 * peak);  // the two mounts do hear different things (the drum turns 0.47 rad)
+  // an impact list without lab positions cannot place a lab sensor: a clear error, nothing written
+  auto no_lab = impacts;
+  std::fill(no_lab.x_m.begin(), no_lab.x_m.end(), 0.0);
+  std::fill(no_lab.y_m.begin(), no_lab.y_m.end(), 0.0);
+  const fs::path none = fresh_dir("synth_nolab");
+  try {
+    millsound::synthesise(no_lab, s, none, window);
+    FAIL() << "expected an error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("x_m, y_m"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(none));
+  // a list recorded at another speed does not follow drum.rpm: named, with the row
+  Scene other = s;
+  other.drum.rpm = 30.0;
+  try {
+    millsound::synthesise(impacts, other, none, window);
+    FAIL() << "expected an error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("constant"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(none));
+  fs::remove_all(out);
+  fs::remove_all(again);
+}

@@ -205,6 +205,25 @@ TEST(BadInputCli, TruncatedImpactsCsvIsAnError) {
   EXPECT_TRUE(contains(r.err, "missing")) << r.err;
 }
 
+TEST(BadInputCli, SynthWindowAndLabSensorNeeds) {
+  ScratchDir dir;
+  write_file(dir / "impacts.csv", kGoodImpacts);
+  const std::string base = "synth " + q(dir / "impacts.csv") + " --quiet --out " + q(dir / "out");
+  // a window given on the command line sets the signal's span: 0 to 0.01 s at 1e5 Hz, both ends sampled
+  auto r = run_cli(base + " --set 'acoustics.sensors=[{theta_rad=-1.5708}]' --start 0 --end 0.01", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(read_file(dir / "out" / "summary.json").find("\"samples\": 1001"), std::string::npos);
+  fs::remove_all(dir / "out");
+  // an empty window is bad input
+  r = run_cli(base + " --set 'acoustics.sensors=[{theta_rad=-1.5708}]' --start 0.01 --end 0.005", dir.path());
+  expect_clean_failure(r, dir, {"impacts.csv"});
+  EXPECT_TRUE(contains(r.err, "--end")) << r.err;
+  // a lab-mounted sensor needs lab positions to follow the turning drum; this list has only theta
+  r = run_cli(base + " --set 'acoustics.sensors=[{theta_rad=-1.5708, mount=\"lab\"}]'", dir.path());
+  expect_clean_failure(r, dir, {"impacts.csv"});
+  EXPECT_TRUE(contains(r.err, "x_m, y_m")) << r.err;
+}
+
 // ---- WAV (millsound calibrate) -------------------------------------------------------------------------
 
 /// A RIFF/WAVE header with the given format tag and bits, then `frames` zero frames (mono, 100 kHz).

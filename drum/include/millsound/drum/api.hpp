@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -63,9 +64,17 @@ nlohmann::json resume(const RunOptions& options);
 acoustics::AcousticsConfig acoustics_config(const drum::Scene& scene, double omega_rad_s = 0.0,
                                             double drum_angle0_rad = 0.0);
 
+/// Signal window of synthesise(): NaN = from the first used impact / to the last one + the ring-out.
+struct SynthesisWindow {
+  double start_s = std::numeric_limits<double>::quiet_NaN();
+  double end_s = std::numeric_limits<double>::quiet_NaN();
+};
+
 /// Synthesises the AE of an impact list with a scene's acoustics into out_dir (signal, spectrum) and
-/// returns the acoustics summary.
+/// returns the acoustics summary. Lab-mounted sensors of a drum scene see the drum turn at drum.rpm; its
+/// angle at t = 0 comes from the list's own lab (x_m, y_m) and drum-frame (theta_rad) angles, so a run's
+/// impacts.csv over the run's window (summary record_start_s, + record_s) gives back the run's signal.
 nlohmann::json synthesise(const acoustics::ImpactList& impacts, const drum::Scene& scene,
-                          const std::filesystem::path& out_dir);
+                          const std::filesystem::path& out_dir, const SynthesisWindow& window = {});
 
 }  // namespace millsound
