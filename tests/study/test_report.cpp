@@ -181,6 +181,27 @@ TEST_F(TinyRuns, ReportOfTheMergedShards) {
   expect_report(sharded_->path(), 4, kAllFigures);
 }
 
+TEST_F(TinyRuns, Eq6SensitivityScriptReproducesTheReportsFit) {
+  // drum/report/eq6_sensitivity.py re-synthesises each condition's impacts.csv over its recording window; its
+  // `paper` variant must give back the run's own peaks (the script checks them to 1e-6 and exits 1 if not)
+  // and so the report's ordinary least-squares fit; another variant runs through the same path
+  study::write_report(whole_->path(), report_opts());
+  const fs::path json = whole_->path() / "sensitivity.json";
+  const auto [rc, text] = shell("/usr/bin/python3 " + (source_dir() / "drum" / "report" / "eq6_sensitivity.py").string() + " " +
+                                whole_->path().string() + " --millsound " + MILLSOUND_CLI + " --variants paper,energy --json " +
+                                json.string());
+  ASSERT_EQ(rc, 0) << text;
+  const auto sens = read_json(json);
+  const auto rep = read_json(whole_->path() / "report.json");
+  EXPECT_NEAR(sens["variants"]["paper"]["r2"].get<double>(), rep["fits"]["ols"]["fit"]["r2"].get<double>(), 1e-6);
+  EXPECT_EQ(sens["variants"]["energy"]["r_peaks_e80"].size(), rep["fits"]["ols"]["peaks"].size());
+  // bad input: a directory that is not a sweep
+  const auto [rc2, text2] = shell("/usr/bin/python3 " + (source_dir() / "drum" / "report" / "eq6_sensitivity.py").string() + " " +
+                                  (whole_->path() / "FL0.5_N45rpm").string());
+  EXPECT_EQ(rc2, 2) << text2;
+  EXPECT_NE(text2.find("sweep.json"), std::string::npos) << text2;
+}
+
 TEST_F(TinyRuns, CommandLineSweepResumeFailureReportPredict) {
   const std::string cli = MILLSOUND_CLI;
   ScratchDir d("cli");
