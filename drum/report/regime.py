@@ -1,5 +1,7 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Flow regime of drum snapshots (.vtp written by `millsound run --set output.vtk_every=N`).
+
+Interpreter: Debian's /usr/bin/python3 with python3-numpy (the README's set-up command installs it).
 
 usage: regime.py OMEGA_rad_s DRUM_RADIUS_m BALL_DIAMETER_m AXIAL_LENGTH_m SNAPSHOT.vtp...
 
