@@ -67,7 +67,7 @@ double free_surface_angle(const kernels::ParticleView& particles, double drum_ra
 /// Ω/2: the passive region carried up by the shell (the rest flows down in the active layer, or slips).
 double corotating_fraction(const kernels::ParticleView& particles, double omega_rad_s);
 
-/// Fraction of the balls in free flight above the bed, the cataracting curtain: balls with fewer than
+/// Fraction of the balls in free flight above the bed, the cataracting curtain: balls with at most
 /// kAirborneMaxNeighbours other ball centres within kAirborneNeighbourRadius d_max (minimum image along the
 /// periodic axis of length length_m) and more than d_max / 2 off the shell. A ball in the dense bed or in the
 /// cascading layer has 6-12 such neighbours even while its contacts rattle open and shut; a ball thrown off the
