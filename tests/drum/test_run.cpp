@@ -433,23 +433,20 @@ TEST(Run, SynthOfTheRunsImpactsGivesBackTheRunsSignalAtLabAndShellSensors) {
   std::fill(no_lab.x_m.begin(), no_lab.x_m.end(), 0.0);
   std::fill(no_lab.y_m.begin(), no_lab.y_m.end(), 0.0);
   const fs::path none = fresh_dir("synth_nolab");
-  try {
-    millsound::synthesise(no_lab, s, none, window);
-    FAIL() << "expected an error";
-  } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("x_m, y_m"), std::string::npos) << e.what();
-  }
-  EXPECT_FALSE(fs::exists(none));
+  auto expect_refused = [&](const millsound::acoustics::ImpactList& list, const Scene& scene, const std::string& says) {
+    try {
+      millsound::synthesise(list, scene, none, window);
+      ADD_FAILURE() << "expected an error saying '" << says << "'";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(none));
+  };
+  expect_refused(no_lab, s, "x_m, y_m");
   // a list recorded at another speed does not follow drum.rpm: named, with the row
   Scene other = s;
   other.drum.rpm = 30.0;
-  try {
-    millsound::synthesise(impacts, other, none, window);
-    FAIL() << "expected an error";
-  } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("constant"), std::string::npos) << e.what();
-  }
-  EXPECT_FALSE(fs::exists(none));
+  expect_refused(impacts, other, "constant");
   fs::remove_all(out);
   fs::remove_all(again);
 }
