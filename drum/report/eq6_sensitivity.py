@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """How much the Eq. 6 fit E80 = sum_i w_i P_i of a finished sweep depends on the AE model's choices.
 
-Interpreter: Debian's /usr/bin/python3 with python3-numpy (the README's set-up command installs it).
+Interpreter: Debian's /usr/bin/python3 (standard library only).
 
 usage: eq6_sensitivity.py SWEEP_DIR [--millsound PATH] [--variants NAME,...] [--sensor K] [--out FILE.md]
                           [--json FILE.json]
@@ -9,23 +9,23 @@ usage: eq6_sensitivity.py SWEEP_DIR [--millsound PATH] [--variants NAME,...] [--
 For every finished condition of SWEEP_DIR (a `millsound sweep` --out directory) it re-synthesises the
 condition's own impacts.csv with `millsound synth` over the condition's recording window (summary.json
 record_start_s, + record_s), with the scene the sweep ran (sweep.json: scene_file, base_overrides and the
-condition's overrides) plus one variant's keys, then fits Eq. 6 (on the sweep's [report] peaks, all by default) over the conditions (ordinary least squares
-through the origin, as the paper, and with an intercept) and reports R^2, the leave-one-out RMSE, and how the
-peaks correlate with E80 and with the impact rate. The variant `paper` reproduces the sweep's own peaks (the
-script checks it to 1e-6 relative when the summaries carry them).
+condition's overrides) plus one variant's keys. The re-synthesised peaks replace the summaries' in a scratch
+copy of the sweep, and `millsound report --no-plots --intercept` fits Eq. 6 there exactly as it does for the
+sweep (ordinary least squares through the origin, as the paper, and with an intercept; the sweep's [report]
+peaks) and gives R^2, the leave-one-out RMSE and the peaks' correlation with E80 and with the impact rate.
+The variant `paper` reproduces the sweep's own peaks (checked to 1e-6 relative).
 
 Variants: paper (the scene as run), energy / sqrt_energy (acoustics.amplitude_law), welch8 (Welch average of
 8 half-overlapping segments), hann (Hann window), band2000 (peak searched within +-2 kHz).
-Exit status 2 on bad input (named), 1 when a synth run fails (its error printed).
+Exit status 2 on bad input (named), 1 when a millsound run fails (its error printed).
 """
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
-
-import numpy as np
 
 VARIANTS = {
     "paper": [],
@@ -50,20 +50,24 @@ def load_json(path):
         fail("%s: cannot read (%s)" % (path, e))
 
 
-def fit(p, y, intercept):
-    """R^2 and leave-one-out RMSE of least squares y ~ p w (+ c)."""
-    x = np.c_[p, np.ones(len(y))] if intercept else p
-    w = np.linalg.lstsq(x, y, rcond=None)[0]
-    r2 = 1.0 - np.sum((y - x @ w) ** 2) / np.sum((y - y.mean()) ** 2)
-    loo = []
-    for i in range(len(y)):
-        keep = np.arange(len(y)) != i
-        loo.append(x[i] @ np.linalg.lstsq(x[keep], y[keep], rcond=None)[0])
-    return r2, float(np.sqrt(np.mean((y - np.array(loo)) ** 2)))
+def write_json(path, value):
+    with open(path, "w") as f:
+        json.dump(value, f, indent=2)
 
 
-def corr(a, b):
-    return float(np.corrcoef(a, b)[0, 1]) if np.std(a) > 0 and np.std(b) > 0 else float("nan")
+def run(cmd, what):
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        fail("%s: %s failed (exit %d): %s" % (what, " ".join(cmd[:2]), r.returncode, r.stderr.strip()), 1)
+
+
+def close(a, b, rtol=1e-6):
+    return len(a) == len(b) and all(abs(x - y) <= rtol * abs(y) for x, y in zip(a, b))
+
+
+def rng(values):
+    finite = [v for v in values if v is not None]
+    return "%.2f … %.2f" % (min(finite), max(finite)) if finite else "n/a"
 
 
 def main():
@@ -82,7 +86,6 @@ def main():
         if v not in VARIANTS:
             fail("--variants: unknown variant '%s' (known: %s)" % (v, ", ".join(VARIANTS)))
     sensor = a.sensor if a.sensor is not None else sweep.get("report", {}).get("sensor", 0)
-    used = sweep.get("report", {}).get("peaks", [])  # 1-based P_i as the report fits them; [] = all
     base = ["%s=%s" % (o["key"], o["value"]) for o in sweep.get("base_overrides", [])]
     conds = []
     for c in sweep["conditions"]:
@@ -92,51 +95,58 @@ def main():
     if len(conds) < 3:
         fail("%s: %d finished condition(s) with impacts.csv; the fits need at least 3" % (a.sweep_dir, len(conds)))
 
-    y = np.array([s["e80_J"] for _, _, s in conds])
-    rate = np.array([s.get("impacts_per_s", s["impacts"] / s["record_s"]) for _, _, s in conds])
-    rows, table = [], {}
+    table, reports = {}, {}
     with tempfile.TemporaryDirectory(prefix="eq6_sensitivity_") as tmp:
         for v in variants:
-            peaks = []
+            scratch = os.path.join(tmp, v)  # a sweep directory whose summaries carry this variant's peaks
+            os.makedirs(scratch)
+            shutil.copy(os.path.join(a.sweep_dir, "sweep.json"), scratch)
             for c, d, s in conds:
-                out = os.path.join(tmp, v, c["name"])
-                cmd = [a.millsound, "synth", os.path.join(d, "impacts.csv"), "--quiet", "--out", out,
+                synth_dir = os.path.join(tmp, "synth", v, c["name"])
+                cmd = [a.millsound, "synth", os.path.join(d, "impacts.csv"), "--quiet", "--out", synth_dir,
                        "--scene", sweep["scene_file"], "--start", repr(s["record_start_s"]),
                        "--end", repr(s["record_start_s"] + s["record_s"])]
                 for kv in base + ["%s=%s" % (o["key"], o["value"]) for o in c["overrides"]] + VARIANTS[v]:
                     cmd += ["--set", kv]
-                r = subprocess.run(cmd, capture_output=True, text=True)
-                if r.returncode != 0:
-                    fail("%s: %s failed (exit %d): %s" % (c["name"], " ".join(cmd[:2]), r.returncode, r.stderr.strip()), 1)
-                ch = load_json(os.path.join(out, "summary.json"))["peaks"]
-                if sensor >= len(ch):
-                    fail("--sensor %d: the scene has %d sensor(s)" % (sensor, len(ch)))
-                pick = used or range(1, len(ch[sensor]["modes"]) + 1)
-                peaks.append([ch[sensor]["modes"][i - 1]["amplitude_pa"] for i in pick])
+                run(cmd, c["name"])
+                acoustics = load_json(os.path.join(synth_dir, "summary.json"))
+                if sensor >= len(acoustics["peaks"]):
+                    fail("--sensor %d: the scene has %d sensor(s)" % (sensor, len(acoustics["peaks"])))
                 if v == "paper" and "acoustics" in s:
-                    own = [s["acoustics"]["peaks"][sensor]["modes"][i - 1]["amplitude_pa"] for i in pick]
-                    if not np.allclose(peaks[-1], own, rtol=1e-6, atol=0):
-                        fail("%s: re-synthesised peaks %s differ from the run's %s" % (c["name"], peaks[-1], own), 1)
-            p = np.array(peaks)
-            r2, loo = fit(p, y, False)
-            r2c, looc = fit(p, y, True)
-            ce = [corr(p[:, k], y) for k in range(p.shape[1])]
-            cr = [corr(p[:, k], rate) for k in range(p.shape[1])]
-            rows.append((v, r2, loo, r2c, looc, min(ce), max(ce), min(cr), max(cr)))
-            table[v] = {"r2": r2, "loo_rmse_j": loo, "r2_intercept": r2c, "loo_rmse_intercept_j": looc,
-                        "r_peaks_e80": ce, "r_peaks_impact_rate": cr}
+                    amp = lambda ch: [m["amplitude_pa"] for m in ch[sensor]["modes"]]
+                    if not close(amp(acoustics["peaks"]), amp(s["acoustics"]["peaks"])):
+                        fail("%s: re-synthesised peaks %s differ from the run's %s"
+                             % (c["name"], amp(acoustics["peaks"]), amp(s["acoustics"]["peaks"])), 1)
+                os.makedirs(os.path.join(scratch, c["name"]))
+                write_json(os.path.join(scratch, c["name"], "summary.json"), dict(s, acoustics=acoustics))
+            run([a.millsound, "report", scratch, "--no-plots", "--intercept", "--sensor", str(sensor)], v)
+            rep = load_json(os.path.join(scratch, "report.json"))
+            ols, ic, pc = rep["fits"]["ols"], rep["fits"]["ols_intercept"], rep["peak_correlations"]
+            table[v] = {"r2": ols["fit"]["r2"], "loo_rmse_j": ols["fit"]["loo_rmse_j"],
+                        "r2_intercept": ic["fit"]["r2"], "loo_rmse_intercept_j": ic["fit"]["loo_rmse_j"],
+                        "r_peaks_e80": pc["with_e80"], "r_peaks_impact_rate": pc["with_impact_rate"]}
+            reports[v] = rep
 
-    name = conds[0][2]["acoustics"]["peaks"][sensor].get("sensor", str(sensor)) if "acoustics" in conds[0][2] else str(sensor)
+    first = reports[variants[0]]
+    e80 = [c["e80_J"] for c in first["conditions"]]
+    mean = sum(e80) / len(e80)
+    sd = (sum((x - mean) ** 2 for x in e80) / len(e80)) ** 0.5
+    name = first["fits"]["ols"]["sensor_name"]
+    r_rate = first["peak_correlations"]["e80_with_impact_rate"]
     lines = ["Eq. 6 sensitivity: %d conditions of %s, sensor `%s`; E80 %.3g +- %.3g J (mean +- sd), r(E80, impacts/s) = %.2f"
-             % (len(conds), sweep.get("name", a.sweep_dir), name, y.mean(), y.std(), corr(y, rate)), "",
+             % (len(conds), sweep.get("name", a.sweep_dir), name, mean, sd, r_rate), "",
              "| variant | R² (OLS) | LOO RMSE (J) | R² (+ intercept) | LOO RMSE (J) | r(P_i, E80) | r(P_i, impacts/s) |",
              "|---|---|---|---|---|---|---|"]
-    for v, r2, loo, r2c, looc, e0, e1, c0, c1 in rows:
-        lines.append("| %s | %.2f | %.3g | %.2f | %.3g | %.2f … %.2f | %.2f … %.2f |" % (v, r2, loo, r2c, looc, e0, e1, c0, c1))
+    for v in variants:
+        t = table[v]
+        lines.append("| %s | %.2f | %.3g | %.2f | %.3g | %s | %s |" % (v, t["r2"], t["loo_rmse_j"], t["r2_intercept"],
+                                                                     t["loo_rmse_intercept_j"], rng(t["r_peaks_e80"]),
+                                                                     rng(t["r_peaks_impact_rate"])))
     text = "\n".join(lines) + "\n"
     sys.stdout.write(text)
-    for path, body in ((a.out, text), (a.json, json.dumps({"conditions": len(conds), "sensor": sensor, "peaks": list(used),
-                                                            "r_e80_impact_rate": corr(y, rate), "variants": table}, indent=2) + "\n")):
+    out_json = {"conditions": len(conds), "sensor": sensor, "peaks": first["fits"]["ols"]["peaks"],
+                "r_e80_impact_rate": r_rate, "variants": table}
+    for path, body in ((a.out, text), (a.json, json.dumps(out_json, indent=2) + "\n")):
         if path:
             with open(path + ".tmp", "w") as f:
                 f.write(body)

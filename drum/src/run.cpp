@@ -91,22 +91,22 @@ acoustics::ImpactList plate_to_acoustics(const acoustics::ImpactList& in) {
 /// own two point forms, lab angle atan2(y, x) − drum-frame θ − Ω t (circular mean over the rows that carry a
 /// lab position). Throws naming the fix when no row has one, or when the rows do not follow one constant speed.
 static double drum_angle0_from_impacts(const acoustics::ImpactList& impacts, double omega, const std::string& origin) {
+  auto has_lab_point = [&](std::size_t i) { return impacts.x_m[i] != 0.0 || impacts.y_m[i] != 0.0; };
+  auto angle0_of = [&](std::size_t i) {  // drum angle at t = 0 that row i implies
+    return std::atan2(impacts.y_m[i], impacts.x_m[i]) - impacts.theta_rad[i] - omega * impacts.t_s[i];
+  };
   double c = 0.0, s = 0.0;
   std::size_t n = 0;
-  for (std::size_t i = 0; i < impacts.size(); ++i) {
-    if (impacts.x_m[i] == 0.0 && impacts.y_m[i] == 0.0) continue;  // no lab position in this row
-    const double a = std::atan2(impacts.y_m[i], impacts.x_m[i]) - impacts.theta_rad[i] - omega * impacts.t_s[i];
-    c += std::cos(a), s += std::sin(a), ++n;
-  }
+  for (std::size_t i = 0; i < impacts.size(); ++i)
+    if (has_lab_point(i)) c += std::cos(angle0_of(i)), s += std::sin(angle0_of(i)), ++n;
   if (n == 0)
     throw drum::SceneError(origin + ": a lab-mounted sensor needs the impacts' lab-frame positions (columns x_m, y_m) to place "
                            "them relative to the turning drum; the list has none. Give the list x_m, y_m or mount the sensor on the shell");
   const double angle0 = std::atan2(s, c);
   constexpr double kTolerance_rad = 1e-6;  // 0.3 µm of arc at R = 0.3 m: rounding, not a speed change
   for (std::size_t i = 0; i < impacts.size(); ++i) {
-    if (impacts.x_m[i] == 0.0 && impacts.y_m[i] == 0.0) continue;
-    const double a = std::atan2(impacts.y_m[i], impacts.x_m[i]) - impacts.theta_rad[i] - omega * impacts.t_s[i];
-    const double off = std::remainder(a - angle0, 2.0 * std::numbers::pi);
+    if (!has_lab_point(i)) continue;
+    const double off = std::remainder(angle0_of(i) - angle0, 2.0 * std::numbers::pi);
     if (std::abs(off) > kTolerance_rad) {
       char buf[640];
       std::snprintf(buf, sizeof buf,
