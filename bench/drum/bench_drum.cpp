@@ -15,7 +15,9 @@
 
 #include "millsound/drum/impacts.hpp"
 #include "millsound/drum/scene.hpp"
-#include "millsound/drum/simulation.hpp"
+#include "millsound/drum/adapters.hpp"
+#include "millsound/drum/bed.hpp"
+#include "millsound/drum/fill.hpp"
 
 namespace {
 

@@ -2,7 +2,7 @@
 #include <cstdio>
 
 #include "commands.hpp"
-#include "millsound/drum/convergence.hpp"
+#include "millsound/study/convergence.hpp"
 
 namespace millsound::cli {
 namespace {
@@ -19,7 +19,7 @@ struct ConvergenceArgs {
 int convergence_command(const ConvergenceArgs& a) {
   const std::string file = a.scene.empty() ? shipped_scene("convergence/small_drum") : a.scene;
   const drum::Scene scene = drum::load_scene(file, parse_overrides(a.sets));
-  drum::ConvergenceOptions o;
+  study::ConvergenceOptions o;
   o.out_dir = a.out.empty() ? std::filesystem::path("out") / (scene.name + "_convergence") : std::filesystem::path(a.out);
   o.threads = a.threads;
   o.quiet = a.quiet;
@@ -30,7 +30,7 @@ int convergence_command(const ConvergenceArgs& a) {
     o.direct_windows_s = {0.01, 0.05};
     o.welch_segments = {1, 7};
   }
-  const nlohmann::json j = drum::run_convergence(scene, o);
+  const nlohmann::json j = study::run_convergence(scene, o);
   if (!a.quiet)
     std::printf("%s: %zu rows (convergence.csv, convergence.md, convergence.svg)\n", o.out_dir.string().c_str(),
                 j["rows"].size());

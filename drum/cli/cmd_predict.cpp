@@ -3,8 +3,7 @@
 #include <fstream>
 
 #include "commands.hpp"
-#include "millsound/drum/study.hpp"
-#include "millsound/drum/study_report.hpp"
+#include "millsound/study/analysis.hpp"
 
 namespace millsound::cli {
 namespace {

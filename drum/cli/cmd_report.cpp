@@ -3,7 +3,7 @@
 #include <cstdlib>
 
 #include "commands.hpp"
-#include "millsound/drum/study_report.hpp"
+#include "millsound/study/report.hpp"
 
 #ifndef MILLSOUND_REPORT_SOURCE_DIR
 #define MILLSOUND_REPORT_SOURCE_DIR ""
@@ -27,7 +27,7 @@ struct ReportArgs {
 };
 
 /// The plotting script: --script, $MILLSOUND_REPORT_SCRIPT, the install next to this executable
-/// (<prefix>/bin/millsound -> <prefix>/share/millsound/report/plot_report.py), else drum/report/ of the
+/// (<prefix>/bin/millsound -> <prefix>/share/millsound/report/plot_report.py), else drum/study/report/ of the
 /// source tree this binary was built from (the build-tree binary).
 std::filesystem::path find_script(const std::string& given) {
   namespace fs = std::filesystem;
@@ -70,7 +70,7 @@ void add_report(CLI::App& app, Action& action) {
   auto args = std::make_shared<ReportArgs>();
   auto* cmd = app.add_subcommand("report", "Merge a sweep's finished conditions (any shards): figures, Eq. 6 fit, report.md");
   cmd->add_option("dir", args->dir, "Sweep output directory")->required()->check(CLI::ExistingDirectory);
-  cmd->add_option("--script", args->script, "Plotting script (default: <prefix>/share/millsound/report/plot_report.py, else the source tree's drum/report/)");
+  cmd->add_option("--script", args->script, "Plotting script (default: <prefix>/share/millsound/report/plot_report.py, else the source tree's drum/study/report/)");
   cmd->add_option("--python", args->python, "Python 3 interpreter with numpy and matplotlib (default Debian's /usr/bin/python3 with python3-numpy, python3-matplotlib)");
   cmd->add_flag("--no-plots", args->no_plots, "Write the data, tables and fit but no figures");
   cmd->add_flag("--intercept", args->intercept, "Also fit Eq. 6 with an intercept, E80 = sum w_i P_i + c");

@@ -6,7 +6,7 @@
 #include <cstdio>
 
 #include "commands.hpp"
-#include "millsound/drum/study.hpp"
+#include "millsound/study/sweep.hpp"
 
 namespace millsound::cli {
 namespace {

@@ -624,6 +624,11 @@ std::vector<double> number_fractions(const SizeDistribution& sd) {
   return n;
 }
 
+double max_diameter(const Scene& s) {
+  const auto& d = s.particles.size_distribution.diameters_m;
+  return d.empty() ? s.particles.diameter_m : *std::max_element(d.begin(), d.end());
+}
+
 std::int64_t fill_particle_count(const Scene& s) { return fill_particle_count(s, kBedSolidFraction); }
 
 std::int64_t fill_particle_count(const Scene& s, double solid_fraction) {

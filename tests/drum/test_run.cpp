@@ -12,7 +12,9 @@
 
 #include "millsound/drum/api.hpp"
 #include "millsound/drum/impacts.hpp"
-#include "millsound/drum/simulation.hpp"
+#include "millsound/drum/adapters.hpp"
+#include "millsound/drum/bed.hpp"
+#include "millsound/drum/fill.hpp"
 #include "millsound/kernels/laws.hpp"
 
 namespace fs = std::filesystem;

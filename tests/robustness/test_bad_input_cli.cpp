@@ -4,7 +4,7 @@
 
 #include "millsound/drum/api.hpp"
 #include "millsound/drum/scene.hpp"
-#include "millsound/drum/study.hpp"
+#include "millsound/study/sweep.hpp"
 
 #include "robustness_util.hpp"
 

@@ -1,10 +1,11 @@
-// The energy-growth guard and the Hertz dt-convergence study (drum/convergence.hpp).
+// The energy-growth guard and the Hertz dt-convergence study (kernels/energy.hpp, drum/plate.hpp).
 #include <cmath>
 
 #include <gtest/gtest.h>
 
-#include "millsound/drum/convergence.hpp"
+#include "millsound/drum/plate.hpp"
 #include "millsound/drum/scene.hpp"
+#include "millsound/kernels/energy.hpp"
 #include "millsound/kernels/engine.hpp"
 #include "millsound/kernels/laws.hpp"
 
@@ -67,7 +68,7 @@ TEST(EnergyGuard, MechanicalEnergyCountsKineticPotentialAndElastic) {
   const double es = kernels::effective_modulus(c.particle_material, c.wall_material);
   const double expect = 0.5 * m * 0.09 + m * 9.81 * (-0.05 + kRadius - delta) +
                         8.0 / 15.0 * es * std::sqrt(kRadius) * std::pow(delta, 2.5);
-  EXPECT_NEAR(drum::mechanical_energy(e) / expect, 1.0, 1e-12);  // same formula, rounding only
+  EXPECT_NEAR(kernels::mechanical_energy(e) / expect, 1.0, 1e-12);  // same formula, rounding only
 }
 
 TEST(EnergyGuard, SilentOnAnElasticGasAtAStableStep) {
@@ -76,7 +77,7 @@ TEST(EnergyGuard, SilentOnAnElasticGasAtAStableStep) {
   const EngineConfig c = closed_box(0.1, 0.25);
   const auto init = gas(3, 0.5);
   kernels::Engine e(c, init);
-  const drum::EnergyGrowthGuard guard(e, 0.01, 1e-6);
+  const kernels::EnergyGrowthGuard guard(e, 0.01, 1e-6);
   for (int k = 0; k < 40; ++k) {
     e.step(100);
     EXPECT_NO_THROW(guard.check(e)) << "block " << k;
@@ -88,7 +89,7 @@ TEST(EnergyGuard, FiresOnEnergyGrowthNamingStepParticleAndQuantity) {
   // integrator pumps energy into the contacts and the guard reports it with the step and the fix.
   const EngineConfig c = closed_box(1.2, 2.0);
   kernels::Engine e(c, gas(3, 2.0));
-  const drum::EnergyGrowthGuard guard(e, 0.01, 1e-6);
+  const kernels::EnergyGrowthGuard guard(e, 0.01, 1e-6);
   bool fired = false;
   for (int k = 0; k < 400 && !fired; ++k) {
     try {
@@ -111,7 +112,7 @@ TEST(EnergyGuard, RefusesDrivenWalls) {
   EngineConfig c = closed_box(0.2, 0.25);
   c.planes[0].velocity_m_s = {0.0, 0.1, 0.0};
   kernels::Engine e(c);
-  EXPECT_THROW(drum::EnergyGrowthGuard(e, 0.01), std::invalid_argument);
+  EXPECT_THROW(kernels::EnergyGrowthGuard(e, 0.01), std::invalid_argument);
 }
 
 TEST(Convergence, HertzImpactErrorFallsWithTheStep) {

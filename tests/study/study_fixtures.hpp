@@ -11,8 +11,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "millsound/drum/study.hpp"
-#include "millsound/drum/study_report.hpp"
+#include "millsound/study/analysis.hpp"
+#include "millsound/study/report.hpp"
+#include "millsound/study/sweep.hpp"
 #include "../common/test_util.hpp"
 
 namespace study_test {
@@ -20,7 +21,7 @@ namespace fs = std::filesystem;
 
 inline fs::path source_dir() { return fs::path(MILLSOUND_SOURCE_DIR); }
 inline fs::path sweeps_dir() { return source_dir() / "drum" / "scenes" / "sweeps"; }
-inline fs::path plot_script() { return source_dir() / "drum" / "report" / "plot_report.py"; }
+inline fs::path plot_script() { return source_dir() / "drum" / "study" / "report" / "plot_report.py"; }
 
 /// A fresh empty directory under the system temp dir, removed at scope exit (tests/common).
 using ScratchDir = millsound::testutil::ScratchDir;

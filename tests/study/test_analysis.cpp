@@ -5,8 +5,9 @@
 #include <cmath>
 #include <random>
 
-#include "millsound/drum/study.hpp"
-#include "millsound/drum/study_report.hpp"
+#include "millsound/study/analysis.hpp"
+#include "millsound/study/report.hpp"
+#include "millsound/study/sweep.hpp"
 #include "study_fixtures.hpp"
 
 using namespace millsound;
@@ -21,7 +22,7 @@ study::FlowMeasures measured(double wall_layer, double corotating, double airbor
 }  // namespace
 
 TEST(Regime, NamedFromTheMeasuredFlowInMellmannsOrder) {
-  // the paper sweep's recording-window means (drum/report/paper_sweep): FL 0.35, 45 rpm slips on the smooth
+  // the paper sweep's recording-window means (drum/study/report/paper_sweep): FL 0.35, 45 rpm slips on the smooth
   // shell (wall layer 0.36, 2 % co-rotating); FL 0.5, 45 rpm cascades (0.65, 44 %); the thresholds decide in
   // the order slip, centrifuge, flight, Froude
   const double fr45 = 0.7187;

@@ -7,8 +7,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "millsound/drum/study.hpp"
-#include "millsound/drum/study_report.hpp"
+#include "millsound/study/analysis.hpp"
+#include "millsound/study/report.hpp"
+#include "millsound/study/sweep.hpp"
 #include "study_fixtures.hpp"
 
 using namespace millsound;
@@ -182,12 +183,12 @@ TEST_F(TinyRuns, ReportOfTheMergedShards) {
 }
 
 TEST_F(TinyRuns, Eq6SensitivityScriptReproducesTheReportsFit) {
-  // drum/report/eq6_sensitivity.py re-synthesises each condition's impacts.csv over its recording window; its
+  // drum/study/report/eq6_sensitivity.py re-synthesises each condition's impacts.csv over its recording window; its
   // `paper` variant must give back the run's own peaks (the script checks them to 1e-6 and exits 1 if not)
   // and so the report's ordinary least-squares fit; another variant runs through the same path
   study::write_report(whole_->path(), report_opts());
   const fs::path json = whole_->path() / "sensitivity.json";
-  const auto [rc, text] = shell("/usr/bin/python3 " + (source_dir() / "drum" / "report" / "eq6_sensitivity.py").string() + " " +
+  const auto [rc, text] = shell("/usr/bin/python3 " + (source_dir() / "drum" / "study" / "report" / "eq6_sensitivity.py").string() + " " +
                                 whole_->path().string() + " --millsound " + MILLSOUND_CLI + " --variants paper,energy --json " +
                                 json.string());
   ASSERT_EQ(rc, 0) << text;
@@ -196,7 +197,7 @@ TEST_F(TinyRuns, Eq6SensitivityScriptReproducesTheReportsFit) {
   EXPECT_NEAR(sens["variants"]["paper"]["r2"].get<double>(), rep["fits"]["ols"]["fit"]["r2"].get<double>(), 1e-6);
   EXPECT_EQ(sens["variants"]["energy"]["r_peaks_e80"].size(), rep["fits"]["ols"]["peaks"].size());
   // bad input: a directory that is not a sweep
-  const auto [rc2, text2] = shell("/usr/bin/python3 " + (source_dir() / "drum" / "report" / "eq6_sensitivity.py").string() + " " +
+  const auto [rc2, text2] = shell("/usr/bin/python3 " + (source_dir() / "drum" / "study" / "report" / "eq6_sensitivity.py").string() + " " +
                                   (whole_->path() / "FL0.5_N45rpm").string());
   EXPECT_EQ(rc2, 2) << text2;
   EXPECT_NE(text2.find("sweep.json"), std::string::npos) << text2;

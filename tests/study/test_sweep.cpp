@@ -7,7 +7,7 @@
 #include <mutex>
 #include <set>
 
-#include "millsound/drum/study.hpp"
+#include "millsound/study/sweep.hpp"
 #include "study_fixtures.hpp"
 
 using namespace millsound;

@@ -1,5 +1,5 @@
 // The production runner of a sweep condition: millsound::run, or millsound::resume for a checkpoint.
-#include "millsound/drum/study.hpp"
+#include "millsound/study/sweep.hpp"
 
 namespace millsound::study {
 

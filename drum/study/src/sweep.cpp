@@ -14,7 +14,7 @@
 #include <toml++/toml.h>
 
 #include "millsound/acoustics/atomic_file.hpp"
-#include "millsound/drum/study.hpp"
+#include "millsound/study/sweep.hpp"
 
 namespace millsound::study {
 namespace fs = std::filesystem;

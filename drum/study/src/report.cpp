@@ -11,9 +11,10 @@
 #include <sstream>
 
 #include "millsound/acoustics/atomic_file.hpp"
-#include "millsound/drum/study.hpp"
-#include "millsound/drum/simulation.hpp"
-#include "millsound/drum/study_report.hpp"
+#include "millsound/drum/bed.hpp"
+#include "millsound/study/analysis.hpp"
+#include "millsound/study/report.hpp"
+#include "millsound/study/sweep.hpp"
 
 namespace millsound::study {
 namespace fs = std::filesystem;
@@ -135,6 +136,18 @@ nlohmann::json json_numbers(const std::vector<double>& v) {
 }
 
 }  // namespace
+
+std::optional<PngSize> png_size(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  unsigned char h[24];
+  if (!in.read(reinterpret_cast<char*>(h), sizeof h)) return std::nullopt;
+  static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (!std::equal(sig, sig + 8, h) || std::string(reinterpret_cast<char*>(h + 12), 4) != "IHDR") return std::nullopt;
+  const auto be32 = [&](int o) {  // PNG integers are big-endian
+    return (std::uint32_t{h[o]} << 24) | (std::uint32_t{h[o + 1]} << 16) | (std::uint32_t{h[o + 2]} << 8) | std::uint32_t{h[o + 3]};
+  };
+  return PngSize{be32(16), be32(20)};
+}
 
 ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
   ReportResult rr;

@@ -1,4 +1,4 @@
-// Analysis of finished sweep conditions: regime, summary reading, the Eq. 6 fit and its JSON, PNG sizes.
+// Analysis of finished sweep conditions: summary reading, the Eq. 6 fit and its JSON, peak correlations.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -6,43 +6,11 @@
 #include <map>
 #include <stdexcept>
 
-#include "millsound/drum/study.hpp"
-#include "millsound/drum/study_report.hpp"
+#include "millsound/study/analysis.hpp"
+#include "millsound/study/sweep.hpp"
 
 namespace millsound::study {
 namespace fs = std::filesystem;
-
-FlowRegime classify_regime(double froude, const FlowMeasures& m) {
-  FlowRegime r;
-  r.froude = froude;
-  r.critical_speed_fraction = std::sqrt(std::max(froude, 0.0));  // Omega/Omega_c, Omega_c = sqrt(g/R)
-  r.measures = m;
-  const auto& wall = m.shell_layer_rotation_ratio;
-  const double rr = wall ? std::clamp(*wall, 0.0, 1.0) : 1.0;  // a layer cannot be carried faster than its shell
-  r.froude_bed = rr * rr * froude;                               // Fr of the wall layer's rotation, (r Omega)^2 R / g
-  char buf[160];
-  auto named = [&](const char* name, const char* fmt, double value, double threshold) {
-    r.name = name;
-    std::snprintf(buf, sizeof buf, fmt, value, threshold);
-    r.reason = buf;
-  };
-  if (wall && *wall < kSlipShellLayerRatio)
-    named("slipping", "wall layer turns at %.3g of the shell speed (< %.3g)", *wall, kSlipShellLayerRatio);
-  else if (m.corotating_fraction && *m.corotating_fraction >= kCentrifugingCorotatingFraction)
-    named("centrifuging", "%.3g of the balls turn with the shell (>= %.3g)", *m.corotating_fraction, kCentrifugingCorotatingFraction);
-  else if (m.airborne_fraction && *m.airborne_fraction >= kCataractingAirborneFraction)
-    named("cataracting", "%.3g of the balls in flight (>= %.3g)", *m.airborne_fraction, kCataractingAirborneFraction);
-  else if (m.airborne_fraction && m.corotating_fraction) {
-    if (r.froude_bed < kFroudeRollingCascading) named("rolling", "Fr_bed %.3g < %.3g, no flight", r.froude_bed, kFroudeRollingCascading);
-    else named("cascading", "Fr_bed %.3g >= %.3g, no flight", r.froude_bed, kFroudeRollingCascading);
-  } else {  // an older summary without the flight and co-rotation measures: Mellmann's Froude ranges on Fr_bed
-    if (r.froude_bed < kFroudeRollingCascading) named("rolling", "Fr_bed %.3g < %.3g (Froude ranges only)", r.froude_bed, kFroudeRollingCascading);
-    else if (r.froude_bed < kFroudeCascadingCataracting) named("cascading", "Fr_bed %.3g < %.3g (Froude ranges only)", r.froude_bed, kFroudeCascadingCataracting);
-    else if (r.froude_bed < kFroudeCataractingCentrifuging) named("cataracting", "Fr_bed %.3g < %.3g (Froude ranges only)", r.froude_bed, kFroudeCataractingCentrifuging);
-    else named("centrifuging", "Fr_bed %.3g >= %.3g (Froude ranges only)", r.froude_bed, kFroudeCataractingCentrifuging);
-  }
-  return r;
-}
 
 namespace {
 
@@ -101,7 +69,9 @@ ConditionResult condition_from_summary(const nlohmann::json& s, const std::strin
   else if (s.contains("peaks")) peaks = &s["peaks"];
   if (peaks && peaks->is_array()) {
     for (const auto& ch : *peaks) {
-      c.sensors.push_back(ch.value("sensor", "s" + std::to_string(c.sensors.size())));
+      std::string unnamed = "s";  // appended, not "s" + ...: g++ 12 flags that with a false -Wrestrict at -O3
+      unnamed += std::to_string(c.sensors.size());
+      c.sensors.push_back(ch.value("sensor", unnamed));
       std::vector<acoustics::Peak> row;
       for (const auto& p : ch.at("modes")) row.push_back({p.at("f_hz").get<double>(), p.at("amplitude_pa").get<double>()});
       c.peaks.push_back(std::move(row));
@@ -211,18 +181,6 @@ Eq6Fit eq6_from_json(const nlohmann::json& j) {
 double predict_e80(const Eq6Fit& fit, const ConditionResult& c) {
   const auto row = peak_row(c, fit.sensor, fit.peaks);
   return acoustics::predict_e80(fit.result, Eigen::Map<const Eigen::VectorXd>(row.data(), static_cast<Eigen::Index>(row.size())));
-}
-
-std::optional<PngSize> png_size(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  unsigned char h[24];
-  if (!in.read(reinterpret_cast<char*>(h), sizeof h)) return std::nullopt;
-  static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (!std::equal(sig, sig + 8, h) || std::string(reinterpret_cast<char*>(h + 12), 4) != "IHDR") return std::nullopt;
-  const auto be32 = [&](int o) {  // PNG integers are big-endian
-    return (std::uint32_t{h[o]} << 24) | (std::uint32_t{h[o + 1]} << 16) | (std::uint32_t{h[o + 2]} << 8) | std::uint32_t{h[o + 3]};
-  };
-  return PngSize{be32(16), be32(20)};
 }
 
 double pearson(const std::vector<double>& a, const std::vector<double>& b) {

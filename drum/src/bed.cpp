@@ -1,4 +1,4 @@
-// Drum geometry for the run driver: engine config, filling lattice, fill-level measurement, flow regime, VTK.
+// Measurements of a bed in the drum (fill level, solid fraction, rotation, free surface, flight) and its VTK snapshot.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -10,136 +10,10 @@
 #include <vector>
 
 #include "millsound/drum/output.hpp"
-#include "millsound/drum/simulation.hpp"
+#include "millsound/drum/bed.hpp"
 #include "millsound/kernels/laws.hpp"
 
 namespace millsound::drum {
-
-namespace {
-kernels::Material to_kernels(const Material& m, double density) {
-  kernels::Material k;
-  k.youngs_modulus_pa = m.youngs_modulus_pa;
-  k.poisson_ratio = m.poisson_ratio;
-  k.density_kg_m3 = density;
-  k.restitution = m.restitution;
-  k.friction = m.friction;
-  k.rolling_friction = m.rolling_friction;
-  if (m.normal_damping_coefficient > 0.0) k.normal_damping_coefficient = m.normal_damping_coefficient;
-  return k;
-}
-
-double max_diameter(const Scene& s) {
-  const auto& d = s.particles.size_distribution.diameters_m;
-  return d.empty() ? s.particles.diameter_m : *std::max_element(d.begin(), d.end());
-}
-}  // namespace
-
-kernels::EngineConfig engine_config(const Scene& s, bool record_events) {
-  kernels::EngineConfig c;
-  c.particle_material = to_kernels(s.particles.material, s.particles.density_kg_m3);
-  c.wall_material = to_kernels(s.wall, s.particles.density_kg_m3);
-  c.polydisperse = !s.particles.size_distribution.diameters_m.empty();
-  c.particle_radius_m = 0.5 * (c.polydisperse ? max_diameter(s) : s.particles.diameter_m);
-  c.gravity_m_s2 = {0.0, -9.81, 0.0};
-  c.dt_s = s.time.dt_s;
-  c.skin_m = s.time.skin_m;
-  c.record_wall_events = record_events;
-  const double d = max_diameter(s);
-  if (s.kind == "plate_impact") {
-    // a box around the ball; the plate is the plane y = 0 with the ball above it
-    c.domain.lo = {-20.0 * d, -2.0 * d, -20.0 * d};
-    c.domain.hi = {20.0 * d, 40.0 * d, 20.0 * d};
-    c.planes.push_back(kernels::PlaneWall{{0.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 0.0}});
-    c.max_impact_speed_m_s = s.plate.impact_speed_mps;
-    return c;
-  }
-  const double radius = 0.5 * s.drum.diameter_m;
-  const double margin = 2.0 * d;
-  c.domain.lo = {-radius - margin, -radius - margin, 0.0};
-  c.domain.hi = {radius + margin, radius + margin, s.drum.length_m};
-  c.domain.periodic = {false, false, true};
-  kernels::CylinderWall cyl;
-  cyl.radius_m = radius;
-  cyl.lifters.count = s.drum.lifters.count;
-  cyl.lifters.height_m = s.drum.lifters.height_m;
-  cyl.lifters.width_m = s.drum.lifters.width_m;
-  c.cylinder = cyl;
-  return c;
-}
-
-namespace {
-struct Site {
-  double y, x, z;
-};
-
-/// Every lattice site inside the shell, lowest first (ties: x, then z) — a bed growing from the drum bottom.
-std::vector<Site> lattice_sites(const Scene& s) {
-  const double d = max_diameter(s);
-  const double radius = 0.5 * s.drum.diameter_m;
-  const double spacing = 1.03 * d;  // in-plane lattice spacing (anchor)
-  // axial layers at least d apart, evenly spaced over the periodic length
-  const int layers = std::max(1, static_cast<int>(std::floor(s.drum.length_m / d)));
-  const double dz = s.drum.length_m / layers;
-  // sites must keep the ball inside the shell, clear of lifter bars (their tops reach R − height)
-  const double r_max = radius - 0.6 * d - (s.drum.lifters.count > 0 ? s.drum.lifters.height_m : 0.0);
-  const int m = static_cast<int>(radius / spacing) + 2;
-  std::vector<Site> sites;
-  for (int k = 0; k < layers; ++k) {
-    const double z = (k + 0.5) * dz;
-    const double off = (k % 2) ? 0.5 * spacing : 0.0;
-    for (int i = -m; i <= m; ++i)
-      for (int j = -m; j <= m; ++j) {
-        const double x = i * spacing + off, y = j * spacing + off;
-        if (std::hypot(x, y) <= r_max) sites.push_back({y, x, z});
-      }
-  }
-  std::sort(sites.begin(), sites.end(), [](const Site& a, const Site& b) {
-    if (a.y != b.y) return a.y < b.y;
-    if (a.x != b.x) return a.x < b.x;
-    return a.z < b.z;
-  });
-  return sites;
-}
-}  // namespace
-
-std::int64_t fill_site_count(const Scene& s) { return static_cast<std::int64_t>(lattice_sites(s).size()); }
-
-std::vector<kernels::ParticleInit> fill_sites(const Scene& s, std::int64_t count) {
-  const double d = max_diameter(s);
-  const std::vector<Site> sites = lattice_sites(s);
-  if (static_cast<std::int64_t>(sites.size()) < count)
-    throw SceneError("drum.fill_level: " + std::to_string(count) + " balls do not fit the filling lattice (" +
-                     std::to_string(sites.size()) + " sites inside the shell); lower drum.fill_level or enlarge the drum");
-  std::mt19937_64 rng(s.seed);
-  // jitter in [−0.008, 0.008] d in x and y: the lattice gap 0.03 d leaves every pair of a layer at least
-  // 0.007 d apart. Axially [−0.1, 0.1] d: balls of neighbouring layers (offset by half a cell in x and y,
-  // ≥ 0.705 d apart in-plane) stay ≥ √(0.705² + 0.8²) d = 1.066 d apart. Without it every ball sits exactly
-  // on its layer plane z = (k + ½)·dz with dz ≥ d: no contact between layers has an axial component, so the
-  // bed would stay four decoupled 2D disc packings for the whole run (measured: v_z = 0 to the last bit).
-  auto uniform = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53 * 2.0 - 1.0; };
-  auto jitter = [&] { return uniform() * 0.008 * d; };
-  auto axial_jitter = [&] { return uniform() * 0.1 * d; };
-  std::vector<double> radii(static_cast<std::size_t>(count), 0.0);
-  const auto& sd = s.particles.size_distribution;
-  if (!sd.diameters_m.empty()) {
-    const std::vector<double> n = number_fractions(sd);
-    std::size_t at = 0;
-    double cumulative = 0.0;
-    for (std::size_t c = 0; c < n.size(); ++c) {
-      cumulative += n[c];
-      const auto end = c + 1 == n.size() ? radii.size()
-                                         : std::min(radii.size(), static_cast<std::size_t>(std::llround(cumulative * count)));
-      for (; at < end; ++at) radii[at] = 0.5 * sd.diameters_m[c];
-    }
-    std::shuffle(radii.begin(), radii.end(), rng);
-  }
-  std::vector<kernels::ParticleInit> out(static_cast<std::size_t>(count));
-  for (std::size_t i = 0; i < out.size(); ++i) {
-    out[i].position_m = {sites[i].x + jitter(), sites[i].y + jitter(), sites[i].z + axial_jitter()};
-    out[i].radius_m = radii[i];
-  }
-  return out;
-}
 
 double segment_area_below(double radius_m, double h) {
   h = std::clamp(h, -radius_m, radius_m);

@@ -1,32 +1,16 @@
 #pragma once
-// The drum run driver: builds the kernels::Engine for a scene, fills the drum, settles the bed, spins the
-// shell up, detects the steady state and records impacts. Also the geometry helpers the tests use.
+// Measurements of a bed of balls in the drum, taken on the engine's particles: the filling level and solid
+// fraction (the fill's and the summary's), the bed's rotation, free surface and flight (the flow regime's
+// measures), the Froude number, and the VTK snapshot of the particles.
 #include <span>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "millsound/drum/scene.hpp"
-#include "millsound/kernels/config.hpp"
 #include "millsound/kernels/engine.hpp"
 
 namespace millsound::drum {
-
-/// Engine configuration for a scene: materials, dt, skin, domain (periodic along the drum axis z), the
-/// cylinder shell (axis z through the origin, gravity −y) with lifters, or the plate (plane y = 0) of
-/// plate_impact. record_events switches on the wall-contact onset/end events (recording window only).
-kernels::EngineConfig engine_config(const Scene& scene, bool record_events);
-
-/// Initial positions for the filling: the lowest `count` sites of a loose lattice (spacing 1.03 d_max in x, y;
-/// axial layers ≥ d_max apart, alternate layers offset by half a cell, as the LIGGGHTS anchor) inside the
-/// shell (and clear of lifters), with a seeded jitter of ±0.008 d in x, y and ±0.1 d along the axis that keeps
-/// every pair apart (the axial jitter lets the layers interlock into a 3D packing). Sizes of a polydisperse
-/// scene are assigned to sites by a seeded shuffle of the class counts.
-/// Throws SceneError when the lattice cannot hold `count` balls (fill level too high for the drum).
-std::vector<kernels::ParticleInit> fill_sites(const Scene& scene, std::int64_t count);
-
-/// Number of sites of the filling lattice (the most balls fill_sites can place).
-std::int64_t fill_site_count(const Scene& scene);
 
 /// Area of the circular segment of a circle of radius R below the horizontal line y = h (centre at 0):
 /// R² acos(h/R) − h √(R² − h²).

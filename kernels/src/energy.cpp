@@ -3,10 +3,10 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "millsound/drum/convergence.hpp"
+#include "millsound/kernels/energy.hpp"
 #include "millsound/kernels/laws.hpp"
 
-namespace millsound::drum {
+namespace millsound::kernels {
 
 namespace {
 
@@ -24,20 +24,19 @@ std::string fmt(double v) {
 
 }  // namespace
 
-double mechanical_energy(const kernels::Engine& engine) {
-  using kernels::Vec3;
-  const kernels::EngineConfig& c = engine.config();
-  const kernels::ParticleView p = engine.particles();
+double mechanical_energy(const Engine& engine) {
+  const EngineConfig& c = engine.config();
+  const ParticleView p = engine.particles();
   double kinetic = 0.0, potential = 0.0, elastic = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const auto idx = static_cast<kernels::ParticleIndex>(i);
+    const auto idx = static_cast<ParticleIndex>(i);
     const double m = p.mass(idx), r = p.radius(idx);
     const Vec3 v = p.velocity(idx), w = p.angular_velocity(idx);
-    kinetic += 0.5 * m * kernels::dot(v, v) + 0.5 * kernels::sphere_inertia(m, r) * kernels::dot(w, w);
-    potential -= m * kernels::dot(c.gravity_m_s2, p.position(idx));  // U_g = −m g·x
+    kinetic += 0.5 * m * dot(v, v) + 0.5 * sphere_inertia(m, r) * dot(w, w);
+    potential -= m * dot(c.gravity_m_s2, p.position(idx));  // U_g = −m g·x
   }
   // pair contacts: every touching pair is in the Verlet list (cutoff r_i + r_j + skin)
-  const double pair_modulus = kernels::effective_modulus(c.particle_material, c.particle_material);
+  const double pair_modulus = effective_modulus(c.particle_material, c.particle_material);
   const double box[3] = {c.domain.hi.x - c.domain.lo.x, c.domain.hi.y - c.domain.lo.y, c.domain.hi.z - c.domain.lo.z};
   for (const auto& [a, b] : engine.neighbour_pairs()) {
     const auto i = engine.index_of(a), j = engine.index_of(b);
@@ -46,54 +45,54 @@ double mechanical_energy(const kernels::Engine& engine) {
       if (c.domain.periodic[k]) d[k] -= box[k] * std::round(d[k] / box[k]);  // minimum image
     const double dist = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     const double ri = p.radius(i), rj = p.radius(j);
-    elastic += hertz_elastic_energy(pair_modulus, kernels::effective_radius(ri, rj), ri + rj - dist);
+    elastic += hertz_elastic_energy(pair_modulus, effective_radius(ri, rj), ri + rj - dist);
   }
-  const double wall_modulus = kernels::effective_modulus(c.particle_material, c.wall_material);
+  const double wall_modulus = effective_modulus(c.particle_material, c.wall_material);
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const auto idx = static_cast<kernels::ParticleIndex>(i);
+    const auto idx = static_cast<ParticleIndex>(i);
     const double r = p.radius(idx);
     if (c.cylinder) {
       const double radial = std::hypot(p.x[i] - c.cylinder->centre_x_m, p.y[i] - c.cylinder->centre_y_m);
       elastic += hertz_elastic_energy(wall_modulus, r, radial + r - c.cylinder->radius_m);
     }
     for (const auto& plane : c.planes) {
-      const double n = kernels::norm(plane.normal);
-      const double height = kernels::dot(p.position(idx) - plane.point_m, plane.normal) / n;
+      const double n = norm(plane.normal);
+      const double height = dot(p.position(idx) - plane.point_m, plane.normal) / n;
       elastic += hertz_elastic_energy(wall_modulus, r, r - height);
     }
   }
   return kinetic + potential + elastic;
 }
 
-EnergyGrowthGuard::EnergyGrowthGuard(const kernels::Engine& engine, double relative_tolerance, double absolute_tolerance_j)
+EnergyGrowthGuard::EnergyGrowthGuard(const Engine& engine, double relative_tolerance, double absolute_tolerance_j)
     : initial_j_(mechanical_energy(engine)), relative_(relative_tolerance), absolute_j_(absolute_tolerance_j) {
   if (engine.cylinder_angular_velocity() != 0.0)
     throw std::invalid_argument("EnergyGrowthGuard: the cylinder turns (omega = " + fmt(engine.cylinder_angular_velocity()) +
                                 " rad/s), so the scene can gain energy from the drive; use it on still walls only");
   for (const auto& plane : engine.config().planes)
-    if (kernels::dot(plane.velocity_m_s, plane.velocity_m_s) != 0.0)
+    if (dot(plane.velocity_m_s, plane.velocity_m_s) != 0.0)
       throw std::invalid_argument("EnergyGrowthGuard: a plane wall moves, so the scene can gain energy; use it on still walls only");
   if (!(relative_tolerance >= 0.0) || !(absolute_tolerance_j >= 0.0))
     throw std::invalid_argument("EnergyGrowthGuard: tolerances must be >= 0");
 }
 
-void EnergyGrowthGuard::check(const kernels::Engine& engine) const {
+void EnergyGrowthGuard::check(const Engine& engine) const {
   const double energy = mechanical_energy(engine);
   const double allowed = initial_j_ + relative_ * std::fabs(initial_j_) + absolute_j_;
   if (energy <= allowed && std::isfinite(energy)) return;
-  const kernels::ParticleView p = engine.particles();
-  kernels::ParticleId worst = 0;
+  const ParticleView p = engine.particles();
+  ParticleId worst = 0;
   double worst_ke = -1.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const auto idx = static_cast<kernels::ParticleIndex>(i);
-    const kernels::Vec3 v = p.velocity(idx);
-    const double ke = 0.5 * p.mass(idx) * kernels::dot(v, v);
+    const auto idx = static_cast<ParticleIndex>(i);
+    const Vec3 v = p.velocity(idx);
+    const double ke = 0.5 * p.mass(idx) * dot(v, v);
     if (ke > worst_ke) worst_ke = ke, worst = p.id[i];
   }
-  const kernels::EngineConfig& c = engine.config();
-  const double rayleigh = std::min(kernels::rayleigh_time(c.particle_radius_m, c.particle_material),
-                                   kernels::rayleigh_time(c.particle_radius_m, c.wall_material));
-  throw kernels::NumericalError(
+  const EngineConfig& c = engine.config();
+  const double rayleigh = std::min(rayleigh_time(c.particle_radius_m, c.particle_material),
+                                   rayleigh_time(c.particle_radius_m, c.wall_material));
+  throw NumericalError(
       engine.step_count(), worst, "mechanical energy growth in a scene that cannot gain energy, J", energy - initial_j_,
       "The energy rose from " + fmt(initial_j_) + " J to " + fmt(energy) + " J (allowed " + fmt(allowed) +
           " J); the particle named has the largest kinetic energy. The time step dt = " + fmt(engine.dt_s()) +
@@ -101,4 +100,4 @@ void EnergyGrowthGuard::check(const kernels::Engine& engine) const {
           fmt(0.2 * rayleigh) + " s (0.2 T_R).");
 }
 
-}  // namespace millsound::drum
+}  // namespace millsound::kernels

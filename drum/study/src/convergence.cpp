@@ -9,82 +9,22 @@
 
 #include "millsound/acoustics/spectrum.hpp"
 #include "millsound/acoustics/synthesis.hpp"
+#include "millsound/drum/adapters.hpp"
 #include "millsound/drum/api.hpp"
-#include "millsound/drum/convergence.hpp"
+#include "millsound/drum/bed.hpp"
 #include "millsound/drum/output.hpp"
-#include "millsound/drum/simulation.hpp"
+#include "millsound/drum/plate.hpp"
 #include "millsound/kernels/laws.hpp"
+#include "millsound/study/convergence.hpp"
 
-namespace millsound::drum {
+namespace millsound::study {
+
+using namespace millsound::drum;
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-kernels::Material engine_material(const Material& m, double density, double restitution) {
-  kernels::Material k;
-  k.youngs_modulus_pa = m.youngs_modulus_pa;
-  k.poisson_ratio = m.poisson_ratio;
-  k.density_kg_m3 = density;
-  k.restitution = restitution;
-  k.friction = 0.0;
-  k.rolling_friction = 0.0;
-  return k;
-}
-
-/// Rayleigh time of the scene's smallest ball, the smaller of the ball and wall materials (as scene.cpp).
-double scene_rayleigh_time(const Scene& s) {
-  double d_min = s.particles.diameter_m;
-  if (!s.particles.size_distribution.diameters_m.empty())
-    d_min = *std::min_element(s.particles.size_distribution.diameters_m.begin(), s.particles.size_distribution.diameters_m.end());
-  const auto pm = engine_material(s.particles.material, s.particles.density_kg_m3, 1.0);
-  const auto wm = engine_material(s.wall, s.particles.density_kg_m3, 1.0);
-  return std::min(kernels::rayleigh_time(0.5 * d_min, pm), kernels::rayleigh_time(0.5 * d_min, wm));
-}
-
-struct ImpactMeasure {
-  double peak_force_n = 0.0, duration_s = 0.0, max_overlap_m = 0.0, rebound_speed = 0.0;
-};
-
-/// One ball (radius of the scene) on the plane y = 0, no gravity, approaching at `speed`; contact data from
-/// the engine's wall events (onset interpolated within the step), rebound speed after separation.
-ImpactMeasure plane_impact(const Scene& s, double restitution, double dt_s, double max_fraction, double speed) {
-  kernels::EngineConfig c;
-  const double radius = 0.5 * s.particles.diameter_m;
-  c.particle_material = engine_material(s.particles.material, s.particles.density_kg_m3, restitution);
-  c.wall_material = engine_material(s.wall, s.particles.density_kg_m3, restitution);
-  c.particle_radius_m = radius;
-  c.gravity_m_s2 = {0.0, 0.0, 0.0};
-  c.dt_s = dt_s;
-  c.max_dt_rayleigh_fraction = max_fraction;
-  c.max_overlap_ratio = 0.5;  // measure, do not stop: the coarse steps are part of the study
-  c.record_wall_events = true;
-  c.skin_m = 0.2 * radius;
-  // a box a few radii wide: the ball moves less than a radius, and a small box keeps the cell grid tiny so
-  // the wall time is that of the steps, not of setting up the grid
-  c.domain.lo = {-4.0 * radius, -0.5 * radius, -4.0 * radius};
-  c.domain.hi = {4.0 * radius, 6.0 * radius, 4.0 * radius};
-  c.planes.push_back(kernels::PlaneWall{});
-  const kernels::ParticleInit p{{0.0, radius + 0.3 * speed * dt_s, 0.0}, {0.0, -speed, 0.0}, {}, 0.0};
-  kernels::Engine e(c, {&p, 1});
-  const double m = kernels::sphere_mass(radius, s.particles.density_kg_m3);
-  const double t_hertz = kernels::hertz_contact_duration(kernels::effective_modulus(c.particle_material, c.wall_material), radius, m, speed);
-  const auto max_steps = static_cast<kernels::StepCount>(10.0 * t_hertz / dt_s) + 20;
-  ImpactMeasure r;
-  for (kernels::StepCount k = 0; k < max_steps; ++k) {
-    e.step();
-    r.max_overlap_m = std::max(r.max_overlap_m, e.monitors().max_overlap_ratio * radius);
-    if (!e.wall_contact_ends().empty()) {
-      r.peak_force_n = e.wall_contact_ends().front().peak_normal_force_n;
-      r.duration_s = e.wall_contact_ends().front().duration_s;
-      r.rebound_speed = e.particles().vy[0];
-      return r;
-    }
-  }
-  throw std::runtime_error("convergence: the plane impact at dt = " + std::to_string(dt_s) + " s did not end within " +
-                           std::to_string(max_steps) + " steps");
-}
 
 struct Row {
   std::string study, knob;
@@ -206,48 +146,6 @@ std::string csv(const std::vector<Row>& rows) {
 
 }  // namespace
 
-std::vector<HertzImpactPoint> hertz_impact_convergence(const Scene& scene, const std::vector<double>& fractions) {
-  if (fractions.empty()) return {};
-  const double radius = 0.5 * scene.particles.diameter_m;
-  const double speed = scene.plate.impact_speed_mps;
-  const double rayleigh = scene_rayleigh_time(scene);
-  const double max_fraction = *std::max_element(fractions.begin(), fractions.end()) * (1.0 + 1e-9);
-  const auto elastic_p = engine_material(scene.particles.material, scene.particles.density_kg_m3, 1.0);
-  const auto elastic_w = engine_material(scene.wall, scene.particles.density_kg_m3, 1.0);
-  const double es = kernels::effective_modulus(elastic_p, elastic_w);
-  const double m = kernels::sphere_mass(radius, scene.particles.density_kg_m3);
-  const double f_hertz = kernels::hertz_peak_force(es, radius, m, speed);
-  const double t_hertz = kernels::hertz_contact_duration(es, radius, m, speed);
-  const double d_hertz = kernels::hertz_max_overlap(es, radius, m, speed);
-  // restitution: the ball's and the wall's, combined as the engine does (it takes the contact's materials)
-  const double e_req = std::min(scene.particles.material.restitution, scene.wall.restitution);
-  std::vector<HertzImpactPoint> out;
-  for (double f : fractions) {
-    const double dt = f * rayleigh;
-    HertzImpactPoint pt;
-    pt.dt_rayleigh_fraction = f;
-    pt.steps_per_contact = t_hertz / dt;
-    std::vector<double> times;
-    ImpactMeasure el;
-    double total = 0.0;
-    while (times.size() < 3 || (total < 0.02 && times.size() < 200)) {  // median of >= 3 repetitions
-      const auto t0 = Clock::now();
-      el = plane_impact(scene, 1.0, dt, max_fraction, speed);
-      times.push_back(since(t0));
-      total += times.back();
-    }
-    std::sort(times.begin(), times.end());
-    pt.wall_s = times[times.size() / 2];
-    pt.peak_force_error = rel(el.peak_force_n, f_hertz);
-    pt.duration_error = rel(el.duration_s, t_hertz);
-    pt.max_overlap_error = rel(el.max_overlap_m, d_hertz);
-    const ImpactMeasure damped = plane_impact(scene, e_req, dt, max_fraction, speed);
-    pt.restitution_error = rel(damped.rebound_speed / speed, e_req);
-    out.push_back(pt);
-  }
-  return out;
-}
-
 nlohmann::json run_convergence(const Scene& scene, const ConvergenceOptions& options) {
   if (scene.kind != "drum")
     throw SceneError(scene.source + ": scene.kind: convergence needs a drum scene (it also runs the Hertz plate impact itself)");
@@ -258,7 +156,7 @@ nlohmann::json run_convergence(const Scene& scene, const ConvergenceOptions& opt
   };
 
   // 1. DEM dt against the analytic Hertz impact
-  for (const auto& p : hertz_impact_convergence(scene, options.hertz_dt_fractions)) {
+  for (const auto& p : drum::hertz_impact_convergence(scene, options.hertz_dt_fractions)) {
     const std::string note = num(p.steps_per_contact, 3) + " steps per contact";
     rows.push_back({"hertz_impact_dt", "dt / T_Rayleigh", p.dt_rayleigh_fraction, "peak_force", p.peak_force_error, p.wall_s, note});
     rows.push_back({"hertz_impact_dt", "dt / T_Rayleigh", p.dt_rayleigh_fraction, "duration", p.duration_error, p.wall_s, note});
@@ -268,7 +166,7 @@ nlohmann::json run_convergence(const Scene& scene, const ConvergenceOptions& opt
   say("Hertz impact study done");
 
   // 2. DEM dt against the finest drum run
-  const double rayleigh = scene_rayleigh_time(scene);
+  const double rayleigh = drum::rayleigh_time(scene);
   std::vector<double> fr = options.drum_dt_fractions;
   std::sort(fr.begin(), fr.end());
   std::vector<std::pair<double, nlohmann::json>> drum_runs;
@@ -387,4 +285,4 @@ nlohmann::json run_convergence(const Scene& scene, const ConvergenceOptions& opt
   return j;
 }
 
-}  // namespace millsound::drum
+}  // namespace millsound::study

@@ -1,0 +1,27 @@
+#pragma once
+// The mill's adapters between the scene and the two modules it composes: a scene as the DEM engine's
+// configuration (scene -> kernels) and an impact list in the acoustics module's frame (scene -> acoustics).
+// The public scene -> acoustics adapters, acoustics_config() and synthesise(), are in api.hpp (defined in
+// adapters.cpp beside these).
+#include "millsound/acoustics/impacts.hpp"
+#include "millsound/drum/scene.hpp"
+#include "millsound/kernels/config.hpp"
+
+namespace millsound::drum {
+
+/// The engine's material for a scene material of the balls' density (0 raw damping = none given).
+kernels::Material to_kernels(const Material& material, double density_kg_m3);
+
+/// Rayleigh time of the scene's smallest ball, the smaller of the ball and wall materials (as scene.cpp).
+double rayleigh_time(const Scene& scene);
+
+/// Engine configuration for a scene: materials, dt, skin, domain (periodic along the drum axis z), the
+/// cylinder shell (axis z through the origin, gravity −y) with lifters, or the plate (plane y = 0) of
+/// plate_impact. record_events switches on the wall-contact onset/end events (recording window only).
+kernels::EngineConfig engine_config(const Scene& scene, bool record_events);
+
+/// The plate lies in the lab x–z plane (normal +y, gravity −y); acoustics measures plate distances in its
+/// x–y plane, so the impact point's z becomes acoustics' y.
+acoustics::ImpactList plate_to_acoustics(const acoustics::ImpactList& impacts);
+
+}  // namespace millsound::drum
