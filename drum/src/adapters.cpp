@@ -11,7 +11,7 @@
 #include "millsound/drum/api.hpp"
 #include "millsound/drum/bed.hpp"
 #include "millsound/drum/output.hpp"
-#include "millsound/kernels/laws.hpp"
+#include "millsound/kernels/time_step.hpp"
 
 namespace millsound {
 namespace drum {
@@ -28,14 +28,7 @@ kernels::Material to_kernels(const Material& m, double density) {
   return k;
 }
 
-double rayleigh_time(const Scene& s) {
-  double d_min = s.particles.diameter_m;
-  if (!s.particles.size_distribution.diameters_m.empty())
-    d_min = *std::min_element(s.particles.size_distribution.diameters_m.begin(), s.particles.size_distribution.diameters_m.end());
-  const kernels::Material pm = to_kernels(s.particles.material, s.particles.density_kg_m3);
-  const kernels::Material wm = to_kernels(s.wall, s.particles.density_kg_m3);
-  return std::min(kernels::rayleigh_time(0.5 * d_min, pm), kernels::rayleigh_time(0.5 * d_min, wm));
-}
+double rayleigh_time(const Scene& s) { return kernels::contact_rayleigh_time(engine_config(s, false), 0.5 * min_diameter(s)); }
 
 kernels::EngineConfig engine_config(const Scene& s, bool record_events) {
   kernels::EngineConfig c;
@@ -45,6 +38,7 @@ kernels::EngineConfig engine_config(const Scene& s, bool record_events) {
   c.particle_radius_m = 0.5 * (c.polydisperse ? max_diameter(s) : s.particles.diameter_m);
   c.gravity_m_s2 = {0.0, -9.81, 0.0};
   c.dt_s = s.time.dt_s;
+  c.dt_rayleigh_fraction = s.time.dt_rayleigh_fraction;  // unused (dt_s is resolved); kernels::stable_dt reads it
   c.skin_m = s.time.skin_m;
   c.record_wall_events = record_events;
   const double d = max_diameter(s);

@@ -15,7 +15,8 @@
 
 #include <toml++/toml.h>
 
-#include "millsound/kernels/laws.hpp"
+#include "millsound/drum/adapters.hpp"
+#include "millsound/kernels/time_step.hpp"
 
 namespace millsound::drum {
 namespace {
@@ -571,10 +572,7 @@ void resolve(Scene& s, const std::vector<std::string>& given, const std::string&
     for (double f : sd.fractions) sum += f;
     for (double& f : sd.fractions) f /= sum;
   }
-  double d_min = s.particles.diameter_m, d_max = s.particles.diameter_m;
-  for (double d : sd.diameters_m) d_min = std::min(d_min, d), d_max = std::max(d_max, d);
-  if (!sd.diameters_m.empty()) d_min = *std::min_element(sd.diameters_m.begin(), sd.diameters_m.end()),
-                               d_max = *std::max_element(sd.diameters_m.begin(), sd.diameters_m.end());
+  const double d_max = max_diameter(s);
 
   if (!has("drum.length_m")) s.drum.length_m = 4.0 * d_max;
   if (!has("time.skin_m")) s.time.skin_m = 2e-3 * d_max / 0.0127;  // the anchor's 2 mm skin for 12.7 mm balls
@@ -594,15 +592,8 @@ void resolve(Scene& s, const std::vector<std::string>& given, const std::string&
   if (s.time.steady == "auto" && s.time.max_s < s.drum.ramp_s + 2.0 * s.time.steady_window_s)
     fail_key(origin, "time.max_s", "max_s = " + fmt_double(s.time.max_s) + " s leaves no room for the auto steady-state test; need max_s ≥ drum.ramp_s + 2·time.steady_window_s = " +
                                        fmt_double(s.drum.ramp_s + 2.0 * s.time.steady_window_s) + " s");
-  if (!has("time.dt_s")) {
-    // the smallest ball of the softer-or-stiffer of the two materials sets the Rayleigh time
-    kernels::Material pm, wm;
-    pm.youngs_modulus_pa = p.youngs_modulus_pa, pm.poisson_ratio = p.poisson_ratio, pm.density_kg_m3 = s.particles.density_kg_m3;
-    wm = pm;
-    wm.youngs_modulus_pa = s.wall.youngs_modulus_pa, wm.poisson_ratio = s.wall.poisson_ratio;
-    const double tr = std::min(kernels::rayleigh_time(0.5 * d_min, pm), kernels::rayleigh_time(0.5 * d_min, wm));
-    s.time.dt_s = s.time.dt_rayleigh_fraction * tr;
-  }
+  if (!has("time.dt_s"))  // the engine's stable step of this scene: smallest ball, ball and wall materials
+    s.time.dt_s = kernels::stable_dt(engine_config(s, false), 0.5 * min_diameter(s));
   if (s.acoustics.modes.empty()) s.acoustics.modes = table1_modes(s.acoustics.beta_per_s);
   for (auto& m : s.acoustics.modes)
     if (m.beta_per_s == 0.0) m.beta_per_s = s.acoustics.beta_per_s;
@@ -627,6 +618,11 @@ std::vector<double> number_fractions(const SizeDistribution& sd) {
 double max_diameter(const Scene& s) {
   const auto& d = s.particles.size_distribution.diameters_m;
   return d.empty() ? s.particles.diameter_m : *std::max_element(d.begin(), d.end());
+}
+
+double min_diameter(const Scene& s) {
+  const auto& d = s.particles.size_distribution.diameters_m;
+  return d.empty() ? s.particles.diameter_m : *std::min_element(d.begin(), d.end());
 }
 
 std::int64_t fill_particle_count(const Scene& s) { return fill_particle_count(s, kBedSolidFraction); }

@@ -5,6 +5,7 @@
 
 #include "millsound/kernels/energy.hpp"
 #include "millsound/kernels/laws.hpp"
+#include "millsound/kernels/time_step.hpp"
 
 namespace millsound::kernels {
 
@@ -90,8 +91,7 @@ void EnergyGrowthGuard::check(const Engine& engine) const {
     if (ke > worst_ke) worst_ke = ke, worst = p.id[i];
   }
   const EngineConfig& c = engine.config();
-  const double rayleigh = std::min(rayleigh_time(c.particle_radius_m, c.particle_material),
-                                   rayleigh_time(c.particle_radius_m, c.wall_material));
+  const double rayleigh = contact_rayleigh_time(c, c.particle_radius_m);
   throw NumericalError(
       engine.step_count(), worst, "mechanical energy growth in a scene that cannot gain energy, J", energy - initial_j_,
       "The energy rose from " + fmt(initial_j_) + " J to " + fmt(energy) + " J (allowed " + fmt(allowed) +

@@ -14,6 +14,7 @@
 #include <type_traits>
 
 #include "engine_state.hpp"
+#include "millsound/kernels/time_step.hpp"
 #include "variants.hpp"
 
 namespace millsound::kernels {
@@ -61,7 +62,7 @@ Features required_features(const EngineConfig& c) {
 
 void check_dt(const EngineState& s, double min_radius) {
   const EngineConfig& c = s.config;
-  const double rayleigh = std::min(rayleigh_time(min_radius, c.particle_material), rayleigh_time(min_radius, c.wall_material));
+  const double rayleigh = contact_rayleigh_time(c, min_radius);
   const double limit = c.max_dt_rayleigh_fraction * rayleigh;
   if (s.dt > limit)
     throw std::invalid_argument("EngineConfig.dt_s = " + fmt(s.dt) + " s is too large: the limit is max_dt_rayleigh_fraction (" +
@@ -194,7 +195,7 @@ Engine::Engine(const EngineConfig& config, std::span<const ParticleInit> initial
   for (const ParticleInit& p : initial)
     if (c.polydisperse && p.radius_m > 0.0) min_radius = std::min(min_radius, p.radius_m);
   if (c.dt_s > 0.0) s.dt = c.dt_s;
-  else if (c.dt_rayleigh_fraction > 0.0) s.dt = c.dt_rayleigh_fraction * rayleigh_time(min_radius, c.particle_material);
+  else if (c.dt_rayleigh_fraction > 0.0) s.dt = stable_dt(c, min_radius);  // particles and walls (time_step.hpp)
   else bad_config("dt_s", c.dt_s, "give dt_s > 0 or dt_rayleigh_fraction > 0");
   check_dt(s, min_radius);
 

@@ -6,6 +6,8 @@
 #include <limits>
 #include <numbers>
 
+#include "millsound/kernels/time_step.hpp"
+
 namespace millsound::kernels {
 
 ReferenceEngine::ReferenceEngine(const EngineConfig& config, std::span<const ParticleInit> initial)
@@ -26,7 +28,7 @@ ReferenceEngine::ReferenceEngine(const EngineConfig& config, std::span<const Par
     min_radius = std::min(min_radius, p.radius);
     particles_.push_back(p);
   }
-  dt_ = config.dt_s > 0.0 ? config.dt_s : config.dt_rayleigh_fraction * rayleigh_time(min_radius, config.particle_material);
+  dt_ = config.dt_s > 0.0 ? config.dt_s : stable_dt(config, min_radius);  // particles and walls, as Engine
   for (PlaneWall pl : config.planes) {
     pl.normal = pl.normal * (1.0 / norm(pl.normal));
     planes_.push_back(pl);

@@ -21,3 +21,6 @@ foreach(target impacts_csv scene)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
   set_target_properties(fuzz_${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endforeach()
+# the scene's default dt is the engine's stable step of its engine configuration (drum/src/adapters.cpp): the
+# rest of the mill comes from the (uninstrumented) library
+target_link_libraries(fuzz_scene PRIVATE millsound::drum)

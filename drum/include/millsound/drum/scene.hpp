@@ -166,8 +166,9 @@ std::string scene_to_toml(const Scene& scene);
 /// Markdown table of every scene key (name, unit, default, allowed values, meaning): drum/SCENE_KEYS.md.
 std::string scene_keys_markdown();
 
-/// The largest ball diameter of a scene (the size distribution's, else particles.diameter_m).
+/// The largest and the smallest ball diameter of a scene (the size distribution's, else particles.diameter_m).
 double max_diameter(const Scene& scene);
+double min_diameter(const Scene& scene);
 
 /// Number fractions of a size distribution (a mass basis converted at equal density), summing to 1.
 std::vector<double> number_fractions(const SizeDistribution& distribution);
