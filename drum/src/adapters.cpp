@@ -16,24 +16,12 @@
 namespace millsound {
 namespace drum {
 
-kernels::Material to_kernels(const Material& m, double density) {
-  kernels::Material k;
-  k.youngs_modulus_pa = m.youngs_modulus_pa;
-  k.poisson_ratio = m.poisson_ratio;
-  k.density_kg_m3 = density;
-  k.restitution = m.restitution;
-  k.friction = m.friction;
-  k.rolling_friction = m.rolling_friction;
-  if (m.normal_damping_coefficient > 0.0) k.normal_damping_coefficient = m.normal_damping_coefficient;
-  return k;
-}
-
 double rayleigh_time(const Scene& s) { return kernels::contact_rayleigh_time(engine_config(s, false), 0.5 * min_diameter(s)); }
 
 kernels::EngineConfig engine_config(const Scene& s, bool record_events) {
   kernels::EngineConfig c;
-  c.particle_material = to_kernels(s.particles.material, s.particles.density_kg_m3);
-  c.wall_material = to_kernels(s.wall, s.particles.density_kg_m3);
+  c.particle_material = s.particles.material;
+  c.wall_material = s.wall;
   c.polydisperse = !s.particles.size_distribution.diameters_m.empty();
   c.particle_radius_m = 0.5 * (c.polydisperse ? max_diameter(s) : s.particles.diameter_m);
   c.gravity_m_s2 = {0.0, -9.81, 0.0};
@@ -80,7 +68,7 @@ acoustics::AcousticsConfig acoustics_config(const drum::Scene& s, double omega_r
   c.alpha_per_m = std::numbers::ln2 / s.acoustics.halving_distance_m;  // δ(x) = exp(−αx) halves every halving distance
   c.amplitude_law = acoustics::parse_amplitude_law(s.acoustics.amplitude_law);
   c.body.radius_m = 0.5 * s.particles.diameter_m;
-  c.body.density_kg_m3 = s.particles.density_kg_m3;
+  c.body.density_kg_m3 = s.particles.material.density_kg_m3;
   c.body.youngs_modulus_pa = s.particles.material.youngs_modulus_pa;
   c.body.poisson_ratio = s.particles.material.poisson_ratio;
   c.body.wall_youngs_modulus_pa = s.wall.youngs_modulus_pa;

@@ -93,7 +93,7 @@ std::vector<kernels::ParticleInit> fill_sites(const Scene& s, std::int64_t count
 namespace {
 
 /// The fill phase (see fill.hpp). The lattice sites (a surplus of balls) settle under gravity with the scene's contacts but
-/// strongly damped (e = 0.3), until the mean kinetic energy per ball is below kRestFraction·m g d (after at
+/// strongly damped (e = kFillRestitution), until the mean kinetic energy per ball is below kRestFraction·m g d (after at
 /// least kMinFillS, at most kMaxFillS): a poured frictional bed. Then the bed is measured (measure_fill: the
 /// solid fraction φ_c of its interior) and the balls above the requested FL are removed from the top — the
 /// highest first, until the remaining solid volume is about FL·π(D/2)²·L·φ_c (paper: FL = the cross-section the
@@ -110,11 +110,11 @@ CompactedBed compact_bed(const Scene& s, const std::vector<kernels::ParticleInit
   constexpr std::uint64_t kChunk = 100;   // steps between kinetic-energy checks
   kernels::EngineConfig c = engine_config(s, false);
   for (kernels::Material* m : {&c.particle_material, &c.wall_material}) {
-    m->restitution = 0.3;
+    m->restitution = kFillRestitution;
     m->normal_damping_coefficient.reset();
   }
   kernels::Engine fill(c, sites);
-  const double mass = kernels::sphere_mass(0.5 * s.particles.diameter_m, s.particles.density_kg_m3);
+  const double mass = kernels::sphere_mass(0.5 * s.particles.diameter_m, s.particles.material.density_kg_m3);
   const double ke_rest = kRestFraction * mass * 9.81 * s.particles.diameter_m * static_cast<double>(sites.size());
   const std::uint64_t min_steps = steps_for(kMinFillS), max_steps = steps_for(kMaxFillS);
   while (fill.step_count() < max_steps) {

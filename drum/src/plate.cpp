@@ -36,7 +36,7 @@ nlohmann::json run_plate(const Scene& s, StagedDirectory& out, int threads) {
   const kernels::Material pm = engine_config(s, false).particle_material;
   const kernels::Material wm = engine_config(s, false).wall_material;
   const double e_star = kernels::effective_modulus(pm, wm);
-  const double mass = kernels::sphere_mass(r, s.particles.density_kg_m3);
+  const double mass = kernels::sphere_mass(r, s.particles.material.density_kg_m3);
   const double f_hertz = kernels::hertz_peak_force(e_star, r, mass, v);
   const double t_hertz = kernels::hertz_contact_duration(e_star, r, mass, v);
   const auto max_steps = static_cast<std::uint64_t>((s.plate.gap_m / v + 10.0 * t_hertz) / s.time.dt_s) + 10;
@@ -92,14 +92,13 @@ nlohmann::json run_plate(const Scene& s, StagedDirectory& out, int threads) {
 
 namespace {
 
-kernels::Material engine_material(const Material& m, double density, double restitution) {
-  kernels::Material k;
-  k.youngs_modulus_pa = m.youngs_modulus_pa;
-  k.poisson_ratio = m.poisson_ratio;
-  k.density_kg_m3 = density;
+/// The scene material as the convergence study's impact uses it: the given restitution, no friction.
+kernels::Material frictionless(const Material& m, double restitution) {
+  kernels::Material k = m;
   k.restitution = restitution;
   k.friction = 0.0;
   k.rolling_friction = 0.0;
+  k.normal_damping_coefficient.reset();  // damping from the restitution asked for
   return k;
 }
 
@@ -112,8 +111,8 @@ struct ImpactMeasure {
 ImpactMeasure plane_impact(const Scene& s, double restitution, double dt_s, double max_fraction, double speed) {
   kernels::EngineConfig c;
   const double radius = 0.5 * s.particles.diameter_m;
-  c.particle_material = engine_material(s.particles.material, s.particles.density_kg_m3, restitution);
-  c.wall_material = engine_material(s.wall, s.particles.density_kg_m3, restitution);
+  c.particle_material = frictionless(s.particles.material, restitution);
+  c.wall_material = frictionless(s.wall, restitution);
   c.particle_radius_m = radius;
   c.gravity_m_s2 = {0.0, 0.0, 0.0};
   c.dt_s = dt_s;
@@ -128,7 +127,7 @@ ImpactMeasure plane_impact(const Scene& s, double restitution, double dt_s, doub
   c.planes.push_back(kernels::PlaneWall{});
   const kernels::ParticleInit p{{0.0, radius + 0.3 * speed * dt_s, 0.0}, {0.0, -speed, 0.0}, {}, 0.0};
   kernels::Engine e(c, {&p, 1});
-  const double m = kernels::sphere_mass(radius, s.particles.density_kg_m3);
+  const double m = kernels::sphere_mass(radius, s.particles.material.density_kg_m3);
   const double t_hertz = kernels::hertz_contact_duration(kernels::effective_modulus(c.particle_material, c.wall_material), radius, m, speed);
   const auto max_steps = static_cast<kernels::StepCount>(10.0 * t_hertz / dt_s) + 20;
   ImpactMeasure r;
@@ -158,10 +157,10 @@ std::vector<HertzImpactPoint> hertz_impact_convergence(const Scene& scene, const
   const double speed = scene.plate.impact_speed_mps;
   const double rayleigh = rayleigh_time(scene);
   const double max_fraction = *std::max_element(fractions.begin(), fractions.end()) * (1.0 + 1e-9);
-  const auto elastic_p = engine_material(scene.particles.material, scene.particles.density_kg_m3, 1.0);
-  const auto elastic_w = engine_material(scene.wall, scene.particles.density_kg_m3, 1.0);
+  const auto elastic_p = frictionless(scene.particles.material, 1.0);
+  const auto elastic_w = frictionless(scene.wall, 1.0);
   const double es = kernels::effective_modulus(elastic_p, elastic_w);
-  const double m = kernels::sphere_mass(radius, scene.particles.density_kg_m3);
+  const double m = kernels::sphere_mass(radius, scene.particles.material.density_kg_m3);
   const double f_hertz = kernels::hertz_peak_force(es, radius, m, speed);
   const double t_hertz = kernels::hertz_contact_duration(es, radius, m, speed);
   const double d_hertz = kernels::hertz_max_overlap(es, radius, m, speed);

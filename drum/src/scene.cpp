@@ -16,6 +16,7 @@
 #include <toml++/toml.h>
 
 #include "millsound/drum/adapters.hpp"
+#include "millsound/drum/fill.hpp"
 #include "millsound/kernels/time_step.hpp"
 
 namespace millsound::drum {
@@ -37,7 +38,7 @@ Range open_range(double lo, double hi) { return {lo, hi, true, true}; }
 
 template <class G>
 using Member = std::variant<double G::*, int G::*, std::int64_t G::*, std::uint64_t G::*, bool G::*,
-                            std::string G::*, std::vector<double> G::*>;
+                            std::string G::*, std::vector<double> G::*, std::optional<double> G::*>;
 
 /// One scene key: its name inside its section, unit, allowed values, meaning and where it is stored.
 template <class G>
@@ -58,7 +59,8 @@ Kind field_kind(const Member<G>& m) {
     case 1: case 2: case 3: return Kind::Int;
     case 4: return Kind::Bool;
     case 5: return Kind::String;
-    default: return Kind::FloatArray;
+    case 6: return Kind::FloatArray;
+    default: return Kind::Float;  // optional<double>: 0 = unset
   }
 }
 
@@ -167,6 +169,11 @@ void read_field(const Field<G>& f, G& obj, const toml::node& node, const std::st
           if (!number(node, v)) bad_type();
           check_range(v);
           obj.*m = v;
+        } else if constexpr (std::is_same_v<T, std::optional<double>>) {
+          double v;
+          if (!number(node, v)) bad_type();
+          check_range(v);
+          obj.*m = v != 0.0 ? std::optional<double>(v) : std::nullopt;  // 0 = not given
         } else if constexpr (std::is_same_v<T, bool>) {
           auto b = node.as_boolean();
           if (!b) bad_type();
@@ -210,6 +217,8 @@ void emit_field(const Field<G>& f, const G& obj, toml::table& t) {
           toml::array a;
           for (double x : obj.*m) a.push_back(x);
           t.insert_or_assign(f.key, std::move(a));
+        } else if constexpr (std::is_same_v<T, std::optional<double>>) {
+          t.insert_or_assign(f.key, (obj.*m).value_or(0.0));
         } else if constexpr (std::is_same_v<T, std::uint64_t> || std::is_same_v<T, int>) {
           t.insert_or_assign(f.key, static_cast<std::int64_t>(obj.*m));
         } else {
@@ -356,15 +365,18 @@ std::vector<Field<Material>> material_fields(bool wall) {
   const char* inherit_mu = wall ? "= particles.friction" : nullptr;
   const char* inherit_mur = wall ? "= particles.rolling_friction" : nullptr;
   const char* inherit_cn = wall ? "= particles.normal_damping_coefficient" : nullptr;
-  return {
+  std::vector<Field<Material>> fields = {
       {"youngs_modulus_pa", &Material::youngs_modulus_pa, "Pa", positive(), {}, "Young's modulus E (Hertz normal stiffness, Table 2)", inherit_e},
-      {"poisson_ratio", &Material::poisson_ratio, "", open_range(-1.0, 0.5), {}, "Poisson ratio ν", inherit_nu},
-      {"restitution", &Material::restitution, "", closed(0.01, 1.0), {}, "normal coefficient of restitution e; sets the normal damping (Tsuji/LIGGGHTS form) unless normal_damping_coefficient > 0", inherit_e_r},
+      {"poisson_ratio", &Material::poisson_ratio, "", {kernels::kMinPoissonRatio, kernels::kMaxPoissonRatio, false, true}, {}, "Poisson ratio ν", inherit_nu},
+      {"restitution", &Material::restitution, "", {kernels::kMinRestitution, kernels::kMaxRestitution, true, false}, {}, "normal coefficient of restitution e; sets the normal damping (Tsuji/LIGGGHTS form) unless normal_damping_coefficient > 0", inherit_e_r},
       {"friction", &Material::friction, "", nonneg(10.0), {}, "sliding friction coefficient μ (Coulomb limit μ|F_n|)", inherit_mu},
       {"rolling_friction", &Material::rolling_friction, "", nonneg(1.0), {}, "rolling friction coefficient μ_r (torque −μ_r R|F_n| ω̂, Eq. 5)", inherit_mur},
       {"normal_damping_coefficient", &Material::normal_damping_coefficient, "N·s/m", nonneg(), {},
        "raw viscous normal damping c_n (F_d = −c_n v_n); paper Table 2 lists 1e-6, read as c_n in N·s/m that is a practically elastic contact (e > 0.9999 for a 12.7 mm steel ball); 0 = damping from `restitution`", inherit_cn},
   };
+  // the balls' density is a [particles] key; the wall takes it (resolve)
+  if (!wall) fields.insert(fields.begin(), {"density_kg_m3", &Material::density_kg_m3, "kg/m³", positive(1e5), {}, "ball density ρ (Table 2: 7800)"});
+  return fields;
 }
 
 const std::vector<std::unique_ptr<Section>>& schema() {
@@ -377,7 +389,6 @@ const std::vector<std::unique_ptr<Section>>& schema() {
     }));
     v.push_back(std::make_unique<Group<ParticleSpec>>("particles", [](Scene& s) -> ParticleSpec& { return s.particles; }, std::vector<Field<ParticleSpec>>{
         {"diameter_m", &ParticleSpec::diameter_m, "m", positive(1.0), {}, "ball diameter d (mono-sized; Table 2: 12.7 mm)"},
-        {"density_kg_m3", &ParticleSpec::density_kg_m3, "kg/m³", positive(1e5), {}, "ball density ρ (Table 2: 7800)"},
     }));
     v.push_back(std::make_unique<Group<Material>>("particles", [](Scene& s) -> Material& { return s.particles.material; }, material_fields(false)));
     v.push_back(std::make_unique<Group<SizeDistribution>>("particles.size_distribution", [](Scene& s) -> SizeDistribution& { return s.particles.size_distribution; }, std::vector<Field<SizeDistribution>>{
@@ -562,6 +573,7 @@ void resolve(Scene& s, const std::vector<std::string>& given, const std::string&
   if (!has("wall.friction")) s.wall.friction = p.friction;
   if (!has("wall.rolling_friction")) s.wall.rolling_friction = p.rolling_friction;
   if (!has("wall.normal_damping_coefficient")) s.wall.normal_damping_coefficient = p.normal_damping_coefficient;
+  s.wall.density_kg_m3 = p.density_kg_m3;
 
   auto& sd = s.particles.size_distribution;
   if (sd.diameters_m.size() != sd.fractions.size())
@@ -763,7 +775,7 @@ std::string scene_keys_markdown() {
         "the ball-top profile), so the wall layer's and the rough surface's extra voids do not count.\n"
         "The filling inserts a surplus (φ = 0.68, at most what its lattice holds) on a loose lattice — jittered\n"
         "±0.1 d along the axis, so the layers interlock into a 3D packing — and lets it settle under gravity with\n"
-        "the scene's contacts, strongly damped (e = 0.3), until the mean kinetic energy per ball is below\n"
+        "the scene's contacts, strongly damped (e = " << fmt_double(kFillRestitution) << "), until the mean kinetic energy per ball is below\n"
         "1e-4·m g d (0.05–1 s). It then measures the packed bed's interior solid fraction φ_c\n"
         "(`fill_solid_fraction_compacted`) and removes the highest balls until N = FL·π(D/2)²·L·φ_c/(πd³/6) remain\n"
         "(for a size distribution: until their volume is FL·π(D/2)²·L·φ_c); since the interior of the cut bed is not\n"

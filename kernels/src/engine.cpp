@@ -34,11 +34,11 @@ std::string fmt(double v) {
 
 void validate_material(const Material& m, const std::string& name) {
   if (!(m.youngs_modulus_pa > 0.0)) bad_config(name + ".youngs_modulus_pa", m.youngs_modulus_pa, "must be > 0 Pa");
-  if (!(m.poisson_ratio >= 0.0 && m.poisson_ratio < 0.5))
-    bad_config(name + ".poisson_ratio", m.poisson_ratio, "must be in [0, 0.5)");
+  if (!(m.poisson_ratio >= kMinPoissonRatio && m.poisson_ratio < kMaxPoissonRatio))
+    bad_config(name + ".poisson_ratio", m.poisson_ratio, "must be in [" + fmt(kMinPoissonRatio) + ", " + fmt(kMaxPoissonRatio) + ")");
   if (!(m.density_kg_m3 > 0.0)) bad_config(name + ".density_kg_m3", m.density_kg_m3, "must be > 0 kg/m^3");
-  if (!(m.restitution > 0.0 && m.restitution <= 1.0))
-    bad_config(name + ".restitution", m.restitution, "must be in (0, 1]");
+  if (!(m.restitution > kMinRestitution && m.restitution <= kMaxRestitution))
+    bad_config(name + ".restitution", m.restitution, "must be in (" + fmt(kMinRestitution) + ", " + fmt(kMaxRestitution) + "]");
   if (!(m.friction >= 0.0)) bad_config(name + ".friction", m.friction, "must be >= 0");
   if (!(m.rolling_friction >= 0.0)) bad_config(name + ".rolling_friction", m.rolling_friction, "must be >= 0");
   if (m.normal_damping_coefficient && !(*m.normal_damping_coefficient >= 0.0))

@@ -9,9 +9,6 @@
 
 namespace millsound::drum {
 
-/// The engine's material for a scene material of the balls' density (0 raw damping = none given).
-kernels::Material to_kernels(const Material& material, double density_kg_m3);
-
 /// Rayleigh time of the scene's smallest ball against the balls and the wall (kernels::contact_rayleigh_time
 /// of its engine configuration): the scene's default dt is time.dt_rayleigh_fraction times it.
 double rayleigh_time(const Scene& scene);

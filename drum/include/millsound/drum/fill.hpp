@@ -10,6 +10,12 @@
 
 namespace millsound::drum {
 
+/// Restitution of every contact while the surplus is poured (ball-ball and ball-wall; raw damping off): a
+/// strongly damped bed comes to rest in 0.05-1 s whatever the scene's own e, so the scene's materials take
+/// over from a packed bed at rest. Not a scene key: the fill is a means to a packed bed, not physics the run
+/// measures (SCENE_KEYS.md "Filling level").
+inline constexpr double kFillRestitution = 0.3;
+
 /// Initial positions for the filling: the lowest `count` sites of a loose lattice (spacing 1.03 d_max in x, y;
 /// axial layers ≥ d_max apart, alternate layers offset by half a cell, as the LIGGGHTS anchor) inside the
 /// shell (and clear of lifters), with a seeded jitter of ±0.008 d in x, y and ±0.1 d along the axis that keeps

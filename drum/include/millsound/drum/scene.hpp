@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "millsound/kernels/material.hpp"
+
 namespace millsound::drum {
 
 /// Bad scene input: the message names the key, the file:line:column (or the --set override) and the fix.
@@ -18,15 +20,10 @@ class SceneError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Contact material of the balls or of the wall (Hertz–Mindlin, paper Table 2).
-struct Material {
-  double youngs_modulus_pa = 1.5e10;
-  double poisson_ratio = 0.27;
-  double restitution = 0.9;                 ///< normal coefficient of restitution (damping from it unless c_n > 0)
-  double friction = 0.3;                    ///< sliding (Coulomb) friction coefficient μ
-  double rolling_friction = 1e-6;           ///< rolling friction coefficient μ_r (Eq. 5), dimensionless
-  double normal_damping_coefficient = 0.0;  ///< raw viscous normal damping c_n in N·s/m; 0 = derive from restitution
-};
+/// Contact material of the balls or of the wall (Hertz–Mindlin, paper Table 2): the engine's one Material.
+/// A scene's normal_damping_coefficient of 0 leaves it unset (damping from restitution); the wall's density is
+/// the balls' (it enters only the wall's Rayleigh time).
+using Material = kernels::Material;
 
 /// Optional polydisperse size distribution; empty = mono-sized at ParticleSpec::diameter_m (the paper).
 struct SizeDistribution {
@@ -37,8 +34,7 @@ struct SizeDistribution {
 
 struct ParticleSpec {
   double diameter_m = 0.0127;
-  double density_kg_m3 = 7800.0;
-  Material material;
+  Material material;                 ///< with the balls' density (particles.density_kg_m3)
   SizeDistribution size_distribution;
 };
 

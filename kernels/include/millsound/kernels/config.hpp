@@ -4,24 +4,10 @@
 #include <optional>
 #include <vector>
 
+#include "millsound/kernels/material.hpp"
 #include "millsound/kernels/types.hpp"
 
 namespace millsound::kernels {
-
-/// Elastic, dissipative and frictional properties of a material (paper Table 2 defaults: steel).
-struct Material {
-  double youngs_modulus_pa = 1.5e10;  // E
-  double poisson_ratio = 0.27;        // nu
-  double density_kg_m3 = 7800.0;      // rho
-  double restitution = 0.9;           // e in (0, 1]; sets the Tsuji/LIGGGHTS normal and tangential damping
-  double friction = 0.3;              // sliding friction mu (Coulomb limit mu |F_n|)
-  double rolling_friction = 1e-6;     // mu_r of Eq. 5
-  /// Raw viscous normal damping gamma_n in N s/m (F_n = k_n delta + gamma_n v_n). When set it replaces the
-  /// restitution-based damping; tangential damping is then gamma_t = gamma_n sqrt(S_t/S_n) = gamma_n
-  /// sqrt(4 G*/E*), the LIGGGHTS ratio. Paper Table 2's "normal damping coefficient 1e-6" is read this way
-  /// (1e-6 N s/m: practically elastic, e ~ 1).
-  std::optional<double> normal_damping_coefficient;
-};
 
 /// Simulation box: [lo, hi) per axis; periodic axes wrap, on the others a particle outside is an error.
 struct DomainBox {
