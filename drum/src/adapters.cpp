@@ -30,7 +30,7 @@ kernels::EngineConfig engine_config(const Scene& s, bool record_events) {
   c.skin_m = s.time.skin_m;
   c.record_wall_events = record_events;
   const double d = max_diameter(s);
-  if (s.kind == "plate_impact") {
+  if (s.kind == SceneKind::plate_impact) {
     // a box around the ball; the plate is the plane y = 0 with the ball above it
     c.domain.lo = {-20.0 * d, -2.0 * d, -20.0 * d};
     c.domain.hi = {20.0 * d, 40.0 * d, 20.0 * d};
@@ -66,19 +66,19 @@ acoustics::AcousticsConfig acoustics_config(const drum::Scene& s, double omega_r
   c.modes.clear();
   for (const auto& m : s.acoustics.modes) c.modes.push_back({m.f_hz, m.amplitude_pa, m.phase_rad, m.beta_per_s});
   c.alpha_per_m = std::numbers::ln2 / s.acoustics.halving_distance_m;  // δ(x) = exp(−αx) halves every halving distance
-  c.amplitude_law = acoustics::parse_amplitude_law(s.acoustics.amplitude_law);
+  c.amplitude_law = s.acoustics.amplitude_law;
   c.body.radius_m = 0.5 * s.particles.diameter_m;
   c.body.density_kg_m3 = s.particles.material.density_kg_m3;
   c.body.youngs_modulus_pa = s.particles.material.youngs_modulus_pa;
   c.body.poisson_ratio = s.particles.material.poisson_ratio;
   c.body.wall_youngs_modulus_pa = s.wall.youngs_modulus_pa;
   c.body.wall_poisson_ratio = s.wall.poisson_ratio;
-  const bool plate = s.kind == "plate_impact";
+  const bool plate = s.kind == drum::SceneKind::plate_impact;
   c.body.wall_radius_m = plate ? 0.0 : 0.5 * s.drum.diameter_m;
   for (const auto& sp : s.acoustics.sensors) {
     acoustics::Sensor a;
     a.name = sp.name;
-    a.mount = acoustics::parse_sensor_mount(plate ? std::string("plate") : sp.mount);
+    a.mount = plate ? acoustics::SensorMount::plate : sp.mount;
     a.theta_rad = sp.theta_rad;
     a.axial_m = sp.axial_m;
     a.x_m = sp.distance_m;  // plate: sensors along +x from the impact point at the origin
@@ -92,14 +92,14 @@ acoustics::AcousticsConfig acoustics_config(const drum::Scene& s, double omega_r
   c.geometry.omega_rad_per_s = omega_rad_s;
   c.delta_threshold = s.acoustics.min_attenuation;
   c.sample_rate_hz = s.acoustics.sample_rate_hz;
-  c.method = acoustics::parse_synthesis_method(s.acoustics.method);
+  c.method = s.acoustics.method;
   c.direct_window_s = s.acoustics.window_s;
   if (!s.acoustics.response_file.empty()) {
     std::filesystem::path p = s.acoustics.response_file;
     if (p.is_relative() && !s.source.empty()) p = std::filesystem::path(s.source).parent_path() / p;
     c.response_path = p;
   }
-  c.spectrum.window = acoustics::parse_spectrum_window(s.acoustics.spectrum_window);
+  c.spectrum.window = s.acoustics.spectrum_window;
   c.spectrum.welch_segments = s.acoustics.welch_segments;
   c.spectrum.peak_band_hz = s.acoustics.peak_band_hz;
   c.spectrum.top_k = s.acoustics.top_k;
@@ -147,7 +147,7 @@ nlohmann::json synthesise(const acoustics::ImpactList& impacts, const drum::Scen
     throw drum::SceneError((scene.source.empty() ? std::string("scene") : scene.source) +
                            ": acoustics.sensors: the scene has no sensors; add one, e.g. --set 'acoustics.sensors=[{theta_rad=-1.5708}]'");
   const bool lab = std::any_of(cfg.sensors.begin(), cfg.sensors.end(), [](const auto& x) { return x.mount == acoustics::SensorMount::lab; });
-  if (lab && scene.kind != "plate_impact") {  // a lab sensor sees the drum turn under it: where was the drum at each impact?
+  if (lab && scene.kind != drum::SceneKind::plate_impact) {  // a lab sensor sees the drum turn under it: where was the drum at each impact?
     cfg.geometry.omega_rad_per_s = drum::omega_from_rpm(scene.drum.rpm);
     cfg.geometry.drum_angle0_rad = drum_angle0_from_impacts(impacts, cfg.geometry.omega_rad_per_s, "impact list");
   }
@@ -155,7 +155,7 @@ nlohmann::json synthesise(const acoustics::ImpactList& impacts, const drum::Scen
   cfg.end_s = window.end_s;
   drum::StagedDirectory dir(out_dir);
   const nlohmann::json summary = acoustics::synthesise_to_directory(
-      scene.kind == "plate_impact" ? drum::plate_to_acoustics(impacts) : impacts, cfg, dir.path());
+      scene.kind == drum::SceneKind::plate_impact ? drum::plate_to_acoustics(impacts) : impacts, cfg, dir.path());
   nlohmann::json out = summary;
   out["scene"] = drum::scene_to_json(scene);
   drum::write_text_file(dir.path() / "summary.json", out.dump(2) + "\n");

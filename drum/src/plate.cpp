@@ -62,7 +62,7 @@ nlohmann::json run_plate(const Scene& s, StagedDirectory& out, int threads) {
   const auto& l = rec.impacts();
   nlohmann::json j;
   j["name"] = s.name;
-  j["kind"] = s.kind;
+  j["kind"] = to_string(s.kind);
   j["particles"] = 1;
   j["dt_s"] = s.time.dt_s;
   j["steps"] = steps;

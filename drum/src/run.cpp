@@ -100,7 +100,7 @@ class Driver {
   }
 
   double estimated_total_s() const {
-    double rot = s_.time.steady == "fixed" ? s_.time.steady_s
+    double rot = s_.time.steady == drum::SteadyMode::fixed ? s_.time.steady_s
                                            : std::max(s_.drum.ramp_s + 2.0 * s_.time.steady_window_s,
                                                       static_cast<double>(st_.phase_steps[kRotate]) * dt_ + s_.time.steady_window_s);
     if (st_.phase > kRotate) rot = static_cast<double>(st_.phase_steps[kRotate]) * dt_;
@@ -115,7 +115,7 @@ class Driver {
     const double impacts = recorder_ ? static_cast<double>(std::count(recorder_->impacts().counted.begin(), recorder_->impacts().counted.end(), 1)) : 0.0;
     const double onsets = recorder_ ? static_cast<double>(recorder_->impacts().size()) : 0.0;
     st_.monitors.push_back({engine_->time_s(), ke, m.cylinder_torque_n_m, power, impacts, onsets, omega});
-    if (st_.phase == kRotate && s_.time.steady == "auto" && st_.phase_steps[kRotate] > ramp_steps_) {
+    if (st_.phase == kRotate && s_.time.steady == drum::SteadyMode::automatic && st_.phase_steps[kRotate] > ramp_steps_) {
       st_.win_ke += ke, st_.win_power += power, ++st_.win_samples;
       st_.win_ke_sq += ke * ke, st_.win_power_sq += power * power;
     }
@@ -195,9 +195,9 @@ class Driver {
       const int ph = st_.phase;
       const std::uint64_t phase_len = ph == kSettle ? settle_steps_
                                       : ph == kRecord ? record_steps_
-                                      : (s_.time.steady == "fixed" ? steps_for(s_.time.steady_s) : max_rotate_steps_);
+                                      : (s_.time.steady == drum::SteadyMode::fixed ? steps_for(s_.time.steady_s) : max_rotate_steps_);
       if (st_.phase_steps[ph] >= phase_len) {
-        if (ph == kRotate && s_.time.steady == "auto")
+        if (ph == kRotate && s_.time.steady == drum::SteadyMode::automatic)
           throw NumericalFailure("no steady state after " + std::to_string(s_.time.max_s) +
                                  " s of rotation (KE and power window means still change by more than time.steady_tolerance = " +
                                  std::to_string(s_.time.steady_tolerance) + " between windows); raise time.max_s or time.steady_tolerance, or use time.steady = \"fixed\"");
@@ -226,7 +226,7 @@ class Driver {
         std::snprintf(name, sizeof name, "step_%010llu.vtp", static_cast<unsigned long long>(now));
         drum::write_vtp(out.path() / "snapshots" / name, engine_->particles(), engine_->time_s());
       }
-      if (ph == kRotate && s_.time.steady == "auto" && now % monitor_every_ == 0 && steady_window_closed()) {
+      if (ph == kRotate && s_.time.steady == drum::SteadyMode::automatic && now % monitor_every_ == 0 && steady_window_closed()) {
         st_.steady_at_s = static_cast<double>(st_.phase_steps[kRotate]) * dt_;
         advance_phase();
       }
@@ -245,7 +245,7 @@ class Driver {
       st_.fill_level_envelope = f.envelope_fill_level;
       st_.phase = kRotate;
     } else if (st_.phase == kRotate) {
-      if (s_.time.steady == "fixed") st_.steady_at_s = static_cast<double>(st_.phase_steps[kRotate]) * dt_;
+      if (s_.time.steady == drum::SteadyMode::fixed) st_.steady_at_s = static_cast<double>(st_.phase_steps[kRotate]) * dt_;
       engine_->set_cylinder_angular_velocity(omega_target_);
       st_.record_start_s = engine_->time_s();
       st_.record_angle0_rad = engine_->cylinder_angle_rad() - omega_target_ * engine_->time_s();
@@ -269,7 +269,7 @@ class Driver {
     const acoustics::ImpactList empty;
     const acoustics::ImpactList& impacts = recorder_ ? recorder_->impacts() : empty;
     j["name"] = s_.name;
-    j["kind"] = s_.kind;
+    j["kind"] = drum::to_string(s_.kind);
     j["particles"] = st_.particles;
     j["fill_level"] = st_.fill_level;
     j["fill_level_requested"] = s_.drum.fill_level;
@@ -319,7 +319,7 @@ class Driver {
     j["surface_angle_deg"] = st_.rec_surface_angle / n * 180.0 / std::numbers::pi;  // dynamic angle of repose
     j["corotating_fraction"] = st_.rec_corotating / n;
     j["airborne_fraction"] = st_.rec_airborne / n;  // balls in flight above the bed (cataracting)
-    j["steady"] = {{"mode", s_.time.steady}, {"reached_after_s", st_.steady_at_s}};
+    j["steady"] = {{"mode", drum::to_string(s_.time.steady)}, {"reached_after_s", st_.steady_at_s}};
     j["record_start_s"] = st_.record_start_s;
     j["record_s"] = static_cast<double>(record_steps_) * dt_;
     j["impacts_enabled"] = s_.impacts.enabled;
@@ -372,7 +372,7 @@ nlohmann::json run(const drum::Scene& scene, const RunOptions& options) {
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   drum::StagedDirectory out(options.out_dir);
   try {
-    if (scene.kind == "plate_impact") return drum::run_plate(scene, out, threads);
+    if (scene.kind == drum::SceneKind::plate_impact) return drum::run_plate(scene, out, threads);
     Driver d(scene, options);
     d.threads_ = threads;
     return d.run_fresh(out);

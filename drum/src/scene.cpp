@@ -36,9 +36,27 @@ Range positive(double hi = kInf) { return {0.0, hi, true, false}; }
 Range nonneg(double hi = kInf) { return {0.0, hi, false, false}; }
 Range open_range(double lo, double hi) { return {lo, hi, true, true}; }
 
+/// An enum key: its scene-file names (to_string of each value, in the order given) and where it is stored.
+template <class G>
+struct Choice {
+  std::vector<std::string> names;
+  std::function<std::size_t(const G&)> get;     ///< index of the stored value in names
+  std::function<void(G&, std::size_t)> set;     ///< stores the value names[i] names
+};
+
+template <class G, class E>
+Choice<G> choice(E G::*member, std::initializer_list<E> values) {
+  const std::vector<E> v(values);
+  Choice<G> c;
+  for (E e : v) c.names.emplace_back(to_string(e));
+  c.get = [member, v](const G& g) { return static_cast<std::size_t>(std::find(v.begin(), v.end(), g.*member) - v.begin()); };
+  c.set = [member, v](G& g, std::size_t i) { g.*member = v[i]; };
+  return c;
+}
+
 template <class G>
 using Member = std::variant<double G::*, int G::*, std::int64_t G::*, std::uint64_t G::*, bool G::*,
-                            std::string G::*, std::vector<double> G::*, std::optional<double> G::*>;
+                            std::string G::*, std::vector<double> G::*, std::optional<double> G::*, Choice<G>>;
 
 /// One scene key: its name inside its section, unit, allowed values, meaning and where it is stored.
 template <class G>
@@ -60,7 +78,8 @@ Kind field_kind(const Member<G>& m) {
     case 4: return Kind::Bool;
     case 5: return Kind::String;
     case 6: return Kind::FloatArray;
-    default: return Kind::Float;  // optional<double>: 0 = unset
+    case 7: return Kind::Float;  // optional<double>: 0 = unset
+    default: return Kind::String;  // Choice: one of its names
   }
 }
 
@@ -162,7 +181,16 @@ void read_field(const Field<G>& f, G& obj, const toml::node& node, const std::st
     return true;
   };
   std::visit(
-      [&](auto m) {
+      [&](const auto& m) {
+        if constexpr (std::is_same_v<std::remove_cvref_t<decltype(m)>, Choice<G>>) {
+          auto str = node.as_string();
+          if (!str) bad_type();
+          const std::string v = str->get();
+          const auto it = std::find(m.names.begin(), m.names.end(), v);
+          if (it == m.names.end()) fail(ctx, node, full, "\"" + v + "\" is not allowed; use one of " + choices_text(m.names));
+          m.set(obj, static_cast<std::size_t>(it - m.names.begin()));
+          return;
+        } else {
         using T = std::remove_reference_t<decltype(obj.*m)>;
         if constexpr (std::is_same_v<T, double>) {
           double v;
@@ -204,6 +232,7 @@ void read_field(const Field<G>& f, G& obj, const toml::node& node, const std::st
           check_range(static_cast<double>(v));
           obj.*m = static_cast<T>(v);
         }
+        }
       },
       f.member);
 }
@@ -211,7 +240,11 @@ void read_field(const Field<G>& f, G& obj, const toml::node& node, const std::st
 template <class G>
 void emit_field(const Field<G>& f, const G& obj, toml::table& t) {
   std::visit(
-      [&](auto m) {
+      [&](const auto& m) {
+        if constexpr (std::is_same_v<std::remove_cvref_t<decltype(m)>, Choice<G>>) {
+          t.insert_or_assign(f.key, m.names[m.get(obj)]);
+          return;
+        } else {
         using T = std::remove_cvref_t<decltype(obj.*m)>;
         if constexpr (std::is_same_v<T, std::vector<double>>) {
           toml::array a;
@@ -224,8 +257,17 @@ void emit_field(const Field<G>& f, const G& obj, toml::table& t) {
         } else {
           t.insert_or_assign(f.key, obj.*m);
         }
+        }
       },
       f.member);
+}
+
+/// Enum keys list their names as the allowed choices (for the error messages and SCENE_KEYS.md).
+template <class G>
+std::vector<Field<G>> with_choices(std::vector<Field<G>> fields) {
+  for (auto& f : fields)
+    if (const auto* c = std::get_if<Choice<G>>(&f.member)) f.choices = c->names;
+  return fields;
 }
 
 template <class G>
@@ -263,7 +305,7 @@ struct Group final : Section {
   std::string path_;
   G& (*get)(Scene&);
   std::vector<Field<G>> fields;
-  Group(std::string p, G& (*g)(Scene&), std::vector<Field<G>> f) : path_(std::move(p)), get(g), fields(std::move(f)) {}
+  Group(std::string p, G& (*g)(Scene&), std::vector<Field<G>> f) : path_(std::move(p)), get(g), fields(with_choices(std::move(f))) {}
   const std::string& path() const override { return path_; }
   bool is_array() const override { return false; }
   bool knows(const std::string& key) const override {
@@ -308,7 +350,7 @@ struct ArrayGroup final : Section {
   std::vector<Field<E>> fields;
   const char* default_note;
   ArrayGroup(std::string p, std::vector<E>& (*g)(Scene&), std::vector<Field<E>> f, const char* note)
-      : path_(std::move(p)), get(g), fields(std::move(f)), default_note(note) {}
+      : path_(std::move(p)), get(g), fields(with_choices(std::move(f))), default_note(note) {}
   const std::string& path() const override { return path_; }
   bool is_array() const override { return true; }
   bool knows(const std::string& key) const override {
@@ -379,11 +421,16 @@ std::vector<Field<Material>> material_fields(bool wall) {
   return fields;
 }
 
+using acoustics::AmplitudeLaw;
+using acoustics::SensorMount;
+using acoustics::SpectrumWindow;
+using acoustics::SynthesisMethod;
+
 const std::vector<std::unique_ptr<Section>>& schema() {
   static const std::vector<std::unique_ptr<Section>> s = [] {
     std::vector<std::unique_ptr<Section>> v;
     v.push_back(std::make_unique<Group<Scene>>("scene", [](Scene& s) -> Scene& { return s; }, std::vector<Field<Scene>>{
-        {"kind", &Scene::kind, "", {}, {"drum", "plate_impact"}, "what to simulate: the rotating drum (section 3) or one ball hitting a plate (section 2.2)"},
+        {"kind", choice(&Scene::kind, {SceneKind::drum, SceneKind::plate_impact}), "", {}, {}, "what to simulate: the rotating drum (section 3) or one ball hitting a plate (section 2.2)"},
         {"seed", &Scene::seed, "", nonneg(9.007199254740992e15), {}, "random seed of the filling (same seed, same result, any thread count)"},
         {"name", &Scene::name, "", {}, {}, "name of the run in summaries", "file stem"},
     }));
@@ -394,7 +441,7 @@ const std::vector<std::unique_ptr<Section>>& schema() {
     v.push_back(std::make_unique<Group<SizeDistribution>>("particles.size_distribution", [](Scene& s) -> SizeDistribution& { return s.particles.size_distribution; }, std::vector<Field<SizeDistribution>>{
         {"diameters_m", &SizeDistribution::diameters_m, "m", positive(1.0), {}, "diameters of the size classes; empty = mono-sized at particles.diameter_m"},
         {"fractions", &SizeDistribution::fractions, "", positive(), {}, "fraction of each class (normalised to sum 1)"},
-        {"basis", &SizeDistribution::basis, "", {}, {"number", "mass"}, "whether fractions count particles or mass"},
+        {"basis", choice(&SizeDistribution::basis, {SizeBasis::number, SizeBasis::mass}), "", {}, {}, "whether fractions count particles or mass"},
     }));
     v.push_back(std::make_unique<Group<Material>>("wall", [](Scene& s) -> Material& { return s.wall; }, material_fields(true)));
     v.push_back(std::make_unique<Group<DrumSpec>>("drum", [](Scene& s) -> DrumSpec& { return s.drum; }, std::vector<Field<DrumSpec>>{
@@ -415,7 +462,7 @@ const std::vector<std::unique_ptr<Section>>& schema() {
         {"dt_rayleigh_fraction", &TimeSpec::dt_rayleigh_fraction, "", open_range(0.0, 1.0), {}, "time step as a fraction of the Rayleigh time of the smallest ball (used when dt_s is not given)"},
         {"skin_m", &TimeSpec::skin_m, "m", positive(1.0), {}, "neighbour-list skin (list cutoff = r_i + r_j + skin; rebuilt after a move of skin/2)", "2 mm × d_max / 12.7 mm"},
         {"settle_s", &TimeSpec::settle_s, "s", nonneg(100.0), {}, "settling time of the filled bed in the still drum"},
-        {"steady", &TimeSpec::steady, "", {}, {"auto", "fixed"}, "steady state: `auto` = after the ramp, the means of KE and power draw over two consecutive windows of steady_window_s differ by less than steady_tolerance (relative) or by less than the fluctuation of the samples within the windows (pooled standard deviation: no trend stands out of the noise); `fixed` = after steady_s of rotation (paper: 4 s)"},
+        {"steady", choice(&TimeSpec::steady, {SteadyMode::automatic, SteadyMode::fixed}), "", {}, {}, "steady state: `auto` = after the ramp, the means of KE and power draw over two consecutive windows of steady_window_s differ by less than steady_tolerance (relative) or by less than the fluctuation of the samples within the windows (pooled standard deviation: no trend stands out of the noise); `fixed` = after steady_s of rotation (paper: 4 s)"},
         {"steady_s", &TimeSpec::steady_s, "s", nonneg(1000.0), {}, "fixed: rotation time before recording (paper: 4 s); unused by auto"},
         {"steady_tolerance", &TimeSpec::steady_tolerance, "", open_range(0.0, 1.0), {}, "auto: allowed relative change of the window means of KE and power between consecutive windows"},
         {"steady_window_s", &TimeSpec::steady_window_s, "s", positive(100.0), {}, "auto: length of each averaging window"},
@@ -429,16 +476,16 @@ const std::vector<std::unique_ptr<Section>>& schema() {
     }));
     v.push_back(std::make_unique<Group<AcousticsSpec>>("acoustics", [](Scene& s) -> AcousticsSpec& { return s.acoustics; }, std::vector<Field<AcousticsSpec>>{
         {"enabled", &AcousticsSpec::enabled, "", {}, {}, "synthesise the AE signal when the scene has sensors"},
-        {"method", &AcousticsSpec::method, "", {}, {"modal", "direct", "response"}, "synthesis method: exact recursion, the paper's windowed sum, or an impulse-response convolution"},
+        {"method", choice(&AcousticsSpec::method, {SynthesisMethod::modal, SynthesisMethod::direct, SynthesisMethod::response}), "", {}, {}, "synthesis method: exact recursion, the paper's windowed sum, or an impulse-response convolution"},
         {"sample_rate_hz", &AcousticsSpec::sample_rate_hz, "Hz", positive(1e8), {}, "sampling rate of the signal (paper: 1e5)"},
         {"beta_per_s", &AcousticsSpec::beta_per_s, "1/s", nonneg(1e6), {}, "temporal attenuation β (Eq. 2; paper: 57)"},
         {"halving_distance_m", &AcousticsSpec::halving_distance_m, "m", positive(1e3), {}, "distance over which δ(x) = exp(−αx) halves, α = ln2/halving_distance_m (paper: 50 mm)"},
-        {"amplitude_law", &AcousticsSpec::amplitude_law, "", {}, {"peak_force", "energy", "sqrt_energy"}, "how u_max scales with the impact relative to the Table 1 reference (12.7 mm steel ball at 1.2 m/s)"},
+        {"amplitude_law", choice(&AcousticsSpec::amplitude_law, {AmplitudeLaw::peak_force, AmplitudeLaw::energy, AmplitudeLaw::sqrt_energy}), "", {}, {}, "how u_max scales with the impact relative to the Table 1 reference (12.7 mm steel ball at 1.2 m/s)"},
         {"window_s", &AcousticsSpec::window_s, "s", positive(10.0), {}, "direct: truncation window per impact (paper: 50 ms)"},
         {"min_attenuation", &AcousticsSpec::min_attenuation, "", closed(0.0, 1.0), {}, "impacts whose δ(x) at a sensor is below this are skipped"},
         {"response_file", &AcousticsSpec::response_file, "", {}, {}, "response: impulse response recording (WAV or CSV) of the reference impact, relative to the scene file"},
         {"counted_only", &AcousticsSpec::counted_only, "", {}, {}, "synthesise only counted impacts (v_n ≥ impacts.min_normal_velocity_mps)"},
-        {"spectrum_window", &AcousticsSpec::spectrum_window, "", {}, {"rect", "hann"}, "spectrum window (paper: rectangular)"},
+        {"spectrum_window", choice(&AcousticsSpec::spectrum_window, {SpectrumWindow::rect, SpectrumWindow::hann}), "", {}, {}, "spectrum window (paper: rectangular)"},
         {"welch_segments", &AcousticsSpec::welch_segments, "", closed(1, 1e6), {}, "1 = one FFT over the signal; K > 1 = Welch averaging over K half-overlapping segments"},
         {"peak_band_hz", &AcousticsSpec::peak_band_hz, "Hz", positive(1e8), {}, "peak P_i = spectrum maximum within f_i ± peak_band_hz"},
         {"top_k", &AcousticsSpec::top_k, "", closed(0, 1e6), {}, "number of global top spectrum peaks reported besides P_1…P_m"},
@@ -453,7 +500,7 @@ const std::vector<std::unique_ptr<Section>>& schema() {
         {"name", &SensorSpec::name, "", {}, {}, "column name in signal.csv (default s0, s1, …)"},
         {"theta_rad", &SensorSpec::theta_rad, "rad", closed(-100.0, 100.0), {}, "drum: shell angle about +z from +x (drum frame for shell mounts, lab frame for lab mounts); the drum bottom is −π/2 ≈ −1.5708"},
         {"axial_m", &SensorSpec::axial_m, "m", closed(-100.0, 100.0), {}, "drum: axial position z"},
-        {"mount", &SensorSpec::mount, "", {}, {"shell", "lab", "plate"}, "shell = rotates with the drum (wireless accelerometer); lab = fixed beside the shell; plate = on the plate (plate_impact)"},
+        {"mount", choice(&SensorSpec::mount, {SensorMount::shell, SensorMount::lab, SensorMount::plate}), "", {}, {}, "shell = rotates with the drum (wireless accelerometer); lab = fixed beside the shell; plate = on the plate (plate_impact)"},
         {"distance_m", &SensorSpec::distance_m, "m", nonneg(100.0), {}, "plate_impact: in-plane distance from the impact point"},
     }, "none (no synthesis)"));
     v.push_back(std::make_unique<Group<OutputSpec>>("output", [](Scene& s) -> OutputSpec& { return s.output; }, std::vector<Field<OutputSpec>>{
@@ -588,7 +635,7 @@ void resolve(Scene& s, const std::vector<std::string>& given, const std::string&
 
   if (!has("drum.length_m")) s.drum.length_m = 4.0 * d_max;
   if (!has("time.skin_m")) s.time.skin_m = 2e-3 * d_max / 0.0127;  // the anchor's 2 mm skin for 12.7 mm balls
-  if (s.kind == "drum") {
+  if (s.kind == SceneKind::drum) {
     if (d_max >= 0.25 * s.drum.diameter_m)
       fail_key(origin, "particles.diameter_m", "ball diameter " + fmt_double(d_max) + " m is not small against drum.diameter_m = " +
                                                   fmt_double(s.drum.diameter_m) + " m; need d < D/4");
@@ -601,7 +648,7 @@ void resolve(Scene& s, const std::vector<std::string>& given, const std::string&
     if (L.height_m >= 0.25 * s.drum.diameter_m)
       fail_key(origin, "drum.lifters.height_m", "lifter height must be below D/4 = " + fmt_double(0.25 * s.drum.diameter_m) + " m");
   }
-  if (s.time.steady == "auto" && s.time.max_s < s.drum.ramp_s + 2.0 * s.time.steady_window_s)
+  if (s.time.steady == SteadyMode::automatic && s.time.max_s < s.drum.ramp_s + 2.0 * s.time.steady_window_s)
     fail_key(origin, "time.max_s", "max_s = " + fmt_double(s.time.max_s) + " s leaves no room for the auto steady-state test; need max_s ≥ drum.ramp_s + 2·time.steady_window_s = " +
                                        fmt_double(s.drum.ramp_s + 2.0 * s.time.steady_window_s) + " s");
   if (!has("time.dt_s"))  // the engine's stable step of this scene: smallest ball, ball and wall materials
@@ -619,13 +666,17 @@ void resolve(Scene& s, const std::vector<std::string>& given, const std::string&
 std::vector<double> number_fractions(const SizeDistribution& sd) {
   // a mass basis converts via n_i ∝ w_i / d_i³ (equal density); normalised to sum 1
   std::vector<double> n(sd.fractions);
-  if (sd.basis == "mass")
+  if (sd.basis == SizeBasis::mass)
     for (std::size_t i = 0; i < n.size(); ++i) n[i] /= std::pow(sd.diameters_m[i], 3);
   double sum = 0.0;
   for (double x : n) sum += x;
   for (double& x : n) x /= sum;
   return n;
 }
+
+const char* to_string(SceneKind kind) { return kind == SceneKind::drum ? "drum" : "plate_impact"; }
+const char* to_string(SteadyMode mode) { return mode == SteadyMode::automatic ? "auto" : "fixed"; }
+const char* to_string(SizeBasis basis) { return basis == SizeBasis::number ? "number" : "mass"; }
 
 double max_diameter(const Scene& s) {
   const auto& d = s.particles.size_distribution.diameters_m;

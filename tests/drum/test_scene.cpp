@@ -10,6 +10,8 @@
 using millsound::drum::parse_scene;
 using millsound::drum::Scene;
 using millsound::drum::SceneError;
+using millsound::drum::SceneKind;
+using millsound::drum::SteadyMode;
 
 namespace {
 std::string error_of(const std::string& text, const std::vector<millsound::drum::Override>& o = {}) {
@@ -30,7 +32,7 @@ std::string read(const std::string& path) {
 
 TEST(Scene, DefaultsAreResolved) {
   const Scene s = parse_scene("", "dir/my_scene.toml");
-  EXPECT_EQ(s.kind, "drum");
+  EXPECT_EQ(s.kind, SceneKind::drum);
   EXPECT_EQ(s.name, "my_scene");
   EXPECT_DOUBLE_EQ(s.drum.length_m, 4 * 0.0127);
   EXPECT_DOUBLE_EQ(s.wall.friction, s.particles.material.friction);
@@ -60,10 +62,10 @@ TEST(Scene, OverridesParseAsToml) {
                               {{"drum.rpm", "60"}, {"time.steady", "fixed"}, {"scene.name", "\"x y\""},
                                {"acoustics.sensors", "[{theta_rad = -1.5, mount = \"lab\"}]"}});
   EXPECT_DOUBLE_EQ(s.drum.rpm, 60.0);
-  EXPECT_EQ(s.time.steady, "fixed");  // bare word -> string
+  EXPECT_EQ(s.time.steady, SteadyMode::fixed);  // bare word -> string -> enum
   EXPECT_EQ(s.name, "x y");
   ASSERT_EQ(s.acoustics.sensors.size(), 1u);
-  EXPECT_EQ(s.acoustics.sensors[0].mount, "lab");
+  EXPECT_EQ(s.acoustics.sensors[0].mount, millsound::acoustics::SensorMount::lab);
   EXPECT_EQ(s.acoustics.sensors[0].name, "s0");
 }
 

@@ -65,7 +65,7 @@ TEST(Sweep, PaperSweepIsTheFullGridOnThePaperScene) {
   EXPECT_EQ(c[3].name, "FL0.35_N45rpm");
   EXPECT_EQ(c.back().name, "FL0.5_N75rpm");
   const drum::Scene sc = study::condition_scene(s, c.back());
-  EXPECT_EQ(sc.time.steady, "fixed");
+  EXPECT_EQ(sc.time.steady, drum::SteadyMode::fixed);
   EXPECT_DOUBLE_EQ(sc.time.steady_s, 4.0);
   EXPECT_DOUBLE_EQ(sc.drum.diameter_m, 0.635);
   EXPECT_DOUBLE_EQ(sc.drum.rpm, 75.0);
@@ -80,7 +80,7 @@ TEST(Sweep, DefaultGridIsThePapersAndSensorlessScenesGetOneAtTheBottom) {
   const drum::Scene sc = study::condition_scene(s, study::expand(s)[0]);
   ASSERT_EQ(sc.acoustics.sensors.size(), 1u);
   EXPECT_NEAR(sc.acoustics.sensors[0].theta_rad, -std::numbers::pi / 2, 1e-15);
-  EXPECT_EQ(sc.acoustics.sensors[0].mount, "shell");
+  EXPECT_EQ(sc.acoustics.sensors[0].mount, acoustics::SensorMount::shell);
 }
 
 TEST(Sweep, RangesNestedKeysAndBaseOverrides) {

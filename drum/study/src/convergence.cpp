@@ -147,7 +147,7 @@ std::string csv(const std::vector<Row>& rows) {
 }  // namespace
 
 nlohmann::json run_convergence(const Scene& scene, const ConvergenceOptions& options) {
-  if (scene.kind != "drum")
+  if (scene.kind != drum::SceneKind::drum)
     throw SceneError(scene.source + ": scene.kind: convergence needs a drum scene (it also runs the Hertz plate impact itself)");
   StagedDirectory dir(options.out_dir);
   std::vector<Row> rows;
@@ -221,7 +221,7 @@ nlohmann::json run_convergence(const Scene& scene, const ConvergenceOptions& opt
     char name[64];
     std::snprintf(name, sizeof name, "dt_%.3g", f_ref);
     Scene s = scene;
-    if (s.acoustics.sensors.empty()) s.acoustics.sensors.push_back({"bottom", -0.5 * 3.14159265358979323846, 0.0, "shell", 0.0});
+    if (s.acoustics.sensors.empty()) s.acoustics.sensors.push_back({"bottom", -0.5 * 3.14159265358979323846, 0.0, acoustics::SensorMount::shell, 0.0});
     acoustics::AcousticsConfig cfg = acoustics_config(s, omega_from_rpm(s.drum.rpm), 0.0);
     acoustics::ImpactCsvOptions csv_opt;
     csv_opt.particle_mass_kg = kernels::sphere_mass(0.5 * s.particles.diameter_m, s.particles.material.density_kg_m3);

@@ -221,14 +221,14 @@ Sweep load_sweep(const fs::path& file, const SceneResolver& shipped) {
 
   // The base scene must load; add the paper's default sensor when it has none.
   drum::Scene base = drum::load_scene(s.scene_file, s.base_overrides);
-  if (base.kind == "drum" && base.acoustics.enabled && base.acoustics.sensors.empty()) {
+  if (base.kind == drum::SceneKind::drum && base.acoustics.enabled && base.acoustics.sensors.empty()) {
     // drum bottom: shell angle -pi/2 (scene convention, see SCENE_KEYS.md), mounted on the shell (paper Fig. 4)
     s.base_overrides.push_back({"acoustics.sensors", "[{ name = \"bottom\", theta_rad = " +
                                                          float_text(-std::numbers::pi / 2) + ", mount = \"shell\" }]"});
     base = drum::load_scene(s.scene_file, s.base_overrides);
   }
-  if (base.kind != "drum")
-    throw SweepError(file.string() + ": the base scene " + s.scene_file.string() + " has kind = \"" + base.kind +
+  if (base.kind != drum::SceneKind::drum)
+    throw SweepError(file.string() + ": the base scene " + s.scene_file.string() + " has kind = \"" + drum::to_string(base.kind) +
                      "\"; a sweep varies drum conditions (kind = \"drum\")");
   return s;
 }

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "millsound/acoustics/config.hpp"
 #include "millsound/kernels/material.hpp"
 
 namespace millsound::drum {
@@ -20,6 +21,17 @@ class SceneError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// What a scene simulates: the rotating drum (paper section 3) or one ball hitting a plate (section 2.2).
+enum class SceneKind { drum, plate_impact };
+/// How the run decides the steady state (time.steady): "auto" (KE and power settle) or "fixed" (time.steady_s).
+enum class SteadyMode { automatic, fixed };
+/// Whether a size distribution's fractions count particles or mass.
+enum class SizeBasis { number, mass };
+/// The scene-file names of these (the acoustics enums of the scene have theirs in acoustics/config.hpp).
+const char* to_string(SceneKind kind);
+const char* to_string(SteadyMode mode);
+const char* to_string(SizeBasis basis);
+
 /// Contact material of the balls or of the wall (Hertz–Mindlin, paper Table 2): the engine's one Material.
 /// A scene's normal_damping_coefficient of 0 leaves it unset (damping from restitution); the wall's density is
 /// the balls' (it enters only the wall's Rayleigh time).
@@ -29,7 +41,7 @@ using Material = kernels::Material;
 struct SizeDistribution {
   std::vector<double> diameters_m;
   std::vector<double> fractions;  ///< normalised to sum 1 after parsing
-  std::string basis = "number";   ///< "number" or "mass" fractions
+  SizeBasis basis = SizeBasis::number;
 };
 
 struct ParticleSpec {
@@ -60,7 +72,7 @@ struct TimeSpec {
   double dt_rayleigh_fraction = 0.2;
   double skin_m = 0.0;                ///< Verlet skin; resolved to 2 mm × d / 12.7 mm (the anchor's 2 mm)
   double settle_s = 0.3;
-  std::string steady = "auto";        ///< "auto" (KE and power within tolerance) or "fixed" (steady_s)
+  SteadyMode steady = SteadyMode::automatic;  ///< auto (KE and power within tolerance) or fixed (steady_s)
   double steady_s = 4.0;              ///< fixed: rotation time before recording (paper: 4 s)
   double steady_tolerance = 0.05;     ///< auto: relative change of window means of KE and power
   double steady_window_s = 0.25;      ///< auto: length of the averaging windows compared
@@ -86,22 +98,22 @@ struct SensorSpec {
   std::string name;
   double theta_rad = 0.0;      ///< shell angle about +z from +x (drum frame for shell mounts; the bottom is −π/2)
   double axial_m = 0.0;
-  std::string mount = "shell"; ///< "shell" (rotates with the drum), "lab" (fixed) or "plate" (plate_impact)
+  acoustics::SensorMount mount = acoustics::SensorMount::shell;  ///< shell (turns with the drum), lab (fixed), plate
   double distance_m = 0.0;     ///< plate_impact: in-plane distance from the impact point
 };
 
 struct AcousticsSpec {
   bool enabled = true;                 ///< synthesise when the scene has sensors
-  std::string method = "modal";        ///< modal | direct | response
+  acoustics::SynthesisMethod method = acoustics::SynthesisMethod::modal;
   double sample_rate_hz = 1e5;
   double beta_per_s = 57.0;
   double halving_distance_m = 0.05;    ///< δ(x) = exp(−αx), α = ln2 / halving_distance_m
-  std::string amplitude_law = "peak_force"; ///< peak_force | energy | sqrt_energy
+  acoustics::AmplitudeLaw amplitude_law = acoustics::AmplitudeLaw::peak_force;
   double window_s = 0.05;              ///< direct: truncation window (paper: 50 ms)
   double min_attenuation = 1e-3;       ///< skip impacts whose δ(x) is below this
   std::string response_file;           ///< response: impulse response (WAV or CSV)
   bool counted_only = true;            ///< synthesise only counted impacts
-  std::string spectrum_window = "rect";///< rect | hann
+  acoustics::SpectrumWindow spectrum_window = acoustics::SpectrumWindow::rect;
   int welch_segments = 1;
   double peak_band_hz = 500.0;
   int top_k = 6;
@@ -123,7 +135,7 @@ struct PlateSpec {
 };
 
 struct Scene {
-  std::string kind = "drum";         ///< "drum" or "plate_impact"
+  SceneKind kind = SceneKind::drum;
   std::uint64_t seed = 1;
   std::string name;                  ///< resolved to the file stem when not given
   ParticleSpec particles;
