@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "millsound/acoustics/atomic_file.hpp"
+#include "millsound/acoustics/config.hpp"
 
 namespace millsound::acoustics {
 
@@ -193,7 +194,7 @@ ImpactList read_impacts_csv(const fs::path& path, const ImpactCsvOptions& option
       impact.theta_rad = cell[kTheta];
       impact.axial_m = cell[kAxial];
     } else {  // drum axis = lab z: theta_drum = atan2(y, x) - drum_angle(t)
-      impact.theta_rad = std::atan2(cell[kY], cell[kX]) - (options.drum_angle0_rad + options.omega_rad_per_s * impact.t_s);
+      impact.theta_rad = std::atan2(cell[kY], cell[kX]) - drum_angle(impact.t_s, options.omega_rad_per_s, options.drum_angle0_rad);
       impact.theta_rad = std::remainder(impact.theta_rad, 2.0 * std::numbers::pi);
       impact.axial_m = cell[kZ];
     }
@@ -273,6 +274,36 @@ void write_impacts_csv(const fs::path& path, const ImpactList& impacts) {
     ok = (std::fclose(file) == 0) && ok;
     if (!ok) throw std::runtime_error("write error on '" + path.string() + "' (disk full?)");
   });
+}
+
+double drum_angle0_from_impacts(const ImpactList& impacts, double omega) {
+  auto has_lab_point = [&](std::size_t i) { return impacts.x_m[i] != 0.0 || impacts.y_m[i] != 0.0; };
+  auto angle0_of = [&](std::size_t i) {  // drum angle at t = 0 that row i implies
+    return drum_angle0(std::atan2(impacts.y_m[i], impacts.x_m[i]) - impacts.theta_rad[i], omega, impacts.t_s[i]);
+  };
+  double c = 0.0, s = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < impacts.size(); ++i)
+    if (has_lab_point(i)) c += std::cos(angle0_of(i)), s += std::sin(angle0_of(i)), ++n;
+  if (n == 0)
+    throw std::invalid_argument("a lab-mounted sensor needs the impacts' lab-frame positions (columns x_m, y_m) to place "
+                                "them relative to the turning drum; the list has none. Give the list x_m, y_m or mount the sensor on the shell");
+  const double angle0 = std::atan2(s, c);
+  constexpr double kTolerance_rad = 1e-6;  // 0.3 µm of arc at R = 0.3 m: rounding, not a speed change
+  for (std::size_t i = 0; i < impacts.size(); ++i) {
+    if (!has_lab_point(i)) continue;
+    const double off = std::remainder(angle0_of(i) - angle0, 2.0 * std::numbers::pi);
+    if (std::abs(off) > kTolerance_rad) {
+      char buf[640];
+      std::snprintf(buf, sizeof buf,
+                    "impact row %zu (t = %.9g s): its lab and drum-frame angles are %.3g rad off a drum turning at a constant "
+                    "%.6g rad/s (drum.rpm = %.6g); lab-mounted sensors need a list recorded at the scene's constant speed "
+                    "(not during the ramp): set drum.rpm to the run's, or mount the sensor on the shell",
+                    i + 2, impacts.t_s[i], off, omega, omega * 30.0 / std::numbers::pi);
+      throw std::invalid_argument(buf);
+    }
+  }
+  return angle0;
 }
 
 }  // namespace millsound::acoustics

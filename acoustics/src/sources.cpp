@@ -237,7 +237,7 @@ SourceTerms prepare_sources_reference(const ImpactList& impacts, const Acoustics
       sources.t_s[k] = t;
       const double scale =
           amplitude_scale(config.amplitude_law, reference, impacts.vn_mps[i], impacts.energy_J[i], impacts.peak_force_N[i]);
-      const double drum_angle = geometry.drum_angle0_rad + geometry.omega_rad_per_s * t;  // lab = drum + this
+      const double lab_minus_drum = drum_angle(t, geometry.omega_rad_per_s, geometry.drum_angle0_rad);  // lab = drum + this
       for (std::size_t s = 0; s < sensors; ++s) {
         const Sensor& sensor = config.sensors[s];
         double distance = 0.0;
@@ -248,7 +248,7 @@ SourceTerms prepare_sources_reference(const ImpactList& impacts, const Acoustics
             break;
           case SensorMount::lab:
             distance = shell_distance(geometry.radius_m, geometry.length_m,
-                                      impacts.theta_rad[i] + drum_angle - sensor.theta_rad,
+                                      impacts.theta_rad[i] + lab_minus_drum - sensor.theta_rad,
                                       impacts.axial_m[i] - sensor.axial_m);
             break;
           case SensorMount::plate:

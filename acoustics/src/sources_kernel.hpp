@@ -97,7 +97,7 @@ std::size_t source_amplitudes(const SourcePlan& p, const SourceChunk& chunk, dou
         distance = vsqrt(dx * dx + dy * dy);
       } else {  // shell geodesic (model.hpp shell_distance); lab mounts add the drum angle at the impact time
         VecD dtheta = vload(theta.v + q);
-        if (sensor.mount == SensorMount::lab) dtheta = dtheta + (p.drum_angle0_rad + p.omega_rad_per_s * vload(t.v + q));
+        if (sensor.mount == SensorMount::lab) dtheta = dtheta + drum_angle(vload(t.v + q), p.omega_rad_per_s, p.drum_angle0_rad);
         dtheta = dtheta - sensor.theta_rad;
         const VecD arc = p.radius_m * wrap_periodic(dtheta, kTwoPi, kInvTwoPi);
         VecD dz = vload(axial.v + q) - sensor.axial_m;

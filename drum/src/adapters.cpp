@@ -107,39 +107,6 @@ acoustics::AcousticsConfig acoustics_config(const drum::Scene& s, double omega_r
   return c;
 }
 
-/// Drum angle at t = 0 for lab-mounted sensors of a re-read impact list turning at omega: from the impacts'
-/// own two point forms, lab angle atan2(y, x) − drum-frame θ − Ω t (circular mean over the rows that carry a
-/// lab position). Throws naming the fix when no row has one, or when the rows do not follow one constant speed.
-static double drum_angle0_from_impacts(const acoustics::ImpactList& impacts, double omega, const std::string& origin) {
-  auto has_lab_point = [&](std::size_t i) { return impacts.x_m[i] != 0.0 || impacts.y_m[i] != 0.0; };
-  auto angle0_of = [&](std::size_t i) {  // drum angle at t = 0 that row i implies
-    return std::atan2(impacts.y_m[i], impacts.x_m[i]) - impacts.theta_rad[i] - omega * impacts.t_s[i];
-  };
-  double c = 0.0, s = 0.0;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < impacts.size(); ++i)
-    if (has_lab_point(i)) c += std::cos(angle0_of(i)), s += std::sin(angle0_of(i)), ++n;
-  if (n == 0)
-    throw drum::SceneError(origin + ": a lab-mounted sensor needs the impacts' lab-frame positions (columns x_m, y_m) to place "
-                           "them relative to the turning drum; the list has none. Give the list x_m, y_m or mount the sensor on the shell");
-  const double angle0 = std::atan2(s, c);
-  constexpr double kTolerance_rad = 1e-6;  // 0.3 µm of arc at R = 0.3 m: rounding, not a speed change
-  for (std::size_t i = 0; i < impacts.size(); ++i) {
-    if (!has_lab_point(i)) continue;
-    const double off = std::remainder(angle0_of(i) - angle0, 2.0 * std::numbers::pi);
-    if (std::abs(off) > kTolerance_rad) {
-      char buf[640];
-      std::snprintf(buf, sizeof buf,
-                    ": impact row %zu (t = %.9g s): its lab and drum-frame angles are %.3g rad off a drum turning at a constant "
-                    "%.6g rad/s (drum.rpm = %.6g); lab-mounted sensors need a list recorded at the scene's constant speed "
-                    "(not during the ramp): set drum.rpm to the run's, or mount the sensor on the shell",
-                    i + 2, impacts.t_s[i], off, omega, omega * 30.0 / std::numbers::pi);
-      throw drum::SceneError(origin + buf);
-    }
-  }
-  return angle0;
-}
-
 nlohmann::json synthesise(const acoustics::ImpactList& impacts, const drum::Scene& scene, const std::filesystem::path& out_dir,
                           const SynthesisWindow& window) {
   acoustics::AcousticsConfig cfg = acoustics_config(scene);
@@ -149,7 +116,11 @@ nlohmann::json synthesise(const acoustics::ImpactList& impacts, const drum::Scen
   const bool lab = std::any_of(cfg.sensors.begin(), cfg.sensors.end(), [](const auto& x) { return x.mount == acoustics::SensorMount::lab; });
   if (lab && scene.kind != drum::SceneKind::plate_impact) {  // a lab sensor sees the drum turn under it: where was the drum at each impact?
     cfg.geometry.omega_rad_per_s = drum::omega_from_rpm(scene.drum.rpm);
-    cfg.geometry.drum_angle0_rad = drum_angle0_from_impacts(impacts, cfg.geometry.omega_rad_per_s, "impact list");
+    try {
+      cfg.geometry.drum_angle0_rad = acoustics::drum_angle0_from_impacts(impacts, cfg.geometry.omega_rad_per_s);
+    } catch (const std::invalid_argument& e) {
+      throw drum::SceneError(std::string("impact list: ") + e.what());
+    }
   }
   cfg.start_s = window.start_s;
   cfg.end_s = window.end_s;

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "millsound/acoustics/config.hpp"
+
 namespace millsound::drum {
 
 ImpactRecorder::ImpactRecorder(double threshold_mps, double axial_length_m)
@@ -37,7 +39,7 @@ void ImpactRecorder::observe(const kernels::Engine& engine) {
     im.x_m = o.contact_point_m.x;
     im.y_m = o.contact_point_m.y;
     im.z_m = o.contact_point_m.z;
-    const double drum_angle = angle_now - omega * (t_now - o.t_onset_s);
+    const double drum_angle = acoustics::drum_angle(o.t_onset_s, omega, angle_now, t_now);
     im.theta_rad = wrap_angle(std::atan2(im.y_m, im.x_m) - drum_angle);
     im.axial_m = axial_length_m_ > 0.0 ? im.z_m - axial_length_m_ * std::floor(im.z_m / axial_length_m_) : im.z_m;
     im.vn_mps = o.normal_speed_m_s;

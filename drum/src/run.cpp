@@ -248,7 +248,7 @@ class Driver {
       if (s_.time.steady == drum::SteadyMode::fixed) st_.steady_at_s = static_cast<double>(st_.phase_steps[kRotate]) * dt_;
       engine_->set_cylinder_angular_velocity(omega_target_);
       st_.record_start_s = engine_->time_s();
-      st_.record_angle0_rad = engine_->cylinder_angle_rad() - omega_target_ * engine_->time_s();
+      st_.record_angle0_rad = acoustics::drum_angle0(engine_->cylinder_angle_rad(), omega_target_, engine_->time_s());
       if (s_.impacts.enabled) switch_to_recording();
       st_.phase = kRecord;
     } else if (st_.phase == kRecord) {

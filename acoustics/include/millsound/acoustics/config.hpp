@@ -84,6 +84,18 @@ struct Geometry {
   double omega_rad_per_s = 0.0;    // drum angular speed about +z [rad/s]: drum_angle(t) = angle0 + omega t
 };
 
+/// Drum angle [rad] at time t of a drum turning at constant omega that stood at angle_ref at time t_ref:
+/// angle_ref + omega (t - t_ref), so theta_lab = theta_drum + drum_angle (Geometry: angle_ref = drum_angle0_rad
+/// at t_ref = 0). The one formula of the mill's recorder, the CSV reader and the source preparation; T is
+/// double or a SIMD vector of times.
+template <class T>
+inline T drum_angle(T t_s, double omega_rad_per_s, double angle_ref_rad, double t_ref_s = 0.0) {
+  return angle_ref_rad + omega_rad_per_s * (t_s - t_ref_s);
+}
+
+/// Its inverse: the angle at t = 0 of a drum turning at omega that stands at angle_rad at time t_s.
+inline double drum_angle0(double angle_rad, double omega_rad_per_s, double t_s) { return angle_rad - omega_rad_per_s * t_s; }
+
 enum class SynthesisMethod {
   modal,     // exact complex one-pole recursion per mode and sensor (default)
   direct,    // paper's formulation: each impact adds its modes over a truncation window (reference)

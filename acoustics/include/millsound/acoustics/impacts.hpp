@@ -61,6 +61,13 @@ struct ImpactCsvOptions {
 /// non-numeric or non-finite cell, short/long row, or v_n <= 0; never returns a partial list.
 ImpactList read_impacts_csv(const std::filesystem::path& path, const ImpactCsvOptions& options = {});
 
+/// The drum angle at t = 0 (drum_angle0, config.hpp) of a drum turning at omega, from an impact list's own two
+/// point forms: lab angle atan2(y, x) − drum-frame θ − Ω t, circular mean over the rows that carry a lab
+/// position (x_m, y_m not both 0). Lab-mounted sensors need it to place a re-read list relative to the drum.
+/// Throws std::invalid_argument naming the fix when no row has a lab position, or naming the first row
+/// (file line, time) whose angles do not follow one constant speed (the list was recorded at another speed).
+double drum_angle0_from_impacts(const ImpactList& impacts, double omega_rad_per_s);
+
 /// Writes every column with a header row, full double precision (%.17g), atomically (temp file + rename).
 void write_impacts_csv(const std::filesystem::path& path, const ImpactList& impacts);
 
