@@ -12,17 +12,14 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "millsound/acoustics/number_text.hpp"
+
 namespace millsound::acoustics {
 namespace {
 
 constexpr double two_pi = 2.0 * std::numbers::pi;
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << v;
-  return s.str();
-}
+std::string fmt(double v) { return number_text(v, 10); }
 
 // A pole of the sampled model, z = exp((-beta + i 2 pi f) / fs), as frequency and decay.
 struct Pole {

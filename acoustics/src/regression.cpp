@@ -10,16 +10,12 @@
 #include <stdexcept>
 
 #include "millsound/acoustics/atomic_file.hpp"
+#include "millsound/acoustics/number_text.hpp"
 
 namespace millsound::acoustics {
 namespace {
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
+std::string fmt(double v) { return number_text(v, 17); }
 
 void validate_inputs(const Eigen::MatrixXd& peaks, const Eigen::VectorXd& e80, const FitOptions& options) {
   if (peaks.cols() == 0)

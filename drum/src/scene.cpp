@@ -15,6 +15,7 @@
 
 #include <toml++/toml.h>
 
+#include "millsound/acoustics/number_text.hpp"
 #include "millsound/drum/adapters.hpp"
 #include "millsound/drum/fill.hpp"
 #include "millsound/kernels/time_step.hpp"
@@ -83,14 +84,7 @@ Kind field_kind(const Member<G>& m) {
   }
 }
 
-std::string fmt_double(double v) {
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  std::ostringstream os;
-  os.precision(15);
-  os << v;
-  std::string s = os.str();
-  return s;
-}
+std::string fmt_double(double v) { return acoustics::number_text(v, 15); }
 
 std::string range_text(const std::string& key, const Range& r) {
   std::string s;
@@ -518,10 +512,11 @@ const std::vector<std::unique_ptr<Section>>& schema() {
   return s;
 }
 
-/// Paper Table 1: ε·u_max (Pa), f (kHz → Hz), φ (rad).
+/// Paper Table 1 (acoustics::table1_modes, its one home) with every mode's β = acoustics.beta_per_s.
 std::vector<ModeSpec> table1_modes(double beta) {
-  return {{5810.0, 4.05, 2.24, beta},  {7180.0, 3.38, 1.79, beta},  {11600.0, 7.17, 3.13, beta},
-          {13500.0, 5.68, -2.48, beta}, {15900.0, 2.63, 1.71, beta}, {21300.0, 5.61, -1.62, beta}};
+  std::vector<ModeSpec> modes;
+  for (const acoustics::Mode& m : acoustics::table1_modes()) modes.push_back({m.f_hz, m.amplitude_pa, m.phase_rad, beta});
+  return modes;
 }
 
 /// Inserts `value` at the dotted `key` path of `root`, creating tables on the way.

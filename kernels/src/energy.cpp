@@ -6,6 +6,7 @@
 #include "millsound/kernels/energy.hpp"
 #include "millsound/kernels/laws.hpp"
 #include "millsound/kernels/time_step.hpp"
+#include "number_text.hpp"
 
 namespace millsound::kernels {
 
@@ -16,12 +17,7 @@ double hertz_elastic_energy(double effective_modulus_pa, double effective_radius
   return overlap_m > 0.0 ? 8.0 / 15.0 * effective_modulus_pa * std::sqrt(effective_radius_m) * std::pow(overlap_m, 2.5) : 0.0;
 }
 
-std::string fmt(double v) {
-  std::ostringstream o;
-  o.precision(4);
-  o << v;
-  return o.str();
-}
+std::string fmt(double v) { return number_text(v, 4); }
 
 }  // namespace
 

@@ -14,6 +14,7 @@
 #include <type_traits>
 
 #include "engine_state.hpp"
+#include "number_text.hpp"
 #include "millsound/kernels/time_step.hpp"
 #include "variants.hpp"
 
@@ -21,12 +22,7 @@ namespace millsound::kernels {
 
 namespace {
 
-std::string fmt(double v) {
-  std::ostringstream o;
-  o.precision(6);
-  o << v;
-  return o.str();
-}
+std::string fmt(double v) { return number_text(v, 6); }
 
 [[noreturn]] void bad_config(const std::string& field, double value, const std::string& fix) {
   throw std::invalid_argument("EngineConfig." + field + " = " + fmt(value) + ": " + fix);

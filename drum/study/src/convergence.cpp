@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "millsound/acoustics/number_text.hpp"
 #include "millsound/acoustics/spectrum.hpp"
 #include "millsound/acoustics/synthesis.hpp"
 #include "millsound/drum/adapters.hpp"
@@ -35,12 +36,7 @@ struct Row {
   std::string note;
 };
 
-std::string num(double v, int precision = 4) {
-  if (std::isnan(v)) return "—";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*g", precision, v);
-  return b;
-}
+std::string num(double v, int precision = 4) { return std::isnan(v) ? "—" : acoustics::number_text(v, precision); }
 
 double rel(double value, double reference) {
   return reference != 0.0 ? std::fabs(value - reference) / std::fabs(reference) : std::fabs(value);

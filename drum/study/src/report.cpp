@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "millsound/acoustics/atomic_file.hpp"
+#include "millsound/acoustics/number_text.hpp"
 #include "millsound/drum/bed.hpp"
 #include "millsound/study/analysis.hpp"
 #include "millsound/study/report.hpp"
@@ -21,16 +22,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string g17(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
-std::string g4(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
+std::string g17(double v) { return acoustics::number_text(v, 17); }  // CSV cells: exact
+std::string g4(double v) { return acoustics::number_text(v, 4); }    // tables
 
 nlohmann::json read_json(const fs::path& file) {
   std::ifstream in(file);
