@@ -99,6 +99,8 @@ void AcousticsConfig::validate() const {
   validate_body("body", body);
   validate_body("reference.body", reference.body);
   require_positive("reference.speed_mps", reference.speed_mps);
+  if (!(std::isfinite(reference.peak_force_N) && reference.peak_force_N >= 0.0))
+    fail("reference.peak_force_N", reference.peak_force_N, "must be a finite number >= 0 (0 = elastic Hertz of reference.body)");
   if (geometry.kind == GeometryKind::shell) require_positive("geometry.radius_m", geometry.radius_m);
   if (!(std::isfinite(geometry.length_m) && geometry.length_m >= 0.0))
     fail("geometry.length_m", geometry.length_m, "must be >= 0 (0 = not periodic)");

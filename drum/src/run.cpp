@@ -34,6 +34,7 @@ acoustics::AcousticsConfig acoustics_config(const drum::Scene& s, double omega_r
   for (const auto& m : s.acoustics.modes) c.modes.push_back({m.f_hz, m.amplitude_pa, m.phase_rad, m.beta_per_s});
   c.alpha_per_m = std::numbers::ln2 / s.acoustics.halving_distance_m;  // δ(x) = exp(−αx) halves every halving distance
   c.amplitude_law = acoustics::parse_amplitude_law(s.acoustics.amplitude_law);
+  c.reference = reference_impact(s);
   c.body.radius_m = 0.5 * s.particles.diameter_m;
   c.body.density_kg_m3 = s.particles.density_kg_m3;
   c.body.youngs_modulus_pa = s.particles.material.youngs_modulus_pa;

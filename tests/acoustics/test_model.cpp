@@ -65,6 +65,26 @@ TEST(Model, AmplitudeLawsScaleAsDocumented) {
   EXPECT_NEAR(prepare_sources(one, config).amplitude[0], 4.0, 1e-12);
 }
 
+TEST(Model, ReferencePeakForceOfTheContactLawIsTheUnitScale) {
+  // the drum gives the reference impact's peak force under its own (damped) law: an impact recording exactly
+  // that force is scale 1; an impact without a recorded force at the reference speed is scaled by the same
+  // law-to-elastic ratio, so it is scale 1 too (1e-12: rounding of the ratio and pow)
+  AcousticsConfig config = testing::one_sensor_config();
+  const double elastic = hertz_peak_force(config.reference.body, config.reference.speed_mps);
+  config.reference.peak_force_N = 0.943 * elastic;
+  const AmplitudeReference ref = amplitude_reference(config);
+  EXPECT_EQ(ref.peak_force_N, 0.943 * elastic);
+  EXPECT_NEAR(amplitude_scale(AmplitudeLaw::peak_force, ref, 1.2, 0.0, 0.943 * elastic), 1.0, 1e-12);
+  EXPECT_NEAR(amplitude_scale(AmplitudeLaw::peak_force, ref, 1.2, 0.0, 0.0), 1.0, 1e-12);
+  // the fast source kernel agrees
+  ImpactList one;
+  one.push_back(testing::reference_impact(0.0));
+  EXPECT_NEAR(prepare_sources(one, config).amplitude[0], 1.0, 1e-12);
+  // not given (0): the elastic Hertz peak of reference.body, as before
+  config.reference.peak_force_N = 0.0;
+  EXPECT_EQ(amplitude_reference(config).peak_force_N, elastic);
+}
+
 void expect_invalid(const AcousticsConfig& config, const std::string& fragment) {
   try {
     config.validate();

@@ -4,12 +4,14 @@
 
 #include "../common/test_util.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <numbers>
 #include <sstream>
 
+#include "millsound/acoustics/signal_io.hpp"
 #include "millsound/drum/api.hpp"
 #include "millsound/drum/impacts.hpp"
 #include "millsound/drum/simulation.hpp"
@@ -323,6 +325,36 @@ TEST(Run, PlateImpactMatchesHertz) {
   j = millsound::run(s, opts(out, 1));
   EXPECT_NEAR(j["restitution"].get<double>(), 0.9, 0.018);
   EXPECT_TRUE(fs::exists(out / "signal.wav"));
+  fs::remove_all(out);
+}
+
+TEST(Run, ReferenceImpactGivesTable1AtTheImpactSensor) {
+  // Paper 2.2: the shipped plate scene IS the calibration impact (12.7 mm steel ball at 1.2 m/s, e = 0.9), so
+  // the signal at the sensor on the impact point must be Table 1 itself: scale 1 (within 1 %, issue 14) and the
+  // same shape. The peak-force law divided by the elastic Hertz peak gave 0.943 (damping lowers the simulated
+  // peak); it now divides by the reference impact's peak under the scene's law. Measured scale 1.0009: the
+  // engine's Verlet trajectory at 80 steps per contact against the finely integrated one.
+  const Scene s = millsound::drum::load_scene(std::string(MILLSOUND_SOURCE_DIR) + "/drum/scenes/plate_impact.toml");
+  const fs::path out = fresh_dir("plate_table1");
+  millsound::run(s, opts(out, 1));
+  const auto impacts = millsound::acoustics::read_impacts_csv(out / "impacts.csv");
+  ASSERT_EQ(impacts.size(), 1u);
+  const auto signal = millsound::acoustics::read_signal(out / "signal.csv");
+  ASSERT_EQ(signal.channels.front(), "at_impact");
+  const double t0 = impacts.t_s[0];
+  double dot_sm = 0.0, dot_mm = 0.0, dot_ss = 0.0;
+  for (std::size_t n = 0; n < signal.samples; ++n) {
+    const double tau = signal.time_s(n) - t0;
+    double model = 0.0;  // Eq. 2 with Table 1's eps u_max, f, phi and beta = 57 1/s, at distance 0
+    for (const auto& m : millsound::acoustics::table1_modes())
+      if (tau >= 0.0) model += m.amplitude_pa * std::exp(-m.beta_per_s * tau) * std::sin(2.0 * std::numbers::pi * m.f_hz * tau + m.phase_rad);
+    const double x = signal.channel(0)[n];
+    dot_sm += x * model, dot_mm += model * model, dot_ss += x * x;
+  }
+  const double scale = dot_sm / dot_mm;
+  EXPECT_NEAR(scale, 1.0, 0.01);
+  // shape: what is left after the best scale is rounding (the list stores the peak force, the signal %.17g)
+  EXPECT_LT(std::sqrt(std::max(0.0, dot_ss - scale * dot_sm) / dot_ss), 1e-6);
   fs::remove_all(out);
 }
 

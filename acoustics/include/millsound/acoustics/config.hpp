@@ -25,7 +25,7 @@ std::vector<Mode> table1_modes();
 
 /// How u_max scales with the actual impact relative to the reference impact Table 1 is calibrated for.
 enum class AmplitudeLaw {
-  peak_force,   // scale = F_peak / F_peak,ref (Hertz peak force; default). F_peak from the list, or Hertz(v_n)
+  peak_force,   // scale = F_peak / F_peak,ref (peak normal force; default). F_peak from the list, or Hertz(v_n)
   energy,       // scale = E / E_ref, E = 1/2 m v_n^2
   sqrt_energy,  // scale = sqrt(E / E_ref) (= v_n / v_ref for equal masses)
 };
@@ -47,6 +47,11 @@ struct ContactBody {
 struct ReferenceImpact {
   ContactBody body{};        // default: 12.7 mm steel ball (radius 6.35e-3 m) on steel
   double speed_mps = 1.2;    // impact speed of the pendulum experiment (Takahagi et al., paper 2.2) [m/s]
+  /// Peak normal force of this impact under the DEM's own contact law [N] (with its damping), so that the
+  /// simulated reference impact gives scale 1, i.e. Table 1, under the peak_force law. The drum sets it from
+  /// the scene's law (kernels::normal_impact); 0 = the elastic Hertz peak of `body` at speed_mps, right only
+  /// for an undamped law (at e = 0.9 the damped peak is 0.943 x the elastic one).
+  double peak_force_N = 0.0;
 };
 
 /// Where a sensor sits.

@@ -45,17 +45,22 @@ inline double hertz_peak_force(const ContactBody& body, double vn_mps) {
 
 /// Reference values an impact's amplitude scale is measured against (computed once per synthesis).
 struct AmplitudeReference {
-  double peak_force_N;           // Hertz peak force of the reference impact
+  double peak_force_N;           // peak force of the reference impact under the DEM's law (elastic Hertz if not given)
   double energy_J;               // 1/2 m_ref v_ref^2
   double body_mass_kg;           // mass of the impacting ball (energy from v_n when energy_J is unknown)
-  double body_force_at_1mps_N;   // Hertz peak force of the impacting ball at 1 m/s: F(v) = this * v^{6/5}
+  double body_force_at_1mps_N;   // estimated peak force of the impacting ball at 1 m/s: F(v) = this * v^{6/5}
 };
 
-/// Reference values of `config` for amplitude_scale().
+/// Reference values of `config` for amplitude_scale(). An impact without a recorded peak force gets the
+/// elastic Hertz peak F_el(v) times the reference's ratio F_ref / F_el,ref: restitution damping lowers every
+/// peak by the same factor (the damped Hertz law is self-similar in v), so such an impact at the reference
+/// speed scales exactly as a simulated one.
 inline AmplitudeReference amplitude_reference(const AcousticsConfig& config) {
   const ContactBody& ref = config.reference.body;
-  return {hertz_peak_force(ref, config.reference.speed_mps), impact_energy(sphere_mass(ref), config.reference.speed_mps),
-          sphere_mass(config.body), hertz_peak_force(config.body, 1.0)};
+  const double elastic_reference_N = hertz_peak_force(ref, config.reference.speed_mps);
+  const double reference_N = config.reference.peak_force_N > 0.0 ? config.reference.peak_force_N : elastic_reference_N;
+  return {reference_N, impact_energy(sphere_mass(ref), config.reference.speed_mps), sphere_mass(config.body),
+          hertz_peak_force(config.body, 1.0) * (reference_N / elastic_reference_N)};
 }
 
 /// u_max / u_max,ref of one impact under `law`; peak_force_N or energy_J <= 0 means unknown (derived from v_n:

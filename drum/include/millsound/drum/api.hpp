@@ -64,6 +64,11 @@ nlohmann::json resume(const RunOptions& options);
 acoustics::AcousticsConfig acoustics_config(const drum::Scene& scene, double omega_rad_s = 0.0,
                                             double drum_angle0_rad = 0.0);
 
+/// The impact Table 1 is calibrated for (paper 2.2: 12.7 mm, 7800 kg/m³ ball at 1.2 m/s on a flat plate) with the
+/// scene's ball and wall moduli, and its peak normal force under the scene's contact law (damping included),
+/// integrated by kernels::normal_impact: a simulated reference impact then gives scale 1, i.e. Table 1.
+acoustics::ReferenceImpact reference_impact(const drum::Scene& scene);
+
 /// Signal window of synthesise(): NaN = from the first used impact / to the last one + the ring-out.
 struct SynthesisWindow {
   double start_s = std::numeric_limits<double>::quiet_NaN();
