@@ -24,7 +24,7 @@ install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/millsound/scenes)
 # python3-matplotlib). The CLI looks for it next to its own executable (<bindir>/<this relative path>, so an
 # install moved with --prefix or DESTDIR still finds it), then in this source tree (the build-tree binary).
 set(MILLSOUND_REPORT_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/millsound/report)
-install(PROGRAMS report/plot_report.py report/eq6_sensitivity.py report/regime.py DESTINATION ${MILLSOUND_REPORT_INSTALL_DIR})
+install(PROGRAMS report/plot_report.py report/plot_validation.py report/eq6_sensitivity.py report/regime.py DESTINATION ${MILLSOUND_REPORT_INSTALL_DIR})
 cmake_path(ABSOLUTE_PATH MILLSOUND_REPORT_INSTALL_DIR BASE_DIRECTORY ${CMAKE_INSTALL_PREFIX} OUTPUT_VARIABLE report_full_dir)
 file(RELATIVE_PATH report_from_bindir ${CMAKE_INSTALL_FULL_BINDIR} ${report_full_dir})
 target_compile_definitions(millsound_cli PRIVATE

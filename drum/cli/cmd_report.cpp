@@ -5,13 +5,6 @@
 #include "commands.hpp"
 #include "millsound/drum/study_report.hpp"
 
-#ifndef MILLSOUND_REPORT_SOURCE_DIR
-#define MILLSOUND_REPORT_SOURCE_DIR ""
-#endif
-#ifndef MILLSOUND_REPORT_FROM_BINDIR
-#define MILLSOUND_REPORT_FROM_BINDIR "../share/millsound/report"
-#endif
-
 namespace millsound::cli {
 namespace {
 
@@ -26,32 +19,10 @@ struct ReportArgs {
   std::string featured;
 };
 
-/// The plotting script: --script, $MILLSOUND_REPORT_SCRIPT, the install next to this executable
-/// (<prefix>/bin/millsound -> <prefix>/share/millsound/report/plot_report.py), else drum/report/ of the
-/// source tree this binary was built from (the build-tree binary).
-std::filesystem::path find_script(const std::string& given) {
-  namespace fs = std::filesystem;
-  if (!given.empty()) return given;
-  if (const char* env = std::getenv("MILLSOUND_REPORT_SCRIPT")) return env;
-  std::vector<fs::path> tried;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) tried.push_back((exe.parent_path() / MILLSOUND_REPORT_FROM_BINDIR / "plot_report.py").lexically_normal());
-  if (*MILLSOUND_REPORT_SOURCE_DIR) tried.push_back(fs::path(MILLSOUND_REPORT_SOURCE_DIR) / "plot_report.py");
-  std::string list;
-  for (const auto& p : tried) {
-    if (fs::is_regular_file(p, ec)) return p;
-    list += (list.empty() ? "" : ", ") + p.string();
-  }
-  throw UsageError("cannot find the plotting script plot_report.py (looked in " + list +
-                   "; `cmake --install` puts it in <prefix>/share/millsound/report/); pass --script PATH, set "
-                   "MILLSOUND_REPORT_SCRIPT, or use --no-plots");
-}
-
 int report_command(const ReportArgs& a) {
   study::ReportOptions opt;
   opt.python = a.python;
-  if (!a.no_plots) opt.script = find_script(a.script);
+  if (!a.no_plots) opt.script = find_script("plot_report.py", a.script, "MILLSOUND_REPORT_SCRIPT");
   opt.intercept = a.intercept;
   if (a.sensor >= 0) opt.sensor = static_cast<std::size_t>(a.sensor);
   opt.peaks = a.peaks;

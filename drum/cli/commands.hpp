@@ -1,6 +1,7 @@
 #pragma once
 // Subcommand registry of the `millsound` tool. Each subcommand lives in its own cmd_<name>.cpp and exposes one
 // `add_<name>(CLI::App&, Action&)`; main.cpp lists them in one table (adding a command = one line there).
+#include <filesystem>
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -32,6 +33,11 @@ inline constexpr int kExitInterrupted = 4;
 /// Parses each `--set k=v` text into overrides (throws SceneError on a malformed one).
 std::vector<drum::Override> parse_overrides(const std::vector<std::string>& sets);
 
+/// A plotting script shipped in drum/report/ (e.g. "plot_report.py"): `given` (--script), $env_var, the install
+/// next to this executable (<prefix>/bin/millsound -> <prefix>/share/millsound/report/<file>), else drum/report/
+/// of the source tree this binary was built from (the build-tree binary). Throws UsageError listing where it looked.
+std::filesystem::path find_script(const std::string& file, const std::string& given, const char* env_var);
+
 /// Default scene path: drum/scenes/<name>.toml next to the source tree, the install share dir, or the binary.
 std::string shipped_scene(const std::string& name);
 
@@ -43,5 +49,6 @@ void add_sweep(CLI::App& app, Action& action);
 void add_report(CLI::App& app, Action& action);
 void add_predict(CLI::App& app, Action& action);
 void add_convergence(CLI::App& app, Action& action);
+void add_validate(CLI::App& app, Action& action);
 
 }  // namespace millsound::cli

@@ -1,4 +1,5 @@
 // Helpers shared by the subcommands.
+#include <cstdlib>
 #include <filesystem>
 
 #include "commands.hpp"
@@ -8,6 +9,12 @@
 #endif
 #ifndef MILLSOUND_INSTALL_SCENES_DIR
 #define MILLSOUND_INSTALL_SCENES_DIR ""
+#endif
+#ifndef MILLSOUND_REPORT_SOURCE_DIR
+#define MILLSOUND_REPORT_SOURCE_DIR ""
+#endif
+#ifndef MILLSOUND_REPORT_FROM_BINDIR
+#define MILLSOUND_REPORT_FROM_BINDIR "../share/millsound/report"
 #endif
 
 namespace millsound::cli {
@@ -27,6 +34,25 @@ std::string shipped_scene(const std::string& name) {
   }
   throw UsageError("cannot find the shipped scene '" + name + ".toml' (looked in " MILLSOUND_SCENES_DIR " and " +
                    std::string(MILLSOUND_INSTALL_SCENES_DIR) + "); pass a scene file explicitly");
+}
+
+std::filesystem::path find_script(const std::string& file, const std::string& given, const char* env_var) {
+  namespace fs = std::filesystem;
+  if (!given.empty()) return given;
+  if (const char* env = std::getenv(env_var)) return env;
+  std::vector<fs::path> tried;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) tried.push_back((exe.parent_path() / MILLSOUND_REPORT_FROM_BINDIR / file).lexically_normal());
+  if (*MILLSOUND_REPORT_SOURCE_DIR) tried.push_back(fs::path(MILLSOUND_REPORT_SOURCE_DIR) / file);
+  std::string list;
+  for (const auto& p : tried) {
+    if (fs::is_regular_file(p, ec)) return p;
+    list += (list.empty() ? "" : ", ") + p.string();
+  }
+  throw UsageError("cannot find the plotting script " + file + " (looked in " + list +
+                   "; `cmake --install` puts it in <prefix>/share/millsound/report/); pass --script PATH, set " +
+                   env_var + ", or use --no-plots");
 }
 
 }  // namespace millsound::cli

@@ -1,0 +1,67 @@
+#pragma once
+// One contact, simulated with the production engine and measured: a sphere hitting the plane y = 0, or two
+// spheres colliding (the single-contact benchmarks of Chung & Ooi 2011, and the plate impact of paper 2.2).
+//
+// Frame: the contact normal n is +y (from the plane, or from sphere 2 below, towards sphere 1 above); the
+// contact point is at the origin at first touch; incident tangential motion is along t = +x, so the spin axis
+// of a ball rolling forwards is -z (t x n = +z: a positive z spin is back-spin). Both spheres have one
+// material (the engine has one particle material), sizes may differ.
+#include <cstdint>
+
+#include "millsound/kernels/config.hpp"
+#include "millsound/kernels/normal_impact.hpp"
+#include "millsound/kernels/types.hpp"
+
+namespace millsound::drum {
+
+/// Velocity and spin of a sphere at first touch (lab frame above).
+struct SphereMotion {
+  kernels::Vec3 velocity_m_s;
+  kernels::Vec3 angular_velocity_rad_s;
+};
+
+struct SingleContactSpec {
+  bool two_spheres = false;         ///< false: sphere 1 against the plane y = 0
+  kernels::Material material;       ///< the sphere(s): E, nu, density; restitution, mu, mu_r of a sphere pair
+  kernels::Material plane_material; ///< the plane: E, nu and the wall contact's restitution, mu, mu_r
+  double radius_m = 0.01;           ///< sphere 1
+  double radius_2_m = 0.0;          ///< sphere 2 (two_spheres); 0 = radius_m
+  SphereMotion sphere_1;            ///< its normal velocity (y) must approach the plane / sphere 2
+  SphereMotion sphere_2;            ///< two_spheres only
+  kernels::Vec3 gravity_m_s2{0.0, 0.0, 0.0};
+  /// dt = elastic Hertz duration at the incident normal speed / this, or 0.2 x the Rayleigh time of the
+  /// stiffer material (the engine's bound, which counts the plane's material too) if that is shorter
+  double steps_per_contact = 400.0;
+};
+
+/// What the contact did, measured on the engine's trajectory, with the theory beside it. Incident values are
+/// those of the last step before touch, rebound values those of the first step after separation.
+struct SingleContactResult {
+  double normal_speed_m_s = 0.0;             ///< incident approach speed v_n = -(v_1 - v_2).n > 0
+  double tangential_speed_m_s = 0.0;         ///< incident (v_1 - v_2).t of the centres
+  double contact_tangential_speed_m_s = 0.0; ///< incident slip velocity of the contact point along t
+  double peak_normal_force_n = 0.0;          ///< max over the steps of the normal contact force on sphere 1
+  double contact_duration_s = 0.0;           ///< touch to separation (overlap crossings interpolated in the step)
+  double max_overlap_m = 0.0;
+  double rebound_normal_speed_m_s = 0.0;     ///< (v_1 - v_2).n after separation (> 0 receding)
+  double rebound_tangential_speed_m_s = 0.0; ///< (v_1 - v_2).t of the centres after separation
+  double rebound_contact_tangential_speed_m_s = 0.0;  ///< slip velocity of the contact point after separation
+  SphereMotion final_1, final_2;             ///< after separation
+  double normal_restitution = 0.0;           ///< rebound / incident normal speed
+  double tangential_restitution = 0.0;       ///< rebound / incident tangential centre speed (NaN when 0)
+  double rebound_angle_centre_deg = 0.0;     ///< atan(v'_t / v'_n) of the centres
+  double rebound_angle_contact_deg = 0.0;    ///< atan(v'_ct / v'_n) of the contact point
+  // theory at the incident normal speed, for the pair's E*, R*, m*
+  double effective_modulus_pa = 0.0, effective_radius_m = 0.0, effective_mass_kg = 0.0;
+  double hertz_peak_force_n = 0.0, hertz_duration_s = 0.0, hertz_max_overlap_m = 0.0;  ///< elastic Hertz
+  kernels::NormalImpact law;                 ///< the kernels' normal law (damping included), finely integrated
+  double dt_s = 0.0;
+  std::uint64_t steps = 0;
+};
+
+/// Runs the contact on kernels::Engine until separation. Throws std::invalid_argument for a spec that does not
+/// approach (or is otherwise invalid: the message names the field), NumericalFailure when the contact does not
+/// end within 50 elastic Hertz durations, kernels::NumericalError from the engine's guards.
+SingleContactResult run_single_contact(const SingleContactSpec& spec);
+
+}  // namespace millsound::drum

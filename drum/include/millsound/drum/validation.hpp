@@ -1,0 +1,88 @@
+#pragma once
+// `millsound validate`: the Chung & Ooi (2011) single-contact DEM benchmarks (Granular Matter 13:643-656) run on
+// the production engine (single_contact.hpp) with the papers' parameters, each result checked against its
+// published or analytic reference within a stated tolerance.
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace millsound::drum {
+
+/// One checked number.
+struct ValidationCheck {
+  int test = 0;                 ///< Chung & Ooi test number (1-8)
+  std::string material;
+  std::string quantity;         ///< e.g. "peak_force_N", "tangential_restitution"
+  std::string x_name;           ///< the abscissa of a swept test ("" for a single case)
+  double x = std::numeric_limits<double>::quiet_NaN();
+  double measured = 0.0;
+  double reference = 0.0;
+  std::string reference_kind;   ///< "analytic" or "published"
+  std::string source;           ///< where the reference comes from
+  double tolerance = 0.0;       ///< |measured - reference| allowed: absolute, or relative to |reference|
+  bool relative = false;
+  std::string why;              ///< the tolerance's reason
+  /// false: a known difference between the contact model and the reference, reported but not counted by
+  /// passed(); `note` says what differs and the measurement behind it
+  bool gated = true;
+  std::string note;
+  double deviation() const;     ///< |measured - reference| (relative to |reference| when `relative`)
+  bool within() const { return deviation() <= tolerance; }
+  bool pass() const { return !gated || within(); }
+};
+
+/// A point of a plotted curve (test 4-6 figures): measured, published, theory or experiment.
+struct ValidationCurvePoint {
+  int test = 0;
+  std::string material;   ///< "" for a series not tied to one material (experiment)
+  std::string figure;     ///< quantity on the y axis, e.g. "tangential_restitution"
+  std::string series;     ///< "millsound" | "Chung & Ooi 2011" | "rigid-body sliding" | "experiment (Kharaz et al. 2001)"
+  double x = 0.0, y = 0.0;
+};
+
+/// A Chung & Ooi test the contact model cannot express, and why.
+struct ValidationGap {
+  int test = 0;
+  std::string reason;
+};
+
+struct ValidationReport {
+  std::vector<ValidationCheck> checks;
+  std::vector<ValidationCurvePoint> curves;
+  std::vector<ValidationGap> not_covered;
+  std::size_t contacts = 0;     ///< simulated contacts
+  std::uint64_t steps = 0;      ///< engine steps over all contacts
+  double wall_s = 0.0;
+  std::size_t failed() const;        ///< gated checks outside their tolerance
+  std::size_t differences() const;   ///< reported (not gated) checks outside their tolerance
+  bool passed() const { return failed() == 0; }
+};
+
+struct ValidationOptions {
+  double steps_per_contact = 400.0;  ///< time resolution of every contact (SingleContactSpec::steps_per_contact)
+};
+
+/// Runs Chung & Ooi tests 1-7 (test 8 needs two particle materials; see not_covered).
+ValidationReport run_chung_ooi(const ValidationOptions& options = {});
+
+/// One line per (test, material, quantity, reference): points, worst deviation, tolerance, pass (Markdown).
+std::string validation_markdown(const ValidationReport& report);
+
+/// Where write_validation() puts the results and how it draws the figures.
+struct ValidationOutput {
+  std::filesystem::path dir;                          ///< created; must not exist or be empty
+  std::filesystem::path script;                       ///< plot_validation.py; empty = no figures
+  std::filesystem::path python = "/usr/bin/python3";  ///< Debian's, with python3-matplotlib and python3-numpy
+};
+
+/// Writes checks.csv (every checked number), curves.csv (the figures' data), validation.md (the table),
+/// summary.json and, with a script, the figures (test4.png, test5.png, test6.png) into out.dir, atomically: a
+/// missing interpreter or script is std::invalid_argument before anything is written, a failing script
+/// (std::runtime_error) leaves no directory.
+/// Returns the files written.
+std::vector<std::filesystem::path> write_validation(const ValidationReport& report, const ValidationOutput& out);
+
+}  // namespace millsound::drum

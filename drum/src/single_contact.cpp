@@ -1,0 +1,172 @@
+// run_single_contact(): one sphere-plane or sphere-sphere contact on the production engine, measured step by step.
+#include "millsound/drum/single_contact.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <span>
+#include <stdexcept>
+#include <string>
+
+#include "millsound/drum/api.hpp"
+#include "millsound/kernels/contact.hpp"
+#include "millsound/kernels/engine.hpp"
+#include "millsound/kernels/laws.hpp"
+
+namespace millsound::drum {
+namespace {
+
+using kernels::Vec3;
+constexpr Vec3 kNormal{0.0, 1.0, 0.0};
+constexpr Vec3 kTangent{1.0, 0.0, 0.0};
+
+double degrees(double rad) { return rad * 180.0 / std::numbers::pi; }
+
+/// Slip velocity of sphere 1's contact point against sphere 2's (or the resting plane's), normal n from 2 to 1:
+/// (v_1 + w_1 x (-R_1 n)) - (v_2 + w_2 x (R_2 n)).
+Vec3 contact_slip(const SphereMotion& a, double radius_a, const SphereMotion* b, double radius_b, const Vec3& n) {
+  Vec3 slip = a.velocity_m_s + kernels::cross(a.angular_velocity_rad_s, n * (-radius_a));
+  if (b) slip -= b->velocity_m_s + kernels::cross(b->angular_velocity_rad_s, n * radius_b);
+  return slip;
+}
+
+void require(bool ok, const std::string& field, double value, const std::string& fix) {
+  if (!ok) throw std::invalid_argument("single contact: " + field + " = " + std::to_string(value) + " " + fix);
+}
+
+}  // namespace
+
+SingleContactResult run_single_contact(const SingleContactSpec& spec) {
+  const bool pair = spec.two_spheres;
+  const double r1 = spec.radius_m, r2 = spec.radius_2_m > 0.0 ? spec.radius_2_m : spec.radius_m;
+  require(r1 > 0.0 && std::isfinite(r1), "radius_m", r1, "must be > 0");
+  require(spec.steps_per_contact >= 10.0, "steps_per_contact", spec.steps_per_contact, "must be >= 10 (the engine's minimum)");
+  const Vec3 v_rel = spec.sphere_1.velocity_m_s - (pair ? spec.sphere_2.velocity_m_s : Vec3{});
+  const double v_n = -kernels::dot(v_rel, kNormal);
+  require(v_n > 0.0, "incident normal speed", v_n, "must be > 0: sphere 1 must move towards the plane / sphere 2 (velocity y < 0)");
+
+  SingleContactResult out;
+  const double m1 = kernels::sphere_mass(r1, spec.material.density_kg_m3);
+  const double m2 = kernels::sphere_mass(r2, spec.material.density_kg_m3);
+  out.effective_modulus_pa = kernels::effective_modulus(spec.material, pair ? spec.material : spec.plane_material);
+  out.effective_radius_m = pair ? kernels::effective_radius(r1, r2) : r1;
+  out.effective_mass_kg = pair ? kernels::effective_mass(m1, m2) : m1;
+  out.hertz_peak_force_n = kernels::hertz_peak_force(out.effective_modulus_pa, out.effective_radius_m, out.effective_mass_kg, v_n);
+  out.hertz_duration_s = kernels::hertz_contact_duration(out.effective_modulus_pa, out.effective_radius_m, out.effective_mass_kg, v_n);
+  out.hertz_max_overlap_m = kernels::hertz_max_overlap(out.effective_modulus_pa, out.effective_radius_m, out.effective_mass_kg, v_n);
+  const kernels::Material& contact = pair ? spec.material : spec.plane_material;  // restitution, mu of the contact
+  out.law = kernels::normal_impact(kernels::make_contact_law(spec.material, pair ? spec.material : spec.plane_material, contact),
+                                   out.effective_radius_m, out.effective_mass_kg, v_n);
+
+  // Engine: dt from the Hertz duration; a box around the contact that the spheres cannot leave before they part
+  // the engine bounds dt by the Rayleigh time of either material (a plane 1000x stiffer than the ball: 32x shorter)
+  const double rayleigh = std::min(kernels::rayleigh_time(std::min(r1, r2), spec.material),
+                                   kernels::rayleigh_time(std::min(r1, r2), spec.plane_material));
+  const double dt = std::min(out.hertz_duration_s / spec.steps_per_contact, 0.2 * rayleigh);
+  const double gap = 0.5 * v_n * dt;  // first touch within the first step or two
+  const double max_speed = std::max(kernels::norm(spec.sphere_1.velocity_m_s), pair ? kernels::norm(spec.sphere_2.velocity_m_s) : 0.0);
+  const double travel = (max_speed + 1.0) * 60.0 * out.hertz_duration_s + 0.5 * kernels::norm(spec.gravity_m_s2) *
+                                                                               std::pow(60.0 * out.hertz_duration_s, 2);
+  const double half = 2.0 * (r1 + r2) + travel;
+  kernels::EngineConfig c;
+  c.particle_material = spec.material;
+  c.wall_material = spec.plane_material;
+  c.polydisperse = pair && r2 != r1;
+  c.particle_radius_m = r1;
+  c.gravity_m_s2 = spec.gravity_m_s2;
+  c.dt_s = dt;
+  c.max_impact_speed_m_s = v_n;
+  c.skin_m = 0.1 * std::min(r1, r2);
+  c.domain.lo = {-half, -half, -half};
+  c.domain.hi = {half, half, half};
+  if (!pair) c.planes.push_back(kernels::PlaneWall{{0.0, 0.0, 0.0}, kNormal, {0.0, 0.0, 0.0}});
+  kernels::ParticleInit init[2];
+  init[0].position_m = {0.0, r1 + gap, 0.0};
+  init[0].velocity_m_s = spec.sphere_1.velocity_m_s;
+  init[0].angular_velocity_rad_s = spec.sphere_1.angular_velocity_rad_s;
+  init[0].radius_m = c.polydisperse ? r1 : 0.0;
+  init[1].position_m = {0.0, -r2, 0.0};
+  init[1].velocity_m_s = spec.sphere_2.velocity_m_s;
+  init[1].angular_velocity_rad_s = spec.sphere_2.angular_velocity_rad_s;
+  init[1].radius_m = c.polydisperse ? r2 : 0.0;
+  kernels::Engine engine(c, std::span<const kernels::ParticleInit>(init, pair ? 2 : 1));
+  out.dt_s = engine.dt_s();
+
+  struct State {
+    SphereMotion s1, s2;
+    Vec3 p1, p2;
+    double overlap;
+    Vec3 normal;
+    double normal_force;
+  };
+  auto read = [&]() {
+    const kernels::ParticleView p = engine.particles();
+    const kernels::ParticleIndex i = engine.index_of(0);
+    State s;
+    s.s1 = {p.velocity(i), p.angular_velocity(i)};
+    s.p1 = p.position(i);
+    Vec3 force = Vec3{p.fx[i], p.fy[i], p.fz[i]} - spec.gravity_m_s2 * m1;  // the contact's share of the total
+    if (pair) {
+      const kernels::ParticleIndex j = engine.index_of(1);
+      s.s2 = {p.velocity(j), p.angular_velocity(j)};
+      s.p2 = p.position(j);
+      const Vec3 d = s.p1 - s.p2;
+      const double dist = kernels::norm(d);
+      s.normal = d * (1.0 / dist);
+      s.overlap = r1 + r2 - dist;
+    } else {
+      s.normal = kNormal;
+      s.overlap = r1 - s.p1.y;
+    }
+    s.normal_force = kernels::dot(force, s.normal);
+    return s;
+  };
+
+  State prev = read();
+  const auto max_steps = static_cast<std::uint64_t>(50.0 * out.hertz_duration_s / dt) + 10;
+  bool touched = false;
+  double t_touch = 0.0;
+  for (std::uint64_t k = 1;; ++k) {
+    if (k > max_steps)
+      throw NumericalFailure("single contact: the contact did not end within 50 elastic Hertz durations (" +
+                             std::to_string(max_steps) + " steps of " + std::to_string(dt) + " s)");
+    const double t_prev = engine.time_s();
+    engine.step(1);
+    const State now = read();
+    if (!touched && now.overlap > 0.0) {
+      touched = true;
+      t_touch = t_prev + dt * (-prev.overlap) / (now.overlap - prev.overlap);
+      const SphereMotion* b = pair ? &prev.s2 : nullptr;
+      const Vec3 rel = prev.s1.velocity_m_s - (pair ? prev.s2.velocity_m_s : Vec3{});
+      out.normal_speed_m_s = -kernels::dot(rel, kNormal);
+      out.tangential_speed_m_s = kernels::dot(rel, kTangent);
+      out.contact_tangential_speed_m_s = kernels::dot(contact_slip(prev.s1, r1, b, r2, kNormal), kTangent);
+    }
+    if (touched) {
+      out.max_overlap_m = std::max(out.max_overlap_m, now.overlap);
+      if (now.overlap > 0.0) out.peak_normal_force_n = std::max(out.peak_normal_force_n, now.normal_force);
+    }
+    if (touched && now.overlap <= 0.0) {
+      out.contact_duration_s = t_prev + dt * prev.overlap / (prev.overlap - now.overlap) - t_touch;
+      out.final_1 = now.s1;
+      out.final_2 = now.s2;
+      const Vec3 rel = now.s1.velocity_m_s - (pair ? now.s2.velocity_m_s : Vec3{});
+      out.rebound_normal_speed_m_s = kernels::dot(rel, now.normal);
+      out.rebound_tangential_speed_m_s = kernels::dot(rel, kTangent);
+      out.rebound_contact_tangential_speed_m_s =
+          kernels::dot(contact_slip(now.s1, r1, pair ? &now.s2 : nullptr, r2, now.normal), kTangent);
+      out.steps = k;
+      break;
+    }
+    prev = now;
+  }
+  out.normal_restitution = out.rebound_normal_speed_m_s / out.normal_speed_m_s;
+  out.tangential_restitution = out.tangential_speed_m_s != 0.0 ? out.rebound_tangential_speed_m_s / out.tangential_speed_m_s
+                                                              : std::numeric_limits<double>::quiet_NaN();
+  out.rebound_angle_centre_deg = degrees(std::atan2(out.rebound_tangential_speed_m_s, out.rebound_normal_speed_m_s));
+  out.rebound_angle_contact_deg = degrees(std::atan2(out.rebound_contact_tangential_speed_m_s, out.rebound_normal_speed_m_s));
+  return out;
+}
+
+}  // namespace millsound::drum

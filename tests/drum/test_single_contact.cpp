@@ -1,0 +1,153 @@
+// The single-contact driver (sphere on a plane, sphere pair) on the production engine: its summary quantities
+// against analytic Hertz and rigid-body impact theory; the validation suite's bookkeeping.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "../common/test_util.hpp"
+#include "millsound/drum/single_contact.hpp"
+#include "millsound/drum/validation.hpp"
+#include "millsound/kernels/laws.hpp"
+
+using millsound::drum::run_single_contact;
+using millsound::drum::SingleContactSpec;
+using millsound::kernels::Vec3;
+
+namespace {
+millsound::kernels::Material steel(double restitution, double friction) {
+  millsound::kernels::Material m;
+  m.youngs_modulus_pa = 2.0e11;
+  m.poisson_ratio = 0.3;
+  m.density_kg_m3 = 7800.0;
+  m.restitution = restitution;
+  m.friction = friction;
+  m.rolling_friction = 0.0;
+  return m;
+}
+}  // namespace
+
+TEST(SingleContact, ElasticSphereOnPlaneIsHertz) {
+  // 400 steps per contact: velocity Verlet is O(dt^2), measured < 1e-5 off; 1e-4 fails a 0.03 % error in E*
+  SingleContactSpec s;
+  s.material = steel(1.0, 0.0);
+  s.plane_material = s.material;
+  s.plane_material.youngs_modulus_pa = 7.0e10;  // another plane: E* from both
+  s.radius_m = 0.005;
+  s.sphere_1.velocity_m_s = {0.0, -2.0, 0.0};
+  const auto r = run_single_contact(s);
+  const double e_star = millsound::kernels::effective_modulus(s.material, s.plane_material);
+  const double m = millsound::kernels::sphere_mass(0.005, 7800.0);
+  EXPECT_NEAR(r.peak_normal_force_n / millsound::kernels::hertz_peak_force(e_star, 0.005, m, 2.0), 1.0, 1e-4);
+  EXPECT_NEAR(r.contact_duration_s / millsound::kernels::hertz_contact_duration(e_star, 0.005, m, 2.0), 1.0, 1e-4);
+  EXPECT_NEAR(r.max_overlap_m / millsound::kernels::hertz_max_overlap(e_star, 0.005, m, 2.0), 1.0, 1e-4);
+  EXPECT_NEAR(r.normal_speed_m_s, 2.0, 1e-9);  // no gravity: the speed at touch is the given one
+  EXPECT_NEAR(r.normal_restitution, 1.0, 1e-6);
+  EXPECT_NEAR(r.law.peak_force_n / r.hertz_peak_force_n, 1.0, 1e-6);  // the finely integrated law: elastic = Hertz
+}
+
+TEST(SingleContact, UnequalSpheresUseEffectiveRadiusAndMass) {
+  // R1 = 4 mm onto a resting R2 = 12 mm: R* = 3 mm, m* = m1 m2 / (m1 + m2); Hertz at the approach speed
+  SingleContactSpec s;
+  s.two_spheres = true;
+  s.material = steel(1.0, 0.0);
+  s.plane_material = s.material;
+  s.radius_m = 0.004;
+  s.radius_2_m = 0.012;
+  s.sphere_1.velocity_m_s = {0.0, -1.5, 0.0};
+  const auto r = run_single_contact(s);
+  const double m1 = millsound::kernels::sphere_mass(0.004, 7800.0), m2 = millsound::kernels::sphere_mass(0.012, 7800.0);
+  EXPECT_NEAR(r.effective_radius_m, 0.003, 1e-15);
+  EXPECT_NEAR(r.effective_mass_kg, m1 * m2 / (m1 + m2), 1e-15);
+  const double e_star = millsound::kernels::effective_modulus(s.material, s.material);
+  EXPECT_NEAR(r.peak_normal_force_n / millsound::kernels::hertz_peak_force(e_star, 0.003, m1 * m2 / (m1 + m2), 1.5), 1.0, 1e-4);
+  EXPECT_NEAR(r.contact_duration_s / r.hertz_duration_s, 1.0, 1e-4);
+  // momentum: m1 v1 = m1 v1' + m2 v2' along the normal, and e = 1
+  EXPECT_NEAR(m1 * -1.5, m1 * r.final_1.velocity_m_s.y + m2 * r.final_2.velocity_m_s.y, 1e-9 * m1 * 1.5);
+  EXPECT_NEAR(r.normal_restitution, 1.0, 1e-6);
+}
+
+TEST(SingleContact, ObliqueSlidingImpactIsRigidBodyTheory) {
+  // 60 deg from the normal, mu = 0.1, e = 1: tan 60 = 1.73 > 3.5 mu (1 + e) = 0.7, so the contact slides
+  // throughout and the Coulomb impulse mu m (1 + e) v_n gives v'_t, the spin and the rebound angles exactly
+  // (what is left: the first steps before the spring reaches mu F_n, < 1e-4 measured)
+  SingleContactSpec s;
+  s.material = steel(1.0, 0.1);
+  s.plane_material = s.material;
+  s.radius_m = 0.005;
+  const double th = 60.0 * std::numbers::pi / 180.0, v = 2.0;
+  s.sphere_1.velocity_m_s = {v * std::sin(th), -v * std::cos(th), 0.0};
+  const auto r = run_single_contact(s);
+  const double vn = v * std::cos(th), vt = v * std::sin(th), jt = 0.1 * 2.0 * vn;
+  EXPECT_NEAR(r.tangential_restitution, (vt - jt) / vt, 1e-4);
+  EXPECT_NEAR(r.final_1.angular_velocity_rad_s.z / (-2.5 * jt / 0.005), 1.0, 1e-4);  // forward spin: -z
+  EXPECT_NEAR(r.rebound_angle_centre_deg, std::atan2(vt - jt, vn) * 180.0 / std::numbers::pi, 1e-3);
+  EXPECT_NEAR(r.rebound_angle_contact_deg, std::atan2(vt - 3.5 * jt, vn) * 180.0 / std::numbers::pi, 1e-3);
+  EXPECT_NEAR(r.contact_tangential_speed_m_s, vt, 1e-9);
+}
+
+TEST(SingleContact, CounterRotatingSpheresDoNotSlip) {
+  // equal spheres spinning +w and -w about z: their contact points move together, so the pair exerts no
+  // tangential force and the spins are unchanged (a sign error in R_i w_i + R_j w_j would spin them down)
+  SingleContactSpec s;
+  s.two_spheres = true;
+  s.material = steel(0.5, 0.4);
+  s.plane_material = s.material;
+  s.radius_m = 0.01;
+  s.sphere_1 = {{0.0, -0.2, 0.0}, {0.0, 0.0, 30.0}};
+  s.sphere_2 = {{0.0, 0.2, 0.0}, {0.0, 0.0, -30.0}};
+  const auto r = run_single_contact(s);
+  EXPECT_EQ(r.final_1.angular_velocity_rad_s.z, 30.0);
+  EXPECT_EQ(r.final_2.angular_velocity_rad_s.z, -30.0);
+  EXPECT_EQ(r.final_1.velocity_m_s.x, 0.0);
+  EXPECT_NEAR(r.normal_restitution, 0.5, 5e-3);  // the damping's half-step velocity: O(dt)
+}
+
+TEST(SingleContact, GravityActsDuringTheContact) {
+  // a heavy slow ball (Chung & Ooi test 2 setup, 7.5 kg magnesium alloy at 0.2 m/s) with gravity on: the weight
+  // adds to the contact force, so the peak exceeds Hertz (1.5 % here, issue 14); without gravity it is Hertz
+  SingleContactSpec s;
+  s.material = steel(1.0, 0.0);
+  s.material.youngs_modulus_pa = 4.0e10;
+  s.material.poisson_ratio = 0.35;
+  s.material.density_kg_m3 = 1800.0;
+  s.plane_material = s.material;
+  s.plane_material.youngs_modulus_pa = 4.0e13;
+  s.radius_m = 0.1;
+  s.sphere_1.velocity_m_s = {0.0, -0.2, 0.0};
+  const auto flat = run_single_contact(s);
+  s.gravity_m_s2 = {0.0, -9.81, 0.0};
+  const auto heavy = run_single_contact(s);
+  EXPECT_NEAR(flat.peak_normal_force_n / flat.hertz_peak_force_n, 1.0, 1e-4);
+  EXPECT_GT(heavy.peak_normal_force_n / heavy.hertz_peak_force_n, 1.01);
+}
+
+TEST(SingleContact, RefusesASphereThatDoesNotApproach) {
+  SingleContactSpec s;
+  s.material = steel(0.9, 0.3);
+  s.plane_material = s.material;
+  s.sphere_1.velocity_m_s = {1.0, 0.5, 0.0};  // moving away from the plane
+  const std::string msg = millsound::testutil::error_of([&] { run_single_contact(s); });
+  EXPECT_TRUE(millsound::testutil::contains(msg, "incident normal speed")) << msg;
+  s.sphere_1.velocity_m_s = {0.0, -1.0, 0.0};
+  s.steps_per_contact = 5.0;
+  EXPECT_THROW(run_single_contact(s), std::invalid_argument);
+}
+
+TEST(Validation, ChungOoiSuitePassesAndCoversTests1To7) {
+  // the suite's own verdict (gated checks) and its bookkeeping: every test 1-7 has checks, test 8 is listed
+  // as not covered, the known differences are reported (tests 5 and 6) but do not fail it
+  const auto report = millsound::drum::run_chung_ooi();
+  EXPECT_TRUE(report.passed()) << millsound::drum::validation_markdown(report);
+  for (int t = 1; t <= 7; ++t)
+    EXPECT_TRUE(std::any_of(report.checks.begin(), report.checks.end(), [&](const auto& c) { return c.test == t && c.gated; })) << t;
+  ASSERT_EQ(report.not_covered.size(), 1u);
+  EXPECT_EQ(report.not_covered[0].test, 8);
+  EXPECT_GT(report.differences(), 0u);
+  for (const auto& c : report.checks) EXPECT_TRUE(c.gated || !c.note.empty()) << c.quantity;
+  // coarse contacts: the Hertz checks leave their 1e-4 tolerance (Verlet at 10 steps/contact is ~1 % off)
+  const auto coarse = millsound::drum::run_chung_ooi({.steps_per_contact = 10.0});
+  EXPECT_FALSE(coarse.passed());
+}
