@@ -68,7 +68,7 @@ constexpr Tolerance kFigureBeta{0.03, false, "digitised figure (axis -1..0.6: 1 
 // Known differences between this contact model (Hertz + the LIGGGHTS no-slip Mindlin spring with tangential
 // damping) and the references, each measured; reported beside the table, not counted by passed().
 const char* const kStickNote =
-    "stick/microslip regime: the published curves (Chung & Ooi's test 5/6 figures, beside FEM results) reverse the "
+    "stick/microslip regime: the published curves (Chung & Ooi's test 5/6 figures, beside FEM results; axes as Kratos reads them) reverse the "
     "contact point (v'_ct = -0.85 v_ct at v_t = 0.1 mu v_n, steel); the no-slip Mindlin spring keeps its direction "
     "(+0.96 v_ct measured; a force-incremental spring, re-implemented, gives +0.80), so its tangential impulse is 25-60x "
     "smaller there. Kratos DEMApplication's own check of tests 5 and 6 compares the sliding regime only (Chung_Ooi_class.py)";
