@@ -63,12 +63,33 @@ SingleContactResult run_single_contact(const SingleContactSpec& spec) {
   // the engine bounds dt by the Rayleigh time of either material (a plane 1000x stiffer than the ball: 32x shorter)
   const double rayleigh = std::min(kernels::rayleigh_time(std::min(r1, r2), spec.material),
                                    kernels::rayleigh_time(std::min(r1, r2), spec.plane_material));
-  const double dt = std::min(out.hertz_duration_s / spec.steps_per_contact, 0.2 * rayleigh);
-  const double gap = 0.5 * v_n * dt;  // first touch within the first step or two
+  const double dt = spec.dt_s > 0.0 ? spec.dt_s : std::min(out.hertz_duration_s / spec.steps_per_contact, 0.2 * rayleigh);
+  require(spec.gap_m >= 0.0 && std::isfinite(spec.gap_m), "gap_m", spec.gap_m, "must be >= 0");
+  require(spec.after_s >= 0.0 && std::isfinite(spec.after_s), "after_s", spec.after_s, "must be >= 0");
+  // Flight time back from touch to the start gap: the gap closes at the relative normal speed, and for a sphere on
+  // the plane gravity's normal component speeds it up on the way: gap = v_n T + (1/2) g_n T^2 with g_n = g.y (the
+  // pair's relative motion feels no gravity).
+  const double gap = spec.gap_m > 0.0 ? spec.gap_m : 0.5 * v_n * dt;
+  const double g_n = pair ? 0.0 : spec.gravity_m_s2.y;
+  double flight = gap / v_n;
+  if (g_n != 0.0) {
+    const double disc = v_n * v_n + 2.0 * g_n * gap;  // (v_n at the start)^2, must stay >= 0
+    require(disc > 0.0, "gap_m", gap,
+            "is too large: sphere 1 would reach " + std::to_string(v_n) + " m/s only by falling; lower the gap below v_n^2 / 2g = " +
+                std::to_string(v_n * v_n / (-2.0 * g_n)) + " m");
+    flight = (v_n - std::sqrt(disc)) / -g_n;  // root of (1/2) g_n T^2 + v_n T - gap = 0 with the start speed > 0
+  }
+  const auto fly_back = [&](const SphereMotion& m, Vec3 touch) {
+    kernels::ParticleInit p;
+    p.position_m = touch - m.velocity_m_s * flight + spec.gravity_m_s2 * (0.5 * flight * flight);
+    p.velocity_m_s = m.velocity_m_s - spec.gravity_m_s2 * flight;
+    p.angular_velocity_rad_s = m.angular_velocity_rad_s;  // no torque in free flight
+    return p;
+  };
   const double max_speed = std::max(kernels::norm(spec.sphere_1.velocity_m_s), pair ? kernels::norm(spec.sphere_2.velocity_m_s) : 0.0);
-  const double travel = (max_speed + 1.0) * 60.0 * out.hertz_duration_s + 0.5 * kernels::norm(spec.gravity_m_s2) *
-                                                                               std::pow(60.0 * out.hertz_duration_s, 2);
-  const double half = 2.0 * (r1 + r2) + travel;
+  const double span_s = flight + 60.0 * out.hertz_duration_s + spec.after_s;
+  const double travel = (max_speed + 1.0) * span_s + 0.5 * kernels::norm(spec.gravity_m_s2) * span_s * span_s;
+  const double half = 2.0 * (r1 + r2) + gap + travel;
   kernels::EngineConfig c;
   c.particle_material = spec.material;
   c.wall_material = spec.plane_material;
@@ -78,17 +99,12 @@ SingleContactResult run_single_contact(const SingleContactSpec& spec) {
   c.dt_s = dt;
   c.max_impact_speed_m_s = v_n;
   c.skin_m = 0.1 * std::min(r1, r2);
+  c.record_wall_events = spec.record_wall_events;
   c.domain.lo = {-half, -half, -half};
   c.domain.hi = {half, half, half};
   if (!pair) c.planes.push_back(kernels::PlaneWall{{0.0, 0.0, 0.0}, kNormal, {0.0, 0.0, 0.0}});
-  kernels::ParticleInit init[2];
-  init[0].position_m = {0.0, r1 + gap, 0.0};
-  init[0].velocity_m_s = spec.sphere_1.velocity_m_s;
-  init[0].angular_velocity_rad_s = spec.sphere_1.angular_velocity_rad_s;
+  kernels::ParticleInit init[2] = {fly_back(spec.sphere_1, {0.0, r1, 0.0}), fly_back(spec.sphere_2, {0.0, -r2, 0.0})};
   init[0].radius_m = c.polydisperse ? r1 : 0.0;
-  init[1].position_m = {0.0, -r2, 0.0};
-  init[1].velocity_m_s = spec.sphere_2.velocity_m_s;
-  init[1].angular_velocity_rad_s = spec.sphere_2.angular_velocity_rad_s;
   init[1].radius_m = c.polydisperse ? r2 : 0.0;
   kernels::Engine engine(c, std::span<const kernels::ParticleInit>(init, pair ? 2 : 1));
   out.dt_s = engine.dt_s();
@@ -124,19 +140,21 @@ SingleContactResult run_single_contact(const SingleContactSpec& spec) {
   };
 
   State prev = read();
-  const auto max_steps = static_cast<std::uint64_t>(50.0 * out.hertz_duration_s / dt) + 10;
+  const auto max_steps = static_cast<std::uint64_t>((flight + 50.0 * out.hertz_duration_s) / dt) + 10;
   bool touched = false;
   double t_touch = 0.0;
   for (std::uint64_t k = 1;; ++k) {
     if (k > max_steps)
-      throw NumericalFailure("single contact: the contact did not end within 50 elastic Hertz durations (" +
+      throw NumericalFailure("single contact: the contact did not end within 50 elastic Hertz durations of touch (" +
                              std::to_string(max_steps) + " steps of " + std::to_string(dt) + " s)");
     const double t_prev = engine.time_s();
     engine.step(1);
+    if (spec.observe) spec.observe(engine);
     const State now = read();
     if (!touched && now.overlap > 0.0) {
       touched = true;
       t_touch = t_prev + dt * (-prev.overlap) / (now.overlap - prev.overlap);
+      out.touch_time_s = t_touch;
       const SphereMotion* b = pair ? &prev.s2 : nullptr;
       const Vec3 rel = prev.s1.velocity_m_s - (pair ? prev.s2.velocity_m_s : Vec3{});
       out.normal_speed_m_s = -kernels::dot(rel, kNormal);
@@ -161,6 +179,15 @@ SingleContactResult run_single_contact(const SingleContactSpec& spec) {
     }
     prev = now;
   }
+  if (spec.after_s > 0.0) {
+    const auto after = static_cast<std::uint64_t>(std::llround(spec.after_s / dt));
+    for (std::uint64_t k = 0; k < after; ++k) {
+      engine.step(1);
+      if (spec.observe) spec.observe(engine);
+    }
+    out.steps += after;
+  }
+  out.simulated_s = engine.time_s();
   out.normal_restitution = out.rebound_normal_speed_m_s / out.normal_speed_m_s;
   out.tangential_restitution = out.tangential_speed_m_s != 0.0 ? out.rebound_tangential_speed_m_s / out.tangential_speed_m_s
                                                               : std::numeric_limits<double>::quiet_NaN();

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "../common/test_util.hpp"
+#include "millsound/drum/impacts.hpp"
 #include "millsound/drum/single_contact.hpp"
 #include "millsound/drum/validation.hpp"
 #include "millsound/kernels/laws.hpp"
@@ -122,6 +123,32 @@ TEST(SingleContact, GravityActsDuringTheContact) {
   const auto heavy = run_single_contact(s);
   EXPECT_NEAR(flat.peak_normal_force_n / flat.hertz_peak_force_n, 1.0, 1e-4);
   EXPECT_GT(heavy.peak_normal_force_n / heavy.hertz_peak_force_n, 1.01);
+}
+
+TEST(SingleContact, FliesTheGapUnderGravityToTheGivenTouchVelocity) {
+  // the plate scene's setup: 1e-4 m above the plate under gravity; the start state is flown back so the ball
+  // touches at the given velocity (the last step before touch is < dt earlier: g dt ~ 1e-5 m/s, 1e-5 relative)
+  SingleContactSpec s;
+  s.material = steel(0.9, 0.3);
+  s.plane_material = s.material;
+  s.radius_m = 0.00635;
+  s.gravity_m_s2 = {0.0, -9.81, 0.0};
+  s.gap_m = 1e-4;
+  s.sphere_1.velocity_m_s = {0.3, -1.2, 0.0};
+  s.record_wall_events = true;
+  millsound::drum::ImpactRecorder recorder(0.1, 0.0);
+  s.observe = [&](const millsound::kernels::Engine& e) { recorder.observe(e); };
+  const auto r = run_single_contact(s);
+  EXPECT_NEAR(r.normal_speed_m_s, 1.2, 1.2e-5);
+  EXPECT_NEAR(r.tangential_speed_m_s, 0.3, 1e-12);  // gravity is normal: the tangential speed is the given one
+  EXPECT_NEAR(r.touch_time_s, (1.2 - std::sqrt(1.2 * 1.2 - 2.0 * 9.81 * 1e-4)) / 9.81, 1e-3 * r.touch_time_s);
+  ASSERT_EQ(recorder.impacts().size(), 1u);  // the engine's own onset event sees the same impact
+  EXPECT_NEAR(recorder.impacts().vn_mps[0], 1.2, 1e-3);
+  EXPECT_NEAR(recorder.impacts().peak_force_N[0] / r.peak_normal_force_n, 1.0, 1e-6);  // float-stored peak
+  // a gap the ball could only close by falling from rest and more
+  s.gap_m = 1.0;
+  const std::string msg = millsound::testutil::error_of([&] { run_single_contact(s); });
+  EXPECT_TRUE(millsound::testutil::contains(msg, "gap_m")) << msg;
 }
 
 TEST(SingleContact, RefusesASphereThatDoesNotApproach) {

@@ -7,8 +7,10 @@
 // of a ball rolling forwards is -z (t x n = +z: a positive z spin is back-spin). Both spheres have one
 // material (the engine has one particle material), sizes may differ.
 #include <cstdint>
+#include <functional>
 
 #include "millsound/kernels/config.hpp"
+#include "millsound/kernels/engine.hpp"
 #include "millsound/kernels/normal_impact.hpp"
 #include "millsound/kernels/types.hpp"
 
@@ -32,6 +34,14 @@ struct SingleContactSpec {
   /// dt = elastic Hertz duration at the incident normal speed / this, or 0.2 x the Rayleigh time of the
   /// stiffer material (the engine's bound, which counts the plane's material too) if that is shorter
   double steps_per_contact = 400.0;
+  /// Surface gap at the start; 0 = half a step of approach. The start state is the touch state flown back
+  /// ballistically under gravity, so sphere_1/sphere_2 are the velocities and spins at touch whatever the gap.
+  double gap_m = 0.0;
+  double after_s = 0.0;             ///< simulated time after separation (the spheres fly on)
+  double dt_s = 0.0;                ///< > 0: this time step instead of the one steps_per_contact gives
+  bool record_wall_events = false;  ///< engine wall-contact events for `observe` (an ImpactRecorder)
+  /// Called after every engine step (e.g. ImpactRecorder::observe); empty = none.
+  std::function<void(const kernels::Engine&)> observe;
 };
 
 /// What the contact did, measured on the engine's trajectory, with the theory beside it. Incident values are
@@ -56,12 +66,15 @@ struct SingleContactResult {
   double hertz_peak_force_n = 0.0, hertz_duration_s = 0.0, hertz_max_overlap_m = 0.0;  ///< elastic Hertz
   kernels::NormalImpact law;                 ///< the kernels' normal law (damping included), finely integrated
   double dt_s = 0.0;
-  std::uint64_t steps = 0;
+  std::uint64_t steps = 0;         ///< engine steps, start to separation (+ after_s)
+  double touch_time_s = 0.0;       ///< simulated time of first touch (interpolated in its step)
+  double simulated_s = 0.0;        ///< at the end
 };
 
-/// Runs the contact on kernels::Engine until separation. Throws std::invalid_argument for a spec that does not
-/// approach (or is otherwise invalid: the message names the field), NumericalFailure when the contact does not
-/// end within 50 elastic Hertz durations, kernels::NumericalError from the engine's guards.
+/// Runs the contact on kernels::Engine until separation (then after_s more). Throws std::invalid_argument for a
+/// spec that does not approach, or whose gap cannot be flown under gravity (the message names the field and the
+/// fix), NumericalFailure when the contact does not end within 50 elastic Hertz durations, kernels::NumericalError
+/// from the engine's guards.
 SingleContactResult run_single_contact(const SingleContactSpec& spec);
 
 }  // namespace millsound::drum
