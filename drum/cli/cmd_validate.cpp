@@ -5,7 +5,11 @@
 #include <tbb/global_control.h>
 
 #include "commands.hpp"
-#include "millsound/drum/validation.hpp"
+
+#ifndef MILLSOUND_VALIDATION_SOURCE_DIR
+#define MILLSOUND_VALIDATION_SOURCE_DIR ""
+#endif
+#include "millsound/validation/chung_ooi.hpp"
 
 namespace millsound::cli {
 namespace {
@@ -20,19 +24,19 @@ struct ValidateArgs {
 };
 
 int validate_command(const ValidateArgs& a) {
-  drum::ValidationOutput out;
+  validation::ValidationOutput out;
   out.dir = a.out;
   out.python = a.python;
-  if (!a.no_plots) out.script = find_script("plot_validation.py", a.script, "MILLSOUND_VALIDATION_SCRIPT");
-  drum::ValidationReport report;
+  if (!a.no_plots) out.script = find_script("plot_validation.py", a.script, "MILLSOUND_VALIDATION_SCRIPT", MILLSOUND_VALIDATION_SOURCE_DIR);
+  validation::ValidationReport report;
   {
     // one contact at a time on one or two balls: a second thread has nothing to do
     tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-    report = drum::run_chung_ooi({.steps_per_contact = a.steps_per_contact});
+    report = validation::run_chung_ooi({.steps_per_contact = a.steps_per_contact});
   }
-  drum::write_validation(report, out);
+  validation::write_validation(report, out);
   if (!a.quiet) {
-    std::printf("%s", drum::validation_markdown(report).c_str());
+    std::printf("%s", validation::validation_markdown(report).c_str());
     std::printf("\n%zu contacts, %zu checks in %.1f s: %s, %zu known differences reported; %s/validation.md%s\n", report.contacts,
                 report.checks.size(), report.wall_s,
                 report.passed() ? "all gated checks within tolerance" : (std::to_string(report.failed()) + " gated checks OUTSIDE tolerance").c_str(),

@@ -33,10 +33,10 @@ inline constexpr int kExitInterrupted = 4;
 /// Parses each `--set k=v` text into overrides (throws SceneError on a malformed one).
 std::vector<drum::Override> parse_overrides(const std::vector<std::string>& sets);
 
-/// A plotting script shipped in drum/report/ (e.g. "plot_report.py"): `given` (--script), $env_var, the install
-/// next to this executable (<prefix>/bin/millsound -> <prefix>/share/millsound/report/<file>), else drum/report/
-/// of the source tree this binary was built from (the build-tree binary). Throws UsageError listing where it looked.
-std::filesystem::path find_script(const std::string& file, const std::string& given, const char* env_var);
+/// A shipped plotting script (e.g. "plot_report.py"): `given` (--script), $env_var, the install next to this
+/// executable (<prefix>/bin/millsound -> <prefix>/share/millsound/report/<file>), else `source_dir` of the source
+/// tree this binary was built from (the build-tree binary). Throws UsageError listing where it looked.
+std::filesystem::path find_script(const std::string& file, const std::string& given, const char* env_var, const char* source_dir);
 
 /// Default scene path: drum/scenes/<name>.toml next to the source tree, the install share dir, or the binary.
 std::string shipped_scene(const std::string& name);

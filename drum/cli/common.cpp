@@ -10,9 +10,6 @@
 #ifndef MILLSOUND_INSTALL_SCENES_DIR
 #define MILLSOUND_INSTALL_SCENES_DIR ""
 #endif
-#ifndef MILLSOUND_REPORT_SOURCE_DIR
-#define MILLSOUND_REPORT_SOURCE_DIR ""
-#endif
 #ifndef MILLSOUND_REPORT_FROM_BINDIR
 #define MILLSOUND_REPORT_FROM_BINDIR "../share/millsound/report"
 #endif
@@ -36,7 +33,7 @@ std::string shipped_scene(const std::string& name) {
                    std::string(MILLSOUND_INSTALL_SCENES_DIR) + "); pass a scene file explicitly");
 }
 
-std::filesystem::path find_script(const std::string& file, const std::string& given, const char* env_var) {
+std::filesystem::path find_script(const std::string& file, const std::string& given, const char* env_var, const char* source_dir) {
   namespace fs = std::filesystem;
   if (!given.empty()) return given;
   if (const char* env = std::getenv(env_var)) return env;
@@ -44,7 +41,7 @@ std::filesystem::path find_script(const std::string& file, const std::string& gi
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) tried.push_back((exe.parent_path() / MILLSOUND_REPORT_FROM_BINDIR / file).lexically_normal());
-  if (*MILLSOUND_REPORT_SOURCE_DIR) tried.push_back(fs::path(MILLSOUND_REPORT_SOURCE_DIR) / file);
+  if (*source_dir) tried.push_back(fs::path(source_dir) / file);
   std::string list;
   for (const auto& p : tried) {
     if (fs::is_regular_file(p, ec)) return p;

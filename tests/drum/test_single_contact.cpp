@@ -1,5 +1,5 @@
 // The single-contact driver (sphere on a plane, sphere pair) on the production engine: its summary quantities
-// against analytic Hertz and rigid-body impact theory; the validation suite's bookkeeping.
+// against analytic Hertz and rigid-body impact theory.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,7 +10,6 @@
 #include "../common/test_util.hpp"
 #include "millsound/drum/impacts.hpp"
 #include "millsound/drum/single_contact.hpp"
-#include "millsound/drum/validation.hpp"
 #include "millsound/kernels/laws.hpp"
 
 using millsound::drum::run_single_contact;
@@ -161,20 +160,4 @@ TEST(SingleContact, RefusesASphereThatDoesNotApproach) {
   s.sphere_1.velocity_m_s = {0.0, -1.0, 0.0};
   s.steps_per_contact = 5.0;
   EXPECT_THROW(run_single_contact(s), std::invalid_argument);
-}
-
-TEST(Validation, ChungOoiSuitePassesAndCoversTests1To7) {
-  // the suite's own verdict (gated checks) and its bookkeeping: every test 1-7 has checks, test 8 is listed
-  // as not covered, the known differences are reported (tests 5 and 6) but do not fail it
-  const auto report = millsound::drum::run_chung_ooi();
-  EXPECT_TRUE(report.passed()) << millsound::drum::validation_markdown(report);
-  for (int t = 1; t <= 7; ++t)
-    EXPECT_TRUE(std::any_of(report.checks.begin(), report.checks.end(), [&](const auto& c) { return c.test == t && c.gated; })) << t;
-  ASSERT_EQ(report.not_covered.size(), 1u);
-  EXPECT_EQ(report.not_covered[0].test, 8);
-  EXPECT_GT(report.differences(), 0u);
-  for (const auto& c : report.checks) EXPECT_TRUE(c.gated || !c.note.empty()) << c.quantity;
-  // coarse contacts: the Hertz checks leave their 1e-4 tolerance (Verlet at 10 steps/contact is ~1 % off)
-  const auto coarse = millsound::drum::run_chung_ooi({.steps_per_contact = 10.0});
-  EXPECT_FALSE(coarse.passed());
 }

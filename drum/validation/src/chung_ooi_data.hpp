@@ -1,6 +1,6 @@
 #pragma once
 // Published reference values of the Chung & Ooi (2011) benchmarks ("Benchmark tests for verifying discrete
-// element modelling codes at particle impact level", Granular Matter 13:643-656), private to validation.cpp.
+// element modelling codes at particle impact level", Granular Matter 13:643-656), private to chung_ooi.cpp.
 //
 // We do not have the paper itself. Its Table 1 materials and test parameters are given as the peer codes ship
 // them for these benchmarks (Yade examples/ChungOoiBenchmarks Test1-4.py; Kratos DEMApplication
@@ -14,7 +14,7 @@
 #include <array>
 #include <span>
 
-namespace millsound::drum::chung_ooi {
+namespace millsound::validation::published {
 
 struct Point {
   double x, y;
@@ -108,4 +108,4 @@ inline constexpr std::array<Point, 17> kTest6ReboundNylon{{
     {0.6958, -0.03079}, {0.8383, -0.1242}, {0.9944, -0.231}, {1.191, -0.3244}, {1.422, -0.3775}, {1.734, -0.3769},
     {2.142, 0.0523}, {2.747, 1.272}, {3.733, 3.255}, {5.671, 7.127}, {6.106, 7.998}}};
 
-}  // namespace millsound::drum::chung_ooi
+}  // namespace millsound::validation::published

@@ -1,7 +1,7 @@
 #pragma once
 // `millsound validate`: the Chung & Ooi (2011) single-contact DEM benchmarks (Granular Matter 13:643-656) run on
-// the production engine (single_contact.hpp) with the papers' parameters, each result checked against its
-// published or analytic reference within a stated tolerance.
+// the production engine (millsound/drum/single_contact.hpp) with the paper's parameters, each result checked
+// against its published or analytic reference within a stated tolerance.
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace millsound::drum {
+namespace millsound::validation {
 
 /// One checked number.
 struct ValidationCheck {
@@ -85,4 +85,4 @@ struct ValidationOutput {
 /// Returns the files written.
 std::vector<std::filesystem::path> write_validation(const ValidationReport& report, const ValidationOutput& out);
 
-}  // namespace millsound::drum
+}  // namespace millsound::validation

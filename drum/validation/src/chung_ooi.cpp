@@ -1,6 +1,6 @@
 // Chung & Ooi (2011) benchmarks 1-7 on the production engine, checked against the published figures (digitised)
-// and the analytic solutions (Hertz; rigid-body sliding, Maw et al. 1976's gross-slip limit). See validation.hpp.
-#include "millsound/drum/validation.hpp"
+// and the analytic solutions (Hertz; rigid-body sliding, Maw et al. 1976's gross-slip limit). See chung_ooi.hpp.
+#include "millsound/validation/chung_ooi.hpp"
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -25,12 +25,20 @@
 #include "millsound/drum/single_contact.hpp"
 #include "millsound/drum/version.hpp"
 
-namespace millsound::drum {
+namespace millsound::validation {
 namespace {
 
+using drum::run_single_contact;
+using drum::SingleContactResult;
+using drum::SingleContactSpec;
+using drum::SphereMotion;
+using drum::StagedDirectory;
+using drum::version;
+using drum::write_text_file;
+
 namespace fs = std::filesystem;
-using chung_ooi::Point;
-using chung_ooi::TableMaterial;
+using published::Point;
+using published::TableMaterial;
 using kernels::Vec3;
 
 constexpr double kPi = std::numbers::pi;
@@ -210,24 +218,24 @@ const char* const kSeriesExperiment = "experiment (Kharaz et al. 2001)";
 
 // Test 1: elastic normal impact of two identical spheres (R = 10 mm, +-10 m/s).
 void test1(Suite& s) {
-  for (const TableMaterial* m : {&chung_ooi::kGlass, &chung_ooi::kLimestone}) {
+  for (const TableMaterial* m : {&published::kGlass, &published::kLimestone}) {
     const SingleContactResult r = s.run(head_on(*m, 0.010, 1.0, 0.35, 20.0));
     const std::string hertz = "Hertz: F, delta_max, t_c for E*, R* = R/2, m* = m/2 at 20 m/s";
     s.check(1, m->name, "peak_force_N", "", NAN, r.peak_normal_force_n, r.hertz_peak_force_n, kAnalytic, hertz, kHertz);
     s.check(1, m->name, "contact_duration_s", "", NAN, r.contact_duration_s, r.hertz_duration_s, kAnalytic, hertz, kHertz);
     s.check(1, m->name, "max_overlap_m", "", NAN, r.max_overlap_m, r.hertz_max_overlap_m, kAnalytic, hertz, kHertz);
     s.check(1, m->name, "normal_restitution", "", NAN, r.normal_restitution, 1.0, kAnalytic, "elastic: e = 1", kRestitution);
-    if (m == &chung_ooi::kGlass) {
+    if (m == &published::kGlass) {
       const std::string fig = "Chung & Ooi 2011 test 1 force-time figure, glass (digitised by Kratos, benchmark1_graph2.dat)";
-      s.check(1, m->name, "peak_force_N", "", NAN, r.peak_normal_force_n, 1e3 * chung_ooi::kTest1GlassPeakForce_kN, kPublished, fig, kDigitisedPeak);
-      s.check(1, m->name, "contact_duration_s", "", NAN, r.contact_duration_s, 1e-6 * chung_ooi::kTest1GlassDuration_us, kPublished, fig, kDigitisedPeak);
+      s.check(1, m->name, "peak_force_N", "", NAN, r.peak_normal_force_n, 1e3 * published::kTest1GlassPeakForce_kN, kPublished, fig, kDigitisedPeak);
+      s.check(1, m->name, "contact_duration_s", "", NAN, r.contact_duration_s, 1e-6 * published::kTest1GlassDuration_us, kPublished, fig, kDigitisedPeak);
     }
   }
 }
 
 // Test 2: elastic normal impact of a sphere (R = 0.1 m) on a rigid plane at 0.2 m/s.
 void test2(Suite& s) {
-  for (const TableMaterial* m : {&chung_ooi::kAlAlloyTest2, &chung_ooi::kMgAlloy}) {
+  for (const TableMaterial* m : {&published::kAlAlloyTest2, &published::kMgAlloy}) {
     const SingleContactResult r = s.run(on_plane(*m, 0.1, 1.0, 0.0, {0.0, -0.2, 0.0}));
     const std::string hertz = "Hertz: F, delta_max, t_c for E* (plane 1000x stiffer), R* = R, m* = m at 0.2 m/s";
     s.check(2, m->name, "peak_force_N", "", NAN, r.peak_normal_force_n, r.hertz_peak_force_n, kAnalytic, hertz, kHertz);
@@ -238,7 +246,7 @@ void test2(Suite& s) {
 
 // Test 3: normal impact on a rigid plane (R = 2.5 mm, 3.9 m/s) at restitution e = 0.2 .. 1.
 void test3(Suite& s) {
-  for (const TableMaterial* m : {&chung_ooi::kAlumina, &chung_ooi::kCastIron})
+  for (const TableMaterial* m : {&published::kAlumina, &published::kCastIron})
     for (double e : {0.2, 0.4, 0.6, 0.8, 1.0}) {
       const SingleContactResult r = s.run(on_plane(*m, 0.0025, e, 0.0, {0.0, -3.9, 0.0}));
       s.check(3, m->name, "normal_restitution", "input restitution", e, r.normal_restitution, e, kAnalytic,
@@ -256,8 +264,8 @@ void test4(Suite& s) {
     const TableMaterial* m;
     std::span<const Point> restitution, spin;
   };
-  for (const Series& ser : {Series{&chung_ooi::kAlumina, chung_ooi::kTest4TangentialRestitutionAlumina, chung_ooi::kTest4SpinAlumina},
-                            Series{&chung_ooi::kAlAlloy, chung_ooi::kTest4TangentialRestitutionAlAlloy, chung_ooi::kTest4SpinAlAlloy}}) {
+  for (const Series& ser : {Series{&published::kAlumina, published::kTest4TangentialRestitutionAlumina, published::kTest4SpinAlumina},
+                            Series{&published::kAlAlloy, published::kTest4TangentialRestitutionAlAlloy, published::kTest4SpinAlAlloy}}) {
     const std::string name = ser.m->name;
     std::vector<Point> et, spin, angle;
     for (int deg = 5; deg <= 85; deg += 5) {
@@ -284,14 +292,14 @@ void test4(Suite& s) {
     }
     s.curve(4, name, "tangential_restitution", kSeriesPublished, ser.restitution);
     s.curve(4, name, "final_spin_rad_s", kSeriesPublished, ser.spin);
-    s.curve(4, name, "rebound_angle_deg", kSeriesPublished, chung_ooi::kTest4ReboundAngle);
+    s.curve(4, name, "rebound_angle_deg", kSeriesPublished, published::kTest4ReboundAngle);
     s.against_figure(4, name, "tangential_restitution", "incident angle (deg)", ser.restitution, et, 1.0, false, fig, kFigureRestitution, gated);
     s.against_figure(4, name, "final_spin_rad_s", "incident angle (deg)", ser.spin, spin, 1.0, false, fig, kFigureSpin, gated);
-    s.against_figure(4, name, "rebound_angle_deg", "incident angle (deg)", chung_ooi::kTest4ReboundAngle, angle, 1.0, false, fig, kFigureAngle, gated);
+    s.against_figure(4, name, "rebound_angle_deg", "incident angle (deg)", published::kTest4ReboundAngle, angle, 1.0, false, fig, kFigureAngle, gated);
   }
-  s.curve(4, "", "tangential_restitution", kSeriesExperiment, chung_ooi::kTest4TangentialRestitutionExperiment);
-  s.curve(4, "", "final_spin_rad_s", kSeriesExperiment, chung_ooi::kTest4SpinExperiment);
-  s.curve(4, "", "rebound_angle_deg", kSeriesExperiment, chung_ooi::kTest4ReboundAngleExperiment);
+  s.curve(4, "", "tangential_restitution", kSeriesExperiment, published::kTest4TangentialRestitutionExperiment);
+  s.curve(4, "", "final_spin_rad_s", kSeriesExperiment, published::kTest4SpinExperiment);
+  s.curve(4, "", "rebound_angle_deg", kSeriesExperiment, published::kTest4ReboundAngleExperiment);
 }
 
 // Test 5: oblique impact on a rigid plane at v_n = 5 m/s and tangential speeds v_t (R = 10 um, mu = 0.3, e = 1),
@@ -305,8 +313,8 @@ void test5(Suite& s) {
     const TableMaterial* m;
     std::span<const Point> rebound, spin;
   };
-  for (const Series& ser : {Series{&chung_ooi::kSteel, chung_ooi::kTest5ReboundSteel, chung_ooi::kTest5SpinSteel},
-                            Series{&chung_ooi::kPolyethylene, chung_ooi::kTest5ReboundPolyethylene, chung_ooi::kTest5SpinPolyethylene}}) {
+  for (const Series& ser : {Series{&published::kSteel, published::kTest5ReboundSteel, published::kTest5SpinSteel},
+                            Series{&published::kPolyethylene, published::kTest5ReboundPolyethylene, published::kTest5SpinPolyethylene}}) {
     const std::string name = ser.m->name;
     std::vector<double> xs;  // run at the published abscissae of both figures
     for (const Point& p : ser.rebound) xs.push_back(p.x);
@@ -350,8 +358,8 @@ void test6(Suite& s) {
     const TableMaterial* m;
     std::span<const Point> beta, rebound;
   };
-  for (const Series& ser : {Series{&chung_ooi::kAlAlloy, chung_ooi::kTest6BetaAlAlloy, chung_ooi::kTest6ReboundAlAlloy},
-                            Series{&chung_ooi::kNylon, chung_ooi::kTest6BetaNylon, chung_ooi::kTest6ReboundNylon}}) {
+  for (const Series& ser : {Series{&published::kAlAlloy, published::kTest6BetaAlAlloy, published::kTest6ReboundAlAlloy},
+                            Series{&published::kNylon, published::kTest6BetaNylon, published::kTest6ReboundNylon}}) {
     const std::string name = ser.m->name;
     std::vector<Point> beta, rebound;
     for (int deg = 5; deg <= 85; deg += 5) {
@@ -390,7 +398,7 @@ void test6(Suite& s) {
 void test7(Suite& s) {
   const double radius = 0.1, e = 0.5, mu = 0.4;
   const std::string theory = "no slip at the contact point: no tangential impulse";
-  for (const TableMaterial* m : {&chung_ooi::kAlAlloy, &chung_ooi::kCopper}) {
+  for (const TableMaterial* m : {&published::kAlAlloy, &published::kCopper}) {
     for (int deg = 5; deg <= 85; deg += 5) {
       const double w = 0.2 / radius * std::tan(radians(deg));
       const SingleContactResult r = s.run(head_on(*m, radius, e, mu, 0.4, {0.0, 0.0, w}, {0.0, 0.0, -w}));
@@ -583,4 +591,4 @@ std::vector<fs::path> write_validation(const ValidationReport& report, const Val
   return files;
 }
 
-}  // namespace millsound::drum
+}  // namespace millsound::validation
