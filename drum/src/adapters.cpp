@@ -45,19 +45,12 @@ kernels::EngineConfig engine_config(const Scene& s, bool record_events) {
   c.wall_material = to_kernels(s.wall, s.particles.density_kg_m3);
   c.polydisperse = !s.particles.size_distribution.diameters_m.empty();
   c.particle_radius_m = 0.5 * (c.polydisperse ? max_diameter(s) : s.particles.diameter_m);
-  c.gravity_m_s2 = {0.0, -9.81, 0.0};
+  c.gravity_m_s2 = {s.gravity_m_s2[0], s.gravity_m_s2[1], s.gravity_m_s2[2]};
   c.dt_s = s.time.dt_s;
   c.skin_m = s.time.skin_m;
   c.record_wall_events = record_events;
   const double d = max_diameter(s);
-  if (s.kind == "plate_impact") {
-    // a box around the ball; the plate is the plane y = 0 with the ball above it
-    c.domain.lo = {-20.0 * d, -2.0 * d, -20.0 * d};
-    c.domain.hi = {20.0 * d, 40.0 * d, 20.0 * d};
-    c.planes.push_back(kernels::PlaneWall{{0.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 0.0}});
-    c.max_impact_speed_m_s = s.plate.impact_speed_mps;
-    return c;
-  }
+  if (s.kind != "drum") return c;  // the single-contact scenes' engines: single_contact_spec() + run_single_contact()
   const double radius = 0.5 * s.drum.diameter_m;
   const double margin = 2.0 * d;
   c.domain.lo = {-radius - margin, -radius - margin, 0.0};

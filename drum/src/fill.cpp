@@ -115,7 +115,7 @@ CompactedBed compact_bed(const Scene& s, const std::vector<kernels::ParticleInit
   }
   kernels::Engine fill(c, sites);
   const double mass = kernels::sphere_mass(0.5 * s.particles.diameter_m, s.particles.density_kg_m3);
-  const double ke_rest = kRestFraction * mass * 9.81 * s.particles.diameter_m * static_cast<double>(sites.size());
+  const double ke_rest = kRestFraction * mass * -s.gravity_m_s2[1] * s.particles.diameter_m * static_cast<double>(sites.size());
   const std::uint64_t min_steps = steps_for(kMinFillS), max_steps = steps_for(kMaxFillS);
   while (fill.step_count() < max_steps) {
     try {

@@ -1,10 +1,11 @@
-// The single-impact scene of paper section 2.2 (one ball on the plate y = 0): its run, and the dt convergence of
-// the Hertz impact behind `millsound convergence`.
+// The single-contact scenes (paper section 2.2's plate impact at any speed, incident angle and spin; two balls
+// colliding) on run_single_contact(), and the dt convergence of the Hertz impact behind `millsound convergence`.
 #include "millsound/drum/plate.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <span>
 #include <stdexcept>
 
@@ -16,74 +17,112 @@
 #include "millsound/kernels/laws.hpp"
 #include "wall_clock.hpp"
 
+
 namespace millsound::drum {
 
-/// The single-impact scene of paper section 2.2: one ball hits the plate y = 0 at impact_speed_mps.
-nlohmann::json run_plate(const Scene& s, StagedDirectory& out, int threads) {
-  const auto t0 = Clock::now();
-  const double g = 9.81;
-  const double r = 0.5 * s.particles.diameter_m;
-  const double v = s.plate.impact_speed_mps;
-  const double v_start2 = v * v - 2.0 * g * s.plate.gap_m;  // free fall over the gap adds 2 g gap to v²
-  if (v_start2 <= 0.0)
-    throw SceneError(s.source + ": plate.gap_m: the ball would reach " + std::to_string(v) +
-                           " m/s only by falling; lower plate.gap_m below v²/2g = " + std::to_string(v * v / (2 * g)) + " m");
-  kernels::ParticleInit ball;
-  ball.position_m = {0.0, r + s.plate.gap_m, 0.0};
-  ball.velocity_m_s = {0.0, -std::sqrt(v_start2), 0.0};
-  kernels::Engine engine(engine_config(s, true), std::span(&ball, 1));  // the impact is the measurement: always record
-  ImpactRecorder rec(s.impacts.min_normal_velocity_mps, 0.0);
-  const kernels::Material pm = engine_config(s, false).particle_material;
-  const kernels::Material wm = engine_config(s, false).wall_material;
-  const double e_star = kernels::effective_modulus(pm, wm);
-  const double mass = kernels::sphere_mass(r, s.particles.density_kg_m3);
-  const double f_hertz = kernels::hertz_peak_force(e_star, r, mass, v);
-  const double t_hertz = kernels::hertz_contact_duration(e_star, r, mass, v);
-  const auto max_steps = static_cast<std::uint64_t>((s.plate.gap_m / v + 10.0 * t_hertz) / s.time.dt_s) + 10;
-  std::uint64_t steps = 0;
-  double rebound = 0.0, t_end = -1.0;
-  while (t_end < 0.0) {
-    if (steps >= max_steps)
-      throw NumericalFailure("plate_impact: the contact did not end within " + std::to_string(max_steps) + " steps (10 Hertz durations)");
-    engine.step(1);
-    ++steps;
-    rec.observe(engine);
-    if (!engine.wall_contact_ends().empty()) {
-      const auto& e = engine.wall_contact_ends().front();
-      t_end = e.t_onset_s + e.duration_s;
-      const auto p = engine.particles();
-      rebound = p.vy[0] + g * (engine.time_s() - t_end);  // back to the contact end against gravity
-    }
+using kernels::Vec3;
+
+namespace {
+
+Vec3 vec(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
+nlohmann::json json_vec(const Vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); }
+nlohmann::json json_number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }  // NaN -> null
+
+}  // namespace
+
+SingleContactSpec single_contact_spec(const Scene& s) {
+  if (s.kind != "plate_impact" && s.kind != "sphere_collision")
+    throw SceneError(s.source + ": scene.kind: \"" + s.kind + "\" is not a single-contact scene (plate_impact, sphere_collision)");
+  const kernels::EngineConfig engine = engine_config(s, false);  // materials, gravity, dt
+  SingleContactSpec c;
+  c.material = engine.particle_material;
+  c.plane_material = engine.wall_material;
+  c.radius_m = 0.5 * s.particles.diameter_m;
+  c.gravity_m_s2 = engine.gravity_m_s2;
+  c.dt_s = s.time.dt_s;
+  if (s.kind == "plate_impact") {
+    const double th = s.plate.incident_angle_deg * std::numbers::pi / 180.0, v = s.plate.impact_speed_mps;
+    c.sphere_1 = {{v * std::sin(th), -v * std::cos(th), 0.0}, vec(s.plate.spin_rad_s)};
+    c.gap_m = s.plate.gap_m;
+    c.after_s = s.plate.after_s;
+  } else {
+    c.two_spheres = true;
+    c.radius_2_m = 0.5 * s.collision.diameter_2_m;
+    c.sphere_1 = {vec(s.collision.velocity_1_mps), vec(s.collision.spin_1_rad_s)};
+    c.sphere_2 = {vec(s.collision.velocity_2_mps), vec(s.collision.spin_2_rad_s)};
+    c.gap_m = s.collision.gap_m;
+    c.after_s = s.collision.after_s;
   }
-  const auto after = static_cast<std::uint64_t>(std::llround(s.plate.after_s / s.time.dt_s));
-  engine.step(after);
-  steps += after;
+  return c;
+}
+
+nlohmann::json single_contact_json(const SingleContactResult& r) {
+  return {{"normal_speed_mps", r.normal_speed_m_s},
+          {"tangential_speed_mps", r.tangential_speed_m_s},
+          {"contact_tangential_speed_mps", r.contact_tangential_speed_m_s},
+          {"peak_force_N", r.peak_normal_force_n},
+          {"contact_duration_s", r.contact_duration_s},
+          {"max_overlap_m", r.max_overlap_m},
+          {"normal_restitution", r.normal_restitution},
+          {"tangential_restitution", json_number(r.tangential_restitution)},
+          {"rebound_normal_speed_mps", r.rebound_normal_speed_m_s},
+          {"rebound_tangential_speed_mps", r.rebound_tangential_speed_m_s},
+          {"rebound_contact_tangential_speed_mps", r.rebound_contact_tangential_speed_m_s},
+          {"rebound_angle_centre_deg", r.rebound_angle_centre_deg},
+          {"rebound_angle_contact_deg", r.rebound_angle_contact_deg},
+          {"final_velocity_1_mps", json_vec(r.final_1.velocity_m_s)},
+          {"final_spin_1_rad_s", json_vec(r.final_1.angular_velocity_rad_s)},
+          {"final_velocity_2_mps", json_vec(r.final_2.velocity_m_s)},
+          {"final_spin_2_rad_s", json_vec(r.final_2.angular_velocity_rad_s)},
+          {"touch_time_s", r.touch_time_s},
+          {"hertz", {{"peak_force_N", r.hertz_peak_force_n}, {"contact_duration_s", r.hertz_duration_s}, {"max_overlap_m", r.hertz_max_overlap_m},
+                     {"effective_modulus_pa", r.effective_modulus_pa}, {"effective_radius_m", r.effective_radius_m}, {"effective_mass_kg", r.effective_mass_kg}}},
+          {"law", {{"peak_force_N", r.law.peak_force_n}, {"contact_duration_s", r.law.duration_s}, {"max_overlap_m", r.law.max_overlap_m},
+                   {"restitution", r.law.restitution}}}};
+}
+
+/// The single-contact scenes: paper section 2.2's plate impact (any speed, incident angle and spin; AE at the
+/// sensors), and two balls colliding.
+nlohmann::json run_single_contact_scene(const Scene& s, StagedDirectory& out, int threads) {
+  const auto t0 = Clock::now();
+  const bool plate = s.kind == "plate_impact";
+  SingleContactSpec spec = single_contact_spec(s);
+  ImpactRecorder rec(s.impacts.min_normal_velocity_mps, 0.0);
+  if (plate) {  // the impact is the measurement: always record it
+    spec.record_wall_events = true;
+    spec.observe = [&rec](const kernels::Engine& e) { rec.observe(e); };
+  }
+  const SingleContactResult r = run_single_contact(spec);
   const double wall = seconds_since(t0);
   const auto& l = rec.impacts();
+  const int balls = plate ? 1 : 2;
   nlohmann::json j;
   j["name"] = s.name;
   j["kind"] = s.kind;
-  j["particles"] = 1;
-  j["dt_s"] = s.time.dt_s;
-  j["steps"] = steps;
-  j["simulated_s"] = engine.time_s();
+  j["particles"] = balls;
+  j["dt_s"] = r.dt_s;
+  j["steps"] = r.steps;
+  j["simulated_s"] = r.simulated_s;
   j["wall_s"] = wall;
-  j["particle_steps_per_s"] = wall > 0.0 ? static_cast<double>(steps) / wall : 0.0;
+  j["particle_steps_per_s"] = wall > 0.0 ? static_cast<double>(r.steps * balls) / wall : 0.0;
   j["threads"] = threads;
   j["impacts"] = l.size();
-  j["impact_speed_mps"] = l.size() ? l.vn_mps[0] : 0.0;
-  j["peak_force_N"] = l.size() ? l.peak_force_N[0] : 0.0;
-  j["contact_duration_s"] = l.size() ? l.duration_s[0] : 0.0;
-  j["restitution"] = l.size() ? rebound / l.vn_mps[0] : 0.0;
-  j["energy_J"] = l.size() ? l.energy_J[0] : 0.0;
-  j["hertz"] = {{"peak_force_N", f_hertz}, {"contact_duration_s", t_hertz}, {"effective_modulus_pa", e_star}};
-  j["steps_per_contact"] = t_hertz / s.time.dt_s;
-  j["phases"] = nlohmann::json::array({{{"name", "impact"}, {"steps", steps}, {"wall_s", wall}, {"simulated_s", engine.time_s()}, {"particle_steps_per_s", j["particle_steps_per_s"]}}});
+  j["impact_speed_mps"] = r.normal_speed_m_s;
+  j["peak_force_N"] = r.peak_normal_force_n;
+  j["contact_duration_s"] = r.contact_duration_s;
+  j["restitution"] = r.normal_restitution;
+  j["energy_J"] = l.size() ? l.energy_J[0] : 0.5 * r.effective_mass_kg * r.normal_speed_m_s * r.normal_speed_m_s;
+  j["hertz"] = {{"peak_force_N", r.hertz_peak_force_n}, {"contact_duration_s", r.hertz_duration_s}, {"effective_modulus_pa", r.effective_modulus_pa}};
+  j["steps_per_contact"] = r.hertz_duration_s / r.dt_s;
+  j["contact"] = single_contact_json(r);
+  j["phases"] = nlohmann::json::array({{{"name", "impact"}, {"steps", r.steps}, {"wall_s", wall}, {"simulated_s", r.simulated_s}, {"particle_steps_per_s", j["particle_steps_per_s"]}}});
   j["scene"] = scene_to_json(s);
-  acoustics::write_impacts_csv(out.path() / "impacts.csv", l);
-  if (s.acoustics.enabled && !s.acoustics.sensors.empty()) {
-    acoustics::AcousticsConfig cfg = millsound::acoustics_config(s);
-    j["acoustics"] = acoustics::synthesise_to_directory(plate_to_acoustics(l), cfg, out.path());
+  if (plate) {
+    acoustics::write_impacts_csv(out.path() / "impacts.csv", l);
+    if (s.acoustics.enabled && !s.acoustics.sensors.empty()) {
+      acoustics::AcousticsConfig cfg = millsound::acoustics_config(s);
+      j["acoustics"] = acoustics::synthesise_to_directory(plate_to_acoustics(l), cfg, out.path());
+    }
   }
   write_text_file(out.path() / "summary.json", j.dump(2) + "\n");
   out.commit();

@@ -310,7 +310,7 @@ class Driver {
     j["torque_N_m"] = st_.rec_torque / n;
     j["kinetic_energy_J"] = st_.rec_ke / n;
     const double radius = 0.5 * s_.drum.diameter_m;
-    const double fr = drum::froude_number(omega_target_, radius);
+    const double fr = drum::froude_number(omega_target_, radius, -s_.gravity_m_s2[1]);  // a drum's g points along −y
     j["froude"] = fr;
     j["critical_speed_fraction"] = std::sqrt(fr);  // Ω/Ω_c with Ω_c = √(g/R): centrifuging at 1
     j["bed_angular_velocity_rad_s"] = st_.rec_bed_omega / n;
@@ -372,7 +372,7 @@ nlohmann::json run(const drum::Scene& scene, const RunOptions& options) {
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   drum::StagedDirectory out(options.out_dir);
   try {
-    if (scene.kind == "plate_impact") return drum::run_plate(scene, out, threads);
+    if (scene.kind != "drum") return drum::run_single_contact_scene(scene, out, threads);
     Driver d(scene, options);
     d.threads_ = threads;
     return d.run_fresh(out);

@@ -370,9 +370,10 @@ const std::vector<std::unique_ptr<Section>>& schema() {
   static const std::vector<std::unique_ptr<Section>> s = [] {
     std::vector<std::unique_ptr<Section>> v;
     v.push_back(std::make_unique<Group<Scene>>("scene", [](Scene& s) -> Scene& { return s; }, std::vector<Field<Scene>>{
-        {"kind", &Scene::kind, "", {}, {"drum", "plate_impact"}, "what to simulate: the rotating drum (section 3) or one ball hitting a plate (section 2.2)"},
+        {"kind", &Scene::kind, "", {}, {"drum", "plate_impact", "sphere_collision"}, "what to simulate: the rotating drum (section 3), one ball hitting a plate (section 2.2, and the sphere–plane benchmarks of Chung & Ooi 2011), or two balls colliding ([collision])"},
         {"seed", &Scene::seed, "", nonneg(9.007199254740992e15), {}, "random seed of the filling (same seed, same result, any thread count)"},
         {"name", &Scene::name, "", {}, {}, "name of the run in summaries", "file stem"},
+        {"gravity_m_s2", &Scene::gravity_m_s2, "m/s²", closed(-1e4, 1e4), {}, "gravity vector [g_x, g_y, g_z]; a drum scene's must point along −y (the bed rests at the bottom of the shell, x–y is its cross-section), the single-contact scenes take any (Chung & Ooi: [0, 0, 0])", "[0, −9.81, 0]"},
     }));
     v.push_back(std::make_unique<Group<ParticleSpec>>("particles", [](Scene& s) -> ParticleSpec& { return s.particles; }, std::vector<Field<ParticleSpec>>{
         {"diameter_m", &ParticleSpec::diameter_m, "m", positive(1.0), {}, "ball diameter d (mono-sized; Table 2: 12.7 mm)"},
@@ -450,9 +451,20 @@ const std::vector<std::unique_ptr<Section>>& schema() {
         {"snapshots", &OutputSpec::snapshots, "", {}, {}, "write the final cross-section snapshot final.vtp (report Fig. 2)"},
     }));
     v.push_back(std::make_unique<Group<PlateSpec>>("plate", [](Scene& s) -> PlateSpec& { return s.plate; }, std::vector<Field<PlateSpec>>{
-        {"impact_speed_mps", &PlateSpec::impact_speed_mps, "m/s", positive(1000.0), {}, "plate_impact: normal speed of the ball at first contact (paper: 1.2 m/s)"},
-        {"gap_m", &PlateSpec::gap_m, "m", positive(1.0), {}, "plate_impact: initial gap between ball surface and plate"},
+        {"impact_speed_mps", &PlateSpec::impact_speed_mps, "m/s", positive(1000.0), {}, "plate_impact: speed of the ball at first contact (paper: 1.2 m/s); its normal part is impact_speed_mps · cos(incident_angle_deg)"},
+        {"incident_angle_deg", &PlateSpec::incident_angle_deg, "deg", {0.0, 90.0, false, true}, {}, "plate_impact: angle of the incoming velocity from the plate normal (+y), tilted towards +x (Chung & Ooi test 4: 5–85)"},
+        {"spin_rad_s", &PlateSpec::spin_rad_s, "rad/s", closed(-1e7, 1e7), {}, "plate_impact: angular velocity [w_x, w_y, w_z] of the ball at first contact; w_z > 0 moves its contact point along +x (back-spin for a ball moving along +x)", "[0, 0, 0]"},
+        {"gap_m", &PlateSpec::gap_m, "m", positive(1.0), {}, "plate_impact: initial gap between ball surface and plate (flown under gravity to the contact velocity)"},
         {"after_s", &PlateSpec::after_s, "s", nonneg(10.0), {}, "plate_impact: simulated time after the contact ends"},
+    }));
+    v.push_back(std::make_unique<Group<CollisionSpec>>("collision", [](Scene& s) -> CollisionSpec& { return s.collision; }, std::vector<Field<CollisionSpec>>{
+        {"diameter_2_m", &CollisionSpec::diameter_2_m, "m", positive(1.0), {}, "sphere_collision: diameter of sphere 2 (same material as sphere 1: the engine has one particle material)", "= particles.diameter_m"},
+        {"velocity_1_mps", &CollisionSpec::velocity_1_mps, "m/s", closed(-1e3, 1e3), {}, "sphere_collision: velocity of sphere 1 at first contact; sphere 2 is below it, the contact normal is +y from 2 to 1, so v_1,y − v_2,y < 0 approaches", "[0, −1, 0]"},
+        {"velocity_2_mps", &CollisionSpec::velocity_2_mps, "m/s", closed(-1e3, 1e3), {}, "sphere_collision: velocity of sphere 2 at first contact (Chung & Ooi test 1: ±10 m/s on the two spheres)", "[0, 0, 0]"},
+        {"spin_1_rad_s", &CollisionSpec::spin_1_rad_s, "rad/s", closed(-1e7, 1e7), {}, "sphere_collision: angular velocity of sphere 1 at first contact", "[0, 0, 0]"},
+        {"spin_2_rad_s", &CollisionSpec::spin_2_rad_s, "rad/s", closed(-1e7, 1e7), {}, "sphere_collision: angular velocity of sphere 2 at first contact (Chung & Ooi test 7: −spin_1, so nothing slips)", "[0, 0, 0]"},
+        {"gap_m", &CollisionSpec::gap_m, "m", positive(1.0), {}, "sphere_collision: initial gap between the two surfaces"},
+        {"after_s", &CollisionSpec::after_s, "s", nonneg(10.0), {}, "sphere_collision: simulated time after the contact ends"},
     }));
     return v;
   }();
@@ -576,6 +588,31 @@ void resolve(Scene& s, const std::vector<std::string>& given, const std::string&
   if (!sd.diameters_m.empty()) d_min = *std::min_element(sd.diameters_m.begin(), sd.diameters_m.end()),
                                d_max = *std::max_element(sd.diameters_m.begin(), sd.diameters_m.end());
 
+  const auto require_vector = [&](const std::string& key, const std::vector<double>& v) {
+    if (v.size() != 3)
+      fail_key(origin, key, "expected 3 components [x, y, z], got " + std::to_string(v.size()) + "; e.g. " + key + " = [0.0, 0.0, 0.0]");
+  };
+  require_vector("scene.gravity_m_s2", s.gravity_m_s2);
+  require_vector("plate.spin_rad_s", s.plate.spin_rad_s);
+  require_vector("collision.velocity_1_mps", s.collision.velocity_1_mps);
+  require_vector("collision.velocity_2_mps", s.collision.velocity_2_mps);
+  require_vector("collision.spin_1_rad_s", s.collision.spin_1_rad_s);
+  require_vector("collision.spin_2_rad_s", s.collision.spin_2_rad_s);
+  if (!has("collision.diameter_2_m")) s.collision.diameter_2_m = s.particles.diameter_m;
+  if (s.kind == "sphere_collision") {
+    if (s.collision.velocity_1_mps[1] - s.collision.velocity_2_mps[1] >= 0.0)
+      fail_key(origin, "collision.velocity_1_mps", "the spheres do not approach: v_1,y − v_2,y = " +
+                                                       fmt_double(s.collision.velocity_1_mps[1] - s.collision.velocity_2_mps[1]) +
+                                                       " m/s must be < 0 (sphere 2 is below sphere 1, along −y)");
+    if (!sd.diameters_m.empty())
+      fail_key(origin, "particles.size_distribution", "a sphere_collision has two balls of particles.diameter_m and collision.diameter_2_m; remove the size distribution");
+    if (!s.acoustics.sensors.empty())
+      fail_key(origin, "acoustics.sensors", "a sphere_collision has no wall to sound: remove the sensors (plate_impact records AE)");
+    d_min = std::min(d_min, s.collision.diameter_2_m);
+    d_max = std::max(d_max, s.collision.diameter_2_m);
+  }
+  if (s.kind == "drum" && !(s.gravity_m_s2[0] == 0.0 && s.gravity_m_s2[2] == 0.0 && s.gravity_m_s2[1] < 0.0))
+    fail_key(origin, "scene.gravity_m_s2", "a drum scene's gravity must point along −y (the bed rests at the bottom of the shell): give [0, g_y, 0] with g_y < 0, e.g. [0, -9.81, 0]");
   if (!has("drum.length_m")) s.drum.length_m = 4.0 * d_max;
   if (!has("time.skin_m")) s.time.skin_m = 2e-3 * d_max / 0.0127;  // the anchor's 2 mm skin for 12.7 mm balls
   if (s.kind == "drum") {

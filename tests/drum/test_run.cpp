@@ -330,6 +330,51 @@ TEST(Run, PlateImpactMatchesHertz) {
   fs::remove_all(out);
 }
 
+TEST(Run, PlateImpactAtAnAngleWithSpin) {
+  // 60 deg from the normal, mu = 0.1, e = 1, no gravity: sliding throughout (tan 60 > 3.5 mu (1 + e)), so the
+  // rigid-body impulse mu m (1 + e) v_n gives v'_t and the spin; 2e-3: the scene's 80 steps per contact
+  // leave the first steps' sticking (1e-4 at 400 steps, SingleContact tests)
+  Scene s = millsound::drum::load_scene(std::string(MILLSOUND_SOURCE_DIR) + "/drum/scenes/plate_impact.toml",
+                                        {{"plate.incident_angle_deg", "60"}, {"particles.friction", "0.1"}, {"particles.restitution", "1.0"},
+                                         {"scene.gravity_m_s2", "[0, 0, 0]"}, {"acoustics.enabled", "false"}});
+  fs::path out = fresh_dir("plate_angle");
+  auto j = millsound::run(s, opts(out, 1));
+  const double v = 1.2, vn = v * std::cos(std::numbers::pi / 3), vt = v * std::sin(std::numbers::pi / 3), jt = 0.1 * 2.0 * vn;
+  const auto& c = j["contact"];
+  EXPECT_NEAR(c["normal_speed_mps"].get<double>(), vn, 1e-9);
+  EXPECT_NEAR(c["tangential_restitution"].get<double>(), (vt - jt) / vt, 2e-3);
+  EXPECT_NEAR(c["final_spin_1_rad_s"][2].get<double>() / (-2.5 * jt / 0.00635), 1.0, 2e-3);
+  EXPECT_NEAR(c["normal_restitution"].get<double>(), 1.0, 1e-4);  // elastic; Verlet at 80 steps: measured 6.8e-6
+  EXPECT_NEAR(j["peak_force_N"].get<double>(), c["hertz"]["peak_force_N"].get<double>(), 0.01 * j["peak_force_N"].get<double>());
+  EXPECT_EQ(j["impacts"].get<int>(), 1);
+  fs::remove_all(out);
+  // a spin about z moves the contact point along +x by w R on top of v_t
+  s = millsound::drum::load_scene(std::string(MILLSOUND_SOURCE_DIR) + "/drum/scenes/plate_impact.toml",
+                                  {{"plate.incident_angle_deg", "30"}, {"plate.spin_rad_s", "[0, 0, 50]"}, {"acoustics.enabled", "false"}});
+  out = fresh_dir("plate_spin");
+  j = millsound::run(s, opts(out, 1));
+  EXPECT_NEAR(j["contact"]["contact_tangential_speed_mps"].get<double>(), 1.2 * 0.5 + 50.0 * 0.00635, 1e-9);
+  fs::remove_all(out);
+}
+
+TEST(Run, SphereCollisionSceneIsHertz) {
+  // the shipped Chung & Ooi test 1 scene (two glass spheres at +-10 m/s): Hertz for R* = R/2, m* = m/2 at
+  // 20 m/s; ~310 steps per contact give < 2e-5 (the suite's 400 steps: 8.5e-6)
+  const Scene s = millsound::drum::load_scene(std::string(MILLSOUND_SOURCE_DIR) + "/drum/scenes/chung_ooi_test1.toml");
+  const fs::path out = fresh_dir("collision");
+  const auto j = millsound::run(s, opts(out, 1));
+  const auto& h = j["contact"]["hertz"];
+  EXPECT_EQ(j["particles"].get<int>(), 2);
+  EXPECT_NEAR(j["contact"]["normal_speed_mps"].get<double>(), 20.0, 1e-9);
+  EXPECT_NEAR(h["effective_radius_m"].get<double>(), 0.005, 1e-15);
+  EXPECT_NEAR(j["peak_force_N"].get<double>() / h["peak_force_N"].get<double>(), 1.0, 1e-4);
+  EXPECT_NEAR(j["contact"]["max_overlap_m"].get<double>() / h["max_overlap_m"].get<double>(), 1.0, 1e-4);
+  EXPECT_NEAR(j["contact_duration_s"].get<double>() / h["contact_duration_s"].get<double>(), 1.0, 1e-4);
+  EXPECT_NEAR(j["restitution"].get<double>(), 1.0, 1e-6);
+  EXPECT_FALSE(fs::exists(out / "impacts.csv"));  // no wall: no impacts, no sound
+  fs::remove_all(out);
+}
+
 TEST(Run, ReferenceImpactGivesTable1AtTheImpactSensor) {
   // Paper 2.2: the shipped plate scene IS the calibration impact (12.7 mm steel ball at 1.2 m/s, e = 0.9), so
   // the signal at the sensor on the impact point must be Table 1 itself: scale 1 (within 1 %, issue 14) and the

@@ -112,12 +112,40 @@ TEST(Scene, ResolvedTomlRoundTrips) {
 }
 
 TEST(Scene, ShippedScenesParse) {
-  for (const char* name : {"paper", "quick", "plate_impact"}) {
+  for (const char* name : {"paper", "quick", "plate_impact", "chung_ooi_test1", "chung_ooi_test4"}) {
     const std::string path = std::string(MILLSOUND_SOURCE_DIR) + "/drum/scenes/" + name + ".toml";
     EXPECT_NO_THROW(millsound::drum::load_scene(path)) << path;
   }
   const Scene p = millsound::drum::load_scene(std::string(MILLSOUND_SOURCE_DIR) + "/drum/scenes/paper.toml");
   EXPECT_EQ(millsound::drum::fill_particle_count(p), 4500);
+}
+
+TEST(Scene, GravityAndSingleContactKeys) {
+  // gravity is a vector for every scene (default -9.81 y); a drum's must point along -y
+  const Scene d = parse_scene("", "d.toml");
+  EXPECT_EQ(d.gravity_m_s2, (std::vector<double>{0.0, -9.81, 0.0}));
+  EXPECT_NO_THROW(parse_scene("[scene]\ngravity_m_s2 = [0, -3.7, 0]\n", "mars.toml"));
+  auto contains = [](const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; };
+  std::string e = error_of("[scene]\ngravity_m_s2 = [1, -9.81, 0]\n");
+  EXPECT_TRUE(contains(e, "scene.gravity_m_s2") && contains(e, "along −y")) << e;
+  e = error_of("[scene]\ngravity_m_s2 = [0, -9.81]\n");
+  EXPECT_TRUE(contains(e, "expected 3 components")) << e;
+  // the plate: incident angle in [0, 90), spin a 3-vector; a single-contact scene takes any gravity
+  const Scene p = parse_scene("[scene]\nkind = \"plate_impact\"\ngravity_m_s2 = [0, 0, 0]\n[plate]\nincident_angle_deg = 45\nspin_rad_s = [0, 0, 100]\n", "p.toml");
+  EXPECT_EQ(p.plate.incident_angle_deg, 45.0);
+  EXPECT_EQ(p.plate.spin_rad_s[2], 100.0);
+  e = error_of("[scene]\nkind = \"plate_impact\"\n[plate]\nincident_angle_deg = 90\n");
+  EXPECT_TRUE(contains(e, "plate.incident_angle_deg") && contains(e, "< 90")) << e;
+  // two spheres: sphere 2 defaults to the particles' diameter; they must approach; no sensors (no wall)
+  const Scene c = parse_scene("[scene]\nkind = \"sphere_collision\"\n[collision]\nvelocity_1_mps = [0, -1, 0]\n", "c.toml");
+  EXPECT_EQ(c.collision.diameter_2_m, c.particles.diameter_m);
+  e = error_of("[scene]\nkind = \"sphere_collision\"\n[collision]\nvelocity_1_mps = [0, 1, 0]\n");
+  EXPECT_TRUE(contains(e, "collision.velocity_1_mps") && contains(e, "do not approach")) << e;
+  e = error_of("[scene]\nkind = \"sphere_collision\"\n[[acoustics.sensors]]\nname = \"x\"\n");
+  EXPECT_TRUE(contains(e, "acoustics.sensors") && contains(e, "no wall")) << e;
+  // a smaller sphere 2 sets the Rayleigh time step
+  const Scene small = parse_scene("[scene]\nkind = \"sphere_collision\"\n[collision]\ndiameter_2_m = 0.00635\n", "c4.toml");
+  EXPECT_NEAR(small.time.dt_s / d.time.dt_s, 0.5, 1e-12);
 }
 
 TEST(Scene, KeyReferenceIsCurrent) {

@@ -15,9 +15,10 @@ kernels::Material to_kernels(const Material& material, double density_kg_m3);
 /// Rayleigh time of the scene's smallest ball, the smaller of the ball and wall materials (as scene.cpp).
 double rayleigh_time(const Scene& scene);
 
-/// Engine configuration for a scene: materials, dt, skin, domain (periodic along the drum axis z), the
-/// cylinder shell (axis z through the origin, gravity −y) with lifters, or the plate (plane y = 0) of
-/// plate_impact. record_events switches on the wall-contact onset/end events (recording window only).
+/// Engine configuration for a scene: materials, gravity, dt, skin and, for a drum scene, the domain (periodic along
+/// the drum axis z) and the cylinder shell (axis z through the origin) with lifters. The single-contact scenes
+/// (plate_impact, sphere_collision) get no walls here: their engine is built by run_single_contact() from
+/// single_contact_spec(). record_events switches on the wall-contact onset/end events (recording window only).
 kernels::EngineConfig engine_config(const Scene& scene, bool record_events);
 
 /// The plate lies in the lab x–z plane (normal +y, gravity −y); acoustics measures plate distances in its

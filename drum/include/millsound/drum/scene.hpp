@@ -120,16 +120,32 @@ struct OutputSpec {
 };
 
 /// The single-impact calibration scene of paper section 2.2.
+/// The plate lies in the lab x–z plane (normal +y); the ball comes in along +x, tilted from the normal.
 struct PlateSpec {
-  double impact_speed_mps = 1.2;
+  double impact_speed_mps = 1.2;     ///< speed of the ball at first contact (normal part: × cos incident angle)
+  double incident_angle_deg = 0.0;   ///< from the plate normal, in the x–y plane
+  std::vector<double> spin_rad_s = {0.0, 0.0, 0.0};  ///< angular velocity at first contact (+z spin = back-spin)
   double gap_m = 1e-4;               ///< initial gap between ball and plate
   double after_s = 1e-3;             ///< simulated time after the contact ends
 };
 
+/// Two balls colliding (scene kind sphere_collision): sphere 2 below sphere 1, the contact normal +y from 2 to 1,
+/// touching at the origin; velocities and spins are those at first contact. One material (particles).
+struct CollisionSpec {
+  double diameter_2_m = 0.0;         ///< sphere 2; resolved to particles.diameter_m when not given
+  std::vector<double> velocity_1_mps = {0.0, -1.0, 0.0};
+  std::vector<double> velocity_2_mps = {0.0, 0.0, 0.0};
+  std::vector<double> spin_1_rad_s = {0.0, 0.0, 0.0};
+  std::vector<double> spin_2_rad_s = {0.0, 0.0, 0.0};
+  double gap_m = 1e-4;               ///< initial surface gap
+  double after_s = 0.0;              ///< simulated time after the contact ends
+};
+
 struct Scene {
-  std::string kind = "drum";         ///< "drum" or "plate_impact"
+  std::string kind = "drum";         ///< "drum", "plate_impact" or "sphere_collision"
   std::uint64_t seed = 1;
   std::string name;                  ///< resolved to the file stem when not given
+  std::vector<double> gravity_m_s2 = {0.0, -9.81, 0.0};  ///< gravity vector (a drum scene's points along −y)
   ParticleSpec particles;
   Material wall;                     ///< resolved to the particle material where not given
   DrumSpec drum;
@@ -138,6 +154,7 @@ struct Scene {
   AcousticsSpec acoustics;
   OutputSpec output;
   PlateSpec plate;
+  CollisionSpec collision;
   std::string source;                ///< file the scene came from ("" for built-in/defaults)
 };
 
