@@ -9,11 +9,12 @@ target_compile_definitions(millsound_cli PRIVATE
 set_target_properties(millsound_cli PROPERTIES OUTPUT_NAME millsound RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 install(TARGETS millsound_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# The report's plotting script: the CLI looks for it next to its own executable (<bindir>/<this relative
+# The report's and the validation's plotting scripts: the CLI looks for them next to its own executable (<bindir>/<this relative
 # path>, so an install moved with --prefix or DESTDIR still finds it), then in the source tree (the build-tree
-# binary): drum/study/report/.
+# binary): drum/study/report/ and drum/validation/.
 cmake_path(ABSOLUTE_PATH MILLSOUND_REPORT_INSTALL_DIR BASE_DIRECTORY ${CMAKE_INSTALL_PREFIX} OUTPUT_VARIABLE report_full_dir)
 file(RELATIVE_PATH report_from_bindir ${CMAKE_INSTALL_FULL_BINDIR} ${report_full_dir})
 target_compile_definitions(millsound_cli PRIVATE
   MILLSOUND_REPORT_SOURCE_DIR="${PROJECT_SOURCE_DIR}/drum/study/report"
+  MILLSOUND_VALIDATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}/drum/validation"
   MILLSOUND_REPORT_FROM_BINDIR="${report_from_bindir}")

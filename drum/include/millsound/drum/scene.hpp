@@ -21,8 +21,9 @@ class SceneError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// What a scene simulates: the rotating drum (paper section 3) or one ball hitting a plate (section 2.2).
-enum class SceneKind { drum, plate_impact };
+/// What a scene simulates: the rotating drum (paper section 3), one ball hitting a plate (section 2.2) or two
+/// balls colliding ([collision]).
+enum class SceneKind { drum, plate_impact, sphere_collision };
 /// How the run decides the steady state (time.steady): "auto" (KE and power settle) or "fixed" (time.steady_s).
 enum class SteadyMode { automatic, fixed };
 /// Whether a size distribution's fractions count particles or mass.
@@ -128,16 +129,32 @@ struct OutputSpec {
 };
 
 /// The single-impact calibration scene of paper section 2.2.
+/// The plate lies in the lab x–z plane (normal +y); the ball comes in along +x, tilted from the normal.
 struct PlateSpec {
-  double impact_speed_mps = 1.2;
+  double impact_speed_mps = 1.2;     ///< speed of the ball at first contact (normal part: × cos incident angle)
+  double incident_angle_deg = 0.0;   ///< from the plate normal, in the x–y plane
+  std::vector<double> spin_rad_s = {0.0, 0.0, 0.0};  ///< angular velocity at first contact (+z spin = back-spin)
   double gap_m = 1e-4;               ///< initial gap between ball and plate
   double after_s = 1e-3;             ///< simulated time after the contact ends
+};
+
+/// Two balls colliding (scene kind sphere_collision): sphere 2 below sphere 1, the contact normal +y from 2 to 1,
+/// touching at the origin; velocities and spins are those at first contact. One material (particles).
+struct CollisionSpec {
+  double diameter_2_m = 0.0;         ///< sphere 2; resolved to particles.diameter_m when not given
+  std::vector<double> velocity_1_mps = {0.0, -1.0, 0.0};
+  std::vector<double> velocity_2_mps = {0.0, 0.0, 0.0};
+  std::vector<double> spin_1_rad_s = {0.0, 0.0, 0.0};
+  std::vector<double> spin_2_rad_s = {0.0, 0.0, 0.0};
+  double gap_m = 1e-4;               ///< initial surface gap
+  double after_s = 0.0;              ///< simulated time after the contact ends
 };
 
 struct Scene {
   SceneKind kind = SceneKind::drum;
   std::uint64_t seed = 1;
   std::string name;                  ///< resolved to the file stem when not given
+  std::vector<double> gravity_m_s2 = {0.0, -9.81, 0.0};  ///< gravity vector (a drum scene's points along −y)
   ParticleSpec particles;
   Material wall;                     ///< resolved to the particle material where not given
   DrumSpec drum;
@@ -146,6 +163,7 @@ struct Scene {
   AcousticsSpec acoustics;
   OutputSpec output;
   PlateSpec plate;
+  CollisionSpec collision;
   std::string source;                ///< file the scene came from ("" for built-in/defaults)
 };
 
@@ -174,7 +192,8 @@ std::string scene_to_toml(const Scene& scene);
 /// Markdown table of every scene key (name, unit, default, allowed values, meaning): drum/SCENE_KEYS.md.
 std::string scene_keys_markdown();
 
-/// The largest and the smallest ball diameter of a scene (the size distribution's, else particles.diameter_m).
+/// The largest and the smallest ball diameter of a scene (the size distribution's, else particles.diameter_m;
+/// a sphere_collision's second ball, collision.diameter_2_m, counts too).
 double max_diameter(const Scene& scene);
 double min_diameter(const Scene& scene);
 
