@@ -99,27 +99,29 @@ double quantile(std::vector<double> v, double q) {
   return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
-nlohmann::json impact_statistics(const acoustics::ImpactList& l, double window_s) {
+ImpactStatistics impact_statistics(const acoustics::ImpactList& l, double window_s) {
   std::vector<double> all(l.energy_J), counted, vn_all(l.vn_mps);
   for (std::size_t i = 0; i < l.size(); ++i)
     if (l.counted[i]) counted.push_back(l.energy_J[i]);
   const double rate = window_s > 0.0 ? 1.0 / window_s : 0.0;
-  return {{"onsets", l.size()},
-          {"impacts", counted.size()},
-          {"onsets_per_s", static_cast<double>(l.size()) * rate},
-          {"impacts_per_s", static_cast<double>(counted.size()) * rate},
-          {"e50_J", quantile(counted, 0.5)},
-          {"e80_J", quantile(counted, 0.8)},
-          {"e50_all_J", quantile(all, 0.5)},
-          {"e80_all_J", quantile(all, 0.8)},
-          {"median_vn_all_mps", quantile(vn_all, 0.5)}};
+  ImpactStatistics s;
+  s.onsets = l.size();
+  s.impacts = counted.size();
+  s.onsets_per_s = static_cast<double>(l.size()) * rate;
+  s.impacts_per_s = static_cast<double>(counted.size()) * rate;
+  s.e50_J = quantile(counted, 0.5);
+  s.e80_J = quantile(counted, 0.8);
+  s.e50_all_J = quantile(all, 0.5);
+  s.e80_all_J = quantile(all, 0.8);
+  s.median_vn_all_mps = quantile(vn_all, 0.5);
+  return s;
 }
 
-nlohmann::json energy_distribution(const acoustics::ImpactList& l, bool counted_only, int points) {
+std::vector<EnergyQuantile> energy_distribution(const acoustics::ImpactList& l, bool counted_only, int points) {
   std::vector<double> e;
   for (std::size_t i = 0; i < l.size(); ++i)
     if (!counted_only || l.counted[i]) e.push_back(l.energy_J[i]);
-  nlohmann::json out = nlohmann::json::array();
+  std::vector<EnergyQuantile> out;
   if (e.empty()) return out;
   std::sort(e.begin(), e.end());
   for (int k = 0; k < points; ++k) {
@@ -127,7 +129,7 @@ nlohmann::json energy_distribution(const acoustics::ImpactList& l, bool counted_
     const double pos = f * static_cast<double>(e.size() - 1);
     const auto lo = static_cast<std::size_t>(std::floor(pos));
     const std::size_t hi = std::min(lo + 1, e.size() - 1);
-    out.push_back({{"energy_J", e[lo] + (pos - static_cast<double>(lo)) * (e[hi] - e[lo])}, {"fraction", f}});
+    out.push_back({e[lo] + (pos - static_cast<double>(lo)) * (e[hi] - e[lo]), f});
   }
   return out;
 }

@@ -21,6 +21,7 @@
 #include "millsound/drum/impacts.hpp"
 #include "millsound/drum/output.hpp"
 #include "millsound/drum/plate.hpp"
+#include "millsound/drum/summary.hpp"
 #include "wall_clock.hpp"
 
 namespace millsound {
@@ -265,72 +266,9 @@ class Driver {
   }
 
   nlohmann::json finish(drum::StagedDirectory& out) {
-    nlohmann::json j;
     const acoustics::ImpactList empty;
     const acoustics::ImpactList& impacts = recorder_ ? recorder_->impacts() : empty;
-    j["name"] = s_.name;
-    j["kind"] = drum::to_string(s_.kind);
-    j["particles"] = st_.particles;
-    j["fill_level"] = st_.fill_level;
-    j["fill_level_requested"] = s_.drum.fill_level;
-    j["fill_level_compacted"] = st_.fill_level_compacted;
-    j["fill_solid_fraction_compacted"] = st_.fill_solid_fraction_compacted;
-    j["particles_inserted"] = st_.particles_inserted;
-    j["particles_nominal"] = drum::fill_particle_count(s_);
-    j["fill_solid_fraction"] = st_.fill_solid_fraction;
-    j["fill_level_envelope"] = st_.fill_level_envelope;
-    j["rpm"] = s_.drum.rpm;
-    j["dt_s"] = dt_;
-    // steps, simulated_s, wall_s and particle_steps_per_s are the sums over `phases` (fill included):
-    // simulated_s = steps·dt, particle_steps_per_s = steps·particles / wall_s. The time axis of impacts.csv and
-    // monitors.csv (and record_start_s) starts at 0 when the fill ends (the production engine's clock).
-    const double particles = static_cast<double>(st_.particles);
-    const std::uint64_t phase_steps[4] = {st_.fill_steps, st_.phase_steps[0], st_.phase_steps[1], st_.phase_steps[2]};
-    const double phase_wall[4] = {st_.fill_wall_s, st_.phase_wall_s[0], st_.phase_wall_s[1], st_.phase_wall_s[2]};
-    std::uint64_t steps = 0;
-    double wall = 0.0;
-    nlohmann::json phases = nlohmann::json::array();
-    for (int i = 0; i < 4; ++i) {
-      steps += phase_steps[i];
-      wall += phase_wall[i];
-      const double ps = static_cast<double>(phase_steps[i]) * particles;
-      phases.push_back({{"name", i == 0 ? "fill" : kPhaseNames[i - 1]}, {"steps", phase_steps[i]}, {"wall_s", phase_wall[i]},
-                        {"simulated_s", static_cast<double>(phase_steps[i]) * dt_},
-                        {"particle_steps_per_s", phase_wall[i] > 0.0 ? ps / phase_wall[i] : 0.0}});
-    }
-    j["steps"] = steps;
-    j["simulated_s"] = static_cast<double>(steps) * dt_;
-    j["wall_s"] = wall;
-    j["particle_steps_per_s"] = wall > 0.0 ? static_cast<double>(steps) * particles / wall : 0.0;
-    j["fill_end_s"] = static_cast<double>(st_.fill_steps) * dt_;  // simulated time of the fill before t = 0 of impacts.csv
-    j["threads"] = threads_;
-    j["phases"] = phases;
-    const double n = st_.rec_samples ? static_cast<double>(st_.rec_samples) : 1.0;
-    j["power_W"] = st_.rec_power / n;
-    j["torque_N_m"] = st_.rec_torque / n;
-    j["kinetic_energy_J"] = st_.rec_ke / n;
-    const double radius = 0.5 * s_.drum.diameter_m;
-    const double fr = drum::froude_number(omega_target_, radius, -s_.gravity_m_s2[1]);  // a drum's g points along −y
-    j["froude"] = fr;
-    j["critical_speed_fraction"] = std::sqrt(fr);  // Ω/Ω_c with Ω_c = √(g/R): centrifuging at 1
-    j["bed_angular_velocity_rad_s"] = st_.rec_bed_omega / n;
-    j["bed_rotation_ratio"] = omega_target_ > 0.0 ? st_.rec_bed_omega / n / omega_target_ : 0.0;
-    j["shell_layer_rotation_ratio"] = omega_target_ > 0.0 ? st_.rec_shell_omega / n / omega_target_ : 0.0;
-    j["surface_angle_deg"] = st_.rec_surface_angle / n * 180.0 / std::numbers::pi;  // dynamic angle of repose
-    j["corotating_fraction"] = st_.rec_corotating / n;
-    j["airborne_fraction"] = st_.rec_airborne / n;  // balls in flight above the bed (cataracting)
-    j["steady"] = {{"mode", drum::to_string(s_.time.steady)}, {"reached_after_s", st_.steady_at_s}};
-    j["record_start_s"] = st_.record_start_s;
-    j["record_s"] = static_cast<double>(record_steps_) * dt_;
-    j["impacts_enabled"] = s_.impacts.enabled;
-    j["min_normal_velocity_mps"] = s_.impacts.min_normal_velocity_mps;
-    const nlohmann::json stats = drum::impact_statistics(impacts, static_cast<double>(record_steps_) * dt_);
-    for (const auto& [k, v] : stats.items()) j[k] = v;
-    j["energy_distribution"] = drum::energy_distribution(impacts, true);
-    j["energy_distribution_all"] = drum::energy_distribution(impacts, false);
-    j["variant"] = engine_->variant_name();
-    j["bytes_per_particle"] = engine_->bytes_per_particle();
-    j["scene"] = drum::scene_to_json(s_);
+    drum::RunSummary r = summarise(impacts);
     // outputs
     acoustics::write_impacts_csv(out.path() / "impacts.csv", impacts);
     drum::write_text_file(out.path() / "monitors.csv", monitors_csv(st_));
@@ -339,12 +277,74 @@ class Driver {
       acoustics::AcousticsConfig cfg = acoustics_config(s_, omega_target_, st_.record_angle0_rad);
       cfg.start_s = st_.record_start_s;
       cfg.end_s = engine_->time_s();
-      j["acoustics"] = acoustics::synthesise_to_directory(impacts, cfg, out.path());
+      r.acoustics = acoustics::synthesise_to_directory(impacts, cfg, out.path());
     }
     std::filesystem::remove_all(out.path() / "checkpoint");
+    const nlohmann::json j = r;
     drum::write_text_file(out.path() / "summary.json", j.dump(2) + "\n");
     out.commit();
     return j;
+  }
+
+  /// The run's summary (summary.json): the bed, the phases, the recording window's means and impacts.
+  drum::RunSummary summarise(const acoustics::ImpactList& impacts) const {
+    drum::RunSummary r;
+    r.name = s_.name;
+    r.kind = s_.kind;
+    r.particles = st_.particles;
+    r.fill_level = st_.fill_level;
+    r.fill_level_requested = s_.drum.fill_level;
+    r.fill_level_compacted = st_.fill_level_compacted;
+    r.fill_solid_fraction_compacted = st_.fill_solid_fraction_compacted;
+    r.particles_inserted = st_.particles_inserted;
+    r.particles_nominal = drum::fill_particle_count(s_);
+    r.fill_solid_fraction = st_.fill_solid_fraction;
+    r.fill_level_envelope = st_.fill_level_envelope;
+    r.rpm = s_.drum.rpm;
+    r.dt_s = dt_;
+    // steps, simulated_s, wall_s and particle_steps_per_s are the sums over `phases` (fill included):
+    // simulated_s = steps·dt, particle_steps_per_s = steps·particles / wall_s. The time axis of impacts.csv and
+    // monitors.csv (and record_start_s) starts at 0 when the fill ends (the production engine's clock).
+    const double particles = static_cast<double>(st_.particles);
+    const std::uint64_t phase_steps[4] = {st_.fill_steps, st_.phase_steps[0], st_.phase_steps[1], st_.phase_steps[2]};
+    const double phase_wall[4] = {st_.fill_wall_s, st_.phase_wall_s[0], st_.phase_wall_s[1], st_.phase_wall_s[2]};
+    for (int i = 0; i < 4; ++i) {
+      r.steps += phase_steps[i];
+      r.wall_s += phase_wall[i];
+      const double ps = static_cast<double>(phase_steps[i]) * particles;
+      r.phases.push_back({i == 0 ? "fill" : kPhaseNames[i - 1], phase_steps[i], phase_wall[i], static_cast<double>(phase_steps[i]) * dt_,
+                          phase_wall[i] > 0.0 ? ps / phase_wall[i] : 0.0});
+    }
+    r.simulated_s = static_cast<double>(r.steps) * dt_;
+    r.particle_steps_per_s = r.wall_s > 0.0 ? static_cast<double>(r.steps) * particles / r.wall_s : 0.0;
+    r.fill_end_s = static_cast<double>(st_.fill_steps) * dt_;  // simulated time of the fill before t = 0 of impacts.csv
+    r.threads = threads_;
+    const double n = st_.rec_samples ? static_cast<double>(st_.rec_samples) : 1.0;
+    r.power_W = st_.rec_power / n;
+    r.torque_N_m = st_.rec_torque / n;
+    r.kinetic_energy_J = st_.rec_ke / n;
+    const double radius = 0.5 * s_.drum.diameter_m;
+    r.froude = drum::froude_number(omega_target_, radius, -s_.gravity_m_s2[1]);  // a drum's g points along −y
+    r.critical_speed_fraction = std::sqrt(r.froude);  // Ω/Ω_c with Ω_c = √(g/R): centrifuging at 1
+    r.bed_angular_velocity_rad_s = st_.rec_bed_omega / n;
+    r.bed_rotation_ratio = omega_target_ > 0.0 ? st_.rec_bed_omega / n / omega_target_ : 0.0;
+    r.shell_layer_rotation_ratio = omega_target_ > 0.0 ? st_.rec_shell_omega / n / omega_target_ : 0.0;
+    r.surface_angle_deg = st_.rec_surface_angle / n * 180.0 / std::numbers::pi;  // dynamic angle of repose
+    r.corotating_fraction = st_.rec_corotating / n;
+    r.airborne_fraction = st_.rec_airborne / n;  // balls in flight above the bed (cataracting)
+    r.steady_mode = s_.time.steady;
+    r.steady_reached_after_s = st_.steady_at_s;
+    r.record_start_s = st_.record_start_s;
+    r.record_s = static_cast<double>(record_steps_) * dt_;
+    r.impacts_enabled = s_.impacts.enabled;
+    r.min_normal_velocity_mps = s_.impacts.min_normal_velocity_mps;
+    r.statistics = drum::impact_statistics(impacts, static_cast<double>(record_steps_) * dt_);
+    r.energy_distribution = drum::energy_distribution(impacts, true);
+    r.energy_distribution_all = drum::energy_distribution(impacts, false);
+    r.variant = engine_->variant_name();
+    r.bytes_per_particle = engine_->bytes_per_particle();
+    r.scene = drum::scene_to_json(s_);
+    return r;
   }
 
  public:

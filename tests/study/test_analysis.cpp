@@ -81,7 +81,7 @@ TEST(Analysis, PearsonAndPeakCorrelations) {
     study::ConditionResult c;
     c.name = "c" + std::to_string(k);
     c.e80_J = e80[k];
-    c.summary = {{"impacts_per_s", rate[k]}};
+    c.run.statistics.impacts_per_s = rate[k];
     c.sensors = {"bottom"};
     c.peaks = {{{5810.0, 2e3 * e80[k]}, {7180.0, 1e-4 * rate[k]}}};
     conds.push_back(c);

@@ -14,12 +14,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-double num(const nlohmann::json& j, const char* key, const std::string& origin) {
-  if (!j.contains(key) || !j.at(key).is_number())
-    throw std::runtime_error(origin + ": summary has no numeric '" + key + "' (is it a drum run's summary.json?)");
-  return j.at(key).get<double>();
-}
-
 nlohmann::json read_json(const fs::path& file) {
   std::ifstream in(file);
   if (!in) throw std::runtime_error(file.string() + ": cannot open");
@@ -37,45 +31,37 @@ ConditionResult condition_from_summary(const nlohmann::json& s, const std::strin
   ConditionResult c;
   c.name = name;
   c.dir = dir;
-  c.summary = s;
-  c.rpm = num(s, "rpm", origin);
-  c.fill_level = num(s, "fill_level", origin);
-  c.fill_level_requested = s.value("fill_level_requested", c.fill_level);
-  c.particles = static_cast<std::int64_t>(num(s, "particles", origin));
-  c.impacts = static_cast<std::int64_t>(num(s, "impacts", origin));
-  c.onsets = s.value("onsets", c.impacts);
-  c.e80_J = num(s, "e80_J", origin);
-  c.e50_J = s.value("e50_J", 0.0);
-  c.e80_all_J = s.value("e80_all_J", c.e80_J);
-  c.power_W = num(s, "power_W", origin);
-  auto optional_number = [&](const char* key) -> std::optional<double> {
-    if (s.contains(key) && s.at(key).is_number()) return s.at(key).get<double>();
-    return std::nullopt;
-  };
+  try {
+    c.run = s.get<drum::RunSummary>();
+  } catch (const drum::SummaryError& e) {
+    throw std::runtime_error(origin + ": " + e.what());
+  }
+  const drum::RunSummary& r = c.run;
+  c.rpm = r.rpm;
+  c.fill_level = r.fill_level;
+  c.fill_level_requested = r.fill_level_requested;
+  c.particles = r.particles;
+  c.impacts = static_cast<std::int64_t>(r.statistics.impacts);
+  c.onsets = static_cast<std::int64_t>(r.statistics.onsets);
+  c.e80_J = r.statistics.e80_J;
+  c.e50_J = r.statistics.e50_J;
+  c.e80_all_J = r.statistics.e80_all_J;
+  c.power_W = r.power_W;
   FlowMeasures m;
-  m.shell_layer_rotation_ratio = optional_number("shell_layer_rotation_ratio");
-  m.corotating_fraction = optional_number("corotating_fraction");
-  m.airborne_fraction = optional_number("airborne_fraction");
-  m.bed_rotation_ratio = optional_number("bed_rotation_ratio");
-  m.surface_angle_deg = optional_number("surface_angle_deg");
-  c.regime = classify_regime(num(s, "froude", origin), m);
-  c.wall_s = s.value("wall_s", 0.0);
-  c.simulated_s = s.value("simulated_s", 0.0);
-  c.particle_steps_per_s = s.value("particle_steps_per_s", 0.0);
-  c.steps = s.value("steps", std::int64_t{0});
-  // AE peaks: summary.acoustics.peaks = [{sensor, modes: [{f_hz, amplitude_pa}], top}] (or top-level peaks)
-  const nlohmann::json* peaks = nullptr;
-  if (s.contains("acoustics") && s["acoustics"].contains("peaks")) peaks = &s["acoustics"]["peaks"];
-  else if (s.contains("peaks")) peaks = &s["peaks"];
-  if (peaks && peaks->is_array()) {
-    for (const auto& ch : *peaks) {
-      std::string unnamed = "s";  // appended, not "s" + ...: g++ 12 flags that with a false -Wrestrict at -O3
-      unnamed += std::to_string(c.sensors.size());
-      c.sensors.push_back(ch.value("sensor", unnamed));
-      std::vector<acoustics::Peak> row;
-      for (const auto& p : ch.at("modes")) row.push_back({p.at("f_hz").get<double>(), p.at("amplitude_pa").get<double>()});
-      c.peaks.push_back(std::move(row));
-    }
+  m.shell_layer_rotation_ratio = r.shell_layer_rotation_ratio;
+  m.corotating_fraction = r.corotating_fraction;
+  m.airborne_fraction = r.airborne_fraction;
+  m.bed_rotation_ratio = r.bed_rotation_ratio;
+  m.surface_angle_deg = r.surface_angle_deg;
+  c.regime = classify_regime(r.froude, m);
+  c.wall_s = r.wall_s;
+  c.simulated_s = r.simulated_s;
+  c.particle_steps_per_s = r.particle_steps_per_s;
+  c.steps = static_cast<std::int64_t>(r.steps);
+  // AE peaks: summary.acoustics.peaks = [{sensor, modes: [{f_hz, amplitude_pa}], top}]
+  for (drum::SensorPeaks& p : drum::sensor_peaks(r)) {
+    c.sensors.push_back(std::move(p.sensor));
+    c.peaks.push_back(std::move(p.modes));
   }
   return c;
 }
@@ -207,8 +193,7 @@ PeakCorrelations peak_correlations(const Eq6Fit& fit, const std::vector<Conditio
     const std::vector<double> row = peak_row(*it, fit.sensor, fit.peaks);
     for (std::size_t k = 0; k < row.size(); ++k) p[k].push_back(row[k]);
     e80.push_back(it->e80_J);
-    const double record_s = it->summary.value("record_s", 0.0);
-    rate.push_back(it->summary.value("impacts_per_s", record_s > 0.0 ? static_cast<double>(it->impacts) / record_s : static_cast<double>(it->impacts)));
+    rate.push_back(it->run.statistics.impacts_per_s);
   }
   for (const auto& col : p) pc.with_e80.push_back(pearson(col, e80)), pc.with_impact_rate.push_back(pearson(col, rate));
   pc.e80_with_impact_rate = pearson(e80, rate);

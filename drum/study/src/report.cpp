@@ -292,10 +292,9 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
   std::ostringstream f3;
   f3 << "name,fill_level,rpm,energy_J,fraction\n";
   for (const auto& c : conds)
-    if (c.summary.contains("energy_distribution"))
-      for (const auto& p : c.summary["energy_distribution"])
-        f3 << csv_escape(c.name) << ',' << g17(c.fill_level_requested) << ',' << g17(c.rpm) << ','
-           << g17(p.at("energy_J").get<double>()) << ',' << g17(p.at("fraction").get<double>()) << '\n';
+    for (const drum::EnergyQuantile& q : c.run.energy_distribution)
+      f3 << csv_escape(c.name) << ',' << g17(c.fill_level_requested) << ',' << g17(c.rpm) << ',' << g17(q.energy_J) << ','
+         << g17(q.fraction) << '\n';
   write_text_atomically(data / "fig3a.csv", f3.str());
 
   nlohmann::json figures = nlohmann::json::array();
@@ -322,8 +321,7 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
 
   // Figs. 2, 4a, 4b from the featured condition's files
   double drum_radius = 0.0;
-  if (feat->summary.contains("scene") && feat->summary["scene"].contains("drum"))
-    drum_radius = 0.5 * feat->summary["scene"]["drum"].value("diameter_m", 0.0);
+  if (feat->run.scene.contains("drum")) drum_radius = 0.5 * feat->run.scene.at("drum").value("diameter_m", 0.0);
   if (fs::exists(feat->dir / "final.vtp")) {
     const std::string vtp = read_text(feat->dir / "final.vtp");
     const auto pts = vtp_array(vtp, ""), rad = vtp_array(vtp, "radius"), spd = vtp_array(vtp, "speed");

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "millsound/acoustics/impacts.hpp"
+#include "millsound/drum/summary.hpp"
 #include "millsound/kernels/engine.hpp"
 
 namespace millsound::drum {
@@ -47,10 +48,10 @@ class ImpactRecorder {
 double quantile(std::vector<double> values, double q);
 
 /// E50/E80, counts and rates over all onsets and over counted impacts; window_s is the recording time.
-nlohmann::json impact_statistics(const acoustics::ImpactList& impacts, double window_s);
+ImpactStatistics impact_statistics(const acoustics::ImpactList& impacts, double window_s);
 
 /// Cumulative distribution of the counted (or all) impact energies at `points` evenly spaced fractions
-/// (paper Fig. 3a): [{energy_J, fraction}].
-nlohmann::json energy_distribution(const acoustics::ImpactList& impacts, bool counted_only, int points = 101);
+/// (paper Fig. 3a); empty when there is no impact.
+std::vector<EnergyQuantile> energy_distribution(const acoustics::ImpactList& impacts, bool counted_only, int points = 101);
 
 }  // namespace millsound::drum

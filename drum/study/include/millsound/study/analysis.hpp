@@ -12,11 +12,12 @@
 
 #include "millsound/acoustics/regression.hpp"
 #include "millsound/acoustics/spectrum.hpp"
+#include "millsound/drum/summary.hpp"
 #include "millsound/study/regime.hpp"
 
 namespace millsound::study {
 
-/// One finished condition, read from its summary.json.
+/// One finished condition, read from its summary.json (as a drum::RunSummary).
 struct ConditionResult {
   std::string name;
   std::filesystem::path dir;
@@ -28,10 +29,10 @@ struct ConditionResult {
   std::int64_t steps = 0;
   std::vector<std::string> sensors;                  ///< sensor names, in summary order
   std::vector<std::vector<acoustics::Peak>> peaks;   ///< per sensor: the mode peaks P_1..P_m
-  nlohmann::json summary;
+  drum::RunSummary run;                              ///< the whole summary, typed
 };
 
-/// Reads a run summary (throws std::runtime_error naming `origin` and the missing key).
+/// Reads a run summary (drum::RunSummary's from_json; throws std::runtime_error naming `origin` and the missing key).
 ConditionResult condition_from_summary(const nlohmann::json& summary, const std::string& name,
                                        const std::filesystem::path& dir, const std::string& origin);
 
