@@ -51,6 +51,17 @@ add_subdirectory(kernels)
 add_subdirectory(acoustics)
 add_subdirectory(drum)
 
+# ---- the include boundaries between the modules (cmake/CheckIncludes.cmake: its rules and their reasons),
+# checked by every build whose sources changed: kernels and acoustics include nothing above them, the mill
+# nothing of the study, the study and the CLI no kernels header ----
+file(GLOB_RECURSE boundary_sources CONFIGURE_DEPENDS kernels/*.[ch]pp acoustics/*.[ch]pp drum/*.[ch]pp)
+set(boundary_stamp ${CMAKE_BINARY_DIR}/module_boundaries.ok)
+add_custom_command(OUTPUT ${boundary_stamp}
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DSTAMP=${boundary_stamp} -P ${PROJECT_SOURCE_DIR}/cmake/CheckIncludes.cmake
+  DEPENDS ${boundary_sources} ${PROJECT_SOURCE_DIR}/cmake/CheckIncludes.cmake
+  COMMENT "Checking the include boundaries between the modules" VERBATIM)
+add_custom_target(module_boundaries ALL DEPENDS ${boundary_stamp})
+
 if(MILLSOUND_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

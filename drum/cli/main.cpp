@@ -5,7 +5,6 @@
 #include "commands.hpp"
 #include "millsound/drum/api.hpp"
 #include "millsound/drum/version.hpp"
-#include "millsound/kernels/engine.hpp"
 
 namespace {
 // The subcommands, in help order. To add one: write cmd_<name>.cpp with add_<name>() and add a row here.
@@ -50,8 +49,6 @@ int main(int argc, char** argv) {
   } catch (const Interrupted& e) {
     return error(e.what(), cli::kExitInterrupted);
   } catch (const NumericalFailure& e) {
-    return error(e.what(), cli::kExitNumerical);
-  } catch (const kernels::NumericalError& e) {
     return error(e.what(), cli::kExitNumerical);
   } catch (const drum::SceneError& e) {
     return error(e.what(), cli::kExitInput);

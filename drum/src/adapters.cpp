@@ -21,6 +21,8 @@ namespace drum {
 
 double rayleigh_time(const Scene& s) { return kernels::contact_rayleigh_time(engine_config(s, false), 0.5 * min_diameter(s)); }
 
+double ball_mass(const Scene& s) { return kernels::sphere_mass(0.5 * s.particles.diameter_m, s.particles.material.density_kg_m3); }
+
 kernels::EngineConfig engine_config(const Scene& s, bool record_events) {
   kernels::EngineConfig c;
   c.particle_material = s.particles.material;

@@ -170,7 +170,11 @@ ImpactMeasure plane_impact(const Scene& s, double restitution, double dt_s, doub
   const auto max_steps = static_cast<kernels::StepCount>(10.0 * t_hertz / dt_s) + 20;
   ImpactMeasure r;
   for (kernels::StepCount k = 0; k < max_steps; ++k) {
-    e.step();
+    try {
+      e.step();
+    } catch (const kernels::NumericalError& err) {  // the engine's guards as the mill's error (api.hpp)
+      throw NumericalFailure(err.what());
+    }
     r.max_overlap_m = std::max(r.max_overlap_m, e.monitors().max_overlap_ratio * radius);
     if (!e.wall_contact_ends().empty()) {
       r.peak_force_n = e.wall_contact_ends().front().peak_normal_force_n;

@@ -52,6 +52,68 @@ std::string monitors_csv(const DriverState& st) {
   return s;
 }
 
+/// The run's summary (summary.json): the bed, the phases, the recording window's means and impacts.
+drum::RunSummary summarise(const drum::Scene& s, const DriverState& st, const kernels::Engine& engine, const acoustics::ImpactList& impacts,
+                           double dt, double omega_target, std::uint64_t record_steps, int threads) {
+  drum::RunSummary r;
+  r.name = s.name;
+  r.kind = s.kind;
+  r.particles = st.particles;
+  r.fill_level = st.fill_level;
+  r.fill_level_requested = s.drum.fill_level;
+  r.fill_level_compacted = st.fill_level_compacted;
+  r.fill_solid_fraction_compacted = st.fill_solid_fraction_compacted;
+  r.particles_inserted = st.particles_inserted;
+  r.particles_nominal = drum::fill_particle_count(s);
+  r.fill_solid_fraction = st.fill_solid_fraction;
+  r.fill_level_envelope = st.fill_level_envelope;
+  r.rpm = s.drum.rpm;
+  r.dt_s = dt;
+  // steps, simulated_s, wall_s and particle_steps_per_s are the sums over `phases` (fill included):
+  // simulated_s = steps·dt, particle_steps_per_s = steps·particles / wall_s. The time axis of impacts.csv and
+  // monitors.csv (and record_start_s) starts at 0 when the fill ends (the production engine's clock).
+  const double particles = static_cast<double>(st.particles);
+  const std::uint64_t phase_steps[4] = {st.fill_steps, st.phase_steps[0], st.phase_steps[1], st.phase_steps[2]};
+  const double phase_wall[4] = {st.fill_wall_s, st.phase_wall_s[0], st.phase_wall_s[1], st.phase_wall_s[2]};
+  for (int i = 0; i < 4; ++i) {
+    r.steps += phase_steps[i];
+    r.wall_s += phase_wall[i];
+    const double ps = static_cast<double>(phase_steps[i]) * particles;
+    r.phases.push_back({i == 0 ? "fill" : kPhaseNames[i - 1], phase_steps[i], phase_wall[i], static_cast<double>(phase_steps[i]) * dt,
+                        phase_wall[i] > 0.0 ? ps / phase_wall[i] : 0.0});
+  }
+  r.simulated_s = static_cast<double>(r.steps) * dt;
+  r.particle_steps_per_s = r.wall_s > 0.0 ? static_cast<double>(r.steps) * particles / r.wall_s : 0.0;
+  r.fill_end_s = static_cast<double>(st.fill_steps) * dt;  // simulated time of the fill before t = 0 of impacts.csv
+  r.threads = threads;
+  const double n = st.rec_samples ? static_cast<double>(st.rec_samples) : 1.0;
+  r.power_W = st.rec_power / n;
+  r.torque_N_m = st.rec_torque / n;
+  r.kinetic_energy_J = st.rec_ke / n;
+  const double radius = 0.5 * s.drum.diameter_m;
+  r.froude = drum::froude_number(omega_target, radius, -s.gravity_m_s2[1]);  // a drum's g points along −y
+  r.critical_speed_fraction = std::sqrt(r.froude);  // Ω/Ω_c with Ω_c = √(g/R): centrifuging at 1
+  r.bed_angular_velocity_rad_s = st.rec_bed_omega / n;
+  r.bed_rotation_ratio = omega_target > 0.0 ? st.rec_bed_omega / n / omega_target : 0.0;
+  r.shell_layer_rotation_ratio = omega_target > 0.0 ? st.rec_shell_omega / n / omega_target : 0.0;
+  r.surface_angle_deg = st.rec_surface_angle / n * 180.0 / std::numbers::pi;  // dynamic angle of repose
+  r.corotating_fraction = st.rec_corotating / n;
+  r.airborne_fraction = st.rec_airborne / n;  // balls in flight above the bed (cataracting)
+  r.steady_mode = s.time.steady;
+  r.steady_reached_after_s = st.steady_at_s;
+  r.record_start_s = st.record_start_s;
+  r.record_s = static_cast<double>(record_steps) * dt;
+  r.impacts_enabled = s.impacts.enabled;
+  r.min_normal_velocity_mps = s.impacts.min_normal_velocity_mps;
+  r.statistics = drum::impact_statistics(impacts, static_cast<double>(record_steps) * dt);
+  r.energy_distribution = drum::energy_distribution(impacts, true);
+  r.energy_distribution_all = drum::energy_distribution(impacts, false);
+  r.variant = engine.variant_name();
+  r.bytes_per_particle = engine.bytes_per_particle();
+  r.scene = drum::scene_to_json(s);
+  return r;
+}
+
 class Driver {
  public:
   Driver(const drum::Scene& scene, const RunOptions& opt) : s_(scene), opt_(opt) {
@@ -268,7 +330,7 @@ class Driver {
   nlohmann::json finish(drum::StagedDirectory& out) {
     const acoustics::ImpactList empty;
     const acoustics::ImpactList& impacts = recorder_ ? recorder_->impacts() : empty;
-    drum::RunSummary r = summarise(impacts);
+    drum::RunSummary r = summarise(s_, st_, *engine_, impacts, dt_, omega_target_, record_steps_, threads_);
     // outputs
     acoustics::write_impacts_csv(out.path() / "impacts.csv", impacts);
     drum::write_text_file(out.path() / "monitors.csv", monitors_csv(st_));
@@ -284,67 +346,6 @@ class Driver {
     drum::write_text_file(out.path() / "summary.json", j.dump(2) + "\n");
     out.commit();
     return j;
-  }
-
-  /// The run's summary (summary.json): the bed, the phases, the recording window's means and impacts.
-  drum::RunSummary summarise(const acoustics::ImpactList& impacts) const {
-    drum::RunSummary r;
-    r.name = s_.name;
-    r.kind = s_.kind;
-    r.particles = st_.particles;
-    r.fill_level = st_.fill_level;
-    r.fill_level_requested = s_.drum.fill_level;
-    r.fill_level_compacted = st_.fill_level_compacted;
-    r.fill_solid_fraction_compacted = st_.fill_solid_fraction_compacted;
-    r.particles_inserted = st_.particles_inserted;
-    r.particles_nominal = drum::fill_particle_count(s_);
-    r.fill_solid_fraction = st_.fill_solid_fraction;
-    r.fill_level_envelope = st_.fill_level_envelope;
-    r.rpm = s_.drum.rpm;
-    r.dt_s = dt_;
-    // steps, simulated_s, wall_s and particle_steps_per_s are the sums over `phases` (fill included):
-    // simulated_s = steps·dt, particle_steps_per_s = steps·particles / wall_s. The time axis of impacts.csv and
-    // monitors.csv (and record_start_s) starts at 0 when the fill ends (the production engine's clock).
-    const double particles = static_cast<double>(st_.particles);
-    const std::uint64_t phase_steps[4] = {st_.fill_steps, st_.phase_steps[0], st_.phase_steps[1], st_.phase_steps[2]};
-    const double phase_wall[4] = {st_.fill_wall_s, st_.phase_wall_s[0], st_.phase_wall_s[1], st_.phase_wall_s[2]};
-    for (int i = 0; i < 4; ++i) {
-      r.steps += phase_steps[i];
-      r.wall_s += phase_wall[i];
-      const double ps = static_cast<double>(phase_steps[i]) * particles;
-      r.phases.push_back({i == 0 ? "fill" : kPhaseNames[i - 1], phase_steps[i], phase_wall[i], static_cast<double>(phase_steps[i]) * dt_,
-                          phase_wall[i] > 0.0 ? ps / phase_wall[i] : 0.0});
-    }
-    r.simulated_s = static_cast<double>(r.steps) * dt_;
-    r.particle_steps_per_s = r.wall_s > 0.0 ? static_cast<double>(r.steps) * particles / r.wall_s : 0.0;
-    r.fill_end_s = static_cast<double>(st_.fill_steps) * dt_;  // simulated time of the fill before t = 0 of impacts.csv
-    r.threads = threads_;
-    const double n = st_.rec_samples ? static_cast<double>(st_.rec_samples) : 1.0;
-    r.power_W = st_.rec_power / n;
-    r.torque_N_m = st_.rec_torque / n;
-    r.kinetic_energy_J = st_.rec_ke / n;
-    const double radius = 0.5 * s_.drum.diameter_m;
-    r.froude = drum::froude_number(omega_target_, radius, -s_.gravity_m_s2[1]);  // a drum's g points along −y
-    r.critical_speed_fraction = std::sqrt(r.froude);  // Ω/Ω_c with Ω_c = √(g/R): centrifuging at 1
-    r.bed_angular_velocity_rad_s = st_.rec_bed_omega / n;
-    r.bed_rotation_ratio = omega_target_ > 0.0 ? st_.rec_bed_omega / n / omega_target_ : 0.0;
-    r.shell_layer_rotation_ratio = omega_target_ > 0.0 ? st_.rec_shell_omega / n / omega_target_ : 0.0;
-    r.surface_angle_deg = st_.rec_surface_angle / n * 180.0 / std::numbers::pi;  // dynamic angle of repose
-    r.corotating_fraction = st_.rec_corotating / n;
-    r.airborne_fraction = st_.rec_airborne / n;  // balls in flight above the bed (cataracting)
-    r.steady_mode = s_.time.steady;
-    r.steady_reached_after_s = st_.steady_at_s;
-    r.record_start_s = st_.record_start_s;
-    r.record_s = static_cast<double>(record_steps_) * dt_;
-    r.impacts_enabled = s_.impacts.enabled;
-    r.min_normal_velocity_mps = s_.impacts.min_normal_velocity_mps;
-    r.statistics = drum::impact_statistics(impacts, static_cast<double>(record_steps_) * dt_);
-    r.energy_distribution = drum::energy_distribution(impacts, true);
-    r.energy_distribution_all = drum::energy_distribution(impacts, false);
-    r.variant = engine_->variant_name();
-    r.bytes_per_particle = engine_->bytes_per_particle();
-    r.scene = drum::scene_to_json(s_);
-    return r;
   }
 
  public:
@@ -379,6 +380,8 @@ nlohmann::json run(const drum::Scene& scene, const RunOptions& options) {
   } catch (const std::invalid_argument& e) {
     // the engine's config validation: the scene asked for something the engine refuses
     throw drum::SceneError((scene.source.empty() ? std::string("scene") : scene.source) + ": " + e.what());
+  } catch (const kernels::NumericalError& e) {  // a guard outside the driver's steps: the mill's error (api.hpp)
+    throw NumericalFailure(e.what());
   }
 }
 
@@ -394,7 +397,11 @@ nlohmann::json resume(const RunOptions& options) {
   drum::StagedDirectory out(options.out_dir, /*allow_existing=*/true);
   Driver d(scene, options);
   d.threads_ = threads;
-  return d.run_resumed(out, ck, files);
+  try {
+    return d.run_resumed(out, ck, files);
+  } catch (const kernels::NumericalError& e) {  // a guard outside the driver's steps: the mill's error (api.hpp)
+    throw NumericalFailure(e.what());
+  }
 }
 
 }  // namespace millsound

@@ -139,6 +139,13 @@ SingleContactResult run_single_contact(const SingleContactSpec& spec) {
     return s;
   };
 
+  const auto step = [&engine] {  // the engine's guards as the mill's error (api.hpp)
+    try {
+      engine.step(1);
+    } catch (const kernels::NumericalError& e) {
+      throw NumericalFailure(e.what());
+    }
+  };
   State prev = read();
   const auto max_steps = static_cast<std::uint64_t>((flight + 50.0 * out.hertz_duration_s) / dt) + 10;
   bool touched = false;
@@ -148,7 +155,7 @@ SingleContactResult run_single_contact(const SingleContactSpec& spec) {
       throw NumericalFailure("single contact: the contact did not end within 50 elastic Hertz durations of touch (" +
                              std::to_string(max_steps) + " steps of " + std::to_string(dt) + " s)");
     const double t_prev = engine.time_s();
-    engine.step(1);
+    step();
     if (spec.observe) spec.observe(engine);
     const State now = read();
     if (!touched && now.overlap > 0.0) {
@@ -182,7 +189,7 @@ SingleContactResult run_single_contact(const SingleContactSpec& spec) {
   if (spec.after_s > 0.0) {
     const auto after = static_cast<std::uint64_t>(std::llround(spec.after_s / dt));
     for (std::uint64_t k = 0; k < after; ++k) {
-      engine.step(1);
+      step();
       if (spec.observe) spec.observe(engine);
     }
     out.steps += after;

@@ -15,7 +15,6 @@
 #include "millsound/drum/bed.hpp"
 #include "millsound/drum/output.hpp"
 #include "millsound/drum/plate.hpp"
-#include "millsound/kernels/laws.hpp"
 #include "millsound/study/convergence.hpp"
 
 namespace millsound::study {
@@ -220,7 +219,7 @@ nlohmann::json run_convergence(const Scene& scene, const ConvergenceOptions& opt
     if (s.acoustics.sensors.empty()) s.acoustics.sensors.push_back({"bottom", -0.5 * 3.14159265358979323846, 0.0, acoustics::SensorMount::shell, 0.0});
     acoustics::AcousticsConfig cfg = acoustics_config(s, omega_from_rpm(s.drum.rpm), 0.0);
     acoustics::ImpactCsvOptions csv_opt;
-    csv_opt.particle_mass_kg = kernels::sphere_mass(0.5 * s.particles.diameter_m, s.particles.material.density_kg_m3);
+    csv_opt.particle_mass_kg = ball_mass(s);
     csv_opt.impact_threshold_mps = s.impacts.min_normal_velocity_mps;
     const acoustics::ImpactList impacts = acoustics::read_impacts_csv(dir.path() / "runs" / name / "impacts.csv", csv_opt);
     const acoustics::SourceTerms sources = acoustics::prepare_sources(impacts, cfg);

@@ -13,6 +13,9 @@ namespace millsound::drum {
 /// of its engine configuration): the scene's default dt is time.dt_rayleigh_fraction times it.
 double rayleigh_time(const Scene& scene);
 
+/// Mass of one ball of particles.diameter_m and the balls' density [kg] (kernels::sphere_mass).
+double ball_mass(const Scene& scene);
+
 /// Engine configuration for a scene: materials, gravity, dt, skin and, for a drum scene, the domain (periodic along
 /// the drum axis z) and the cylinder shell (axis z through the origin) with lifters. The single-contact scenes
 /// (plate_impact, sphere_collision) get no walls here: their engine is built by run_single_contact() from

@@ -46,7 +46,8 @@ class Interrupted : public std::runtime_error {
   std::filesystem::path dir;
 };
 
-/// A numerical failure (blow-up, no steady state): step, particle and quantity are in the message.
+/// A numerical failure (blow-up, no steady state): step, particle and quantity are in the message. The mill's
+/// API reports the engine's guards (kernels::NumericalError) as this, so its callers never need the kernels.
 class NumericalFailure : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;

@@ -73,8 +73,8 @@ struct SingleContactResult {
 
 /// Runs the contact on kernels::Engine until separation (then after_s more). Throws std::invalid_argument for a
 /// spec that does not approach, or whose gap cannot be flown under gravity (the message names the field and the
-/// fix), NumericalFailure when the contact does not end within 50 elastic Hertz durations, kernels::NumericalError
-/// from the engine's guards.
+/// fix), NumericalFailure when the contact does not end within 50 elastic Hertz durations or an engine guard
+/// fires (the engine's message).
 SingleContactResult run_single_contact(const SingleContactSpec& spec);
 
 }  // namespace millsound::drum
