@@ -43,5 +43,6 @@ void add_sweep(CLI::App& app, Action& action);
 void add_report(CLI::App& app, Action& action);
 void add_predict(CLI::App& app, Action& action);
 void add_convergence(CLI::App& app, Action& action);
+void add_bed(CLI::App& app, Action& action);
 
 }  // namespace millsound::cli

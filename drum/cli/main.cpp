@@ -18,6 +18,7 @@ constexpr millsound::cli::Register kCommands[] = {
     millsound::cli::add_report,
     millsound::cli::add_predict,
     millsound::cli::add_convergence,
+    millsound::cli::add_bed,
 };
 
 int error(const std::string& what, int code) {

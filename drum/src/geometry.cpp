@@ -102,6 +102,24 @@ std::vector<Site> lattice_sites(const Scene& s) {
 }
 }  // namespace
 
+std::vector<double> fill_radii(const Scene& s, std::int64_t count, std::mt19937_64& rng) {
+  std::vector<double> radii(static_cast<std::size_t>(count), 0.0);
+  const auto& sd = s.particles.size_distribution;
+  if (!sd.diameters_m.empty()) {
+    const std::vector<double> n = number_fractions(sd);
+    std::size_t at = 0;
+    double cumulative = 0.0;
+    for (std::size_t c = 0; c < n.size(); ++c) {
+      cumulative += n[c];
+      const auto end = c + 1 == n.size() ? radii.size()
+                                         : std::min(radii.size(), static_cast<std::size_t>(std::llround(cumulative * count)));
+      for (; at < end; ++at) radii[at] = 0.5 * sd.diameters_m[c];
+    }
+    std::shuffle(radii.begin(), radii.end(), rng);
+  }
+  return radii;
+}
+
 std::int64_t fill_site_count(const Scene& s) { return static_cast<std::int64_t>(lattice_sites(s).size()); }
 
 std::vector<kernels::ParticleInit> fill_sites(const Scene& s, std::int64_t count) {
@@ -119,20 +137,7 @@ std::vector<kernels::ParticleInit> fill_sites(const Scene& s, std::int64_t count
   auto uniform = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53 * 2.0 - 1.0; };
   auto jitter = [&] { return uniform() * 0.008 * d; };
   auto axial_jitter = [&] { return uniform() * 0.1 * d; };
-  std::vector<double> radii(static_cast<std::size_t>(count), 0.0);
-  const auto& sd = s.particles.size_distribution;
-  if (!sd.diameters_m.empty()) {
-    const std::vector<double> n = number_fractions(sd);
-    std::size_t at = 0;
-    double cumulative = 0.0;
-    for (std::size_t c = 0; c < n.size(); ++c) {
-      cumulative += n[c];
-      const auto end = c + 1 == n.size() ? radii.size()
-                                         : std::min(radii.size(), static_cast<std::size_t>(std::llround(cumulative * count)));
-      for (; at < end; ++at) radii[at] = 0.5 * sd.diameters_m[c];
-    }
-    std::shuffle(radii.begin(), radii.end(), rng);
-  }
+  const std::vector<double> radii = fill_radii(s, count, rng);
   std::vector<kernels::ParticleInit> out(static_cast<std::size_t>(count));
   for (std::size_t i = 0; i < out.size(); ++i) {
     out[i].position_m = {sites[i].x + jitter(), sites[i].y + jitter(), sites[i].z + axial_jitter()};
@@ -328,6 +333,30 @@ double airborne_fraction(const kernels::ParticleView& p, double drum_radius_m, d
   return static_cast<double>(airborne) / static_cast<double>(n);
 }
 
+double axial_layering(const kernels::ParticleView& p, double length_m) {
+  if (p.size() == 0 || !(length_m > 0.0)) return 0.0;
+  double d = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) d = std::max(d, 2.0 * p.radius(static_cast<kernels::ParticleIndex>(i)));
+  const int modes = std::max(1, static_cast<int>(std::lround(length_m / d)));
+  double worst = 0.0;
+  for (int k = 1; k <= modes; ++k) {
+    double c = 0.0, s = 0.0;  // fixed-order sums (deterministic)
+    const double wave = 2.0 * std::numbers::pi * k / length_m;
+    for (std::size_t i = 0; i < p.size(); ++i) c += std::cos(wave * p.z[i]), s += std::sin(wave * p.z[i]);
+    worst = std::max(worst, std::hypot(c, s) / static_cast<double>(p.size()));
+  }
+  return worst;
+}
+
+double axial_velocity_fraction(const kernels::ParticleView& p) {
+  double axial = 0.0, all = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    axial += p.vz[i] * p.vz[i];
+    all += p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i];
+  }
+  return all > 0.0 ? std::sqrt(axial / all) : 0.0;
+}
+
 double froude_number(double omega, double radius, double g) { return omega * omega * radius / g; }
 
 double omega_from_rpm(double rpm) { return 2.0 * std::numbers::pi * rpm / 60.0; }
@@ -361,6 +390,11 @@ void write_vtp(const std::filesystem::path& file, const kernels::ParticleView& p
   s += "</DataArray>\n<DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (std::size_t i = 0; i < n; ++i) {
     std::snprintf(buf, sizeof buf, "%.9g %.9g %.9g\n", p.vx[i], p.vy[i], p.vz[i]);
+    s += buf;
+  }
+  s += "</DataArray>\n<DataArray type=\"Float64\" Name=\"angular_velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < n; ++i) {
+    std::snprintf(buf, sizeof buf, "%.9g %.9g %.9g\n", p.wx[i], p.wy[i], p.wz[i]);
     s += buf;
   }
   s += "</DataArray>\n<DataArray type=\"Float64\" Name=\"speed\" format=\"ascii\">\n";

@@ -16,7 +16,9 @@
 
 #include "millsound/acoustics/pipeline.hpp"
 #include "millsound/drum/api.hpp"
+#include "millsound/drum/bed.hpp"
 #include "millsound/drum/impacts.hpp"
+#include "millsound/drum/monitors.hpp"
 #include "millsound/drum/output.hpp"
 #include "millsound/drum/simulation.hpp"
 #include "millsound/kernels/laws.hpp"
@@ -238,8 +240,10 @@ struct DriverState {
   double rec_ke = 0.0, rec_torque = 0.0, rec_power = 0.0, rec_bed_omega = 0.0, rec_shell_omega = 0.0;
   double rec_surface_angle = 0.0, rec_corotating = 0.0;  // free-surface angle (rad), co-rotating fraction
   double rec_airborne = 0.0;                              // fraction of balls in flight above the bed
+  double rec_axial = 0.0;                                 // axial share of the translational motion (3D flow)
   std::uint64_t rec_samples = 0;
-  std::vector<std::array<double, 7>> monitors;  // t, KE, torque, power, impacts, onsets, omega
+  std::vector<drum::MonitorSample> monitors;
+  nlohmann::json origin;                   // where the bed came from: fill method, or the imported file
 
   nlohmann::json to_json() const {
     nlohmann::json j;
@@ -261,9 +265,10 @@ struct DriverState {
     j["win_samples"] = win_samples;
     j["win_start_step"] = win_start_step;
     j["have_prev"] = have_prev;
-    j["rec"] = {rec_ke, rec_torque, rec_power, rec_bed_omega, rec_shell_omega, rec_surface_angle, rec_corotating, rec_airborne};
+    j["rec"] = {rec_ke, rec_torque, rec_power, rec_bed_omega, rec_shell_omega, rec_surface_angle, rec_corotating, rec_airborne, rec_axial};
     j["rec_samples"] = rec_samples;
-    j["monitors"] = monitors;
+    for (const drum::MonitorSample& m : monitors) j["monitors"].push_back(m.to_array());
+    j["origin"] = origin;
     return j;
   }
   void from_json(const nlohmann::json& j) {
@@ -291,20 +296,13 @@ struct DriverState {
     rec_ke = r.at(0), rec_torque = r.at(1), rec_power = r.at(2), rec_bed_omega = r.at(3), rec_shell_omega = r.at(4);
     rec_surface_angle = r.at(5), rec_corotating = r.at(6);
     rec_airborne = r.size() > 7 ? r.at(7).get<double>() : 0.0;  // checkpoints before airborne_fraction
+    rec_axial = r.size() > 8 ? r.at(8).get<double>() : 0.0;     // checkpoints before axial_velocity_fraction
     rec_samples = j.at("rec_samples");
-    j.at("monitors").get_to(monitors);
+    monitors.clear();
+    for (const auto& row : j.at("monitors")) monitors.push_back(drum::MonitorSample::from_array(row.get<std::vector<double>>()));
+    if (j.contains("origin")) origin = j.at("origin");  // checkpoints before imported beds: a fill
   }
 };
-
-std::string monitors_csv(const DriverState& st) {
-  std::string s = "t_s,kinetic_energy_J,torque_N_m,power_W,impacts,onsets,omega_rad_s\n";
-  char buf[256];
-  for (const auto& r : st.monitors) {
-    std::snprintf(buf, sizeof buf, "%.17g,%.17g,%.17g,%.17g,%.0f,%.0f,%.17g\n", r[0], r[1], r[2], r[3], r[4], r[5], r[6]);
-    s += buf;
-  }
-  return s;
-}
 
 class Driver {
  public:
@@ -317,13 +315,39 @@ class Driver {
     monitor_every_ = static_cast<std::uint64_t>(s_.output.monitors_every);
     window_steps_ = std::max<std::uint64_t>(1, steps_for(s_.time.steady_window_s));
     max_rotate_steps_ = steps_for(s_.time.max_s);
+    const auto& w = s_.output.means_window_s;
+    if (!w.empty() && s_.time.steady == "fixed" && w[1] > s_.time.steady_s + s_.time.record_s + 1e-9)
+      throw drum::SceneError((s_.source.empty() ? std::string("scene") : s_.source) + ": output.means_window_s ends at " +
+                             std::to_string(w[1]) + " s of rotation, the run turns " + std::to_string(s_.time.steady_s + s_.time.record_s) +
+                             " s (time.steady_s + time.record_s); shorten the window or turn longer");
   }
 
   nlohmann::json run_fresh(drum::StagedDirectory& out) {
     const auto t0 = Clock::now();
+    if (!s_.drum.initial_state.empty()) {  // a given bed instead of a fill; time.settle_s still applies
+      drum::InitialState b = drum::load_initial_state(s_);
+      st_.origin = {{"method", "import"}, {"file", s_.drum.initial_state}, {"format", drum::bed_format_name(b.format)},
+                    {"velocities", b.has_velocities}, {"angular_velocities", b.has_angular_velocities},
+                    {"start_time_s", b.time_s}, {"max_overlap_ratio", b.fit.max_overlap_ratio}};
+      engine_.emplace(std::move(b.engine));
+      st_.particles = static_cast<std::int64_t>(b.balls);
+      st_.fill_wall_s = seconds_since(t0);
+      return drive(out);
+    }
+    st_.origin = {{"method", s_.drum.fill}};
     // a surplus at φ = kInsertSolidFraction (at least the nominal count, at most what the lattice holds) ...
     const std::int64_t pinned = s_.drum.particle_count;  // > 0: exactly this many balls
     const std::int64_t nominal = pinned > 0 ? pinned : drum::fill_particle_count(s_);
+    if (s_.drum.fill == "pour") {
+      drum::PourResult poured = drum::pour(s_, nominal);
+      st_.fill_steps = poured.steps;
+      st_.particles_inserted = nominal;
+      engine_.emplace(drum::engine_config(s_, false), poured.balls);
+      st_.particles = static_cast<std::int64_t>(poured.balls.size());
+      st_.fill_level_compacted = drum::measure_fill(engine_->particles(), 0.5 * s_.drum.diameter_m, s_.drum.length_m).fill_level;
+      st_.fill_wall_s = seconds_since(t0);
+      return drive(out);
+    }
     if (pinned > drum::fill_site_count(s_))
       throw drum::SceneError((s_.source.empty() ? std::string("scene") : s_.source) + ": drum.particle_count = " +
                              std::to_string(pinned) + " balls do not fit the fill lattice of this drum (at most " +
@@ -380,6 +404,8 @@ class Driver {
                              " says " + std::to_string(st_.particles) + "; the checkpoint is inconsistent, start the run afresh");
     const auto snaps = ckpt.parent_path() / "snapshots";
     if (std::filesystem::exists(snaps)) std::filesystem::copy(snaps, out.path() / "snapshots", std::filesystem::copy_options::recursive);
+    for (const char* bed : {"settled.data", "settled.msbed"})  // written before the interruption
+      if (std::filesystem::exists(ckpt.parent_path() / bed)) std::filesystem::copy_file(ckpt.parent_path() / bed, out.path() / bed);
     return drive(out);
   }
 
@@ -503,7 +529,9 @@ class Driver {
     const double power = -m.cylinder_torque_n_m * omega;  // power drawn by the drive = −T Ω (torque of the bed on the shell)
     const double impacts = recorder_ ? static_cast<double>(std::count(recorder_->impacts().counted.begin(), recorder_->impacts().counted.end(), 1)) : 0.0;
     const double onsets = recorder_ ? static_cast<double>(recorder_->impacts().size()) : 0.0;
-    st_.monitors.push_back({engine_->time_s(), ke, m.cylinder_torque_n_m, power, impacts, onsets, omega});
+    const drum::ShellContacts shell = drum::shell_contacts(engine_->particles(), 0.5 * s_.drum.diameter_m, omega);
+    st_.monitors.push_back({engine_->time_s(), ke, m.cylinder_torque_n_m, power, impacts, onsets, omega, m.translational_kinetic_energy_j,
+                            m.rotational_kinetic_energy_j, static_cast<double>(shell.count), shell.mean_slip_speed_m_s});
     if (st_.phase == kRotate && s_.time.steady == "auto" && st_.phase_steps[kRotate] > ramp_steps_) {
       st_.win_ke += ke, st_.win_power += power, ++st_.win_samples;
       st_.win_ke_sq += ke * ke, st_.win_power_sq += power * power;
@@ -515,6 +543,7 @@ class Driver {
       st_.rec_surface_angle += drum::free_surface_angle(engine_->particles(), 0.5 * s_.drum.diameter_m);
       st_.rec_corotating += drum::corotating_fraction(engine_->particles(), omega_target_);
       st_.rec_airborne += drum::airborne_fraction(engine_->particles(), 0.5 * s_.drum.diameter_m, s_.drum.length_m);
+      st_.rec_axial += drum::axial_velocity_fraction(engine_->particles());
       ++st_.rec_samples;
     }
   }
@@ -608,6 +637,7 @@ class Driver {
           throw NumericalFailure("no steady state after " + std::to_string(s_.time.max_s) +
                                  " s of rotation (KE and power window means still change by more than time.steady_tolerance = " +
                                  std::to_string(s_.time.steady_tolerance) + " between windows); raise time.max_s or time.steady_tolerance, or use time.steady = \"fixed\"");
+        if (ph == kSettle) drum::write_run_beds(out.path(), "settled", *engine_, s_);
         advance_phase();
         continue;
       }
@@ -650,6 +680,7 @@ class Driver {
       st_.fill_level = f.fill_level;
       st_.fill_solid_fraction = f.bulk_solid_fraction;
       st_.fill_level_envelope = f.envelope_fill_level;
+      st_.origin["axial_layering"] = drum::axial_layering(engine_->particles(), s_.drum.length_m);  // of the settled bed
       st_.phase = kRotate;
     } else if (st_.phase == kRotate) {
       if (s_.time.steady == "fixed") st_.steady_at_s = static_cast<double>(st_.phase_steps[kRotate]) * dt_;
@@ -726,7 +757,13 @@ class Driver {
     j["surface_angle_deg"] = st_.rec_surface_angle / n * 180.0 / std::numbers::pi;  // dynamic angle of repose
     j["corotating_fraction"] = st_.rec_corotating / n;
     j["airborne_fraction"] = st_.rec_airborne / n;  // balls in flight above the bed (cataracting)
+    j["axial_velocity_fraction"] = st_.rec_axial / n;  // √(Σv_z²/Σ|v|²): 0 exactly in a bed of axial planes
     j["steady"] = {{"mode", s_.time.steady}, {"reached_after_s", st_.steady_at_s}};
+    j["bed"] = st_.origin;
+    const auto& w = s_.output.means_window_s;  // rotation began steady_at_s before the recording
+    j["window"] = drum::window_means(st_.monitors, st_.record_start_s - st_.steady_at_s, w.empty() ? st_.steady_at_s : w[0],
+                                     w.empty() ? st_.steady_at_s + static_cast<double>(record_steps_) * dt_ : w[1],
+                                     static_cast<std::size_t>(st_.particles));
     j["record_start_s"] = st_.record_start_s;
     j["record_s"] = static_cast<double>(record_steps_) * dt_;
     j["impacts_enabled"] = s_.impacts.enabled;
@@ -740,7 +777,8 @@ class Driver {
     j["scene"] = drum::scene_to_json(s_);
     // outputs
     acoustics::write_impacts_csv(out.path() / "impacts.csv", impacts);
-    drum::write_text_file(out.path() / "monitors.csv", monitors_csv(st_));
+    drum::write_text_file(out.path() / "monitors.csv", drum::monitors_csv(st_.monitors));
+    drum::write_run_beds(out.path(), "final", *engine_, s_);
     if (s_.output.snapshots) drum::write_vtp(out.path() / "final.vtp", engine_->particles(), engine_->time_s());
     if (s_.acoustics.enabled && !s_.acoustics.sensors.empty()) {
       acoustics::AcousticsConfig cfg = acoustics_config(s_, omega_target_, st_.record_angle0_rad);

@@ -392,6 +392,8 @@ const std::vector<std::unique_ptr<Section>>& schema() {
         {"rpm", &DrumSpec::rpm, "1/min", nonneg(1000.0), {}, "rotation speed N about +z (counter-clockwise seen from +z)"},
         {"ramp_s", &DrumSpec::ramp_s, "s", nonneg(100.0), {}, "linear spin-up time from rest to rpm"},
         {"particle_count", &DrumSpec::particle_count, "", closed(0, 1000000000), {}, "0 = the count that fills fill_level (see above); > 0 = exactly this many balls, the lowest of the packed surplus (to run the very scene of a peer code, e.g. the LIGGGHTS anchor's 3150)"},
+        {"fill", &DrumSpec::fill, "", {}, {"compact", "pour"}, "how the bed is made (see **Beds** above): `compact` = lattice surplus packed strongly damped and cut to fill_level; `pour` = the peers' pour, random non-overlapping insertion from the bottom up with the scene's own contacts until at rest, drum.particle_count (or the nominal count at φ = 0.6) balls"},
+        {"initial_state", &DrumSpec::initial_state, "", {}, {}, "start from this bed instead of a fill (see **Beds** above): a LAMMPS/LIGGGHTS data file or text dump, a millsound .vtp snapshot or .msbed bed; relative to the scene file (to the working directory when given with --set); \"\" = fill"},
     }));
     v.push_back(std::make_unique<Group<Lifters>>("drum.lifters", [](Scene& s) -> Lifters& { return s.drum.lifters; }, std::vector<Field<Lifters>>{
         {"count", &Lifters::count, "", closed(0, 360), {}, "number of lifter bars, evenly spaced; 0 = smooth shell"},
@@ -448,6 +450,8 @@ const std::vector<std::unique_ptr<Section>>& schema() {
         {"vtk_every", &OutputSpec::vtk_every, "steps", nonneg(1e12), {}, "write a VTK particle snapshot (.vtp) every this many steps; 0 = none"},
         {"monitors_every", &OutputSpec::monitors_every, "steps", positive(1e12), {}, "steps between monitors.csv rows"},
         {"snapshots", &OutputSpec::snapshots, "", {}, {}, "write the final cross-section snapshot final.vtp (report Fig. 2)"},
+        {"beds", &OutputSpec::beds, "", {}, {"none", "data", "native", "both"}, "write the bed after the settling (settled.*) and at the end (final.*): `data` = LAMMPS data files (LAMMPS/LIGGGHTS read_data), `native` = millsound beds .msbed (continue bitwise), `both`"},
+        {"means_window_s", &OutputSpec::means_window_s, "s", nonneg(1e5), {}, "[from, to]: rotation time (since the drum started turning) over which summary.json `window` averages the monitor samples (power, KE, wall contacts, slip); [] = the recording window"},
     }));
     v.push_back(std::make_unique<Group<PlateSpec>>("plate", [](Scene& s) -> PlateSpec& { return s.plate; }, std::vector<Field<PlateSpec>>{
         {"impact_speed_mps", &PlateSpec::impact_speed_mps, "m/s", positive(1000.0), {}, "plate_impact: normal speed of the ball at first contact (paper: 1.2 m/s)"},
@@ -550,7 +554,7 @@ const toml::table* table_at(const toml::table& root, const std::string& path) {
   throw SceneError(where + ": " + key + ": " + what);
 }
 
-void resolve(Scene& s, const std::vector<std::string>& given, const std::string& origin) {
+void resolve(Scene& s, const std::vector<std::string>& given, const std::string& origin, const Context& ctx) {
   auto has = [&](const std::string& k) { return std::find(given.begin(), given.end(), k) != given.end(); };
   if (!has("scene.name")) s.name = origin.empty() ? "scene" : std::filesystem::path(origin).stem().string();
   // wall material inherits each key the scene leaves out from the particles
@@ -608,6 +612,18 @@ void resolve(Scene& s, const std::vector<std::string>& given, const std::string&
     if (m.beta_per_s == 0.0) m.beta_per_s = s.acoustics.beta_per_s;
   for (std::size_t i = 0; i < s.acoustics.sensors.size(); ++i)
     if (s.acoustics.sensors[i].name.empty()) s.acoustics.sensors[i].name = "s" + std::to_string(i);
+  const auto& w = s.output.means_window_s;
+  if (!w.empty() && (w.size() != 2 || !(w[1] > w[0])))
+    fail_key(origin, "output.means_window_s", "expected [from, to] with from < to (seconds of rotation), e.g. [1.0, 2.0]; [] = the recording window");
+  if (!s.drum.initial_state.empty()) {
+    if (s.kind != "drum") fail_key(origin, "drum.initial_state", "only a drum scene starts from a bed; remove the key for kind = \"" + s.kind + "\"");
+    // a path in the scene file is relative to the file; one given with --set, to the working directory.
+    // Stored absolute, so the resolved scene (checkpoints, summary.json) names the same file from anywhere.
+    std::filesystem::path p = s.drum.initial_state;
+    if (p.is_relative() && !ctx.overrides.count("drum.initial_state") && !origin.empty())
+      p = std::filesystem::path(origin).parent_path() / p;
+    s.drum.initial_state = std::filesystem::absolute(p).lexically_normal().string();
+  }
   s.source = origin;
 }
 
@@ -687,7 +703,7 @@ Scene parse_scene(const std::string& toml_text, const std::string& origin, const
     }
     if (const toml::table* t = table_at(root, sec->path())) sec->read(s, *t, sec->path(), ctx, given);
   }
-  resolve(s, given, origin);
+  resolve(s, given, origin, ctx);
   return s;
 }
 
@@ -774,6 +790,29 @@ std::string scene_keys_markdown() {
         "is kept only when the bed is too small to measure φ_c. `fill_level_envelope` is the area under the ball-top\n"
         "profile (bins of width d along x, from the shell to the highest y + r) / π(D/2)²: an upper bound that also\n"
         "counts the rough surface's and the wall layer's extra voids (measured 8–17% above FL).\n\n"
+        "**Beds.** A run's bed is made by `drum.fill` or read from `drum.initial_state`. `compact` (default) is the fill above.\n"
+        "`pour` makes the bed the LIGGGHTS/LAMMPS decks make: `drum.particle_count` balls (else the nominal count at\n"
+        "φ = 0.6) at random non-overlapping positions inserted from the drum bottom up (random sequential addition, centres\n"
+        "≥ 1.02 (r_i + r_j) apart, the insertion ceiling rising by d/4 every 2000 tries), settling with the scene's own\n"
+        "contacts until the mean kinetic energy per ball is below 1e-4·m g d (0.5–3 s); its FL is measured, not cut to the\n"
+        "request. `drum.initial_state = \"FILE\"` starts from a given bed instead: a LAMMPS/LIGGGHTS data file (atom_style\n"
+        "sphere or granular, `id type diameter density x y z [ix iy iz]`, optional Velocities `id vx vy vz wx wy wz`), a\n"
+        "LAMMPS/LIGGGHTS text dump (its last frame: `id x y z` or xu…/xs…, optional `vx vy vz`, `omegax omegay omegaz` or\n"
+        "`wx wy wz`, `radius` or `diameter`), a millsound VTK snapshot (final.vtp, snapshots/step_*.vtp; 9 digits) or a\n"
+        "millsound bed (`.msbed`, see `output.beds`). The bed must fit the scene: drum axis z through the origin, a periodic\n"
+        "z box (if the file gives one) of length drum.length_m (shifted to start at 0), the scene's ball sizes and density\n"
+        "(within 1e-5), exactly drum.particle_count balls when that is pinned (otherwise the bed sets the count and\n"
+        "fill_level is measured, not used), every centre inside the shell and no overlap above the engine's guard (5 % of a\n"
+        "radius). Otherwise the run stops before it writes anything (exit 2), naming the file, line and fix. Balls keep the\n"
+        "file's velocities and angular velocities (none given: at rest); tangential springs form anew — except from a\n"
+        "`.msbed`, which restores the whole engine state and its clock, so a run started from another run's settled.msbed\n"
+        "with `time.settle_s = 0` continues that run bitwise (same scene physics, time step, skin, sizes and drum required).\n"
+        "`time.settle_s` still applies to an imported bed: it settles that long in the still drum first (0: turn at once).\n"
+        "`output.beds` writes the bed after the settling (settled.data / settled.msbed: the state the rotation starts from)\n"
+        "and at the end (final.*). The data files (atom_style sphere, read by LAMMPS' and LIGGGHTS' read_data) hold\n"
+        "positions, velocities and angular velocities at %.17g, which read back to the same doubles, but no springs: a run\n"
+        "from one is close to, not bitwise, the original. `millsound bed SCENE --from FILE --out FILE.data` converts any bed\n"
+        "(e.g. a snapshot) into a data file. summary.json `bed` says where the run's bed came from.\n\n"
         "**Impacts.** An impact is the onset of a new particle–wall contact. Every onset is written to impacts.csv; it\n"
         "is `counted` when its normal approach speed v_n ≥ `impacts.min_normal_velocity_mps`. A ball resting or\n"
         "rolling on the wall keeps its contact and makes no onset; its micro re-contacts have v_n far below the\n"

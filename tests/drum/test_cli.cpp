@@ -105,3 +105,39 @@ TEST(Cli, KeysPrintsTheReference) {
   ss << in.rdbuf();
   EXPECT_NE(ss.str().find("`drum.fill_level`"), std::string::npos);
 }
+
+TEST(Cli, BedsInAndOut) {
+  // a bed that does not fit the scene: exit 2, file:line and the fix on stderr, nothing written
+  const fs::path out = scratch() / "out_bed";
+  fs::remove_all(out);
+  const fs::path bad = scratch() / "far.data";
+  std::ofstream(bad) << "t\n\n1 atoms\n1 atom types\n\nAtoms # sphere\n\n1 1 0.0127 7800 0 -0.5 0.01\n";
+  const std::string small = "[particles]\nyoungs_modulus_pa = 1.5e8\n[drum]\ndiameter_m = 0.25\nfill_level = 0.35\n[time]\nsettle_s = 0.01\n"
+                            "steady = \"fixed\"\nsteady_s = 0\nrecord_s = 0\n[impacts]\nenabled = false\n";
+  const fs::path scene = write_scene("bed.toml", small);
+  Result r = cli("run " + scene.string() + " --set drum.initial_state=" + bad.string() + " --out " + out.string() + " --quiet");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("far.data:8: ball id 1"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("outside the shell"), std::string::npos) << r.err;
+  EXPECT_FALSE(leftovers(out));
+  // `millsound bed` converts a run's snapshot (final.vtp) into a data file a run starts from; a bad bed exits 2
+  r = cli("run " + scene.string() + " --set output.beds=data --out " + out.string() + " --quiet --threads 1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(out / "settled.data") && fs::exists(out / "final.data"));
+  const fs::path converted = scratch() / "from_vtp.data";
+  r = cli("bed " + scene.string() + " --from " + (out / "final.vtp").string() + " --out " + converted.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const fs::path again = scratch() / "again";
+  fs::remove_all(again);
+  r = cli("run " + scene.string() + " --set drum.initial_state=" + converted.string() + " --out " + again.string() + " --quiet --threads 1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(std::ifstream(again / "summary.json"));
+  const auto j0 = nlohmann::json::parse(std::ifstream(out / "summary.json"));
+  EXPECT_EQ(j["particles"], j0["particles"]);
+  EXPECT_EQ(j["bed"]["format"], "LAMMPS data file");
+  r = cli("bed " + scene.string() + " --from " + bad.string() + " --out " + (scratch() / "no.data").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(fs::exists(scratch() / "no.data"));
+  fs::remove_all(out);
+  fs::remove_all(again);
+}

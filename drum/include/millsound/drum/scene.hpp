@@ -56,6 +56,8 @@ struct DrumSpec {
   double rpm = 45.0;
   double ramp_s = 0.1;       ///< linear spin-up time from rest to rpm
   int particle_count = 0;    ///< > 0: exactly this many balls (same scene as a peer code's); 0: from fill_level
+  std::string fill = "compact";  ///< "compact" (lattice surplus, damped packing, cut to FL) or "pour" (random insertion, settling)
+  std::string initial_state;     ///< bed file to start from instead of a fill (resolved path; "" = fill)
   Lifters lifters;
 };
 
@@ -117,6 +119,8 @@ struct OutputSpec {
   std::int64_t vtk_every = 0;        ///< steps between VTK snapshots; 0 = none
   std::int64_t monitors_every = 200; ///< steps between monitors.csv rows
   bool snapshots = true;             ///< final cross-section snapshot (final.vtp)
+  std::string beds = "none";         ///< "none" | "data" | "native" | "both": settled and final beds (bed.hpp)
+  std::vector<double> means_window_s;  ///< [from, to] s of rotation for the summary's `window` means; empty = the recording window
 };
 
 /// The single-impact calibration scene of paper section 2.2.

@@ -1,6 +1,8 @@
 #pragma once
 // The drum run driver: builds the kernels::Engine for a scene, fills the drum, settles the bed, spins the
 // shell up, detects the steady state and records impacts. Also the geometry helpers the tests use.
+#include <cstdint>
+#include <random>
 #include <span>
 #include <vector>
 
@@ -24,6 +26,28 @@ kernels::EngineConfig engine_config(const Scene& scene, bool record_events);
 /// scene are assigned to sites by a seeded shuffle of the class counts.
 /// Throws SceneError when the lattice cannot hold `count` balls (fill level too high for the drum).
 std::vector<kernels::ParticleInit> fill_sites(const Scene& scene, std::int64_t count);
+
+/// Radii of `count` balls of a scene drawn from `rng`: all 0 (= the mono-sized radius) without a size
+/// distribution; otherwise the class counts (number fractions, rounded cumulatively) in a seeded shuffle.
+std::vector<double> fill_radii(const Scene& scene, std::int64_t count, std::mt19937_64& rng);
+
+/// The pour fill (drum.fill = "pour"), as the peers' decks make their beds (../shared/anchors/*/gen_geometry.py):
+/// `count` balls at random non-overlapping positions (random sequential addition, centres ≥ 1.02 (r_i + r_j)
+/// apart, ≥ 0.6 d_max inside the shell or the lifter tops), inserted from the drum bottom up — the insertion
+/// ceiling starts 2 d above the bottom and rises by d/4 every 2000 tries — then settling with the scene's own
+/// contacts until the mean kinetic energy per ball is below 1e-4 m g d (at least kPourMinS, at most kPourMaxS).
+/// Returns the balls at rest (id order) and the settling steps. Throws SceneError when the balls do not fit at
+/// random (the insertion jams), NumericalFailure on a blow-up.
+struct PourResult {
+  std::vector<kernels::ParticleInit> balls;
+  std::uint64_t steps = 0;
+};
+PourResult pour(const Scene& scene, std::int64_t count);
+inline constexpr double kPourMinS = 0.5;  // s: a ball from the top falls √(2D/g) = 0.36 s across a 0.635 m drum
+inline constexpr double kPourMaxS = 3.0;  // s: cap, as the compaction's (the peers settle a fixed 0.8 s)
+
+/// The random insertion of pour() alone.
+std::vector<kernels::ParticleInit> pour_sites(const Scene& scene, std::int64_t count);
 
 /// Number of sites of the filling lattice (the most balls fill_sites can place).
 std::int64_t fill_site_count(const Scene& scene);
@@ -76,13 +100,24 @@ double airborne_fraction(const kernels::ParticleView& particles, double drum_rad
 inline constexpr double kAirborneNeighbourRadius = 1.5;  // neighbour sphere radius, in d_max
 inline constexpr int kAirborneMaxNeighbours = 2;          // at most this many neighbours = airborne
 
+/// Axial layering of a bed, 0 (balls spread evenly along the axis) … 1 (all in planes): the largest axial
+/// structure factor max_k |(1/N) Σ_i exp(2πi k z_i / L)| over k = 1 … max(1, round(L / d_max)), L the periodic
+/// length. A bed of balls in K equally spaced axial planes — the old peer decks' lattice with layer spacing d,
+/// a 2D system in disguise — has 1 at k = K; N balls at random positions along the axis ~ √(π/4N) (0.05 at N = 300).
+double axial_layering(const kernels::ParticleView& particles, double length_m);
+
+/// Share of the kinetic energy of translation that is axial, √(Σ v_z² / Σ |v|²): exactly 0 for balls kept in
+/// axial planes (no contact has an axial component), of order 0.1–0.3 in a flowing 3D bed. 0 at rest.
+double axial_velocity_fraction(const kernels::ParticleView& particles);
+
 /// Froude number Ω² R / g of the drum.
 double froude_number(double omega_rad_s, double drum_radius_m, double gravity_m_s2 = 9.81);
 
 /// Angular speed for rpm: Ω = 2π N / 60.
 double omega_from_rpm(double rpm);
 
-/// Writes the particles as a VTK PolyData file (.vtp, ASCII): id, radius, velocity, speed (ParaView).
+/// Writes the particles as a VTK PolyData file (.vtp, ASCII, %.9g): id, radius, velocity, angular velocity,
+/// speed (ParaView). read_bed reads it back (to 9 digits: a run from it is close to, not bitwise, the original).
 void write_vtp(const std::filesystem::path& file, const kernels::ParticleView& particles, double time_s);
 
 }  // namespace millsound::drum

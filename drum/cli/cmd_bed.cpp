@@ -1,0 +1,41 @@
+// `millsound bed SCENE --from FILE --out FILE.data [--set k=v]...`: any bed millsound reads (a LAMMPS/LIGGGHTS
+// data file or text dump, a millsound .vtp snapshot or .msbed bed), checked against the scene, written as a
+// LAMMPS data file (atom_style sphere, %.17g) that LAMMPS' and LIGGGHTS' read_data read.
+#include <cstdio>
+
+#include "commands.hpp"
+#include "millsound/drum/bed.hpp"
+
+namespace millsound::cli {
+namespace {
+
+struct BedArgs {
+  std::string scene, from, out;
+  std::vector<std::string> sets;
+};
+
+int bed_command(const BedArgs& a) {
+  const drum::Scene scene = drum::load_scene(a.scene, parse_overrides(a.sets));
+  const drum::Bed bed = drum::read_bed(a.from);
+  const drum::InitialState start = drum::start_from_bed(bed, scene);  // the checks and the engine a run starts from
+  drum::Bed out = drum::bed_from_engine(start.engine, false);          // ids 1..N in id order
+  drum::write_lammps_data(a.out, out, scene, "scene " + scene.name + ", bed from " + a.from);
+  std::printf("%s: %zu balls from the %s %s (velocities %s, angular velocities %s), largest overlap %.3g %% of a radius\n",
+              a.out.c_str(), out.balls.size(), drum::bed_format_name(bed.format), a.from.c_str(), bed.has_velocities ? "yes" : "no (0)",
+              bed.has_angular_velocities ? "yes" : "no (0)", 100.0 * start.fit.max_overlap_ratio);
+  return 0;
+}
+
+}  // namespace
+
+void add_bed(CLI::App& app, Action& action) {
+  auto args = std::make_shared<BedArgs>();
+  auto* cmd = app.add_subcommand("bed", "Convert a bed (LAMMPS/LIGGGHTS data or dump, millsound .vtp or .msbed) into a LAMMPS data file for a scene");
+  cmd->add_option("scene", args->scene, "Scene file (TOML) the bed must fit")->required();
+  cmd->add_option("--from", args->from, "Bed file to read")->required();
+  cmd->add_option("--out,-o", args->out, "LAMMPS data file to write")->required();
+  cmd->add_option("--set", args->sets, "Override a scene key: section.key=value; repeatable");
+  cmd->callback([&action, args] { action = [args] { return bed_command(*args); }; });
+}
+
+}  // namespace millsound::cli
