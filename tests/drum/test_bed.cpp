@@ -298,6 +298,11 @@ TEST(Bed, FillsMakeTruly3DBeds) {
     const double turned = millsound::drum::axial_layering(e.particles(), 4 * d);
     std::printf("%-8s %zu balls: layering settled %.3f, after 0.35 s of rotation %.3f; axial velocity fraction %.3f\n", c.name,
                 final_bed.balls.size(), settled, turned, axial);
+    if (std::string(c.name) == "pour") {  // the nominal count (φ = 0.6), poured: FL measured, 0.333 here
+      EXPECT_EQ(j["bed"]["method"], "pour");
+      EXPECT_EQ(j["particles"], j["particles_nominal"]);
+      EXPECT_NEAR(j["fill_level"].get<double>(), 0.35, 0.035);
+    }
     if (std::string(c.name) == "lattice") {
       EXPECT_GT(settled, 0.99);
       EXPECT_GT(turned, 0.99);
@@ -308,4 +313,12 @@ TEST(Bed, FillsMakeTruly3DBeds) {
       EXPECT_GT(axial, 0.1) << c.name;
     }
   }
+}
+
+TEST(Bed, PourRefusesWhatDoesNotFitAtRandom) {
+  // random insertion jams near a solid fraction of 0.35 of the drum: FL 0.85 at φ = 0.6 does not fit
+  const Scene s = parse_scene(small_drum(0.85, "fill = \"pour\"\n"), "pour.toml");
+  const std::string e = error_of([&] { (void)millsound::drum::pour_sites(s, millsound::drum::fill_particle_count(s)); });
+  EXPECT_TRUE(contains(e, "pour.toml: drum.fill = \"pour\"") && contains(e, "do not fit this drum at random") &&
+              contains(e, "drum.fill = \"compact\"")) << e;
 }
