@@ -4,7 +4,7 @@
 #include <cstdio>
 
 #include "commands.hpp"
-#include "millsound/drum/bed.hpp"
+#include "millsound/drum/bed_io.hpp"
 
 namespace millsound::cli {
 namespace {

@@ -4,8 +4,8 @@
 #include <cstdio>
 #include <sstream>
 
-#include "millsound/drum/bed.hpp"
-#include "millsound/drum/simulation.hpp"
+#include "millsound/drum/adapters.hpp"
+#include "millsound/drum/bed_io.hpp"
 
 namespace millsound::drum {
 namespace {

@@ -13,10 +13,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "checksum.hpp"
-#include "millsound/drum/bed.hpp"
+#include "checkpoint.hpp"
+#include "millsound/drum/adapters.hpp"
+#include "millsound/drum/bed_io.hpp"
 #include "millsound/drum/output.hpp"
-#include "millsound/drum/simulation.hpp"
 #include "millsound/drum/version.hpp"
 
 namespace millsound::drum {

@@ -4,8 +4,10 @@
 #include <cmath>
 #include <random>
 
+#include "millsound/drum/adapters.hpp"
 #include "millsound/drum/api.hpp"
-#include "millsound/drum/simulation.hpp"
+#include "millsound/drum/bed.hpp"
+#include "millsound/drum/fill.hpp"
 #include "millsound/kernels/laws.hpp"
 
 namespace millsound::drum {
@@ -92,6 +94,9 @@ PourResult pour(const Scene& s, std::int64_t count) {
   PourResult r;
   r.steps = engine.step_count();
   const kernels::ParticleView p = engine.particles();
+  const FillMeasure f = measure_fill(p, 0.5 * s.drum.diameter_m, s.drum.length_m);
+  r.solid_fraction = f.bulk_solid_fraction;
+  r.fill_level = f.fill_level;
   r.balls.resize(sites.size());
   for (std::size_t k = 0; k < sites.size(); ++k) {
     const kernels::ParticleIndex i = engine.index_of(static_cast<kernels::ParticleId>(k));

@@ -12,7 +12,8 @@
 
 #include "millsound/drum/api.hpp"
 #include "millsound/drum/bed.hpp"
-#include "millsound/drum/simulation.hpp"
+#include "millsound/drum/bed_io.hpp"
+#include "millsound/drum/fill.hpp"
 
 namespace fs = std::filesystem;
 using millsound::drum::Bed;

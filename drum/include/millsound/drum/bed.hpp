@@ -1,116 +1,83 @@
 #pragma once
-// A bed: the state of the balls a drum run starts from (scene key drum.initial_state) or hands over to another
-// run or code. Read from a LAMMPS/LIGGGHTS data file (atom_style sphere/granular) or text dump, a millsound VTK
-// snapshot (final.vtp, snapshots/step_*.vtp) or a millsound bed (.msbed: the whole engine state, so a run
-// started from it continues bitwise); checked against the scene; written as a LAMMPS data file that LAMMPS'
-// and LIGGGHTS' read_data read (positions, velocities and angular velocities at %.17g, exact through a round
-// trip) or as a millsound bed. I/O at the edge: the driver sees only Bed and the engine it makes.
-#include <cstdint>
-#include <filesystem>
-#include <optional>
-#include <string>
+// Measurements of a bed of balls in the drum, taken on the engine's particles: the filling level and solid
+// fraction (the fill's and the summary's), the bed's rotation, free surface and flight (the flow regime's
+// measures), the Froude number, and the VTK snapshot of the particles.
+#include <span>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "millsound/drum/scene.hpp"
-#include "millsound/kernels/config.hpp"
 #include "millsound/kernels/engine.hpp"
 
 namespace millsound::drum {
 
-enum class BedFormat { lammps_data, lammps_dump, vtp, native };
+/// Area of the circular segment of a circle of radius R below the horizontal line y = h (centre at 0):
+/// R² acos(h/R) − h √(R² − h²).
+double segment_area_below(double radius_m, double height_m);
 
-/// "LAMMPS data file", "LAMMPS dump", "millsound VTK snapshot", "millsound bed".
-const char* bed_format_name(BedFormat format);
+/// Filling level of a settled bed: in bins of width d along x the bed reaches from the shell up to the highest
+/// ball top (y + r) in the bin; FL = the area under this surface profile, inside the circle, / πR² (voids
+/// included; an uneven or heaped surface is measured as it is).
+double measure_fill_level(const kernels::ParticleView& particles, double drum_radius_m);
 
-/// One ball of a bed, SI units.
-struct BedBall {
-  std::uint64_t id = 0;           ///< atom-ID as LAMMPS counts (>= 1); millsound's engine id k is k + 1
-  kernels::Vec3 position_m;
-  kernels::Vec3 velocity_m_s;     ///< zero when the file has none
-  kernels::Vec3 angular_velocity_rad_s;
-  double radius_m = 0.0;          ///< 0 = the file gives none (the scene's diameter applies)
-  double density_kg_m3 = 0.0;     ///< 0 = the file gives none
-  std::size_t line = 0;           ///< line of the file the ball was read from (messages; 0 for native beds)
+/// The achieved filling level of a settled bed by volume balance (the definition behind the fill count).
+struct FillMeasure {
+  double fill_level = 0.0;           // Σ V_i / (φ_bulk π R² L): the cross-section a bed of the bulk solid fraction fills
+  double bulk_solid_fraction = 0.0;  // φ_bulk: ball volume / volume in the bed's interior (0 if too small to measure)
+  double envelope_fill_level = 0.0;  // measure_fill_level: the area under the ball-top profile (upper bound)
 };
 
-/// What a native bed was written under: a millsound bed continues only in an engine of the same layout.
-struct NativeBedInfo {
-  std::uint64_t particles = 0, step = 0;
-  double dt_s = 0.0, skin_m = 0.0, particle_radius_m = 0.0;
-  double drum_diameter_m = 0.0, drum_length_m = 0.0;
-  int lifter_count = 0;
-  double lifter_height_m = 0.0, lifter_width_m = 0.0;
-  bool polydisperse = false;
-  std::string variant;
-};
+/// φ_bulk counts the balls whose centres lie in the bed's interior — more than 2 d_max inside the shell and
+/// more than 2 d_max below the ball-top profile — so the wall layer's and the rough surface's extra voids do
+/// not count; FL = Σ V_i / (φ_bulk π R² L). An interior smaller than 10 d_max² (a very low fill) falls back
+/// to the envelope.
+FillMeasure measure_fill(const kernels::ParticleView& particles, double drum_radius_m, double length_m);
 
-/// A bed as read from (or about to be written to) a file; balls in ascending id order.
-struct Bed {
-  std::string source;             ///< file the bed came from (messages)
-  BedFormat format = BedFormat::lammps_data;
-  std::vector<BedBall> balls;
-  bool has_velocities = false;
-  bool has_angular_velocities = false;
-  std::optional<double> z_lo_m, z_hi_m;  ///< the file's box along the drum axis, when it states one
-  double time_s = 0.0;            ///< native: the engine clock when written (the run continues it); else 0
-  std::string engine_state;       ///< native: the Engine::save bytes; empty otherwise
-  std::optional<NativeBedInfo> native;  ///< native: what it was written under
-};
+/// Mean angular velocity of the bed about the drum axis, Σ m (x v_y − y v_x) / Σ m (x² + y²) [rad/s].
+double bed_angular_velocity(const kernels::ParticleView& particles);
 
-/// Reads a bed, the format told by its content (a data file, a dump starting "ITEM: TIMESTEP", a VTK
-/// file, a millsound bed). Throws SceneError "file:line: what is wrong; how to fix it" for an unreadable
-/// file, unparseable line, missing column or section, or a file that is no bed at all.
-Bed read_bed(const std::filesystem::path& file);
+/// Mean angular velocity about the axis of the balls within 1.5 diameters of the shell [rad/s]: equal to Ω
+/// when the outer layer co-rotates with the shell, below it when the bed slips on a smooth wall.
+double shell_layer_angular_velocity(const kernels::ParticleView& particles, double drum_radius_m);
 
-/// What a check of a bed against its scene found besides errors.
-struct BedFit {
-  double max_overlap_ratio = 0.0;  ///< largest ball–ball or ball–shell overlap δ / min(R_i, R_j)
-};
+/// Dynamic angle of repose [rad]: slope angle of a straight line fitted (least squares) to the free surface,
+/// the highest ball top in bins of width 2 d_max along x, over the bins whose surface point lies more than
+/// 3 d_max inside the shell. Positive when the surface rises towards +x, the side a counter-clockwise shell
+/// lifts the bed on. 0 with fewer than 3 such bins.
+double free_surface_angle(const kernels::ParticleView& particles, double drum_radius_m);
 
-/// Checks that the bed fits the scene: a drum scene; at least one ball, exactly drum.particle_count when that
-/// is pinned; each radius (and density) the scene's, within printing precision 1e-5; every ball inside the
-/// shell and clear of lifter bars, and no ball–ball or ball–wall overlap above the engine's guard (δ/R >
-/// EngineConfig::max_overlap_ratio); the file's axial box, if any, one periodic length drum.length_m; finite
-/// values. Throws SceneError naming the file, the line (ball id) and the fix; returns what it measured.
-BedFit check_bed(const Bed& bed, const Scene& scene);
+/// Fraction of the balls turning with the shell at more than half its angular speed, (x v_y − y v_x)/r² >
+/// Ω/2: the passive region carried up by the shell (the rest flows down in the active layer, or slips).
+double corotating_fraction(const kernels::ParticleView& particles, double omega_rad_s);
 
-/// The production engine of `scene` (drum::engine_config, events off) holding the bed, after check_bed: a
-/// native bed restores the saved engine state (and its clock) — refused with a clear error when it was
-/// written under another time step, ball size or contact-law variant; any other bed inserts its balls with
-/// their velocities (ids in file order), the clock at 0, no tangential springs (they form anew).
-kernels::Engine engine_from_bed(const Bed& bed, const Scene& scene);
+/// Fraction of the balls in free flight above the bed, the cataracting curtain: balls with at most
+/// kAirborneMaxNeighbours other ball centres within kAirborneNeighbourRadius d_max (minimum image along the
+/// periodic axis of length length_m) and more than d_max / 2 off the shell. A ball in the dense bed or in the
+/// cascading layer has 6-12 such neighbours even while its contacts rattle open and shut; a ball thrown off the
+/// shoulder has 0-2. Cell grid of 1.5 d_max cells, O(N); fixed-order count (deterministic).
+double airborne_fraction(const kernels::ParticleView& particles, double drum_radius_m, double length_m);
+inline constexpr double kAirborneNeighbourRadius = 1.5;  // neighbour sphere radius, in d_max
+inline constexpr int kAirborneMaxNeighbours = 2;          // at most this many neighbours = airborne
 
-/// A drum run's start from drum.initial_state: the bed read, checked and put into the production engine.
-struct InitialState {
-  kernels::Engine engine;
-  BedFormat format;
-  std::size_t balls = 0;
-  bool has_velocities = false, has_angular_velocities = false;
-  double time_s = 0.0;  ///< the engine clock the run starts at (native beds continue theirs)
-  BedFit fit;
-};
+/// Axial layering of a bed, 0 (balls spread evenly along the axis) … 1 (all in planes): the largest axial
+/// structure factor max_k |(1/N) Σ_i exp(2πi k z_i / L)| over k = 1 … max(1, round(L / d_max)), L the periodic
+/// length. A bed of balls in K equally spaced axial planes — the old peer decks' lattice with layer spacing d,
+/// a 2D system in disguise — has 1 at k = K; N balls at random positions along the axis ~ √(π/4N) (0.05 at N = 300).
+double axial_layering(const kernels::ParticleView& particles, double length_m);
 
-/// check_bed → engine_from_bed (a native bed: engine first, then the check of its balls); throws SceneError.
-InitialState start_from_bed(const Bed& bed, const Scene& scene);
+/// Share of the kinetic energy of translation that is axial, √(Σ v_z² / Σ |v|²): exactly 0 for balls kept in
+/// axial planes (no contact has an axial component), of order 0.1–0.3 in a flowing 3D bed. 0 at rest.
+double axial_velocity_fraction(const kernels::ParticleView& particles);
 
-/// start_from_bed(read_bed(scene.drum.initial_state), scene): before anything runs or is written.
-InitialState load_initial_state(const Scene& scene);
+/// Froude number Ω² R / g of the drum.
+double froude_number(double omega_rad_s, double drum_radius_m, double gravity_m_s2 = 9.81);
 
-/// The engine's balls as a bed (ascending id). with_engine_state: also the whole engine state (native bed).
-Bed bed_from_engine(const kernels::Engine& engine, bool with_engine_state);
+/// Angular speed for rpm: Ω = 2π N / 60.
+double omega_from_rpm(double rpm);
 
-/// Writes the bed as a LAMMPS data file (atom_style sphere; LIGGGHTS' granular reads the same columns):
-/// header with the drum's box (x, y: the engine's domain, non-periodic; z: [0, drum.length_m), periodic),
-/// Atoms "id 1 diameter density x y z 0 0 0" and Velocities "id vx vy vz wx wy wz", ids 1-based, every value
-/// at %.17g (reads back to the same doubles). Atomic: nothing is left behind if writing fails.
-void write_lammps_data(const std::filesystem::path& file, const Bed& bed, const Scene& scene, const std::string& title);
-
-/// Writes a native bed (.msbed): a header line, a JSON line (format, particles, time_s, dt_s, engine bytes,
-/// checksum) and the engine state. The bed must come from bed_from_engine(engine, true).
-void write_native_bed(const std::filesystem::path& file, const Bed& bed, const Scene& scene);
-
-/// The bed files a run writes for output.beds at a stage ("settled", "final"): <stage>.data and/or
-/// <stage>.msbed in dir, as output.beds asks (nothing for "none").
-void write_run_beds(const std::filesystem::path& dir, const std::string& stage, const kernels::Engine& engine, const Scene& scene);
+/// Writes the particles as a VTK PolyData file (.vtp, ASCII, %.9g): id, radius, velocity, angular velocity,
+/// speed (ParaView). bed_io.hpp read_bed reads it back (to 9 digits: a run from it is close to, not bitwise, the original).
+void write_vtp(const std::filesystem::path& file, const kernels::ParticleView& particles, double time_s);
 
 }  // namespace millsound::drum

@@ -119,7 +119,7 @@ struct OutputSpec {
   std::int64_t vtk_every = 0;        ///< steps between VTK snapshots; 0 = none
   std::int64_t monitors_every = 200; ///< steps between monitors.csv rows
   bool snapshots = true;             ///< final cross-section snapshot (final.vtp)
-  std::string beds = "none";         ///< "none" | "data" | "native" | "both": settled and final beds (bed.hpp)
+  std::string beds = "none";         ///< "none" | "data" | "native" | "both": settled and final beds (bed_io.hpp)
   std::vector<double> means_window_s;  ///< [from, to] s of rotation for the summary's `window` means; empty = the recording window
 };
 
@@ -169,6 +169,9 @@ std::string scene_to_toml(const Scene& scene);
 
 /// Markdown table of every scene key (name, unit, default, allowed values, meaning): drum/SCENE_KEYS.md.
 std::string scene_keys_markdown();
+
+/// The largest ball diameter of a scene (the size distribution's, else particles.diameter_m).
+double max_diameter(const Scene& scene);
 
 /// Number fractions of a size distribution (a mass basis converted at equal density), summing to 1.
 std::vector<double> number_fractions(const SizeDistribution& distribution);
