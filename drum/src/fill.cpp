@@ -95,6 +95,25 @@ std::vector<kernels::ParticleInit> fill_sites(const Scene& s, std::int64_t count
   return out;
 }
 
+std::uint64_t settle_until_rest(kernels::Engine& engine, const Scene& s, double min_s, double max_s, const char* what) {
+  constexpr double kRestFraction = 1e-4;  // ½ m v² < 1e-4 m g d: v < √(2e-4 g d) = 5 mm/s for d = 12.7 mm
+  constexpr std::uint64_t kChunk = 100;   // steps between kinetic-energy checks
+  auto steps_for = [&](double seconds) { return static_cast<std::uint64_t>(std::llround(seconds / s.time.dt_s)); };
+  const double mass = kernels::sphere_mass(0.5 * s.particles.diameter_m, s.particles.density_kg_m3);
+  const double ke_rest = kRestFraction * mass * 9.81 * s.particles.diameter_m * static_cast<double>(engine.particles().size());
+  const std::uint64_t start = engine.step_count(), min_steps = start + steps_for(min_s), max_steps = start + steps_for(max_s);
+  while (engine.step_count() < max_steps) {
+    try {
+      engine.step(kChunk);
+    } catch (const kernels::NumericalError& e) {
+      throw NumericalFailure(std::string("numerical failure in ") + what + " at t = " + std::to_string(engine.time_s()) + " s: " + e.what());
+    }
+    const kernels::Monitors m = engine.monitors();
+    if (engine.step_count() >= min_steps && m.translational_kinetic_energy_j + m.rotational_kinetic_energy_j < ke_rest) break;
+  }
+  return engine.step_count() - start;
+}
+
 namespace {
 
 /// The fill phase (see fill.hpp). The lattice sites (a surplus of balls) settle under gravity with the scene's contacts but
@@ -108,30 +127,15 @@ namespace {
 /// id order; the production engine (the scene's materials and variant) starts from them.
 CompactedBed compact_bed(const Scene& s, const std::vector<kernels::ParticleInit>& sites, std::int64_t nominal) {
   CompactedBed bed;
-  auto steps_for = [&](double seconds) { return static_cast<std::uint64_t>(std::llround(seconds / s.time.dt_s)); };
   constexpr double kMinFillS = 0.05;      // s: balls at the lattice's 0.03 d gaps start at rest (KE = 0)
   constexpr double kMaxFillS = 1.0;       // s: cap; ~4 free falls across a 0.6 m drum, √(2D/g) = 0.35 s
-  constexpr double kRestFraction = 1e-4;  // ½ m v² < 1e-4 m g d: v < √(2e-4 g d) = 5 mm/s for d = 12.7 mm
-  constexpr std::uint64_t kChunk = 100;   // steps between kinetic-energy checks
   kernels::EngineConfig c = engine_config(s, false);
   for (kernels::Material* m : {&c.particle_material, &c.wall_material}) {
     m->restitution = 0.3;
     m->normal_damping_coefficient.reset();
   }
   kernels::Engine fill(c, sites);
-  const double mass = kernels::sphere_mass(0.5 * s.particles.diameter_m, s.particles.density_kg_m3);
-  const double ke_rest = kRestFraction * mass * 9.81 * s.particles.diameter_m * static_cast<double>(sites.size());
-  const std::uint64_t min_steps = steps_for(kMinFillS), max_steps = steps_for(kMaxFillS);
-  while (fill.step_count() < max_steps) {
-    try {
-      fill.step(kChunk);
-    } catch (const kernels::NumericalError& e) {
-      throw NumericalFailure(std::string("numerical failure in the fill phase at t = ") + std::to_string(fill.time_s()) + " s: " + e.what());
-    }
-    const kernels::Monitors m = fill.monitors();
-    if (fill.step_count() >= min_steps && m.translational_kinetic_energy_j + m.rotational_kinetic_energy_j < ke_rest) break;
-  }
-  bed.steps = fill.step_count();
+  bed.steps = settle_until_rest(fill, s, kMinFillS, kMaxFillS, "the fill phase");
   const kernels::ParticleView p = fill.particles();
   const double radius = 0.5 * s.drum.diameter_m;
   const double phi = measure_fill(p, radius, s.drum.length_m).bulk_solid_fraction;

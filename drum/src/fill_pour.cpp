@@ -74,25 +74,10 @@ std::vector<kernels::ParticleInit> pour_sites(const Scene& s, std::int64_t count
 }
 
 PourResult pour(const Scene& s, std::int64_t count) {
-  constexpr double kRestFraction = 1e-4;  // at rest: ½ m v² < 1e-4 m g d per ball (as the compaction)
-  constexpr std::uint64_t kChunk = 100;   // steps between kinetic-energy checks
   const std::vector<kernels::ParticleInit> sites = pour_sites(s, count);
   kernels::Engine engine(engine_config(s, false), sites);
-  const double mass = kernels::sphere_mass(0.5 * s.particles.diameter_m, s.particles.density_kg_m3);
-  const double ke_rest = kRestFraction * mass * 9.81 * s.particles.diameter_m * static_cast<double>(sites.size());
-  const auto steps_for = [&](double t) { return static_cast<std::uint64_t>(std::llround(t / s.time.dt_s)); };
-  const std::uint64_t min_steps = steps_for(kPourMinS), max_steps = steps_for(kPourMaxS);
-  while (engine.step_count() < max_steps) {
-    try {
-      engine.step(kChunk);
-    } catch (const kernels::NumericalError& e) {
-      throw NumericalFailure(std::string("numerical failure in the pour at t = ") + std::to_string(engine.time_s()) + " s: " + e.what());
-    }
-    const kernels::Monitors m = engine.monitors();
-    if (engine.step_count() >= min_steps && m.translational_kinetic_energy_j + m.rotational_kinetic_energy_j < ke_rest) break;
-  }
   PourResult r;
-  r.steps = engine.step_count();
+  r.steps = settle_until_rest(engine, s, kPourMinS, kPourMaxS, "the pour");
   const kernels::ParticleView p = engine.particles();
   const FillMeasure f = measure_fill(p, 0.5 * s.drum.diameter_m, s.drum.length_m);
   r.solid_fraction = f.bulk_solid_fraction;

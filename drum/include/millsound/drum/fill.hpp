@@ -8,6 +8,7 @@
 
 #include "millsound/drum/scene.hpp"
 #include "millsound/kernels/config.hpp"
+#include "millsound/kernels/engine.hpp"
 
 namespace millsound::drum {
 
@@ -42,6 +43,11 @@ inline constexpr double kPourMaxS = 3.0;  // s: cap, as the compaction's (the pe
 
 /// The random insertion of pour() alone.
 std::vector<kernels::ParticleInit> pour_sites(const Scene& scene, std::int64_t count);
+
+/// Steps `engine` (at rest or not) until the mean kinetic energy per ball is below 1e-4 m g d (v < 5 mm/s for
+/// d = 12.7 mm), after at least min_s and at most max_s of simulated time, in chunks of 100 steps; returns the
+/// steps taken. A blow-up throws NumericalFailure naming `what` ("the fill phase", "the pour").
+std::uint64_t settle_until_rest(kernels::Engine& engine, const Scene& scene, double min_s, double max_s, const char* what);
 
 /// Number of sites of the filling lattice (the most balls fill_sites can place).
 std::int64_t fill_site_count(const Scene& scene);
