@@ -9,9 +9,12 @@ set(MILLSOUND_REPORT_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/millsound/report)
 # mill's public API.
 add_subdirectory(study)
 
+# drum/validation/: the Chung & Ooi (2011) single-contact benchmarks over the mill's single-contact driver.
+add_subdirectory(validation)
+
 # Umbrella target for embedders: find_package(millsound) + target_link_libraries(app millsound::millsound)
 add_library(millsound_all INTERFACE)
-target_link_libraries(millsound_all INTERFACE millsound::study millsound::drum millsound::acoustics millsound::kernels)
+target_link_libraries(millsound_all INTERFACE millsound::study millsound::validation millsound::drum millsound::acoustics millsound::kernels)
 set_target_properties(millsound_all PROPERTIES EXPORT_NAME millsound)
 add_library(millsound::millsound ALIAS millsound_all)
 install(TARGETS millsound_all EXPORT millsoundTargets)

@@ -19,6 +19,7 @@ constexpr millsound::cli::Register kCommands[] = {
     millsound::cli::add_predict,
     millsound::cli::add_convergence,
     millsound::cli::add_bed,
+    millsound::cli::add_validate,
 };
 
 int error(const std::string& what, int code) {

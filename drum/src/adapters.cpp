@@ -11,7 +11,9 @@
 #include "millsound/drum/api.hpp"
 #include "millsound/drum/bed.hpp"
 #include "millsound/drum/output.hpp"
+#include "millsound/kernels/contact.hpp"
 #include "millsound/kernels/laws.hpp"
+#include "millsound/kernels/normal_impact.hpp"
 
 namespace millsound {
 namespace drum {
@@ -43,19 +45,12 @@ kernels::EngineConfig engine_config(const Scene& s, bool record_events) {
   c.wall_material = to_kernels(s.wall, s.particles.density_kg_m3);
   c.polydisperse = !s.particles.size_distribution.diameters_m.empty();
   c.particle_radius_m = 0.5 * (c.polydisperse ? max_diameter(s) : s.particles.diameter_m);
-  c.gravity_m_s2 = {0.0, -9.81, 0.0};
+  c.gravity_m_s2 = {s.gravity_m_s2[0], s.gravity_m_s2[1], s.gravity_m_s2[2]};
   c.dt_s = s.time.dt_s;
   c.skin_m = s.time.skin_m;
   c.record_wall_events = record_events;
   const double d = max_diameter(s);
-  if (s.kind == "plate_impact") {
-    // a box around the ball; the plate is the plane y = 0 with the ball above it
-    c.domain.lo = {-20.0 * d, -2.0 * d, -20.0 * d};
-    c.domain.hi = {20.0 * d, 40.0 * d, 20.0 * d};
-    c.planes.push_back(kernels::PlaneWall{{0.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 0.0}});
-    c.max_impact_speed_m_s = s.plate.impact_speed_mps;
-    return c;
-  }
+  if (s.kind != "drum") return c;  // the single-contact scenes' engines: single_contact_spec() + run_single_contact()
   const double radius = 0.5 * s.drum.diameter_m;
   const double margin = 2.0 * d;
   c.domain.lo = {-radius - margin, -radius - margin, 0.0};
@@ -79,12 +74,31 @@ acoustics::ImpactList plate_to_acoustics(const acoustics::ImpactList& in) {
 
 }  // namespace drum
 
+/// Paper 2.2's calibration impact under the scene's own contact law (api.hpp).
+acoustics::ReferenceImpact reference_impact(const drum::Scene& s) {
+  acoustics::ReferenceImpact ref;  // the experiment's ball (radius, density) and speed
+  const kernels::EngineConfig engine = drum::engine_config(s, false);
+  const kernels::Material& ball = engine.particle_material;
+  const kernels::Material& plate = engine.wall_material;
+  ref.body.youngs_modulus_pa = ball.youngs_modulus_pa;
+  ref.body.poisson_ratio = ball.poisson_ratio;
+  ref.body.wall_youngs_modulus_pa = plate.youngs_modulus_pa;
+  ref.body.wall_poisson_ratio = plate.poisson_ratio;
+  ref.body.wall_radius_m = 0.0;  // a flat plate
+  // walls contact with the wall material's restitution (kernels README); flat plate: R* = R, m* = m
+  const kernels::ContactLaw law = kernels::make_contact_law(ball, plate, plate);
+  const double mass = kernels::sphere_mass(ref.body.radius_m, ref.body.density_kg_m3);
+  ref.peak_force_N = kernels::normal_impact(law, ref.body.radius_m, mass, ref.speed_mps).peak_force_n;
+  return ref;
+}
+
 acoustics::AcousticsConfig acoustics_config(const drum::Scene& s, double omega_rad_s, double drum_angle0_rad) {
   acoustics::AcousticsConfig c;
   c.modes.clear();
   for (const auto& m : s.acoustics.modes) c.modes.push_back({m.f_hz, m.amplitude_pa, m.phase_rad, m.beta_per_s});
   c.alpha_per_m = std::numbers::ln2 / s.acoustics.halving_distance_m;  // δ(x) = exp(−αx) halves every halving distance
   c.amplitude_law = acoustics::parse_amplitude_law(s.acoustics.amplitude_law);
+  c.reference = reference_impact(s);
   c.body.radius_m = 0.5 * s.particles.diameter_m;
   c.body.density_kg_m3 = s.particles.density_kg_m3;
   c.body.youngs_modulus_pa = s.particles.material.youngs_modulus_pa;

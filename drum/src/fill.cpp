@@ -100,7 +100,7 @@ std::uint64_t settle_until_rest(kernels::Engine& engine, const Scene& s, double 
   constexpr std::uint64_t kChunk = 100;   // steps between kinetic-energy checks
   auto steps_for = [&](double seconds) { return static_cast<std::uint64_t>(std::llround(seconds / s.time.dt_s)); };
   const double mass = kernels::sphere_mass(0.5 * s.particles.diameter_m, s.particles.density_kg_m3);
-  const double ke_rest = kRestFraction * mass * 9.81 * s.particles.diameter_m * static_cast<double>(engine.particles().size());
+  const double ke_rest = kRestFraction * mass * -s.gravity_m_s2[1] * s.particles.diameter_m * static_cast<double>(engine.particles().size());
   const std::uint64_t start = engine.step_count(), min_steps = start + steps_for(min_s), max_steps = start + steps_for(max_s);
   while (engine.step_count() < max_steps) {
     try {
