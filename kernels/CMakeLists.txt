@@ -1,8 +1,8 @@
 # kernels/: particle storage (SoA), neighbour search, contact and wall kernels, integrator. Knows nothing of drums or sound.
 millsound_module(kernels PUBLIC Eigen3::Eigen TBB::tbb Threads::Threads)
-# Lets the batched contact law (step_kernels.hpp) vectorise without changing any result: -fno-math-errno drops
+# Lets the batched contact law (src/pair_sweep.hpp) vectorise without changing any result: -fno-math-errno drops
 # sqrt's errno side path; -fno-trapping-math lets the branch-free selects of computed values become blends
 # (we never enable FP traps). Neither allows reassociation or contraction, so results stay IEEE-exact.
-# -ffp-contract=off: no fused multiply-add, so the AVX2 clones of the hot passes (step_kernels.hpp) and a
+# -ffp-contract=off: no fused multiply-add, so the AVX2 clones of the hot passes (src/variant.hpp) and a
 # -march=native build compute bitwise the same results as the portable baseline.
 target_compile_options(millsound_kernels PRIVATE -fno-math-errno -fno-trapping-math -ffp-contract=off)

@@ -1,5 +1,5 @@
 // Engine facade: config validation and resolution, dt refusal, particle insertion/removal, views, monitors,
-// checkpointing. The hot loops live in step_kernels.hpp.
+// checkpointing. The hot loops live in pair_sweep.hpp, particle_pass.hpp and step_team.hpp.
 #include "millsound/kernels/engine.hpp"
 
 #include <algorithm>
@@ -252,13 +252,10 @@ void Engine::set_record_wall_events(bool on) {
       if (!(s.wall_flags[i] & bit)) continue;
       w.t_onset[i] = kUntrackedOnset;
       if (lifter_slot) {
-        // the bar of the contact in progress, exactly as the particle pass finds it (step_kernels.hpp): the
-        // last force evaluation used these positions and this shell angle (step() ends without the next drift)
-        const LifterGeometry& lg = s.lifters;
+        // the bar of the contact in progress, as the particle pass finds it (particle_pass.hpp): the last
+        // force evaluation used these positions and this shell angle (step() ends without the next drift)
         const double px = s.p.x[i] - s.config.cylinder->centre_x_m, py = s.p.y[i] - s.config.cylinder->centre_y_m;
-        const double rel = std::atan2(py, px) - (lg.phase_rad + s.cylinder_angle);
-        const long bar_k = std::lround(rel / lg.pitch_rad);
-        const int bar = static_cast<int>(((bar_k % lg.count) + lg.count) % lg.count);
+        const int bar = nearest_lifter_bar(s.lifters, s.cylinder_angle, px, py).bar;
         const std::size_t lifter_wall0 = (s.slot_cylinder >= 0 ? 1 : 0) + s.planes.size();
         w.wall[i] = static_cast<WallIndex>(lifter_wall0 + static_cast<std::size_t>(bar));
       }

@@ -23,7 +23,7 @@
 //   slab(i) - 1 .. slab(i) + 1. Slabs are processed in 3 phases (slab mod 3), one item per slab, so items of a
 //   phase write disjoint slab triples and every particle receives its contributions in a fixed order
 //   (phase, slab, row, pair) whatever the thread count. No atomics on forces, no per-pair force slots. The
-//   phases of many steps run inside one TBB region, a persistent thread team (StepTeam, step_kernels.hpp).
+//   phases of many steps run inside one TBB region, a persistent thread team (StepTeam, step_team.hpp).
 //
 // WALL SLOTS: slot 0..P-1 = cylinder shell (if any) then planes, then one slot for all lifter bars (a
 //   particle touches at most one bar). Per slot and particle: spring history (3 doubles, tangential only),
@@ -35,6 +35,7 @@
 
 #include "millsound/kernels/contact.hpp"
 #include "millsound/kernels/engine.hpp"
+#include "wall_geometry.hpp"
 
 namespace millsound::kernels {
 
@@ -89,14 +90,6 @@ struct SlabResult {
   std::size_t contacts = 0;
   double max_overlap_ratio = 0.0;
   ParticleIndex worst_i = kInvalidIndex;
-};
-
-struct LifterGeometry {
-  int count = 0;
-  double inner_radius_m = 0.0;  // R_c - height
-  double half_width_m = 0.0;
-  double phase_rad = 0.0;
-  double pitch_rad = 0.0;  // 2 pi / count
 };
 
 /// A pair contact carried across a rebuild / insertion / removal by ids; history as seen from a.

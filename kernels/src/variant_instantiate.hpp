@@ -1,13 +1,13 @@
 #pragma once
 // Definition of make_variant_entry<Bits>; included only by the variant_*.cpp instantiation files.
-#include "step_kernels.hpp"
+#include "step_team.hpp"
 #include "variants.hpp"
 
 namespace millsound::kernels {
 
 template <int Bits>
 VariantEntry make_variant_entry() {
-  using V = Variant<(Bits & 1) != 0, (Bits & 2) != 0, (Bits & 4) != 0, (Bits & 8) != 0, (Bits & 16) != 0,
+  using V = Variant<HertzMindlin, (Bits & 1) != 0, (Bits & 2) != 0, (Bits & 4) != 0, (Bits & 8) != 0, (Bits & 16) != 0,
                     (Bits & 32) != 0>;
   return {&run_steps<V>, &setup_forces<V>};
 }

@@ -1,8 +1,9 @@
 #pragma once
 // The single table mapping a scene's features to a compiled kernel variant.
 //
-// To add a feature: add a flag to Features (config.hpp) and Variant (step_kernels.hpp), a bit below, and
-// widen kVariantCount; variant_*.cpp instantiate every bit pattern.
+// To add a feature: add a flag to Features (config.hpp) and Variant (variant.hpp), a bit below, and
+// widen kVariantCount; variant_*.cpp instantiate every bit pattern. Every variant runs the HertzMindlin
+// contact law (contact.hpp); a second law would be an evaluator of the same shape and a law bit here.
 #include <string>
 
 #include "engine_state.hpp"

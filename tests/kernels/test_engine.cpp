@@ -279,7 +279,7 @@ TEST(Engine, BitwiseIdenticalForOneTwoAndFourThreads) {
   const auto init = drum_lattice(c, 1200, 3);
   std::vector<std::string> states;
   std::vector<std::size_t> onsets;
-  // In an arena of that many slots, so 4 gives a step team of 4 (kernels/src/step_kernels.hpp) even on a
+  // In an arena of that many slots, so 4 gives a step team of 4 (kernels/src/step_team.hpp) even on a
   // 2-core machine: more team members than cores, whose chunks the running threads take over when the OS
   // deschedules their owners.
   for (int threads : {1, 2, 4}) {

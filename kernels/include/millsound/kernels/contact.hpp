@@ -125,4 +125,18 @@ inline ContactResult hertz_mindlin_contact(const ContactLaw& law, const ContactG
   return out;
 }
 
+/// The Hertz-Mindlin law as a contact-law evaluator (HOOMD's Evaluator pattern): the pair and wall sweeps
+/// (src/pair_sweep.hpp, src/particle_pass.hpp) are templates on the law and call only `Law::evaluate`. A second
+/// law (Hooke, JKR) is a new struct of the same shape in its own header, plus a row in src/variants.hpp; the
+/// sweeps stay as they are. `Params` are the constants of one material pairing, resolved once per engine
+/// (here make_contact_law's ContactLaw); `evaluate` sees one contact and must be branch-free (selects of
+/// computed values) for the batched pair pass to vectorise, as hertz_mindlin_contact is.
+struct HertzMindlin {
+  using Params = ContactLaw;
+  template <bool Rolling, bool Tangential, bool Damping>
+  static ContactResult evaluate(const Params& law, const ContactGeometry& g, Vec3& history, double dt_s) {
+    return hertz_mindlin_contact<Rolling, Tangential, Damping>(law, g, history, dt_s);
+  }
+};
+
 }  // namespace millsound::kernels
