@@ -7,7 +7,7 @@
 //   Polydisperse only: radius, mass, inv_mass, inv_inertia. Mono-sized scenes keep them as scalars.
 //
 // CELL GRID: cubic-ish cells of edge >= cutoff = 2 r_max + skin over the domain box, n[a] cells per axis.
-//   The slab axis s (the non-periodic axis with most cells, else axis 0) is the major index:
+//   The slab axis s (the axis with most cells; a non-periodic one on a tie) is the major index:
 //   cell = (c[s] * n[a1] + c[a1]) * n[a2] + c[a2], a1 < a2 the other two axes. Particles are counting-sorted
 //   by cell, so a slab (all cells with one c[s]) is a contiguous particle range slab_start[c]..[c+1].
 //   Periodic axes with fewer than 3 cells dedupe their stencil; a periodic slab axis gets a multiple of 3
@@ -19,11 +19,16 @@
 //   dt x the largest speed) passes skin/2, so no particle can have moved further; non-zero histories
 //   are carried across by particle id (zero history == no contact, so nothing is lost).
 //
-// DETERMINISTIC PARALLEL FORCES: pair (i, j) of row i adds to i and subtracts from j directly; j lies in
-//   slab(i) - 1 .. slab(i) + 1. Slabs are processed in 3 phases (slab mod 3), one item per slab, so items of a
-//   phase write disjoint slab triples and every particle receives its contributions in a fixed order
-//   (phase, slab, row, pair) whatever the thread count. No atomics on forces, no per-pair force slots. The
-//   phases of many steps run inside one TBB region, a persistent thread team (StepTeam, step_team.hpp).
+// DETERMINISTIC PARALLEL FORCES: pair (i, j) of row i adds to i and subtracts from j directly; j > i lies in
+//   slab(i) or slab(i) + 1 (and, on a periodic slab axis, row i of slab 0 reaches the last slab). A step is
+//   one item per slab (SlabSchedule): item s runs the rows of slab s, so it writes the slabs W(s) = {s, s+1}
+//   (+ the last slab for s = 0 on a periodic slab axis). Items are coloured (s mod 2; s mod 3 on a periodic
+//   slab axis) so that items with a common slab differ in colour, and an item waits for the items of lower
+//   colour it shares a slab with: every particle receives its contributions in a fixed order (colour of the
+//   writing item, row, list entry) whatever the thread count. The item that writes a slab last also runs
+//   that slab's particle pass (walls, integrator). No atomics on forces, no per-pair force slots, no barrier
+//   between colours: the items of many steps run inside one TBB region, a persistent thread team that waits
+//   only for the items an item depends on, and once per step (StepTeam, step_team.hpp).
 //
 // WALL SLOTS: slot 0..P-1 = cylinder shell (if any) then planes, then one slot for all lifter bars (a
 //   particle touches at most one bar). Per slot and particle: spring history (3 doubles, tangential only),
@@ -61,7 +66,6 @@ struct CellGrid {
   std::array<int, 3> n{1, 1, 1};
   std::array<double, 3> lo{}, inv_size{};
   int slab_axis = 0, axis1 = 1, axis2 = 2;
-  int phases = 1;  // 3 (coloured) or 1 (serial, fewer than 3 slabs)
   double cutoff_m = 0.0;
   std::vector<ParticleIndex> slab_start;  // n[slab_axis] + 1
 };
@@ -76,11 +80,22 @@ struct NeighbourList {
   std::vector<std::uint8_t> touching;
 };
 
-/// Per-block (particle pass) and per-slab (pair pass) results, summed in fixed order afterwards.
-struct BlockResult {
+/// Which item of a step does what and after which others (see DETERMINISTIC PARALLEL FORCES; built with the
+/// grid, neighbour.cpp setup_grid).
+struct SlabSchedule {
+  static constexpr int kMaxAfter = 3, kMaxIntegrates = 2;
+  int colours = 1;                                        // 2, or 3 on a periodic slab axis (1: one slab)
+  std::vector<std::uint8_t> colour;                       // per slab
+  std::vector<std::array<int, kMaxAfter>> after;          // per item: items of lower colour sharing a slab (-1: none)
+  std::vector<std::array<int, kMaxIntegrates>> integrates;  // per item: slabs whose particle pass it runs (-1: none)
+  std::array<std::vector<int>, 3> by_colour;              // slabs of each colour, ascending
+};
+
+/// Per-slab results of a step's particle pass and of its pair pass, summed in slab order afterwards.
+struct ParticleResult {
   double kinetic_t = 0.0, kinetic_r = 0.0, torque = 0.0, max_overlap_ratio = 0.0, max_speed_sq = 0.0;
   std::size_t wall_contacts = 0;
-  ParticleIndex bad_particle = kInvalidIndex;  // first guard violation in the block
+  ParticleIndex bad_particle = kInvalidIndex;  // first guard violation in the slab
   const char* bad_quantity = nullptr;
   double bad_value = 0.0;
   std::vector<WallContactOnset> onsets;
@@ -150,9 +165,9 @@ struct EngineState {
   std::vector<WallContactEnd> ends;
 
   // scratch (not state)
-  std::vector<BlockResult> blocks;
-  std::vector<SlabResult> slab_results;
-  std::array<std::vector<int>, 3> phase_slabs;
+  SlabSchedule schedule;
+  std::vector<ParticleResult> particle_results;  // per slab
+  std::vector<SlabResult> slab_results;          // per slab (pair pass)
 
   double radius(ParticleIndex i) const { return features.polydisperse ? p.radius[i] : mono_radius; }
   double mass(ParticleIndex i) const { return features.polydisperse ? p.mass[i] : mono_mass; }

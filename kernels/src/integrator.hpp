@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -16,13 +17,13 @@
 
 namespace millsound::kernels {
 
-/// Gravity and velocity Verlet on particles begin..end (at most one kParticleBlock) whose contact and wall
+/// Gravity and velocity Verlet on particles begin..end (at most kParticleBlock) whose contact and wall
 /// forces are complete: the closing half kick (and, finishing the step and starting the next, its opening
-/// kick and drift, and zeroed forces); in setup mode only gravity is added. Also the block's kinetic energies,
-/// the largest drift speed and the first non-finite particle into br.
+/// kick and drift, and zeroed forces); in setup mode only gravity is added. The kinetic energies and the
+/// largest drift speed are added to br's running sums in particle order; the first non-finite particle too.
 template <class V, PassMode Mode>
 MILLSOUND_HOT_INLINE void gravity_and_velocity_verlet(EngineState& s, std::size_t begin, std::size_t end,
-                                                      BlockResult& br) {
+                                                      ParticleResult& br) {
   ParticleArrays& p = s.p;
   const double dt = s.dt, half_dt = 0.5 * s.dt;
   const Vec3 gravity = s.config.gravity_m_s2;
@@ -90,8 +91,8 @@ MILLSOUND_IVDEP
       wx[q] = w_x; wy[q] = w_y; wz[q] = w_z;
     }
   }
-  // (2) block sums in particle order, first non-finite particle
-  double kinetic_t = 0.0, kinetic_r = 0.0, max_speed_sq = 0.0;
+  // (2) running sums in particle order, first non-finite particle
+  double kinetic_t = br.kinetic_t, kinetic_r = br.kinetic_r, max_speed_sq = br.max_speed_sq;
   for (std::size_t q = 0; q < count; ++q) {
     if constexpr (Mode != PassMode::setup) {
       kinetic_t += ke_t[q];
@@ -114,7 +115,7 @@ MILLSOUND_IVDEP
 inline void kick_drift_pass(EngineState& s) {
   ParticleArrays& p = s.p;
   const std::size_t blocks = (p.size() + kParticleBlock - 1) / kParticleBlock;
-  if (s.blocks.size() < blocks) s.blocks.resize(blocks);
+  std::vector<double> block_fastest_sq(blocks, 0.0);
   const double dt = s.dt, half_dt = 0.5 * s.dt;
   const bool poly = s.features.polydisperse;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
@@ -130,11 +131,11 @@ inline void kick_drift_pass(EngineState& s) {
         p.fx[i] = p.fy[i] = p.fz[i] = 0.0;
         p.tx[i] = p.ty[i] = p.tz[i] = 0.0;
       }
-      s.blocks[b].max_speed_sq = fastest_sq;
+      block_fastest_sq[b] = fastest_sq;
     }
   }, tbb::simple_partitioner());
   double fastest_sq = 0.0;
-  for (std::size_t b = 0; b < blocks; ++b) fastest_sq = std::max(fastest_sq, s.blocks[b].max_speed_sq);
+  for (std::size_t b = 0; b < blocks; ++b) fastest_sq = std::max(fastest_sq, block_fastest_sq[b]);
   s.displacement_bound_m += std::sqrt(fastest_sq) * dt;
 }
 

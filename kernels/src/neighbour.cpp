@@ -43,6 +43,63 @@ int cell_coordinate(double x, const CellGrid& g, int axis) {
   return std::clamp(c, 0, g.n[axis] - 1);
 }
 
+/// The step's items and their order (engine_state.hpp, DETERMINISTIC PARALLEL FORCES) for n slabs.
+void build_schedule(SlabSchedule& q, int n, bool periodic) {
+  const bool wrap = periodic && n >= 3;  // row i of slab 0 reaches slab n-1 (j > i); n % 3 == 0 then
+  q.colours = n == 1 ? 1 : (wrap ? 3 : 2);
+  q.colour.assign(n, 0);
+  for (int c = 0; c < n; ++c) q.colour[c] = static_cast<std::uint8_t>(c % q.colours);
+  // writers of slab c: the items whose rows reach it
+  auto writers = [&](int c, int out[3]) {
+    int k = 0;
+    out[k++] = c;
+    if (c > 0) out[k++] = c - 1;
+    if (wrap && c == n - 1) out[k++] = 0;
+    return k;
+  };
+  auto written = [&](int item, int out[3]) {  // W(item)
+    int k = 0;
+    out[k++] = item;
+    if (item + 1 < n) out[k++] = item + 1;
+    if (wrap && item == 0) out[k++] = n - 1;
+    return k;
+  };
+  q.after.assign(n, {-1, -1, -1});
+  q.integrates.assign(n, {-1, -1});
+  for (int item = 0; item < n; ++item) {
+    int w[3], count = 0;
+    const int nw = written(item, w);
+    for (int a = 0; a < nw; ++a) {
+      int by[3];
+      const int nb = writers(w[a], by);
+      for (int b = 0; b < nb; ++b) {
+        const int other = by[b];
+        if (other == item || q.colour[other] >= q.colour[item]) continue;
+        bool seen = false;
+        for (int k = 0; k < count; ++k) seen |= q.after[item][k] == other;
+        if (seen) continue;
+        if (count == SlabSchedule::kMaxAfter) throw std::logic_error("build_schedule: more than 3 items before one");
+        q.after[item][count++] = other;
+      }
+    }
+  }
+  for (int c = 0; c < n; ++c) {
+    int by[3];
+    const int nb = writers(c, by);
+    int last = by[0];
+    for (int b = 1; b < nb; ++b) {
+      if (q.colour[by[b]] == q.colour[last]) throw std::logic_error("build_schedule: two writers of a slab share a colour");
+      if (q.colour[by[b]] > q.colour[last]) last = by[b];
+    }
+    auto& slot = q.integrates[last];
+    if (slot[0] < 0) slot[0] = c;
+    else if (slot[1] < 0) slot[1] = c;
+    else throw std::logic_error("build_schedule: an item would run the particle pass of more than 2 slabs");
+  }
+  for (auto& v : q.by_colour) v.clear();
+  for (int c = 0; c < n; ++c) q.by_colour[q.colour[c]].push_back(c);
+}
+
 }  // namespace
 
 void setup_grid(EngineState& s) {
@@ -68,21 +125,17 @@ void setup_grid(EngineState& s) {
     total = 1.0;
     for (int a = 0; a < 3; ++a) { g.n[a] = std::max(1, g.n[a] / 2); total *= g.n[a]; }
   }
-  int slab = -1;
-  for (int a = 0; a < 3; ++a)
-    if (!box.periodic[a] && (slab < 0 || g.n[a] > g.n[slab])) slab = a;
-  if (slab < 0) {
-    slab = 0;
-    for (int a = 1; a < 3; ++a) if (g.n[a] > g.n[slab]) slab = a;
-  }
+  // slab axis: most cells (thin slabs: an item's particles and their partners stay close in memory, e.g. a long
+  // periodic drum is cut across its axis), a non-periodic axis on a tie (no wrap-around pairs)
+  int slab = 0;
+  for (int a = 1; a < 3; ++a)
+    if (g.n[a] > g.n[slab] || (g.n[a] == g.n[slab] && box.periodic[slab] && !box.periodic[a])) slab = a;
   if (box.periodic[slab] && g.n[slab] >= 3) g.n[slab] -= g.n[slab] % 3;  // colouring needs n % 3 == 0 there
   g.slab_axis = slab;
   g.axis1 = slab == 0 ? 1 : 0;
   g.axis2 = slab == 2 ? 1 : 2;
   for (int a = 0; a < 3; ++a) g.inv_size[a] = g.n[a] / (hi[a] - lo[a]);
-  g.phases = g.n[slab] >= 3 ? 3 : 1;
-  for (auto& v : s.phase_slabs) v.clear();
-  for (int c = 0; c < g.n[slab]; ++c) s.phase_slabs[g.phases == 3 ? c % 3 : 0].push_back(c);
+  build_schedule(s.schedule, g.n[slab], box.periodic[slab]);
 }
 
 void resize_particle_arrays(EngineState& s, std::size_t n) {

@@ -1,6 +1,6 @@
 #pragma once
 // The pair sweep: particle-particle contacts of one slab (pair_slab), in batches whose contact law is the
-// variant's evaluator (V::Law, contact.hpp), and the plain coloured pair pass of setup_forces.
+// variant's evaluator (V::Law, contact.hpp), and the plain pair pass of setup_forces, colour by colour.
 // Layout and the colouring that makes the scatter deterministic: engine_state.hpp.
 #include <algorithm>
 #include <cmath>
@@ -256,23 +256,20 @@ MILLSOUND_HOT_CLONES void pair_slab(EngineState& s, int slab, SlabResult& out) {
   out.worst_i = worst;
 }
 
+/// The pair pass of every slab, colour after colour (setup_forces; stepping runs the items in the team).
 template <class V>
 void pair_pass(EngineState& s) {
   const int slabs = s.grid.n[s.grid.slab_axis];
   s.slab_results.assign(slabs, SlabResult{});
   if constexpr (V::tangential_history) sync_touching(s);  // no-op unless the list was just loaded
-  for (int phase = 0; phase < s.grid.phases; ++phase) {
-    const std::vector<int>& list = s.phase_slabs[phase];
-    if (s.grid.phases == 1) {
-      for (int slab : list) pair_slab<V>(s, slab, s.slab_results[slab]);
-    } else {
-      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, list.size(), 1),
-                        [&](const tbb::blocked_range<std::size_t>& r) {
-                          for (std::size_t k = r.begin(); k < r.end(); ++k)
-                            pair_slab<V>(s, list[k], s.slab_results[list[k]]);
-                        },
-                        tbb::simple_partitioner());
-    }
+  for (int colour = 0; colour < s.schedule.colours; ++colour) {
+    const std::vector<int>& list = s.schedule.by_colour[colour];
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, list.size(), 1),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t k = r.begin(); k < r.end(); ++k)
+                          pair_slab<V>(s, list[k], s.slab_results[list[k]]);
+                      },
+                      tbb::simple_partitioner());
   }
 }
 

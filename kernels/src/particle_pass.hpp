@@ -27,7 +27,7 @@ struct ParticleLocal {
 /// spring, contact flag, shell torque, guard), else the contact's end (spring reset, end event).
 template <class V, PassMode Mode>
 inline void wall_contact(EngineState& s, const typename V::Law::Params& law, int slot, WallIndex wall, ParticleIndex i,
-                         const WallTouch& wt, bool consider, ParticleLocal& q, BlockResult& br, bool on_cylinder) {
+                         const WallTouch& wt, bool consider, ParticleLocal& q, ParticleResult& br, bool on_cylinder) {
   const WallFlags bit = static_cast<WallFlags>(1u << slot);
   const bool was = (s.wall_flags[i] & bit) != 0;
   const bool touching = consider && wt.overlap > 0.0;
@@ -109,17 +109,17 @@ inline void wall_contact(EngineState& s, const typename V::Law::Params& law, int
   }
 }
 
-/// Particle block b: (1) wall contacts of the particles near a wall (wall_geometry.hpp, then the contact law),
-/// (2) gravity and velocity Verlet (integrator.hpp).
+/// The particle pass of slab `slab`, in blocks of kParticleBlock particles: (1) wall contacts of the particles
+/// near a wall (wall_geometry.hpp, then the contact law), (2) gravity and velocity Verlet (integrator.hpp).
 template <class V, PassMode Mode>
-MILLSOUND_HOT_CLONES void particle_block(EngineState& s, std::size_t b, BlockResult& br) {
+MILLSOUND_HOT_CLONES void particle_slab(EngineState& s, int slab, ParticleResult& br) {
   ParticleArrays& p = s.p;
   br.kinetic_t = br.kinetic_r = br.torque = br.max_overlap_ratio = br.max_speed_sq = 0.0;
   br.wall_contacts = 0;
   br.bad_particle = kInvalidIndex;
   br.onsets.clear();
   br.ends.clear();
-  const std::size_t begin = b * kParticleBlock, end = std::min(p.size(), begin + kParticleBlock);
+  const std::size_t slab_begin = s.grid.slab_start[slab], slab_end = s.grid.slab_start[slab + 1];
   const bool cylinder = s.slot_cylinder >= 0;
   ShellFrame shell;
   if (cylinder) shell = {s.config.cylinder->radius_m, s.config.cylinder->centre_x_m, s.config.cylinder->centre_y_m, {}};
@@ -130,7 +130,7 @@ MILLSOUND_HOT_CLONES void particle_block(EngineState& s, std::size_t b, BlockRes
   const WallIndex plane_wall0 = static_cast<WallIndex>(cylinder ? 1 : 0);
   const WallIndex lifter_wall0 = static_cast<WallIndex>(plane_wall0 + s.planes.size());
   // (1) walls: only particles touching (or near) a wall do work; their wall forces go into p.f / p.t
-  for (std::size_t ii = begin; ii < end; ++ii) {
+  for (std::size_t ii = slab_begin; ii < slab_end; ++ii) {
     const ParticleIndex i = static_cast<ParticleIndex>(ii);
     const double radius_i = V::polydisperse ? p.radius[i] : s.mono_radius;
     bool near_cylinder = false, near_lifter = false;
@@ -202,38 +202,41 @@ MILLSOUND_HOT_CLONES void particle_block(EngineState& s, std::size_t b, BlockRes
     p.fx[i] = q.f.x; p.fy[i] = q.f.y; p.fz[i] = q.f.z;
     p.tx[i] = q.t.x; p.ty[i] = q.t.y; p.tz[i] = q.t.z;
   }
-  gravity_and_velocity_verlet<V, Mode>(s, begin, end, br);
+  // (2) gravity and velocity Verlet, kParticleBlock at a time
+  for (std::size_t begin = slab_begin; begin < slab_end; begin += kParticleBlock)
+    gravity_and_velocity_verlet<V, Mode>(s, begin, std::min(slab_end, begin + kParticleBlock), br);
 }
 
+/// The particle pass of every slab (setup_forces; stepping runs it inside the team's items).
 template <class V, PassMode Mode>
 void particle_pass(EngineState& s) {
-  const std::size_t blocks = (s.p.size() + kParticleBlock - 1) / kParticleBlock;
-  if (s.blocks.size() < blocks) s.blocks.resize(blocks);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t b = r.begin(); b < r.end(); ++b) particle_block<V, Mode>(s, b, s.blocks[b]);
+  const int slabs = s.grid.n[s.grid.slab_axis];
+  s.particle_results.resize(static_cast<std::size_t>(slabs));
+  tbb::parallel_for(tbb::blocked_range<int>(0, slabs, 1),
+                    [&](const tbb::blocked_range<int>& r) {
+                      for (int c = r.begin(); c < r.end(); ++c) particle_slab<V, Mode>(s, c, s.particle_results[c]);
                     },
                     tbb::simple_partitioner());
 }
 
-/// Sums pair and block results in fixed order into the monitors and fires the guards.
+/// Sums pair and particle results in slab order into the monitors and fires the guards.
 inline void finish_step(EngineState& s, bool drifted) {
   Monitors m;
-  const std::size_t blocks = (s.p.size() + kParticleBlock - 1) / kParticleBlock;
+  const std::size_t slabs = static_cast<std::size_t>(s.grid.n[s.grid.slab_axis]);
   double fastest_sq = 0.0;
-  for (std::size_t b = 0; b < blocks; ++b) {  // non-finite state first: it also spoils the overlaps
-    const BlockResult& r = s.blocks[b];
+  for (std::size_t b = 0; b < slabs; ++b) {  // non-finite state first: it also spoils the overlaps
+    const ParticleResult& r = s.particle_results[b];
     if (r.bad_particle != kInvalidIndex) throw_guard(s, r.bad_particle, r.bad_quantity, r.bad_value);
   }
-  for (std::size_t slab = 0; slab < s.slab_results.size(); ++slab) {
+  for (std::size_t slab = 0; slab < slabs; ++slab) {
     const SlabResult& r = s.slab_results[slab];
     m.pair_contacts += r.contacts;
     if (r.max_overlap_ratio > m.max_overlap_ratio) m.max_overlap_ratio = r.max_overlap_ratio;
     if (r.max_overlap_ratio > s.config.max_overlap_ratio)
       throw_guard(s, r.worst_i, "particle-particle overlap ratio delta/min(R_i,R_j)", r.max_overlap_ratio);
   }
-  for (std::size_t b = 0; b < blocks; ++b) {
-    const BlockResult& r = s.blocks[b];
+  for (std::size_t b = 0; b < slabs; ++b) {
+    const ParticleResult& r = s.particle_results[b];
     m.translational_kinetic_energy_j += r.kinetic_t;
     m.rotational_kinetic_energy_j += r.kinetic_r;
     m.cylinder_torque_n_m += r.torque;

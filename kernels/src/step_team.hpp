@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdint>
 #include <exception>
+#include <memory>
 #include <thread>
 #include <vector>
 
@@ -23,63 +24,69 @@
 
 namespace millsound::kernels {
 
-/// One stretch of steps run by a team of threads inside a single TBB region (a persistent team). A step is a
-/// fixed sequence of phases: the pair pass's colour phases (one item per slab, or one item for all slabs when
-/// the grid is not coloured) and the particle pass (one item per particle block). Each phase's items are cut
-/// into one contiguous chunk per thread, the cuts at the same place in the drum for every phase (equal pair
-/// work on each side), so a thread keeps working on the particles whose cache lines it already holds: with
-/// items handed out first-come (tried first) the particle pass ran 2x slower per particle on two threads than
-/// on one, every block's lines sitting in the other core's cache. A thread runs its own chunk from the front,
-/// then takes what is left of the others' from the back. The thread that completes a phase's last item runs
-/// the serial part (after the particle phase: the step's sums and guards, the next step's start, the rebuild
-/// test) and opens the next phase. Claims are CAS on (phase tag, front, back), so a stale claim can never
-/// take an item of another phase, and waiting is a spin on the open phase, never on a particular thread: the
-/// stretch completes with any number of participating threads (TBB guarantees none). Which thread runs an
-/// item never changes a result: items of a phase write disjoint particles (colouring) and their sums are
-/// added in fixed order afterwards. One region per stretch (a stretch ends at a rebuild, at the last step or
-/// on an error) replaces four per step: at ~100 us per step the region entries cost as much as the work.
+/// One stretch of steps run by a team of threads inside a single TBB region (a persistent team). A step is one
+/// item per slab (engine_state.hpp, SlabSchedule): the pair pass of the slab's rows, then the particle pass of
+/// the slabs it writes last. An item waits only for the items of lower colour that share a slab with it (a
+/// flag per slab holds the last step whose item is done), so there is no barrier between colours; the team
+/// meets once per step, where the step's sums, guards and the rebuild test run (the serial part).
+///
+/// Each thread owns a contiguous run of slabs, the same in every step (cut by pair work + particles), so it
+/// keeps working on the particles whose cache lines it already holds: with items handed out first-come the
+/// particle pass ran 2x slower per particle on two threads than on one, every block's lines sitting in the
+/// other core's cache. Its items sit in one queue per colour; colour by colour, it runs its own queue from the
+/// front, then takes what is left of the others' from the back (a thread that was descheduled loses its tail
+/// to the others). A thread that finds every queue empty reports how many items it ran; the report that
+/// completes the step's count runs the serial part and opens the next step. Claims are a CAS on (step tag,
+/// front, back), so a late claim can never take an item of another step, and waiting is a spin on a step
+/// flag or an item flag, never on a particular thread: the stretch completes with any number of
+/// participating threads (TBB guarantees none). No wait can hang: an item waits only for items of lower
+/// colour, and a thread turns to a colour only once every item of the lower ones has been claimed by a
+/// running thread. Which thread runs an item never changes a result:
+/// the items of a step add to each particle in the fixed colour order, and their sums are added in slab order
+/// afterwards. One region per stretch (a stretch ends at a rebuild, at the last step or on an error).
 struct StepTeam {
   static constexpr std::uint32_t kStop = 0xFFFFFFFFu;
   static constexpr int kMaxThreads = 64;
-  static constexpr std::uint32_t kMaxPhases = 0xFFF0u;  // phase tags (16 bits) stay unique within a stretch
-  struct alignas(64) Range {
-    std::atomic<std::uint64_t> v{0};  // tag (16 bits) | front (24) | back (24): items front .. back-1 left
+  static constexpr std::uint32_t kMaxSteps = 0xFFF0u;  // step tags (16 bits in a queue) stay unique in a stretch
+  static constexpr std::uint32_t kTimingEvery = 8;     // item times are sampled on every 8th step (PhaseTimes)
+  struct alignas(64) Queue {
+    std::atomic<std::uint64_t> v{0};  // tag (16 bits) | front (24) | back (24): order[front .. back-1] left
   };
-  std::atomic<std::uint32_t> open{0};  // the open phase (kStop: the stretch is over)
-  alignas(64) std::atomic<std::uint32_t> done{0};  // items of the open phase completed
+  struct alignas(64) ItemFlag {
+    std::atomic<std::uint32_t> step{0};  // the last step whose item is done (steps count from 1 in a stretch)
+  };
+  std::atomic<std::uint32_t> open{0};  // the open step (kStop: the stretch is over)
+  alignas(64) std::atomic<std::uint32_t> completed{0};  // items of the open step reported done
   std::atomic<bool> failed{false};
   std::exception_ptr error;  // written once, by the thread that set `failed`
-  Range range[kMaxThreads];
-  int threads = 1;
-  int colour_phases = 1;  // phases per step before the particle phase
-  std::uint32_t blocks = 0;  // particle blocks (items of the particle phase; an empty pass has one no-op item)
-  std::uint32_t items[4] = {1, 1, 1, 1};  // items per phase within a step
-  std::array<std::uint32_t, kMaxThreads + 1> cut[4];  // chunk of thread r in local phase l: cut[l][r] .. cut[l][r+1]
+  int threads = 1, colours = 1;
+  std::uint32_t items = 1;
+  std::vector<int> order;                 // queue q holds order[extent[q] .. extent[q+1]-1]
+  std::vector<std::uint32_t> extent;      // threads * colours + 1
+  std::unique_ptr<Queue[]> queue;         // [thread * colours + colour]
+  std::unique_ptr<ItemFlag[]> done;       // per slab
+  std::atomic<double> pairs_s{0.0}, particles_s{0.0};  // sampled item times (thread-seconds)
   // written only by the serial part (published by the release store to `open`)
   StepCount k = 0, n = 0;
   bool begun_next = false;  // the stretch stopped with step k begun (rebuild due)
-  std::chrono::steady_clock::time_point phase_start;
 
-  int local(std::uint32_t phase) const { return static_cast<int>(phase % static_cast<std::uint32_t>(colour_phases + 1)); }
-  static std::uint64_t pack(std::uint32_t phase, std::uint32_t front, std::uint32_t back) {
-    return (std::uint64_t{phase & 0xFFFFu} << 48) | (std::uint64_t{front} << 24) | back;
+  static std::uint64_t pack(std::uint32_t step, std::uint32_t front, std::uint32_t back) {
+    return (std::uint64_t{step & 0xFFFFu} << 48) | (std::uint64_t{front} << 24) | back;
   }
-  void open_phase(std::uint32_t phase) {  // serial part only
-    if (phase != kStop) {
-      const int l = local(phase);
-      for (int r = 0; r < threads; ++r) range[r].v.store(pack(phase, cut[l][r], cut[l][r + 1]), std::memory_order_relaxed);
-    }
-    done.store(0, std::memory_order_relaxed);
-    open.store(phase, std::memory_order_release);
+  void open_step(std::uint32_t step) {  // serial part only
+    if (step != kStop)
+      for (int q = 0; q < threads * colours; ++q) queue[q].v.store(pack(step, extent[q], extent[q + 1]), std::memory_order_relaxed);
+    completed.store(0, std::memory_order_relaxed);
+    open.store(step, std::memory_order_release);
   }
-  bool claim(int r, std::uint32_t phase, bool from_back, std::uint32_t& item) {
-    std::uint64_t cur = range[r].v.load(std::memory_order_acquire);
+  bool claim(int q, std::uint32_t step, bool from_back, int& item) {
+    std::uint64_t cur = queue[q].v.load(std::memory_order_acquire);
     for (;;) {
       const std::uint32_t front = static_cast<std::uint32_t>(cur >> 24) & 0xFFFFFFu, back = static_cast<std::uint32_t>(cur) & 0xFFFFFFu;
-      if ((cur >> 48) != (phase & 0xFFFFu) || front >= back) return false;
+      if ((cur >> 48) != (step & 0xFFFFu) || front >= back) return false;
       const std::uint64_t next = from_back ? cur - 1 : cur + (std::uint64_t{1} << 24);
-      if (range[r].v.compare_exchange_weak(cur, next, std::memory_order_acq_rel, std::memory_order_acquire)) {
-        item = from_back ? back - 1 : front;
+      if (queue[q].v.compare_exchange_weak(cur, next, std::memory_order_acq_rel, std::memory_order_acquire)) {
+        item = order[from_back ? back - 1 : front];
         return true;
       }
     }
@@ -99,36 +106,42 @@ inline void spin_wait(int& spins) {
   }
 }
 
-/// Item `item` of phase `phase` of the stretch (items past a phase's real count are no-ops).
+/// Item `slab` of step `step`: waits for the items it comes after, runs the pair pass of the slab's rows and
+/// the particle pass of the slabs it writes last, marks it done. `times` (if given) gets the item's times.
 template <class V>
-void run_team_item(EngineState& s, StepTeam& t, std::uint32_t phase, std::uint32_t item) {
-  const int l = t.local(phase);
-  if (l < t.colour_phases) {
-    if (s.grid.phases == 1) {
-      for (int slab : s.phase_slabs[0]) pair_slab<V>(s, slab, s.slab_results[slab]);
-    } else if (item < s.phase_slabs[l].size()) {
-      const int slab = s.phase_slabs[l][item];
-      pair_slab<V>(s, slab, s.slab_results[slab]);
-    }
-  } else if (item < t.blocks) {
-    if (t.k + 1 < t.n) particle_block<V, PassMode::finish_and_start_next>(s, item, s.blocks[item]);
-    else particle_block<V, PassMode::finish>(s, item, s.blocks[item]);
+void run_team_item(EngineState& s, StepTeam& t, std::uint32_t step, int slab, double* times) {
+  using Clock = std::chrono::steady_clock;
+  const SlabSchedule& q = s.schedule;
+  for (int other : q.after[slab]) {
+    if (other < 0) break;
+    int spins = 0;
+    while (t.done[other].step.load(std::memory_order_acquire) != step) spin_wait(spins);
   }
+  try {
+    Clock::time_point t0, t1;
+    if (times) t0 = Clock::now();
+    pair_slab<V>(s, slab, s.slab_results[slab]);
+    if (times) t1 = Clock::now();
+    const bool last_step = t.k + 1 >= t.n;
+    for (int c : q.integrates[slab]) {
+      if (c < 0) break;
+      if (last_step) particle_slab<V, PassMode::finish>(s, c, s.particle_results[c]);
+      else particle_slab<V, PassMode::finish_and_start_next>(s, c, s.particle_results[c]);
+    }
+    if (times) {
+      const Clock::time_point t2 = Clock::now();
+      times[0] += std::chrono::duration<double>(t1 - t0).count();
+      times[1] += std::chrono::duration<double>(t2 - t1).count();
+    }
+  } catch (...) {
+    t.fail();
+  }
+  t.done[slab].step.store(step, std::memory_order_release);
 }
 
-/// Serial part after the last item of `phase`; returns the phase to open (StepTeam::kStop ends the stretch).
-inline std::uint32_t after_team_phase(EngineState& s, StepTeam& t, std::uint32_t phase) {
-  using Clock = std::chrono::steady_clock;
-  const int l = t.local(phase);
+/// Serial part after the last item of `step`; returns the step to open (StepTeam::kStop ends the stretch).
+inline std::uint32_t after_team_step(EngineState& s, StepTeam& t, std::uint32_t step) {
   if (t.failed) return StepTeam::kStop;
-  if (l < t.colour_phases - 1) return phase + 1;
-  const Clock::time_point now = Clock::now();
-  if (l == t.colour_phases - 1) {
-    s.times.pairs_s += std::chrono::duration<double>(now - t.phase_start).count();
-    t.phase_start = now;
-    return phase + 1;
-  }
-  s.times.particles_s += std::chrono::duration<double>(now - t.phase_start).count();
   try {
     s.started = t.k + 1 < t.n;
     finish_step(s, s.started);
@@ -140,56 +153,62 @@ inline std::uint32_t after_team_phase(EngineState& s, StepTeam& t, std::uint32_t
   s.times.pair_contacts += s.monitors.pair_contacts;
   s.times.wall_contacts += s.monitors.wall_contacts;
   if (++t.k == t.n) return StepTeam::kStop;
-  // the next step begins (its opening kick and drift ran in the particle phase)
+  // the next step begins (its opening kick and drift ran in the particle passes)
   s.started = false;
   ++s.step;
   s.time = static_cast<double>(s.step) * s.dt;
   s.cylinder_angle += s.omega * s.dt;
-  if (s.displacement_bound_m > 0.5 * s.config.skin_m || phase + 1 + 4 > StepTeam::kMaxPhases) {
-    t.begun_next = true;  // rebuild outside the stretch (or a new stretch before the phase tags repeat)
+  if (s.displacement_bound_m > 0.5 * s.config.skin_m || step + 1 > StepTeam::kMaxSteps) {
+    t.begun_next = true;  // rebuild outside the stretch (or a new stretch before the step tags repeat)
     return StepTeam::kStop;
   }
-  t.phase_start = Clock::now();
-  return phase + 1;
+  return step + 1;
 }
 
 /// What every thread of the team runs.
 template <class V>
 void team_worker(EngineState& s, StepTeam& t) {
   const int index = tbb::this_task_arena::current_thread_index();
-  const int slot = index >= 0 ? index % t.threads : 0;  // stable per thread: the same chunk every step
-  std::uint32_t phase = 0;
+  const int me = index >= 0 ? index % t.threads : 0;  // stable per thread: the same slabs every step
+  const int C = t.colours;
+  double times[2] = {0.0, 0.0};
+  std::uint32_t next = 1;
   for (;;) {
-    std::uint32_t open = t.open.load(std::memory_order_acquire);
+    std::uint32_t step = t.open.load(std::memory_order_acquire);
     int spins = 0;
-    while (open < phase) {
+    while (step < next) {
       spin_wait(spins);
-      open = t.open.load(std::memory_order_acquire);
+      step = t.open.load(std::memory_order_acquire);
     }
-    if (open == StepTeam::kStop) return;
-    phase = open;
-    const std::uint32_t total = t.items[t.local(phase)];
-    for (int q = 0; q < t.threads; ++q) {
-      const int r = (slot + q) % t.threads;
-      std::uint32_t item;
-      while (t.claim(r, phase, q != 0, item)) {
-        try {
-          run_team_item<V>(s, t, phase, item);
-        } catch (...) {
-          t.fail();
+    if (step == StepTeam::kStop) break;
+    double* timing = step % StepTeam::kTimingEvery == 0 ? times : nullptr;
+    std::uint32_t ran = 0;
+    int item;
+    // colour by colour: the own queue from the front, then the others' leftovers from the back. A thread
+    // moves to the next colour only when every queue of this colour is empty, so the items an item waits
+    // for have all been claimed, i.e. are run by a live thread (threads TBB never started own queues too).
+    for (int c = 0; c < C; ++c)
+      for (int r = 0; r < t.threads; ++r)
+        while (t.claim(((me + r) % t.threads) * C + c, step, r != 0, item)) {
+          run_team_item<V>(s, t, step, item, timing);
+          ++ran;
         }
-        if (t.done.fetch_add(1, std::memory_order_acq_rel) + 1 == total) t.open_phase(after_team_phase(s, t, phase));
-      }
-    }
-    ++phase;
+    // every queue is empty: report; the report that completes the step runs the serial part
+    if (ran > 0 && t.completed.fetch_add(ran, std::memory_order_acq_rel) + ran == t.items)
+      t.open_step(after_team_step(s, t, step));
+    next = step + 1;
+  }
+  if (times[0] + times[1] > 0.0) {
+    t.pairs_s.fetch_add(times[0] * StepTeam::kTimingEvery, std::memory_order_relaxed);
+    t.particles_s.fetch_add(times[1] * StepTeam::kTimingEvery, std::memory_order_relaxed);
   }
 }
 
-/// Cuts every phase of the stretch into one contiguous chunk per thread at the same slabs: cumulative work
-/// (list entries + particles) of the slabs split evenly.
-inline void cut_team_chunks(const EngineState& s, StepTeam& t, std::size_t blocks) {
-  const int P = t.threads;
-  const int slabs = s.grid.n[s.grid.slab_axis];
+/// Gives each thread a contiguous run of slabs, cut where the cumulative work (list entries + particles)
+/// splits evenly, and fills its queues: its slabs of each colour, ascending.
+inline void cut_team_queues(const EngineState& s, StepTeam& t) {
+  const int P = t.threads, C = t.colours;
+  const int slabs = static_cast<int>(t.items);
   const PairIndex* rs = s.nl.row_start.data();
   auto work = [&](int slab) {
     const ParticleIndex b = s.grid.slab_start[slab], e = s.grid.slab_start[slab + 1];
@@ -197,64 +216,56 @@ inline void cut_team_chunks(const EngineState& s, StepTeam& t, std::size_t block
   };
   double total = 0.0;
   for (int c = 0; c < slabs; ++c) total += work(c);
-  std::array<int, StepTeam::kMaxThreads + 1> slab_cut{};  // thread r: slabs slab_cut[r] .. slab_cut[r+1]-1
-  slab_cut[0] = 0;
+  std::array<int, StepTeam::kMaxThreads + 1> cut{};  // thread r: slabs cut[r] .. cut[r+1]-1
   double sum = 0.0;
   int c = 0;
   for (int r = 1; r < P; ++r) {
     const double target = total * r / P;
     while (c < slabs && sum + 0.5 * work(c) < target) sum += work(c++);
-    slab_cut[r] = c;
+    cut[r] = c;
   }
-  slab_cut[P] = slabs;
-  for (int l = 0; l <= t.colour_phases; ++l) {
-    auto& cut = t.cut[l];
-    cut[0] = 0;
-    for (int r = 1; r <= P; ++r) {
-      if (l == t.colour_phases) {  // particle blocks: the block holding the first particle of the cut slab
-        const std::size_t first = s.grid.slab_start[slab_cut[r]];
-        cut[r] = r == P ? t.items[l] : static_cast<std::uint32_t>(std::min<std::size_t>((first + kParticleBlock / 2) / kParticleBlock, blocks));
-      } else if (s.grid.phases == 1) {  // one item: all slabs in order
-        cut[r] = 1;
-      } else {
-        const std::vector<int>& list = s.phase_slabs[l];
-        cut[r] = r == P ? t.items[l] : static_cast<std::uint32_t>(std::lower_bound(list.begin(), list.end(), slab_cut[r]) - list.begin());
-      }
-      cut[r] = std::max(cut[r], cut[r - 1]);
+  cut[P] = slabs;
+  t.order.clear();
+  t.extent.assign(static_cast<std::size_t>(P * C + 1), 0);
+  for (int r = 0; r < P; ++r)
+    for (int colour = 0; colour < C; ++colour) {
+      t.extent[r * C + colour] = static_cast<std::uint32_t>(t.order.size());
+      for (int slab = cut[r]; slab < cut[r + 1]; ++slab)
+        if (s.schedule.colour[slab] == colour) t.order.push_back(slab);
     }
-    cut[P] = t.items[l];
-  }
+  t.extent[P * C] = static_cast<std::uint32_t>(t.order.size());
 }
 
 /// Steps k .. n-1 of a step(n) call, step k begun and the list fresh, until a rebuild is due, the last step or
 /// an error. Returns the next step; `begun` says whether that step has already begun.
 template <class V>
 StepCount run_stretch(EngineState& s, StepCount k, StepCount n, bool& begun) {
+  using Clock = std::chrono::steady_clock;
   StepTeam t;
   t.k = k;
   t.n = n;
-  t.colour_phases = s.grid.phases;
-  const std::size_t blocks = (s.p.size() + kParticleBlock - 1) / kParticleBlock;
-  if (s.blocks.size() < blocks) s.blocks.resize(blocks);
-  s.slab_results.resize(static_cast<std::size_t>(s.grid.n[s.grid.slab_axis]));
-  for (int l = 0; l < t.colour_phases; ++l)
-    t.items[l] = s.grid.phases == 1 ? 1u : static_cast<std::uint32_t>(s.phase_slabs[l].size());
-  t.blocks = static_cast<std::uint32_t>(blocks);
-  t.items[t.colour_phases] = t.blocks;
-  for (std::uint32_t& c : t.items)
-    if (c == 0) c = 1;  // an empty phase is one no-op item
+  const int slabs = s.grid.n[s.grid.slab_axis];
+  s.slab_results.resize(static_cast<std::size_t>(slabs));
+  s.particle_results.resize(static_cast<std::size_t>(slabs));
+  t.colours = s.schedule.colours;
+  t.items = static_cast<std::uint32_t>(slabs);
   int threads = tbb::this_task_arena::max_concurrency();
   threads = std::min<int>(threads, static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
-  t.threads = std::clamp(threads, 1, StepTeam::kMaxThreads);
-  cut_team_chunks(s, t, blocks);
-  t.phase_start = std::chrono::steady_clock::now();
-  t.open_phase(0);
+  t.threads = std::clamp(threads, 1, std::min(StepTeam::kMaxThreads, slabs));
+  t.queue = std::make_unique<StepTeam::Queue[]>(static_cast<std::size_t>(t.threads * t.colours));
+  t.done = std::make_unique<StepTeam::ItemFlag[]>(static_cast<std::size_t>(slabs));
+  cut_team_queues(s, t);
+  const Clock::time_point start = Clock::now();
+  t.open_step(1);
   if (t.threads == 1) {
     team_worker<V>(s, t);
   } else {
     tbb::parallel_for(tbb::blocked_range<int>(0, t.threads, 1),
                       [&](const tbb::blocked_range<int>&) { team_worker<V>(s, t); }, tbb::simple_partitioner());
   }
+  s.times.stepping_s += std::chrono::duration<double>(Clock::now() - start).count();
+  s.times.pairs_s += t.pairs_s.load();
+  s.times.particles_s += t.particles_s.load();
   if (t.failed) std::rethrow_exception(t.error);
   begun = t.begun_next;
   return t.k;

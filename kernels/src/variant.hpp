@@ -23,7 +23,7 @@ struct Variant {
 
 /// The contact of variant V: V::Law with V's terms.
 template <class V>
-inline ContactResult evaluate_contact(const typename V::Law::Params& law, const ContactGeometry& g, Vec3& history,
+[[gnu::always_inline]] inline ContactResult evaluate_contact(const typename V::Law::Params& law, const ContactGeometry& g, Vec3& history,
                                       double dt_s) {
   return V::Law::template evaluate<V::rolling_friction, V::tangential_history, V::damping>(law, g, history, dt_s);
 }

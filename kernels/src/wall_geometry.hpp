@@ -34,7 +34,7 @@ struct LifterGeometry {
 /// Inner surface of the shell at a particle of radius `radius_m` whose centre is (px, py) off the axis,
 /// r = |(px, py)| > 0, at height z: overlap r + R - R_c, normal towards the axis, contact point on the shell,
 /// wall velocity Omega x r there.
-inline WallTouch cylinder_touch(const ShellFrame& f, double px, double py, double r, double z, double radius_m) {
+[[gnu::always_inline]] inline WallTouch cylinder_touch(const ShellFrame& f, double px, double py, double r, double z, double radius_m) {
   WallTouch wt;
   const double inv_r = r > 0.0 ? 1.0 / r : 0.0;
   wt.overlap = r + radius_m - f.radius_m;
@@ -73,7 +73,7 @@ inline NearestBar nearest_lifter_bar(const LifterGeometry& lg, double cylinder_a
 /// The bar `nb` (a rectangle of the bars' height and width on the shell) at a particle of radius `radius_m`
 /// centred at (px, py) off the axis, height z: sphere-box contact by clamping the centre to the bar's
 /// cross-section; a centre inside the bar leaves through the nearest free face.
-inline WallTouch lifter_touch(const ShellFrame& f, const LifterGeometry& lg, const NearestBar& nb, double px,
+[[gnu::always_inline]] inline WallTouch lifter_touch(const ShellFrame& f, const LifterGeometry& lg, const NearestBar& nb, double px,
                               double py, double z, double radius_m) {
   WallTouch wt;
   const double phi = nb.angle_rad;

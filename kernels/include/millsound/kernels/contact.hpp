@@ -60,9 +60,10 @@ struct ContactResult {
 
 /// Hertz-Mindlin no-slip contact. Features switch terms off at compile time. `history` is the tangential
 /// spring (displacement, m) of this contact as seen from i, updated in place (ignored without Tangential).
-/// FLOPS ~ 90, 3 sqrt (+1 sliding, +1 rolling) with all features.
+/// FLOPS ~ 90, 3 sqrt (+1 sliding, +1 rolling) with all features. Always inlined: the batched pair pass
+/// vectorises its loop over contacts only with the law inside it (GCC's own limits dropped it once).
 template <bool Rolling, bool Tangential, bool Damping>
-inline ContactResult hertz_mindlin_contact(const ContactLaw& law, const ContactGeometry& g, Vec3& history,
+[[gnu::always_inline]] inline ContactResult hertz_mindlin_contact(const ContactLaw& law, const ContactGeometry& g, Vec3& history,
                                            double dt_s) {
   ContactResult out;
   const Vec3& n = g.normal;
@@ -134,7 +135,7 @@ inline ContactResult hertz_mindlin_contact(const ContactLaw& law, const ContactG
 struct HertzMindlin {
   using Params = ContactLaw;
   template <bool Rolling, bool Tangential, bool Damping>
-  static ContactResult evaluate(const Params& law, const ContactGeometry& g, Vec3& history, double dt_s) {
+  [[gnu::always_inline]] static ContactResult evaluate(const Params& law, const ContactGeometry& g, Vec3& history, double dt_s) {
     return hertz_mindlin_contact<Rolling, Tangential, Damping>(law, g, history, dt_s);
   }
 };

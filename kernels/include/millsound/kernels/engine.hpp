@@ -65,12 +65,15 @@ struct Monitors {
   double max_overlap_ratio = 0.0;    // max delta / min(R_i, R_j) over pair and wall contacts
 };
 
-/// Cumulative wall-clock time per phase of step() (steady_clock, ~4 reads per step; does not affect results).
+/// Cumulative time per part of step() (steady_clock; does not affect results). The pair and particle passes
+/// run interleaved on all threads, so their times are thread-seconds, measured on every 8th step and
+/// counted 8 times (on one thread they add up to stepping_s less the waits and the per-step sums).
 struct PhaseTimes {
-  double kick_drift_s = 0.0;     // opening half kick + drift (only the first step of a step(n) call)
-  double rebuild_s = 0.0;        // cell binning, re-sort, half-list build, history carry-over
-  double pairs_s = 0.0;          // particle-particle contact kernel (3 coloured phases)
-  double particles_s = 0.0;      // wall contacts + gravity + closing kick (+ next opening kick and drift)
+  double kick_drift_s = 0.0;     // wall clock: opening half kick + drift (only the first step of a step(n) call)
+  double rebuild_s = 0.0;        // wall clock: cell binning, re-sort, half-list build, history carry-over
+  double stepping_s = 0.0;       // wall clock: the steps between rebuilds (all passes, waits, per-step sums)
+  double pairs_s = 0.0;          // thread-seconds, sampled: particle-particle contact kernel
+  double particles_s = 0.0;      // thread-seconds, sampled: walls + gravity + closing kick (+ next kick, drift)
   std::uint64_t steps = 0, rebuilds = 0;
   std::uint64_t pair_contacts = 0;  // summed over steps: contacts evaluated by the pair kernel
   std::uint64_t wall_contacts = 0;
