@@ -2,6 +2,7 @@
 // Layout and index formulas: engine_state.hpp.
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 #include <string>
 
@@ -159,17 +160,19 @@ void resize_particle_arrays(EngineState& s, std::size_t n) {
 
 void reorder_particles(EngineState& s, const std::vector<ParticleIndex>& order) {
   ParticleArrays& p = s.p;
+  std::vector<std::function<void()>> jobs;  // one per array, run in parallel
   for (auto* v : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx, &p.fy, &p.fz, &p.tx, &p.ty,
                   &p.tz, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia})
-    permute(*v, order, 1);
-  permute(p.id, order, 1);
-  permute(s.wall_flags, order, 1);
+    jobs.push_back([v, &order] { permute(*v, order, 1); });
+  jobs.push_back([&] { permute(p.id, order, 1); });
+  jobs.push_back([&] { permute(s.wall_flags, order, 1); });
   for (WallSlot& w : s.slots) {
-    permute(w.history, order, 3);
-    permute(w.t_onset, order, 1);
-    permute(w.peak_force, order, 1);
-    permute(w.wall, order, 1);
+    jobs.push_back([&w, &order] { permute(w.history, order, 3); });
+    jobs.push_back([&w, &order] { permute(w.t_onset, order, 1); });
+    jobs.push_back([&w, &order] { permute(w.peak_force, order, 1); });
+    jobs.push_back([&w, &order] { permute(w.wall, order, 1); });
   }
+  tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t k) { jobs[k](); });
 }
 
 void stash_pair_contacts(EngineState& s) {
@@ -191,7 +194,22 @@ void stash_pair_contacts(EngineState& s) {
 void rebuild_neighbours(EngineState& s) {
   ParticleArrays& p = s.p;
   const std::size_t n = p.size();
-  stash_pair_contacts(s);
+  const std::size_t blocks = (n + kParticleBlock - 1) / kParticleBlock;
+  auto for_blocks = [&](auto&& body) {  // body(first, last) over fixed particle blocks, in parallel
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t b = r.begin(); b < r.end(); ++b) body(b * kParticleBlock, std::min(n, (b + 1) * kParticleBlock));
+    }, tbb::simple_partitioner());
+  };
+  // The springs of a valid list are carried by index through the re-sort (below); a list invalidated by
+  // add/remove has already put them into pending_contacts by id.
+  const bool carry_by_index = s.features.tangential_history && s.nl.row_start.size() == n + 1;
+  NeighbourList old;
+  if (carry_by_index) {
+    old.row_start.swap(s.nl.row_start);
+    old.partner.swap(s.nl.partner);
+    old.history.swap(s.nl.history);
+  }
+  stash_pair_contacts(s);  // (nothing left to stash when carried by index) and invalidate the list
   const DomainBox& box = s.config.domain;
   const double lo[3] = {box.lo.x, box.lo.y, box.lo.z};
   const double hi[3] = {box.hi.x, box.hi.y, box.hi.z};
@@ -219,15 +237,16 @@ void rebuild_neighbours(EngineState& s) {
   const std::size_t cells = static_cast<std::size_t>(g.n[0]) * g.n[1] * g.n[2];
   // counting sort by cell (stable: equal cells keep index order)
   std::vector<CellIndex> cell_of(n);
+  for_blocks([&](std::size_t first, std::size_t last) {
+    for (std::size_t i = first; i < last; ++i) {
+      const double xyz[3] = {p.x[i], p.y[i], p.z[i]};
+      cell_of[i] = (static_cast<CellIndex>(cell_coordinate(xyz[g.slab_axis], g, g.slab_axis)) * g.n[g.axis1] +
+                    cell_coordinate(xyz[g.axis1], g, g.axis1)) * g.n[g.axis2] +
+                   cell_coordinate(xyz[g.axis2], g, g.axis2);
+    }
+  });
   std::vector<ParticleIndex> cell_start(cells + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double xyz[3] = {p.x[i], p.y[i], p.z[i]};
-    const CellIndex c = (static_cast<CellIndex>(cell_coordinate(xyz[g.slab_axis], g, g.slab_axis)) * g.n[g.axis1] +
-                         cell_coordinate(xyz[g.axis1], g, g.axis1)) * g.n[g.axis2] +
-                        cell_coordinate(xyz[g.axis2], g, g.axis2);
-    cell_of[i] = c;
-    ++cell_start[c + 1];
-  }
+  for (std::size_t i = 0; i < n; ++i) ++cell_start[cell_of[i] + 1];
   for (std::size_t c = 0; c < cells; ++c) cell_start[c + 1] += cell_start[c];
   std::vector<ParticleIndex> order(n);
   {
@@ -235,19 +254,22 @@ void rebuild_neighbours(EngineState& s) {
     for (std::size_t i = 0; i < n; ++i) order[fill[cell_of[i]]++] = static_cast<ParticleIndex>(i);
   }
   reorder_particles(s, order);
-  for (std::size_t i = 0; i < n; ++i) s.index_of_id[p.id[i]] = static_cast<ParticleIndex>(i);
+  for_blocks([&](std::size_t first, std::size_t last) {
+    for (std::size_t i = first; i < last; ++i) s.index_of_id[p.id[i]] = static_cast<ParticleIndex>(i);
+  });
   s.displacement_bound_m = 0.0;
   // slab ranges
   s.grid.slab_start.assign(g.n[g.slab_axis] + 1, 0);
   const std::size_t cells_per_slab = static_cast<std::size_t>(g.n[g.axis1]) * g.n[g.axis2];
   for (int c = 0; c <= g.n[g.slab_axis]; ++c) s.grid.slab_start[c] = cell_start[c * cells_per_slab];
 
-  // half list: count pass, prefix, fill pass (each row in stencil order -> deterministic)
+  // half list in one pass: each block's rows (in stencil order -> deterministic) into a block buffer, then
+  // the row starts (prefix) and one copy per block
   NeighbourList& nl = s.nl;
   nl.row_start.assign(n + 1, 0);
   const bool poly = s.features.polydisperse;
   const double skin = s.config.skin_m;
-  auto scan_row = [&](std::size_t i, auto&& emit) {
+  auto scan_row = [&](std::size_t i, std::vector<ParticleIndex>& out) {
     const double xi[3] = {p.x[i], p.y[i], p.z[i]};
     const double ri = poly ? p.radius[i] : s.mono_radius;
     int nb[3][3], cnt[3];
@@ -264,30 +286,53 @@ void rebuild_neighbours(EngineState& s) {
             const double dy = min_image(xi[1] - p.y[j], s.box_length[1], s.half_box[1]);
             const double dz = min_image(xi[2] - p.z[j], s.box_length[2], s.half_box[2]);
             const double cut = ri + (poly ? p.radius[j] : s.mono_radius) + skin;
-            if (dx * dx + dy * dy + dz * dz < cut * cut) emit(j);
+            if (dx * dx + dy * dy + dz * dz < cut * cut) out.push_back(j);
           }
         }
   };
-  const std::size_t blocks = (n + kParticleBlock - 1) / kParticleBlock;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t b = r.begin(); b < r.end(); ++b)
-      for (std::size_t i = b * kParticleBlock; i < std::min(n, (b + 1) * kParticleBlock); ++i) {
-        PairIndex count = 0;
-        scan_row(i, [&](ParticleIndex) { ++count; });
-        nl.row_start[i + 1] = count;
-      }
-  }, tbb::simple_partitioner());
+  std::vector<std::vector<ParticleIndex>> block_partners(blocks);
+  for_blocks([&](std::size_t first, std::size_t last) {
+    std::vector<ParticleIndex>& out = block_partners[first / kParticleBlock];
+    for (std::size_t i = first; i < last; ++i) {
+      const std::size_t before = out.size();
+      scan_row(i, out);
+      nl.row_start[i + 1] = static_cast<PairIndex>(out.size() - before);
+    }
+  });
   for (std::size_t i = 0; i < n; ++i) nl.row_start[i + 1] += nl.row_start[i];
   nl.partner.resize(nl.row_start[n]);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t b = r.begin(); b < r.end(); ++b)
-      for (std::size_t i = b * kParticleBlock; i < std::min(n, (b + 1) * kParticleBlock); ++i) {
-        PairIndex k = nl.row_start[i];
-        scan_row(i, [&](ParticleIndex j) { nl.partner[k++] = j; });
-      }
-  }, tbb::simple_partitioner());
+  for_blocks([&](std::size_t first, std::size_t) {
+    const std::vector<ParticleIndex>& in = block_partners[first / kParticleBlock];
+    std::copy(in.begin(), in.end(), nl.partner.begin() + nl.row_start[first]);
+  });
+  block_partners.clear();
   if (s.features.tangential_history) {
     nl.history.assign(3 * nl.partner.size(), 0.0);
+    nl.touching.assign(nl.partner.size(), 0);
+    if (carry_by_index) {
+      // new pair (i, j), i < j, was old pair (order[i], order[j]): in the old row of the smaller old index
+      // (history antisymmetric: seen from the other particle it is -h). Not found: it has separated beyond
+      // the old cutoff, so its spring is zero anyway.
+      for_blocks([&](std::size_t first, std::size_t last) {
+        for (std::size_t i = first; i < last; ++i) {
+          const ParticleIndex oi = order[i];
+          for (PairIndex k = nl.row_start[i]; k < nl.row_start[i + 1]; ++k) {
+            const ParticleIndex oj = order[nl.partner[k]];
+            const ParticleIndex row = std::min(oi, oj), other = std::max(oi, oj);
+            for (PairIndex q = old.row_start[row]; q < old.row_start[row + 1]; ++q) {
+              if (old.partner[q] != other) continue;
+              const double* h = &old.history[3 * q];
+              if (h[0] != 0.0 || h[1] != 0.0 || h[2] != 0.0) {
+                const double sign = row == oi ? 1.0 : -1.0;
+                for (int c = 0; c < 3; ++c) nl.history[3 * k + c] = sign * h[c];
+                nl.touching[k] = 1;
+              }
+              break;
+            }
+          }
+        }
+      });
+    }
     for (const SavedContact& c : s.pending_contacts) {
       const ParticleIndex ia = c.a < s.index_of_id.size() ? s.index_of_id[c.a] : kInvalidIndex;
       const ParticleIndex ib = c.b < s.index_of_id.size() ? s.index_of_id[c.b] : kInvalidIndex;
@@ -299,14 +344,13 @@ void rebuild_neighbours(EngineState& s) {
           nl.history[3 * k] = sign * c.history.x;
           nl.history[3 * k + 1] = sign * c.history.y;
           nl.history[3 * k + 2] = sign * c.history.z;
+          nl.touching[k] = c.history.x != 0.0 || c.history.y != 0.0 || c.history.z != 0.0;
           break;
         }
       // not found: the pair has separated beyond the cutoff, so its spring is zero anyway
     }
   }
   s.pending_contacts.clear();
-  s.nl.touching.clear();
-  sync_touching(s);
   ++s.rebuild_count;
 }
 
