@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdint>
 #include <exception>
+#include <stdexcept>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -27,69 +28,61 @@ namespace millsound::kernels {
 /// One stretch of steps run by a team of threads inside a single TBB region (a persistent team). A step is one
 /// item per slab (engine_state.hpp, SlabSchedule): the pair pass of the slab's rows, then the particle pass of
 /// the slabs it writes last. An item waits only for the items of lower colour that share a slab with it (a
-/// flag per slab holds the last step whose item is done), so there is no barrier between colours; the team
+/// flag per item holds the last step in which it was done), so there is no barrier between colours; the team
 /// meets once per step, where the step's sums, guards and the rebuild test run (the serial part).
 ///
 /// Each thread owns a contiguous run of slabs, the same in every step (cut by pair work + particles), so it
-/// keeps working on the particles whose cache lines it already holds: with items handed out first-come the
-/// particle pass ran 2x slower per particle on two threads than on one, every block's lines sitting in the
-/// other core's cache. Its items sit in one queue per colour; colour by colour, it runs its own queue from the
-/// front, then takes what is left of the others' from the back (a thread that was descheduled loses its tail
-/// to the others). A thread that finds every queue empty reports how many items it ran; the report that
-/// completes the step's count runs the serial part and opens the next step. Claims are a CAS on (step tag,
-/// front, back), so a late claim can never take an item of another step, and waiting is a spin on a step
-/// flag or an item flag, never on a particular thread: the stretch completes with any number of
-/// participating threads (TBB guarantees none). No wait can hang: an item waits only for items of lower
-/// colour, and a thread turns to a colour only once every item of the lower ones has been claimed by a
-/// running thread. Which thread runs an item never changes a result:
-/// the items of a step add to each particle in the fixed colour order, and their sums are added in slab order
+/// keeps working on the particles whose cache lines it already holds (with items handed out first-come the
+/// particle pass once ran 2x slower per particle on two threads than on one, every block's lines sitting in
+/// the other core's cache). It walks its run as a wavefront: in slab order, each item as soon as the items it
+/// waits for in the run are done, so a step passes over memory once (colour by colour it would pass once per
+/// colour: 2-3 times the traffic once the particles leave the caches). Threads 0 and 1 (2 and 3, ...) walk
+/// away from their common boundary (even threads right to left, odd ones left to right), so the items there,
+/// which the neighbour waits for, come first.
+///
+/// A thread claims an item by raising its claim flag to the step number; it claims its own run in order,
+/// then what is left of the others' runs from the far end (a thread that was descheduled loses its tail to
+/// the others). An item whose predecessor is not done yet claims and runs that predecessor itself if nobody
+/// has, else spins on its flag: every wait is on an item a running thread holds, and waits go to strictly
+/// lower colours, so no wait can hang, whatever number of threads TBB actually starts (it guarantees none).
+/// A thread that has found every item claimed reports how many it ran; the report that completes the step's
+/// count runs the serial part and opens the next step. Which thread runs an item never changes a result: the
+/// items of a step add to each particle in the fixed colour order, and their sums are added in slab order
 /// afterwards. One region per stretch (a stretch ends at a rebuild, at the last step or on an error).
 struct StepTeam {
   static constexpr std::uint32_t kStop = 0xFFFFFFFFu;
   static constexpr int kMaxThreads = 64;
-  static constexpr std::uint32_t kMaxSteps = 0xFFF0u;  // step tags (16 bits in a queue) stay unique in a stretch
-  static constexpr std::uint32_t kTimingEvery = 8;     // item times are sampled on every 8th step (PhaseTimes)
-  struct alignas(64) Queue {
-    std::atomic<std::uint64_t> v{0};  // tag (16 bits) | front (24) | back (24): order[front .. back-1] left
-  };
-  struct alignas(64) ItemFlag {
-    std::atomic<std::uint32_t> step{0};  // the last step whose item is done (steps count from 1 in a stretch)
+  static constexpr std::uint32_t kTimingEvery = 8;  // item times are sampled on every 8th step (PhaseTimes)
+  struct alignas(64) ItemFlags {
+    std::atomic<std::uint32_t> claimed{0};  // the last step in which the item was claimed (steps count from 1)
+    std::atomic<std::uint32_t> done{0};     // the last step in which it was done
   };
   std::atomic<std::uint32_t> open{0};  // the open step (kStop: the stretch is over)
   alignas(64) std::atomic<std::uint32_t> completed{0};  // items of the open step reported done
   std::atomic<bool> failed{false};
   std::exception_ptr error;  // written once, by the thread that set `failed`
-  int threads = 1, colours = 1;
+  int threads = 1;
   std::uint32_t items = 1;
-  std::vector<int> order;                 // queue q holds order[extent[q] .. extent[q+1]-1]
-  std::vector<std::uint32_t> extent;      // threads * colours + 1
-  std::unique_ptr<Queue[]> queue;         // [thread * colours + colour]
-  std::unique_ptr<ItemFlag[]> done;       // per slab
+  std::vector<int> order;             // thread r's run in its walking order: order[extent[r] .. extent[r+1]-1]
+  std::vector<std::uint32_t> extent;  // threads + 1
+  std::unique_ptr<ItemFlags[]> flags;  // per item (slab)
   std::atomic<double> pairs_s{0.0}, particles_s{0.0};  // sampled item times (thread-seconds)
   // written only by the serial part (published by the release store to `open`)
   StepCount k = 0, n = 0;
   bool begun_next = false;  // the stretch stopped with step k begun (rebuild due)
 
-  static std::uint64_t pack(std::uint32_t step, std::uint32_t front, std::uint32_t back) {
-    return (std::uint64_t{step & 0xFFFFu} << 48) | (std::uint64_t{front} << 24) | back;
-  }
   void open_step(std::uint32_t step) {  // serial part only
-    if (step != kStop)
-      for (int q = 0; q < threads * colours; ++q) queue[q].v.store(pack(step, extent[q], extent[q + 1]), std::memory_order_relaxed);
     completed.store(0, std::memory_order_relaxed);
     open.store(step, std::memory_order_release);
   }
-  bool claim(int q, std::uint32_t step, bool from_back, int& item) {
-    std::uint64_t cur = queue[q].v.load(std::memory_order_acquire);
-    for (;;) {
-      const std::uint32_t front = static_cast<std::uint32_t>(cur >> 24) & 0xFFFFFFu, back = static_cast<std::uint32_t>(cur) & 0xFFFFFFu;
-      if ((cur >> 48) != (step & 0xFFFFu) || front >= back) return false;
-      const std::uint64_t next = from_back ? cur - 1 : cur + (std::uint64_t{1} << 24);
-      if (queue[q].v.compare_exchange_weak(cur, next, std::memory_order_acq_rel, std::memory_order_acquire)) {
-        item = order[from_back ? back - 1 : front];
-        return true;
-      }
-    }
+  /// Claims `item` for `step` unless claimed in this step or a later one (a thread still scanning a step
+  /// whose items are all done must not take an item of the next one).
+  bool claim(int item, std::uint32_t step) {
+    std::atomic<std::uint32_t>& c = flags[item].claimed;
+    std::uint32_t seen = c.load(std::memory_order_relaxed);
+    while (seen < step)
+      if (c.compare_exchange_weak(seen, step, std::memory_order_acq_rel, std::memory_order_relaxed)) return true;
+    return false;
   }
   void fail() {
     if (!failed.exchange(true)) error = std::current_exception();
@@ -106,16 +99,20 @@ inline void spin_wait(int& spins) {
   }
 }
 
-/// Item `slab` of step `step`: waits for the items it comes after, runs the pair pass of the slab's rows and
-/// the particle pass of the slabs it writes last, marks it done. `times` (if given) gets the item's times.
+/// Item `slab` of step `step`, claimed by the caller: makes sure the items it comes after are done (running
+/// those nobody has claimed yet), runs the pair pass of the slab's rows and the particle pass of the slabs it
+/// writes last, marks it done. `ran` counts the items this thread ran; `times` (if given) gets their times.
 template <class V>
-void run_team_item(EngineState& s, StepTeam& t, std::uint32_t step, int slab, double* times) {
+void run_team_item(EngineState& s, StepTeam& t, std::uint32_t step, int slab, std::uint32_t& ran, double* times) {
   using Clock = std::chrono::steady_clock;
   const SlabSchedule& q = s.schedule;
   for (int other : q.after[slab]) {
     if (other < 0) break;
     int spins = 0;
-    while (t.done[other].step.load(std::memory_order_acquire) != step) spin_wait(spins);
+    while (t.flags[other].done.load(std::memory_order_acquire) < step) {
+      if (t.claim(other, step)) run_team_item<V>(s, t, step, other, ran, times);
+      else spin_wait(spins);
+    }
   }
   try {
     Clock::time_point t0, t1;
@@ -136,7 +133,8 @@ void run_team_item(EngineState& s, StepTeam& t, std::uint32_t step, int slab, do
   } catch (...) {
     t.fail();
   }
-  t.done[slab].step.store(step, std::memory_order_release);
+  t.flags[slab].done.store(step, std::memory_order_release);
+  ++ran;
 }
 
 /// Serial part after the last item of `step`; returns the step to open (StepTeam::kStop ends the stretch).
@@ -158,8 +156,8 @@ inline std::uint32_t after_team_step(EngineState& s, StepTeam& t, std::uint32_t 
   ++s.step;
   s.time = static_cast<double>(s.step) * s.dt;
   s.cylinder_angle += s.omega * s.dt;
-  if (s.displacement_bound_m > 0.5 * s.config.skin_m || step + 1 > StepTeam::kMaxSteps) {
-    t.begun_next = true;  // rebuild outside the stretch (or a new stretch before the step tags repeat)
+  if (s.displacement_bound_m > 0.5 * s.config.skin_m || step + 1 == StepTeam::kStop) {
+    t.begun_next = true;  // rebuild outside the stretch (or a new stretch before the step numbers wrap)
     return StepTeam::kStop;
   }
   return step + 1;
@@ -170,7 +168,6 @@ template <class V>
 void team_worker(EngineState& s, StepTeam& t) {
   const int index = tbb::this_task_arena::current_thread_index();
   const int me = index >= 0 ? index % t.threads : 0;  // stable per thread: the same slabs every step
-  const int C = t.colours;
   double times[2] = {0.0, 0.0};
   std::uint32_t next = 1;
   for (;;) {
@@ -183,17 +180,14 @@ void team_worker(EngineState& s, StepTeam& t) {
     if (step == StepTeam::kStop) break;
     double* timing = step % StepTeam::kTimingEvery == 0 ? times : nullptr;
     std::uint32_t ran = 0;
-    int item;
-    // colour by colour: the own queue from the front, then the others' leftovers from the back. A thread
-    // moves to the next colour only when every queue of this colour is empty, so the items an item waits
-    // for have all been claimed, i.e. are run by a live thread (threads TBB never started own queues too).
-    for (int c = 0; c < C; ++c)
-      for (int r = 0; r < t.threads; ++r)
-        while (t.claim(((me + r) % t.threads) * C + c, step, r != 0, item)) {
-          run_team_item<V>(s, t, step, item, timing);
-          ++ran;
-        }
-    // every queue is empty: report; the report that completes the step runs the serial part
+    for (std::uint32_t q = t.extent[me]; q < t.extent[me + 1]; ++q)  // the own run, in walking order
+      if (t.claim(t.order[q], step)) run_team_item<V>(s, t, step, t.order[q], ran, timing);
+    for (int r = 1; r < t.threads; ++r) {  // the others' leftovers, from the far end of their runs
+      const int v = (me + r) % t.threads;
+      for (std::uint32_t q = t.extent[v + 1]; q-- > t.extent[v];)
+        if (t.claim(t.order[q], step)) run_team_item<V>(s, t, step, t.order[q], ran, timing);
+    }
+    // every item is claimed: report; the report that completes the step runs the serial part
     if (ran > 0 && t.completed.fetch_add(ran, std::memory_order_acq_rel) + ran == t.items)
       t.open_step(after_team_step(s, t, step));
     next = step + 1;
@@ -205,9 +199,11 @@ void team_worker(EngineState& s, StepTeam& t) {
 }
 
 /// Gives each thread a contiguous run of slabs, cut where the cumulative work (list entries + particles)
-/// splits evenly, and fills its queues: its slabs of each colour, ascending.
-inline void cut_team_queues(const EngineState& s, StepTeam& t) {
-  const int P = t.threads, C = t.colours;
+/// splits evenly, and orders each run as a wavefront walking away from the boundary it shares with its
+/// neighbour (thread r even: right to left, odd: left to right): in walking order, each item as soon as the
+/// items it waits for inside the run are placed (items outside the run are the neighbour's).
+inline void cut_team_runs(const EngineState& s, StepTeam& t) {
+  const int P = t.threads;
   const int slabs = static_cast<int>(t.items);
   const PairIndex* rs = s.nl.row_start.data();
   auto work = [&](int slab) {
@@ -226,14 +222,41 @@ inline void cut_team_queues(const EngineState& s, StepTeam& t) {
   }
   cut[P] = slabs;
   t.order.clear();
-  t.extent.assign(static_cast<std::size_t>(P * C + 1), 0);
-  for (int r = 0; r < P; ++r)
-    for (int colour = 0; colour < C; ++colour) {
-      t.extent[r * C + colour] = static_cast<std::uint32_t>(t.order.size());
-      for (int slab = cut[r]; slab < cut[r + 1]; ++slab)
-        if (s.schedule.colour[slab] == colour) t.order.push_back(slab);
+  t.extent.assign(static_cast<std::size_t>(P + 1), 0);
+  std::vector<char> placed(static_cast<std::size_t>(slabs), 0);
+  for (int r = 0; r < P; ++r) {
+    t.extent[r] = static_cast<std::uint32_t>(t.order.size());
+    const int a = cut[r], b = cut[r + 1];
+    auto ready = [&](int item) {
+      for (int other : s.schedule.after[item])
+        if (other >= a && other < b && !placed[other]) return false;
+      return true;
+    };
+    std::vector<int> waiting;
+    auto place = [&](int item) {
+      t.order.push_back(item);
+      placed[item] = 1;
+      for (bool again = true; again;) {  // place whatever waited for it
+        again = false;
+        for (std::size_t w = 0; w < waiting.size(); ++w)
+          if (ready(waiting[w])) {
+            const int next = waiting[w];
+            waiting.erase(waiting.begin() + static_cast<std::ptrdiff_t>(w));
+            t.order.push_back(next);
+            placed[next] = 1;
+            again = true;
+            break;
+          }
+      }
+    };
+    for (int k = 0; k < b - a; ++k) {
+      const int item = r % 2 == 0 ? b - 1 - k : a + k;
+      if (ready(item)) place(item);
+      else waiting.push_back(item);
     }
-  t.extent[P * C] = static_cast<std::uint32_t>(t.order.size());
+    if (!waiting.empty()) throw std::logic_error("cut_team_runs: an item of a run never became ready");
+  }
+  t.extent[P] = static_cast<std::uint32_t>(t.order.size());
 }
 
 /// Steps k .. n-1 of a step(n) call, step k begun and the list fresh, until a rebuild is due, the last step or
@@ -247,14 +270,12 @@ StepCount run_stretch(EngineState& s, StepCount k, StepCount n, bool& begun) {
   const int slabs = s.grid.n[s.grid.slab_axis];
   s.slab_results.resize(static_cast<std::size_t>(slabs));
   s.particle_results.resize(static_cast<std::size_t>(slabs));
-  t.colours = s.schedule.colours;
   t.items = static_cast<std::uint32_t>(slabs);
   int threads = tbb::this_task_arena::max_concurrency();
   threads = std::min<int>(threads, static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
   t.threads = std::clamp(threads, 1, std::min(StepTeam::kMaxThreads, slabs));
-  t.queue = std::make_unique<StepTeam::Queue[]>(static_cast<std::size_t>(t.threads * t.colours));
-  t.done = std::make_unique<StepTeam::ItemFlag[]>(static_cast<std::size_t>(slabs));
-  cut_team_queues(s, t);
+  t.flags = std::make_unique<StepTeam::ItemFlags[]>(static_cast<std::size_t>(slabs));
+  cut_team_runs(s, t);
   const Clock::time_point start = Clock::now();
   t.open_step(1);
   if (t.threads == 1) {
