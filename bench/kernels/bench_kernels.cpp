@@ -2,14 +2,20 @@
 //
 //   build-*/bench/kernels/kernels_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
-// Every benchmark reports particle_steps_per_s (rate). BM_FullStep also splits the step into its phases:
-// ns_per_pair_contact (pair kernel time / contacts evaluated), ns_per_particle_pass (walls + gravity +
-// integration per particle), us_per_rebuild, and the memory bytes_per_particle.
+// Every benchmark reports particle_steps_per_s (rate). BM_FullStep also splits the step into its parts:
+// ns_per_pair_contact (thread time in the pair kernel / contacts evaluated), ns_per_particle_pass (thread
+// time in walls + gravity + integration per particle), us_per_rebuild, and the memory bytes_per_particle.
+// The pair and particle times are thread-seconds sampled on every 8th step (PhaseTimes). BM_Size (cost
+// against size, up to 1e6 balls) builds its beds first, which takes minutes: filter it out unless wanted.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <random>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -40,6 +46,16 @@ EngineConfig anchor_config(std::size_t n) {
 /// 0.5 m/s so the metastable lattice collapses into a random dense bed.
 std::vector<ParticleInit> lattice(const EngineConfig& c, std::size_t n) { return test::drum_lattice(c, n, 1, 0.5); }
 
+/// Particle states of an engine (histories are rebuilt by whoever starts from them).
+std::vector<ParticleInit> states_of(const Engine& e) {
+  std::vector<ParticleInit> bed;
+  const ParticleView v = e.particles();
+  for (std::size_t i = 0; i < v.size(); ++i)
+    bed.push_back({v.position(static_cast<ParticleIndex>(i)), v.velocity(static_cast<ParticleIndex>(i)),
+                   v.angular_velocity(static_cast<ParticleIndex>(i)), 0.0});
+  return bed;
+}
+
 /// Settled, rotating bed of n balls, built once per size: 0.15 s settling in the still drum, then 0.1 s at
 /// 45 rpm. Stored as particle states (histories are rebuilt by each benchmark's warm-up).
 const std::vector<ParticleInit>& settled_bed(std::size_t n) {
@@ -53,12 +69,7 @@ const std::vector<ParticleInit>& settled_bed(std::size_t n) {
   e.step(30000);
   e.set_cylinder_angular_velocity(kOmega45Rpm);
   e.step(20000);
-  std::vector<ParticleInit> bed;
-  const ParticleView v = e.particles();
-  for (std::size_t i = 0; i < v.size(); ++i)
-    bed.push_back({v.position(static_cast<ParticleIndex>(i)), v.velocity(static_cast<ParticleIndex>(i)),
-                   v.angular_velocity(static_cast<ParticleIndex>(i)), 0.0});
-  return cache.emplace(n, std::move(bed)).first->second;
+  return cache.emplace(n, states_of(e)).first->second;
 }
 
 /// Engine on the settled bed, rotating at 45 rpm, after a 400-step warm-up (springs, list, caches).
@@ -191,6 +202,86 @@ void BM_IntegrationNoWalls(benchmark::State& state) {
   add_phase_counters(state, *e);
 }
 BENCHMARK(BM_IntegrationNoWalls)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// The size-scaling scenes. Kind 0, the paper's drum made longer along its periodic axis: the settled rotating
+/// 3150-ball anchor bed (L = 4 d) repeated `tiles` times along z, each copy's velocities perturbed by up to
+/// 1 mm/s so the copies part; 1000 balls is the 1000-ball bed in the 4 d drum (FL ~0.13, the shortest
+/// periodic length the cell list allows, 2 x cutoff, holds fewer than 3150 balls only at a lower fill).
+/// Kind 1, an industrial-size drum: D = 2.0 m, periodic L = 1.6 m, ~1e6 balls (FL ~0.35) poured as the
+/// ring lattice, 0.02 s of collapse in the still drum, then 0.01 s at 25.4 rpm (85 % of critical speed, as
+/// 45 rpm is in the paper's drum) before measuring: a dense, moving bed, not a settled steady state (that would
+/// take ~30 min to make here); its contacts per particle are reported beside its rate.
+struct SizeScene {
+  EngineConfig config;
+  std::vector<ParticleInit> bed;
+};
+const SizeScene& size_scene(int kind, std::size_t n) {
+  static std::mutex mutex;
+  static std::map<std::pair<int, std::size_t>, SizeScene> cache;
+  std::lock_guard lock(mutex);
+  auto it = cache.find({kind, n});
+  if (it != cache.end()) return it->second;
+  SizeScene scene;
+  if (kind == 0) {
+    if (n <= 1000) {
+      scene.config = anchor_config(n);
+      scene.bed = settled_bed(n);
+    } else {
+      const std::size_t tiles = std::max<std::size_t>(1, (n + 1575) / 3150);
+      scene.config = anchor_config(3150);
+      const double length = scene.config.domain.hi.z - scene.config.domain.lo.z;
+      scene.config.domain.hi.z = scene.config.domain.lo.z + static_cast<double>(tiles) * length;
+      std::mt19937 rng(7);
+      std::uniform_real_distribution<double> jitter(-1e-3, 1e-3);
+      for (std::size_t t = 0; t < tiles; ++t)
+        for (ParticleInit q : settled_bed(3150)) {
+          q.position_m.z += static_cast<double>(t) * length;
+          q.velocity_m_s = q.velocity_m_s + Vec3{jitter(rng), jitter(rng), jitter(rng)};
+          scene.bed.push_back(q);
+        }
+    }
+    scene.config.cylinder->angular_velocity_rad_s = kOmega45Rpm;
+  } else {
+    EngineConfig c = test::drum_config();
+    c.cylinder->radius_m = 1.0;
+    c.domain.lo = {-1.02, -1.02, 0.0};
+    c.domain.hi = {1.02, 1.02, 1.6};
+    Engine e(c, test::drum_lattice(c, n, 1, 0.5));
+    e.step(4000);
+    const double omega = 0.85 * 42.3 / std::sqrt(2.0) * 2.0 * 3.141592653589793 / 60.0;  // 85 % of critical
+    e.set_cylinder_angular_velocity(omega);
+    e.step(2000);
+    c.cylinder->angular_velocity_rad_s = omega;
+    scene.config = c;
+    scene.bed = states_of(e);
+  }
+  return cache.emplace(std::make_pair(kind, n), std::move(scene)).first->second;
+}
+
+/// Cost against size: particle-steps/s and bytes per ball of the two size-scaling scenes on 1 and 2 threads.
+/// Each iteration is max(300, 3e7 / N) steps, so every size runs through its neighbour rebuilds (every ~150
+/// steps). Args: particles (1e3 .. 1e6), threads, kind (0 long paper drum, 1 industrial drum).
+///   kernels_bench --benchmark_filter=BM_Size --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+void BM_Size(benchmark::State& state) {
+  const std::size_t n = static_cast<std::size_t>(state.range(0));
+  const int kind = static_cast<int>(state.range(2));
+  const SizeScene& scene = size_scene(kind, n);  // built outside the thread limit
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(state.range(1)));
+  Engine e(scene.config, scene.bed);
+  e.step(100);
+  e.reset_phase_times();
+  const StepCount steps = std::max<StepCount>(300, static_cast<StepCount>(3e7 / static_cast<double>(scene.bed.size())));
+  run_and_count(state, e, steps);
+  add_phase_counters(state, e);
+  state.counters["particles"] = static_cast<double>(scene.bed.size());
+  state.counters["seconds_per_particle_step"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * steps) * static_cast<double>(scene.bed.size()),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert, benchmark::Counter::kIs1000);
+  state.SetLabel(kind == 0 ? "long paper drum" : "industrial drum D = 2 m");
+}
+BENCHMARK(BM_Size)->ArgsProduct({{1000, 10000, 100000, 1000000}, {1, 2}, {0}})
+    ->Args({1000000, 1, 1})->Args({1000000, 2, 1})->ArgNames({"particles", "threads", "kind"})
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
 
