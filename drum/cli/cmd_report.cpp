@@ -3,13 +3,10 @@
 #include <cstdlib>
 
 #include "commands.hpp"
-#include "millsound/drum/study_report.hpp"
+#include "millsound/study/report.hpp"
 
 #ifndef MILLSOUND_REPORT_SOURCE_DIR
 #define MILLSOUND_REPORT_SOURCE_DIR ""
-#endif
-#ifndef MILLSOUND_REPORT_FROM_BINDIR
-#define MILLSOUND_REPORT_FROM_BINDIR "../share/millsound/report"
 #endif
 
 namespace millsound::cli {
@@ -26,32 +23,10 @@ struct ReportArgs {
   std::string featured;
 };
 
-/// The plotting script: --script, $MILLSOUND_REPORT_SCRIPT, the install next to this executable
-/// (<prefix>/bin/millsound -> <prefix>/share/millsound/report/plot_report.py), else drum/report/ of the
-/// source tree this binary was built from (the build-tree binary).
-std::filesystem::path find_script(const std::string& given) {
-  namespace fs = std::filesystem;
-  if (!given.empty()) return given;
-  if (const char* env = std::getenv("MILLSOUND_REPORT_SCRIPT")) return env;
-  std::vector<fs::path> tried;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) tried.push_back((exe.parent_path() / MILLSOUND_REPORT_FROM_BINDIR / "plot_report.py").lexically_normal());
-  if (*MILLSOUND_REPORT_SOURCE_DIR) tried.push_back(fs::path(MILLSOUND_REPORT_SOURCE_DIR) / "plot_report.py");
-  std::string list;
-  for (const auto& p : tried) {
-    if (fs::is_regular_file(p, ec)) return p;
-    list += (list.empty() ? "" : ", ") + p.string();
-  }
-  throw UsageError("cannot find the plotting script plot_report.py (looked in " + list +
-                   "; `cmake --install` puts it in <prefix>/share/millsound/report/); pass --script PATH, set "
-                   "MILLSOUND_REPORT_SCRIPT, or use --no-plots");
-}
-
 int report_command(const ReportArgs& a) {
   study::ReportOptions opt;
   opt.python = a.python;
-  if (!a.no_plots) opt.script = find_script(a.script);
+  if (!a.no_plots) opt.script = find_script("plot_report.py", a.script, "MILLSOUND_REPORT_SCRIPT", MILLSOUND_REPORT_SOURCE_DIR);
   opt.intercept = a.intercept;
   if (a.sensor >= 0) opt.sensor = static_cast<std::size_t>(a.sensor);
   opt.peaks = a.peaks;
@@ -70,7 +45,7 @@ void add_report(CLI::App& app, Action& action) {
   auto args = std::make_shared<ReportArgs>();
   auto* cmd = app.add_subcommand("report", "Merge a sweep's finished conditions (any shards): figures, Eq. 6 fit, report.md");
   cmd->add_option("dir", args->dir, "Sweep output directory")->required()->check(CLI::ExistingDirectory);
-  cmd->add_option("--script", args->script, "Plotting script (default: <prefix>/share/millsound/report/plot_report.py, else the source tree's drum/report/)");
+  cmd->add_option("--script", args->script, "Plotting script (default: <prefix>/share/millsound/report/plot_report.py, else the source tree's drum/study/report/)");
   cmd->add_option("--python", args->python, "Python 3 interpreter with numpy and matplotlib (default Debian's /usr/bin/python3 with python3-numpy, python3-matplotlib)");
   cmd->add_flag("--no-plots", args->no_plots, "Write the data, tables and fit but no figures");
   cmd->add_flag("--intercept", args->intercept, "Also fit Eq. 6 with an intercept, E80 = sum w_i P_i + c");
