@@ -50,5 +50,6 @@ void add_report(CLI::App& app, Action& action);
 void add_predict(CLI::App& app, Action& action);
 void add_convergence(CLI::App& app, Action& action);
 void add_validate(CLI::App& app, Action& action);
+void add_windows(CLI::App& app, Action& action);
 
 }  // namespace millsound::cli

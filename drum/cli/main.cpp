@@ -16,6 +16,7 @@ constexpr millsound::cli::Register kCommands[] = {
     millsound::cli::add_keys,
     millsound::cli::add_sweep,
     millsound::cli::add_report,
+    millsound::cli::add_windows,
     millsound::cli::add_predict,
     millsound::cli::add_convergence,
     millsound::cli::add_validate,

@@ -139,10 +139,8 @@ acoustics::AcousticsConfig acoustics_config(const drum::Scene& s, double omega_r
   return c;
 }
 
-/// Drum angle at t = 0 for lab-mounted sensors of a re-read impact list turning at omega: from the impacts'
-/// own two point forms, lab angle atan2(y, x) − drum-frame θ − Ω t (circular mean over the rows that carry a
-/// lab position). Throws naming the fix when no row has one, or when the rows do not follow one constant speed.
-static double drum_angle0_from_impacts(const acoustics::ImpactList& impacts, double omega, const std::string& origin) {
+/// Drum angle at t = 0 of a re-read impact list (adapters.hpp): lab angle atan2(y, x) − drum-frame θ − Ω t.
+double drum::drum_angle0_from_impacts(const acoustics::ImpactList& impacts, double omega, const std::string& origin) {
   auto has_lab_point = [&](std::size_t i) { return impacts.x_m[i] != 0.0 || impacts.y_m[i] != 0.0; };
   auto angle0_of = [&](std::size_t i) {  // drum angle at t = 0 that row i implies
     return std::atan2(impacts.y_m[i], impacts.x_m[i]) - impacts.theta_rad[i] - omega * impacts.t_s[i];
@@ -181,7 +179,7 @@ nlohmann::json synthesise(const acoustics::ImpactList& impacts, const drum::Scen
   const bool lab = std::any_of(cfg.sensors.begin(), cfg.sensors.end(), [](const auto& x) { return x.mount == acoustics::SensorMount::lab; });
   if (lab && scene.kind != "plate_impact") {  // a lab sensor sees the drum turn under it: where was the drum at each impact?
     cfg.geometry.omega_rad_per_s = drum::omega_from_rpm(scene.drum.rpm);
-    cfg.geometry.drum_angle0_rad = drum_angle0_from_impacts(impacts, cfg.geometry.omega_rad_per_s, "impact list");
+    cfg.geometry.drum_angle0_rad = drum::drum_angle0_from_impacts(impacts, cfg.geometry.omega_rad_per_s, "impact list");
   }
   cfg.start_s = window.start_s;
   cfg.end_s = window.end_s;

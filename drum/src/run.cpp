@@ -322,6 +322,7 @@ class Driver {
     j["steady"] = {{"mode", s_.time.steady}, {"reached_after_s", st_.steady_at_s}};
     j["record_start_s"] = st_.record_start_s;
     j["record_s"] = static_cast<double>(record_steps_) * dt_;
+    j["record_angle0_rad"] = st_.record_angle0_rad;  // drum angle at t = 0 the AE used (lab sensors; `millsound windows`)
     j["impacts_enabled"] = s_.impacts.enabled;
     j["min_normal_velocity_mps"] = s_.impacts.min_normal_velocity_mps;
     const nlohmann::json stats = drum::impact_statistics(impacts, static_cast<double>(record_steps_) * dt_);

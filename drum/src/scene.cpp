@@ -784,6 +784,48 @@ nlohmann::json to_json(const toml::node& n) {
 
 nlohmann::json scene_to_json(const Scene& s) { return to_json(resolved_table(s)); }
 
+namespace {
+/// The inverse of to_json: JSON numbers keep their kind (nlohmann tells 45.0 from 45), so the TOML types match.
+void insert_json(toml::table& t, const std::string& key, const nlohmann::json& j);
+void push_json(toml::array& a, const nlohmann::json& j) {
+  if (j.is_object()) {
+    toml::table sub;
+    for (const auto& [k, v] : j.items()) insert_json(sub, k, v);
+    a.push_back(std::move(sub));
+  } else if (j.is_array()) {
+    toml::array sub;
+    for (const auto& v : j) push_json(sub, v);
+    a.push_back(std::move(sub));
+  } else if (j.is_number_float()) a.push_back(j.get<double>());
+  else if (j.is_number_integer()) a.push_back(j.get<std::int64_t>());
+  else if (j.is_boolean()) a.push_back(j.get<bool>());
+  else if (j.is_string()) a.push_back(j.get<std::string>());
+}
+void insert_json(toml::table& t, const std::string& key, const nlohmann::json& j) {
+  if (j.is_object()) {
+    toml::table sub;
+    for (const auto& [k, v] : j.items()) insert_json(sub, k, v);
+    t.insert_or_assign(key, std::move(sub));
+  } else if (j.is_array()) {
+    toml::array sub;
+    for (const auto& v : j) push_json(sub, v);
+    t.insert_or_assign(key, std::move(sub));
+  } else if (j.is_number_float()) t.insert_or_assign(key, j.get<double>());
+  else if (j.is_number_integer()) t.insert_or_assign(key, j.get<std::int64_t>());
+  else if (j.is_boolean()) t.insert_or_assign(key, j.get<bool>());
+  else if (j.is_string()) t.insert_or_assign(key, j.get<std::string>());
+}
+}  // namespace
+
+Scene scene_from_json(const nlohmann::json& j, const std::string& origin) {
+  if (!j.is_object()) throw SceneError(origin + ": the scene is not a JSON object (expected summary.json's \"scene\", as scene_to_json writes it)");
+  toml::table root;
+  for (const auto& [k, v] : j.items()) insert_json(root, k, v);
+  std::ostringstream os;
+  os << toml::toml_formatter(root);
+  return parse_scene(os.str(), origin);
+}
+
 std::string scene_to_toml(const Scene& s) {
   std::ostringstream os;
   os << toml::toml_formatter(resolved_table(s));

@@ -3,6 +3,8 @@
 // configuration (scene -> kernels) and an impact list in the acoustics module's frame (scene -> acoustics).
 // The public scene -> acoustics adapters, acoustics_config() and synthesise(), are in api.hpp (defined in
 // adapters.cpp beside these).
+#include <string>
+
 #include "millsound/acoustics/impacts.hpp"
 #include "millsound/drum/scene.hpp"
 #include "millsound/kernels/config.hpp"
@@ -24,5 +26,10 @@ kernels::EngineConfig engine_config(const Scene& scene, bool record_events);
 /// The plate lies in the lab x–z plane (normal +y, gravity −y); acoustics measures plate distances in its
 /// x–y plane, so the impact point's z becomes acoustics' y.
 acoustics::ImpactList plate_to_acoustics(const acoustics::ImpactList& impacts);
+
+/// Drum angle at t = 0 (rad) of an impact list recorded at a constant drum speed omega (rad/s): the circular
+/// mean of atan2(y, x) - theta - omega t over the rows with a lab position. Throws SceneError (naming `origin`
+/// and the fix) when no row has one or the rows do not follow one constant speed.
+double drum_angle0_from_impacts(const acoustics::ImpactList& impacts, double omega_rad_s, const std::string& origin);
 
 }  // namespace millsound::drum

@@ -177,6 +177,10 @@ Scene parse_scene(const std::string& toml_text, const std::string& origin,
 /// Every resolved key with its value, nested by section (the summary.json "scene" object).
 nlohmann::json scene_to_json(const Scene& scene);
 
+/// The scene of a scene_to_json object (e.g. a run's summary.json "scene"), parsed and validated like a file;
+/// `origin` names it in messages. Throws SceneError.
+Scene scene_from_json(const nlohmann::json& scene, const std::string& origin);
+
 /// The resolved scene as TOML text that parse_scene reads back to the same Scene.
 std::string scene_to_toml(const Scene& scene);
 
