@@ -79,21 +79,44 @@ def fig3a(data_dir, ax, meta):
     ax.legend(fontsize=7, ncol=2)
 
 
-def fig3b(data_dir, ax, meta):
-    d = rows(os.path.join(data_dir, "conditions.csv"))
-    for fl, sub in by_fill(d):
+def replicate_groups(data_dir):
+    """groups.csv (mean and sd over the filling seeds of each condition) when some group has 2+ replicates."""
+    path = os.path.join(data_dir, "groups.csv")
+    if not os.path.exists(path):
+        return None
+    g = rows(path)
+    return g if any(int(r["n"]) >= 2 for r in g) else None
+
+
+def versus_speed(data_dir, ax, key, marker):
+    """Conditions against speed per fill; with replicates the group means with +-1 sd error bars over the
+    seeds, each replicate as a faint point."""
+    groups = replicate_groups(data_dir)
+    if groups is None:
+        for fl, sub in by_fill(rows(os.path.join(data_dir, "conditions.csv"))):
+            sub.sort(key=lambda r: float(r["rpm"]))
+            ax.plot(column(sub, "rpm"), column(sub, key), marker + "-", label="FL = %g" % fl)
+        return
+    conds = by_fill(rows(os.path.join(data_dir, "conditions.csv")))
+    for fl, sub in by_fill(groups):
         sub.sort(key=lambda r: float(r["rpm"]))
-        ax.plot(column(sub, "rpm"), column(sub, "e80_J"), "o-", label="FL = %g" % fl)
+        sd = np.array([float(r[key + "_sd"]) if r[key + "_sd"] else 0.0 for r in sub])
+        line = ax.errorbar(column(sub, "rpm"), column(sub, key + "_mean"), yerr=sd, fmt=marker + "-", capsize=3,
+                           label="FL = %g (mean ± sd over %s seeds)" % (fl, "/".join(sorted({r["n"] for r in sub}))))
+        for cfl, csub in conds:
+            if cfl == fl:
+                ax.plot(column(csub, "rpm"), column(csub, key), marker, color=line[0].get_color(), alpha=0.3, ms=3)
+
+
+def fig3b(data_dir, ax, meta):
+    versus_speed(data_dir, ax, "e80_J", "o")
     ax.set_xlabel("rotation speed N (rpm)")
     ax.set_ylabel("E80 (J)")
     ax.legend()
 
 
 def power(data_dir, ax, meta):
-    d = rows(os.path.join(data_dir, "conditions.csv"))
-    for fl, sub in by_fill(d):
-        sub.sort(key=lambda r: float(r["rpm"]))
-        ax.plot(column(sub, "rpm"), column(sub, "power_W"), "s-", label="FL = %g" % fl)
+    versus_speed(data_dir, ax, "power_W", "s")
     ax.set_xlabel("rotation speed N (rpm)")
     ax.set_ylabel("power draw (W)")
     ax.legend()

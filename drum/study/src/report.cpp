@@ -13,6 +13,7 @@
 #include "millsound/acoustics/atomic_file.hpp"
 #include "millsound/drum/bed.hpp"
 #include "millsound/study/analysis.hpp"
+#include "millsound/study/replicates.hpp"
 #include "millsound/study/report.hpp"
 #include "millsound/study/sweep.hpp"
 
@@ -229,6 +230,8 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
 
   std::optional<PeakCorrelations> correlations;
   if (primary) correlations = peak_correlations(*primary->fit, with_peaks);
+  // replicates (conditions that differ only in scene.seed): every answer with its spread, trends with verdicts
+  const ReplicateAnalysis replicates = analyse_replicates(conds, sensor, peaks, primary ? primary->options : fits.front().options);
 
   // featured condition (Figs. 2, 4): named, else the one closest to the paper's FL 0.5, 45 rpm
   const ConditionResult* feat = nullptr;
@@ -294,6 +297,7 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
     table.push_back(row);
   }
   write_text_atomically(data / "conditions.csv", ct.str());
+  write_text_atomically(data / "groups.csv", groups_csv(replicates, sensor));  // Figs. 3b and power: error bars
 
   // Fig. 3a: cumulative impact-energy distributions (the drum summary's energy_distribution)
   std::ostringstream f3;
@@ -414,6 +418,7 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
                                                           {"with_impact_rate", json_numbers(correlations->with_impact_rate)},
                                                           {"e80_with_impact_rate", json_number(correlations->e80_with_impact_rate)}}
                                          : nlohmann::json()},
+      {"replicates", replicates_to_json(replicates, conds, sensor)},
       {"condition_wall_s_total", total_wall},
       {"warnings", rr.warnings}};
   write_text_atomically(rr.json, report.dump(2) + "\n");
@@ -465,6 +470,7 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
       md << "| P" << correlations->peaks[k] << " | " << r3(correlations->with_e80[k]) << " | " << r3(correlations->with_impact_rate[k]) << " |\n";
     md << "\nr(E80, impacts/s) = " << r3(correlations->e80_with_impact_rate) << ".\n\n";
   }
+  md << replicates_markdown(replicates, conds, sensor);
   md << "## Conditions\n\n| condition | FL req. | FL | N (rpm) | particles | impacts | E80 (J) | E50 (J) | power (W) | Fr | N/N_c "
         "| bed | wall layer | co-rot. | airborne | angle (°) | regime | E80 fit (J) | E80 LOO (J) |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";

@@ -1,0 +1,170 @@
+// Replicates in a sweep: conditions that differ only in scene.seed are one group (mean ± sd, n); trends are
+// "supported" only beyond 2 standard errors of the difference; a one-replicate sweep says its spread is
+// unmeasured; Eq. 6 is refitted per seed and bootstrapped. Constructed cases whose answers are known, the
+// shipped tiny replicate sweep through a synthetic runner, and two real seeds of the tiny drum.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "millsound/study/replicates.hpp"
+#include "millsound/study/report.hpp"
+#include "millsound/study/sweep.hpp"
+#include "study_fixtures.hpp"
+
+using namespace millsound;
+using namespace study_test;
+
+namespace {
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// Known answers: E80 = 1e-4 (1 + FL)(1 + 0.001 N)(1 + 0.02 (seed - 1.5)) J, so two seeds scatter E80 by
+/// ±1 % (sd = 1.414 % of the mean): the fill step (+11 % from FL 0.35 to 0.5) exceeds 2 SE (2.8 %), the speed
+/// step (+1.4 % from 45 to 60 rpm) does not. Peaks follow the seed too, so Eq. 6 refits differ per seed.
+study::Runner known_runner() {
+  return [](const study::RunRequest& r) {
+    const double fl = r.scene->drum.fill_level, rpm = r.scene->drum.rpm, seed = static_cast<double>(r.scene->seed);
+    const double e80 = 1e-4 * (1.0 + fl) * (1.0 + 0.001 * rpm) * (1.0 + 0.02 * (seed - 1.5));
+    const std::vector<double> p = {rpm / 10.0 * (1.0 + 0.05 * seed), 1.0 + fl, 0.02 * rpm * rpm * fl / seed, 4.0, 5.0, 6.0};
+    write_synthetic_condition(r.out_dir, fl, rpm, e80, p, drum::scene_to_json(*r.scene));
+    return read_json(r.out_dir / "summary.json");
+  };
+}
+
+const study::Trend& find_trend(const std::vector<study::Trend>& ts, const std::string& quantity, const std::string& what) {
+  for (const auto& t : ts)
+    if (t.quantity == quantity && t.what == what) return t;
+  throw std::runtime_error("no trend " + quantity + " " + what);
+}
+
+}  // namespace
+
+TEST(Replicates, TinyReplicateSweepGroupsBySeedAndJudgesKnownTrends) {
+  const study::Sweep sweep = study::load_sweep(sweeps_dir() / "tiny_replicates.toml");
+  const auto conds = study::expand(sweep);
+  ASSERT_EQ(conds.size(), 8u);
+  EXPECT_EQ(conds[0].name, "FL0.35_N45rpm_seed1");
+  EXPECT_EQ(conds[1].name, "FL0.35_N45rpm_seed2");
+  ScratchDir d("replicates");
+  study::run_sweep(sweep, sweep_opts(d.path(), known_runner()));
+  const auto results = study::load_conditions(d.path());
+  const study::ReplicateAnalysis ra = study::analyse_replicates(results, 0, {1, 3}, {});
+  ASSERT_EQ(ra.groups.size(), 4u);
+  EXPECT_TRUE(ra.spread_measured);
+  EXPECT_EQ(ra.min_replicates, 2u);
+  const auto& g = ra.groups[0];
+  EXPECT_EQ(g.name, "FL0.35_N45rpm");
+  EXPECT_EQ(g.seeds, (std::vector<std::int64_t>{1, 2}));
+  const double x = 1e-4 * 1.35 * 1.045;  // the seeds give x (1 - 0.01) and x (1 + 0.01)
+  EXPECT_NEAR(g.e80_J.mean, x, 1e-15);
+  EXPECT_NEAR(g.e80_J.sd, 0.02 * x / std::sqrt(2.0), 1e-15);
+  EXPECT_EQ(g.e80_J.n, 2u);
+  EXPECT_EQ(g.power_W.sd, 0.0);  // the synthetic power does not depend on the seed: a measured zero
+  ASSERT_EQ(g.peaks.size(), 1u);
+  EXPECT_NEAR(g.peaks[0][0].mean, 4.5 * 1.075, 1e-12);  // P1 = 4.5 (1 + 0.05 seed)
+  // the fill step is supported, the speed step is within the spread
+  const auto& fill = find_trend(ra.fills, "e80_J", "45 rpm: FL 0.35 -> FL 0.5");
+  EXPECT_EQ(fill.difference.verdict, study::Support::supported);
+  EXPECT_NEAR(fill.difference.relative, 0.15 / 1.35, 1e-12);
+  const auto& speed = find_trend(ra.speed_steps, "e80_J", "FL 0.35: 45 -> 60 rpm");
+  EXPECT_EQ(speed.difference.verdict, study::Support::within_spread);
+  EXPECT_NEAR(speed.difference.relative, 0.015 / 1.045, 1e-12);
+  EXPECT_EQ(ra.speed_steps.size(), 2u);  // one step per fill
+  // Eq. 6: one refit per seed (4 conditions, P1 and P3) and bootstrap resamples
+  ASSERT_TRUE(ra.eq6.has_value());
+  EXPECT_EQ(ra.eq6->seeds, (std::vector<std::int64_t>{1, 2}));
+  EXPECT_EQ(ra.eq6->weight_spread.size(), 2u);
+  EXPECT_EQ(ra.eq6->weight_spread[0].n, 2u);
+  EXPECT_EQ(ra.eq6->bootstrap_samples, study::kEq6BootstrapSamples);
+  EXPECT_TRUE(ra.eq6->bootstrap_weights[0].measured());
+
+  // the report carries it: report.md, report.json, data/groups.csv and the figures with error bars
+  const auto rr = study::write_report(d.path(), report_opts(plot_script()));
+  EXPECT_EQ(rr.figures.size(), 7u);
+  const std::string md = read_text(d.path() / "report.md");
+  EXPECT_NE(md.find("## Spread over replicates"), std::string::npos);
+  EXPECT_NE(md.find("| FL0.35_N45rpm | 2 | "), std::string::npos) << md;
+  EXPECT_NE(md.find("| 45 rpm: FL 0.35 -> FL 0.5 | e80_J |"), std::string::npos) << md;
+  EXPECT_NE(md.find("supported"), std::string::npos);
+  EXPECT_NE(md.find("within the spread"), std::string::npos);
+  EXPECT_EQ(md.find("The spread is unmeasured"), std::string::npos);
+  const auto rep = read_json(d.path() / "report.json");
+  EXPECT_EQ(rep["replicates"]["groups"].size(), 4u);
+  EXPECT_EQ(rep["replicates"]["groups"][0]["e80_J"]["n"], 2);
+  EXPECT_NEAR(rep["replicates"]["groups"][0]["e80_J"]["sd"].get<double>(), 0.02 * x / std::sqrt(2.0), 1e-15);
+  const std::string csv = read_text(d.path() / "report" / "data" / "groups.csv");
+  EXPECT_EQ(csv.rfind("name,fill_level_requested,rpm,n,regime,e80_J_mean,e80_J_sd,", 0), 0u) << csv;
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);
+}
+
+TEST(Replicates, OneReplicateSweepSaysTheSpreadIsUnmeasured) {
+  ScratchDir d("single");
+  study::run_sweep(study::load_sweep(sweeps_dir() / "tiny.toml"), sweep_opts(d.path(), known_runner()));
+  const auto results = study::load_conditions(d.path());
+  const study::ReplicateAnalysis ra = study::analyse_replicates(results, 0, {1, 3}, {});
+  ASSERT_EQ(ra.groups.size(), 4u);
+  EXPECT_FALSE(ra.spread_measured);
+  for (const auto& g : ra.groups) EXPECT_TRUE(std::isnan(g.e80_J.sd)) << g.name;  // no fake zero
+  for (const auto& t : ra.fills) EXPECT_EQ(t.difference.verdict, study::Support::unmeasured) << t.what;
+  EXPECT_TRUE(ra.eq6->seeds.empty());
+  study::write_report(d.path(), report_opts());
+  const std::string md = read_text(d.path() / "report.md");
+  EXPECT_NE(md.find("**The spread is unmeasured**"), std::string::npos);
+  EXPECT_NE(md.find("(n = 1)"), std::string::npos);
+  EXPECT_EQ(md.find("| supported |"), std::string::npos) << md;
+  const auto rep = read_json(d.path() / "report.json");
+  EXPECT_TRUE(rep["replicates"]["groups"][0]["e80_J"]["sd"].is_null());
+}
+
+// Regime changes: unanimous replicates on both sides are a supported change, a mixed group is not.
+TEST(Replicates, RegimeChangeNeedsUnanimousReplicates) {
+  std::vector<study::ConditionResult> conds;
+  const auto add = [&](double rpm, int seed, double airborne) {
+    const double omega = 2.0 * std::numbers::pi * rpm / 60.0;
+    const nlohmann::json s = {{"rpm", rpm}, {"fill_level", 0.5}, {"particles", 250}, {"impacts", 100}, {"e80_J", 1e-4 * seed},
+                              {"power_W", 10.0}, {"froude", omega * omega * 0.075 / 9.81}, {"shell_layer_rotation_ratio", 0.6},
+                              {"corotating_fraction", 0.4}, {"airborne_fraction", airborne},
+                              {"scene", {{"scene", {{"seed", seed}}}, {"drum", {{"fill_level", 0.5}, {"rpm", rpm}}}}}};
+    std::string name = "N";  // appended, not "N" + ...: g++ 12 flags that with a false -Wrestrict at -O3
+    name += std::to_string(static_cast<int>(rpm)) + "_seed" + std::to_string(seed);
+    conds.push_back(study::condition_from_summary(s, name, "", "test"));
+  };
+  for (int seed : {1, 2}) add(50, seed, 0.002), add(55, seed, 0.004), add(60, seed, 0.02), add(65, seed, seed == 1 ? 0.02 : 0.005);
+  const study::ReplicateAnalysis ra = study::analyse_replicates(conds, 0, {}, {});
+  ASSERT_EQ(ra.groups.size(), 4u);
+  EXPECT_EQ(ra.groups[0].name, "N50");
+  EXPECT_EQ(ra.groups[0].regime, "cascading");
+  EXPECT_EQ(ra.groups[2].regime, "cataracting");
+  EXPECT_EQ(ra.groups[3].regime, "mixed");
+  ASSERT_EQ(ra.regime_changes.size(), 2u);
+  EXPECT_EQ(ra.regime_changes[0].what, "FL 0.5: 55 -> 60 rpm");
+  EXPECT_EQ(ra.regime_changes[0].verdict, study::Support::supported);
+  EXPECT_EQ(ra.regime_changes[1].verdict, study::Support::within_spread);
+  EXPECT_FALSE(ra.eq6.has_value());  // no peaks: no fit
+}
+
+// Two real seeds of the tiny drum: the seed changes the bed, so the group's spread is a measured, non-zero one.
+TEST(Replicates, RealSeedsOfTheTinyDrumScatter) {
+  ScratchDir d("realseeds");
+  write(d.path() / "s.toml", "scene = \"" + (sweeps_dir() / "tiny_drum.toml").string() +
+                               "\"\n[grid]\n\"drum.fill_level\" = [0.5]\n\"drum.rpm\" = [45.0]\n\"scene.seed\" = [1, 2]\n");
+  const auto r = study::run_sweep(study::load_sweep(d.path() / "s.toml"), sweep_opts(d.path() / "out", {}, 1, 1, 1, 1));
+  ASSERT_TRUE(r.failed.empty()) << r.failed[0].message;
+  const auto results = study::load_conditions(d.path() / "out");
+  ASSERT_EQ(results.size(), 2u);
+  const study::ReplicateAnalysis ra = study::analyse_replicates(results, 0, {}, {});
+  ASSERT_EQ(ra.groups.size(), 1u);
+  EXPECT_EQ(ra.groups[0].name, "FL0.5_N45rpm");
+  EXPECT_TRUE(ra.groups[0].e80_J.measured());
+  EXPECT_GT(ra.groups[0].e80_J.sd, 0.0);
+  EXPECT_GT(ra.groups[0].power_W.sd, 0.0);
+}
