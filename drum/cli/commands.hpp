@@ -51,5 +51,6 @@ void add_predict(CLI::App& app, Action& action);
 void add_convergence(CLI::App& app, Action& action);
 void add_bed(CLI::App& app, Action& action);
 void add_validate(CLI::App& app, Action& action);
+void add_windows(CLI::App& app, Action& action);
 
 }  // namespace millsound::cli
