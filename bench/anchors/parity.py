@@ -1,7 +1,10 @@
 #!/usr/bin/env python3
 """Like-for-like window means of millsound, LIGGGHTS and LAMMPS on one bed (bench/anchors/physics.sh).
 
-Usage: parity.py WORKDIR [--json OUT.json]. Standard library only (any python3 >= 3.8).
+Usage: parity.py WORKDIR [--rotation-s S] [--json OUT.json]   or   parity.py WORKDIR --transient S
+Standard library only (any python3 >= 3.8).
+--rotation-s S (default 2.0, physics.sh ROT_S): the runs turned the drum S seconds; the means are over (S/2, S], the
+impacts over the last S/10.
 
 WORKDIR/<FL>/ holds, per filling level (FL035, FL050), what physics.sh ran:
   millsound/{summary.json,monitors.csv,impacts.csv}      millsound from the bed
@@ -28,8 +31,8 @@ RPM = 45.0
 OMEGA = 2.0 * math.pi * RPM / 60.0
 MASS = 7800.0 * math.pi / 6.0 * 0.0127 ** 3   # kg, 8.3657e-3
 VN_MIN = 0.1          # m/s, counted impacts
-T0, T1 = 1.0, 2.0     # s of rotation: the window of the means
-REC_S = 0.2           # s: the recording window (the last 0.2 s of the 2.0 s of rotation)
+T0, T1 = 1.0, 2.0     # s of rotation: the window of the means (--rotation-s S: S/2, S)
+REC_S = 0.2           # s: the recording window (the last 0.2 s of the 2.0 s of rotation; S/10)
 
 
 def quantile(values, q):
@@ -54,7 +57,8 @@ def window(samples):
             "ke_t": sum(r[2] for r in rows) / n,
             "ke_r": sum(r[3] for r in rows) / n,
             "contacts": sum(r[4] for r in rows) / n,
-            "slip": sum(r[5] for r in rows) / n}
+            "slip": sum(r[5] for r in rows) / n,
+            **({"contacts_geometric": sum(r[6] for r in rows) / n} if all(len(r) > 6 for r in rows) else {})}
 
 
 def peer_series(path, balls):
@@ -63,8 +67,9 @@ def peer_series(path, balls):
     for line in open(path):
         if line.startswith("#") or not line.strip():
             continue
-        step, tq, ket, ker, nw, slip = (float(x) for x in line.split()[:6])
-        out.append(((step - NRELAX) * DT, tq, ket / balls, ker / balls, nw, slip / nw if nw > 0 else 0.0))
+        cols = [float(x) for x in line.split()]
+        step, tq, ket, ker, nw, slip = cols[:6]
+        out.append(((step - NRELAX) * DT, tq, ket / balls, ker / balls, nw, slip / nw if nw > 0 else 0.0) + tuple(cols[6:7]))
     return out
 
 
@@ -94,7 +99,8 @@ def impact_numbers(vn, seconds):
     return {"onsets_per_s": len(vn) / seconds, "impacts_per_s": len(counted) / seconds, "e80_J": quantile(counted, 0.8)}
 
 
-def millsound(d):
+def millsound_series(d):
+    """monitors.csv of a millsound run from the bed: (t_rot, torque, ke_t, ke_r, contacts, slip), and the ball count."""
     s = json.load(open(os.path.join(d, "summary.json")))
     balls = s["particles"]
     rot0 = s["record_start_s"] - s["steady"]["reached_after_s"]   # engine clock when the drum started turning
@@ -103,6 +109,12 @@ def millsound(d):
         for r in csv.DictReader(f):
             samples.append((float(r["t_s"]) - rot0, float(r["torque_N_m"]), float(r["ke_translational_J"]) / balls,
                             float(r["ke_rotational_J"]) / balls, float(r["shell_contacts"]), float(r["shell_slip_speed_mps"])))
+    return samples, balls
+
+
+def millsound(d):
+    s = json.load(open(os.path.join(d, "summary.json")))
+    samples, balls = millsound_series(d)
     with open(os.path.join(d, "impacts.csv")) as f:
         vn = [float(r["vn_mps"]) for r in csv.DictReader(f)]
     out = window(samples)
@@ -126,10 +138,52 @@ QUANTITIES = [("power_W", "power W", "%.1f"), ("ke_t", "KE_t/ball J", "%.3e"), (
               ("e80_J", "E80 J", "%.3e")]
 
 
+def transient(work, until_s, bin_s=0.01):
+    """--transient S: the first S seconds of rotation, in bins of bin_s, for every run that got that far (cut-short
+    peer runs included): the spin-up from the same bed, before chaos has parted the trajectories."""
+    for fl in ("FL035", "FL050"):
+        d = os.path.join(work, fl)
+        if not os.path.isdir(d):
+            continue
+        runs = []
+        for x in sorted(os.listdir(d)):
+            p = os.path.join(d, x)
+            if os.path.exists(os.path.join(p, "summary.json")) and os.path.exists(os.path.join(p, "monitors.csv")) and x != "bed":
+                runs.append(("millsound " + x, millsound_series(p)[0]))
+        balls = int(open(os.path.join(d, "bed", "settled.data")).read().split(" atoms")[0].split()[-1])
+        for x, name in (("liggghts", "LIGGGHTS"), ("lammps", "LAMMPS"), ("lammps_noreinit", "LAMMPS, no re-init")):
+            if os.path.exists(os.path.join(d, x, "out_series.txt")):
+                runs.append((name, peer_series(os.path.join(d, x, "out_series.txt"), balls)))
+        runs = [(n, s) for n, s in runs if s and max(r[0] for r in s) >= until_s - 1e-9]
+        if not runs:
+            continue
+        print("\n%s, %d balls: the first %.3f s of rotation from the bed, means over bins of %.3f s" % (fl, balls, until_s, bin_s))
+        print("| t_rot s | run | power W | KE_t/ball J | KE_r/ball J | shell contacts | slip m/s |")
+        print("| --- | --- | --- | --- | --- | --- | --- |")
+        nbins = int(round(until_s / bin_s))
+        for b in range(nbins):
+            lo, hi = b * bin_s, (b + 1) * bin_s
+            for name, s in runs:
+                rows = [r for r in s if lo + 1e-9 < r[0] <= hi + 1e-9]
+                if not rows:
+                    continue
+                n = float(len(rows))
+                print("| %.3f-%.3f | %s | %.1f | %.3e | %.3e | %.1f | %.4f |" % (
+                    lo, hi, name, sum(-r[1] * OMEGA for r in rows) / n, sum(r[2] for r in rows) / n,
+                    sum(r[3] for r in rows) / n, sum(r[4] for r in rows) / n, sum(r[5] for r in rows) / n))
+
+
 def main():
+    global T0, T1, REC_S
     if len(sys.argv) < 2:
         raise SystemExit(__doc__)
     work = sys.argv[1]
+    if "--transient" in sys.argv:
+        transient(work, float(sys.argv[sys.argv.index("--transient") + 1]))
+        return
+    if "--rotation-s" in sys.argv:
+        s = float(sys.argv[sys.argv.index("--rotation-s") + 1])
+        T0, T1, REC_S = 0.5 * s, s, 0.1 * s
     results = {}
     for fl in ("FL035", "FL050"):
         d = os.path.join(work, fl)
@@ -147,18 +201,28 @@ def main():
         results[fl] = {"millsound": ms,
                        "LIGGGHTS": peer(os.path.join(d, "liggghts"), ms["balls"]),
                        "LAMMPS": peer(os.path.join(d, "lammps"), ms["balls"])}
+        if os.path.exists(os.path.join(d, "lammps_noreinit", "out_series.txt")):  # in.physics without its write_data
+            results[fl]["LAMMPS, no re-init"] = peer(os.path.join(d, "lammps_noreinit"), ms["balls"])
     for fl, r in results.items():
         ms = r["millsound"]
         print("\n%s, %d balls, 45 rpm, one bed; means over %.1f-%.1f s of rotation, impacts over the last %.1f s; "
               "millsound: mean of %d runs from the bed (relaxed 2000, 2100, ... steps), their range the spread of a "
               "chaotic trajectory:" % (fl, ms["balls"], T0, T1, REC_S, ms["runs"]))
-        print("| quantity | millsound | its spread | LIGGGHTS | LAMMPS | millsound / peers' mean | LIGGGHTS / LAMMPS |")
-        print("| --- | --- | --- | --- | --- | --- | --- |")
+        extra = "LAMMPS, no re-init" in r
+        print("| quantity | millsound | its spread | LIGGGHTS | LAMMPS | millsound / peers' mean | LIGGGHTS / LAMMPS |" +
+              (" LAMMPS without the re-init |" if extra else ""))
+        print("| --- | --- | --- | --- | --- | --- | --- |" + (" --- |" if extra else ""))
         for key, name, f in QUANTITIES:
             m, g, l = ms[key], r["LIGGGHTS"][key], r["LAMMPS"][key]
             spread = 100.0 * (ms[key + "_max"] - ms[key + "_min"]) / m if m else 0.0
             print("| %s | %s | %.1f %% | %s | %s | %+.1f %% | %+.1f %% |" % (name, f % m, spread, f % g, f % l,
-                                                                        100.0 * (m / (0.5 * (g + l)) - 1.0), 100.0 * (g / l - 1.0)))
+                                                                        100.0 * (m / (0.5 * (g + l)) - 1.0), 100.0 * (g / l - 1.0)) +
+                  (" %s |" % (f % r["LAMMPS, no re-init"][key]) if extra else ""))
+    for fl, r in results.items():
+        for name, v in r.items():
+            if "contacts_geometric" in v:
+                print("%s %s: balls whose sphere crosses r = R (geometry) %.1f, flagged in contact by the wall fix %.1f"
+                      % (fl, name, v["contacts_geometric"], v["contacts"]))
     if "--json" in sys.argv:
         json.dump(results, open(sys.argv[sys.argv.index("--json") + 1], "w"), indent=1)
 

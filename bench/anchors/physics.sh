@@ -10,78 +10,118 @@
 # sampling every 100 steps the same instantaneous quantities and recording every ball-shell contact onset over the
 # last 0.2 s. parity.py then prints, with one definition for all three, power, translational and rotational KE
 # per ball, balls touching the shell, their speed relative to the shell, onsets per second and E80 (v_n >= 0.1
-# m/s): means over 1.0-2.0 s of rotation, impacts over the last 0.2 s (and --json WORKDIR/parity.json).
+# m/s): means over 1.0-2.0 s of rotation, impacts over the last 0.2 s (and --json WORKDIR/parity.json). ROT_S=1.0
+# turns the drum 1.0 s instead (means over 0.5-1.0 s, impacts over the last 0.1 s): half the cost, a younger bed.
+#
+# At FL 0.5 LAMMPS runs twice: as the deck reads (the relaxed bed written out, a full re-initialisation before the
+# rotation, as the shared decks restart from their restart files) and straight on (REINIT 0, WORKDIR/FL050/
+# lammps_noreinit; NOREINIT=0 skips it), the measurement behind README "Parity with the peers".
 #
 # Needs: a Release build of millsound, Debian's liggghts, lammps and openmpi-bin (apt-get install -y liggghts lammps
 # openmpi-bin), python3 (standard library only: /usr/bin/python3 or any python3). Not part of CI: it takes about
-# 25 minutes of 2 cores (measured: see README "Physics parity with the peers"); every code runs on NP = 2
+# 25 minutes of 2 cores (measured: see README "Parity with the peers"); every code runs on NP = 2
 # threads/ranks (NP=1 to halve the load), at nice 5, one after the other. Existing outputs in WORKDIR are kept
-# (delete WORKDIR to run afresh; FLS="FL050" runs one filling level). NSPREAD (default 2) more millsound runs
+# (delete WORKDIR to run afresh; FLS="FL050" runs one filling level). SIDE=1 runs every code of both filling levels
+# side by side (millsound on one thread, the peers on NP ranks; on a busy machine NP=1: MPI ranks spin while they
+# wait for a descheduled partner) instead of one after the other: less wall time on a machine other jobs
+# share; millsound's numbers do not depend on its thread count, the peers' change with the rank count within
+# their trajectory's spread (another summation order). NSPREAD (default 2) more millsound runs
 # from the same bed, each relaxed 100 steps longer, measure how far a chaotic trajectory alone moves each number.
 set -euo pipefail
 build=$(cd "${1:-build}" && pwd)
 work=${2:-/tmp/millsound-physics}
 here=$(cd "$(dirname "$0")" && pwd)
+side=${SIDE:-0}
 np=${NP:-2}
+threads=$np; if [ "$side" = 1 ]; then threads=1; fi   # millsound's threads (1 side by side: it is the fast one)
 fls=${FLS:-"FL035 FL050"}
 nspread=${NSPREAD:-2}
+rot_s=${ROT_S:-2.0}   # s of rotation; means over the second half, impacts over the last tenth
+num() { "$py" -c "print($1)"; }
 py=$(command -v /usr/bin/python3 || command -v python3)
 ms="$build/bin/millsound"
-mpi() { if [ "$np" = 1 ]; then "$@"; else mpirun --allow-run-as-root -np "$np" "$@"; fi; }
+mpi() { if [ "$np" = 1 ]; then "$@"; else mpirun --allow-run-as-root --bind-to none -np "$np" "$@"; fi; }
 grid() { if [ "$np" = 1 ]; then echo "-var PX 1 -var PY 1"; else echo "-var PX $np -var PY 1"; fi; }
 stamp() { date +%s; }
-renice -n 5 $$ >/dev/null   # every code below runs at nice 5
+steps() { echo "-var NROT $(num "int(round($rot_s / 5e-6))") -var NIMP $(num "int(round(0.1 * $rot_s / 5e-6))")"; }
+renice -n "${NICE:-5}" $$ >/dev/null   # every code below runs at nice 5 (NICE=0: at the priority of other jobs)
 mkdir -p "$work"
 t_start=$(stamp)
-for fl in $fls; do
-  d="$work/$fl"
-  mkdir -p "$d"
-  # 1. millsound's bed: fill (compaction), settle 0.3 s, written as a LAMMPS data file
+
+# 1. millsound's bed: fill (compaction), settle 0.3 s, written as a LAMMPS data file
+bed_of() {
+  local fl=$1 d="$work/$1" t
   if [ ! -f "$d/bed/settled.data" ]; then
     t=$(stamp)
-    "$ms" run "$here/anchor_$fl.toml" --out "$d/bed" --threads "$np" --quiet \
+    "$ms" run "$here/anchor_$fl.toml" --out "$d/bed" --threads "$threads" --quiet \
       --set time.steady_s=0 --set time.record_s=0 --set impacts.enabled=false --set output.beds=data --set output.snapshots=false
     echo "$fl bed: millsound fill + settle in $(( $(stamp) - t )) s"
   fi
-  bed="$d/bed/settled.data"
-  # 2. millsound from the bed: 2000 steps of settling (the relaxation), 1.8 s of rotation, 0.2 s recorded
-  if [ ! -f "$d/millsound/summary.json" ]; then
+}
+# 2. millsound from the bed: 2000 steps of settling (the relaxation) + k 100 more, 1.8 s of rotation, 0.2 s
+#    recorded. k = 1..NSPREAD measure millsound's own spread from the same bed: the rotation starts from states
+#    that differ by the motion of a settled bed in 100 steps (chaos does the rest)
+millsound_from_bed() {
+  local fl=$1 k=$2 d="$work/$1" out t
+  out="$d/millsound"; [ "$k" = 0 ] || out="$d/millsound_$k"
+  if [ ! -f "$out/summary.json" ]; then
     t=$(stamp)
-    "$ms" run "$here/anchor_$fl.toml" --out "$d/millsound" --threads "$np" --quiet \
-      --set drum.initial_state="$bed" --set time.settle_s=0.01 --set time.steady_s=1.8 --set time.record_s=0.2 \
-      --set output.monitors_every=100 --set 'output.means_window_s=[1.0, 2.0]' --set output.snapshots=false
-    echo "$fl millsound: $(( $(stamp) - t )) s"
+    "$ms" run "$here/anchor_$fl.toml" --out "$out" --threads "$threads" --quiet \
+      --set drum.initial_state="$d/bed/settled.data" --set time.settle_s="$(num "0.01 + $k * 100 * 5e-6")" \
+      --set time.steady_s="$(num "0.9 * $rot_s")" --set time.record_s="$(num "0.1 * $rot_s")" --set output.monitors_every=100 \
+      --set "output.means_window_s=[$(num "0.5 * $rot_s"), $rot_s]" \
+      --set output.snapshots=false
+    echo "$fl millsound, relaxation 2000 + $((k * 100)) steps: $(( $(stamp) - t )) s"
   fi
-  # 2b. millsound's own spread from the same bed: the relaxation NSPREAD times 100 steps longer, so the rotation
-  #     starts from states that differ by the motion of a settled bed in 100 steps (chaos does the rest)
-  for k in $(seq 1 "$nspread"); do
-    if [ ! -f "$d/millsound_$k/summary.json" ]; then
-      t=$(stamp)
-      "$ms" run "$here/anchor_$fl.toml" --out "$d/millsound_$k" --threads "$np" --quiet \
-        --set drum.initial_state="$bed" --set time.settle_s="$("$py" -c "print(0.01 + $k * 100 * 5e-6)")" --set time.steady_s=1.8 \
-        --set time.record_s=0.2 --set output.monitors_every=100 --set 'output.means_window_s=[1.0, 2.0]' --set output.snapshots=false
-      echo "$fl millsound, relaxation +$((k * 100)) steps: $(( $(stamp) - t )) s"
-    fi
-  done
-  # 3. LIGGGHTS (mesh drum) from the bed
+}
+# 3. LIGGGHTS (mesh drum) from the bed
+liggghts_from_bed() {
+  local fl=$1 d="$work/$1" t
   if [ ! -f "$d/liggghts/done" ]; then
     t=$(stamp)
     rm -rf "$d/liggghts" && mkdir -p "$d/liggghts/mesh" "$d/liggghts/data"
     cp "$here"/liggghts/in.* "$here/liggghts/gen_geometry.py" "$d/liggghts/"
-    (cd "$d/liggghts" && "$py" gen_geometry.py >/dev/null &&
-     mpi liggghts -in in.physics -var DATA "$bed" -var OUT out $(grid) -log log.liggghts -screen screen.liggghts)
+    (cd "$d/liggghts" && "$py" -c "import gen_geometry as g; g.write_stl('mesh/drum.stl')" &&   # the mesh only
+     mpi liggghts -in in.physics -var DATA "$d/bed/settled.data" -var OUT out $(steps) $(grid) -log log.liggghts -screen screen.liggghts)
     touch "$d/liggghts/done"
     echo "$fl LIGGGHTS: $(( $(stamp) - t )) s"
   fi
-  # 4. LAMMPS (analytic rotating cylinder) from the bed
-  if [ ! -f "$d/lammps/done" ]; then
+}
+# 4. LAMMPS (analytic rotating cylinder) from the bed; DIR lammps (REINIT 1) or lammps_noreinit (REINIT 0)
+lammps_from_bed() {
+  local fl=$1 dir=$2 reinit=$3 d="$work/$1" t
+  if [ ! -f "$d/$dir/done" ]; then
     t=$(stamp)
-    rm -rf "$d/lammps" && mkdir -p "$d/lammps"
-    cp "$here"/lammps/in.* "$d/lammps/"
-    (cd "$d/lammps" && OMP_NUM_THREADS=1 mpi lmp -in in.physics -var DATA "$bed" -var OUT out $(grid) -log log.lammps -screen none)
-    touch "$d/lammps/done"
-    echo "$fl LAMMPS: $(( $(stamp) - t )) s"
+    rm -rf "$d/$dir" && mkdir -p "$d/$dir"
+    cp "$here"/lammps/in.* "$d/$dir/"
+    (cd "$d/$dir" && OMP_NUM_THREADS=1 mpi lmp -in in.physics -var DATA "$d/bed/settled.data" -var OUT out -var REINIT "$reinit" \
+       $(steps) $(grid) -log log.lammps -screen none)
+    touch "$d/$dir/done"
+    echo "$fl LAMMPS ($dir): $(( $(stamp) - t )) s"
   fi
-done
-"$py" "$here/parity.py" "$work" --json "$work/parity.json"
+}
+codes_of() {
+  local fl=$1 k
+  for k in $(seq 0 "$nspread"); do echo "millsound_from_bed $fl $k"; done
+  echo "liggghts_from_bed $fl"
+  echo "lammps_from_bed $fl lammps 1"
+  if [ "$fl" = FL050 ] && [ "${NOREINIT:-1}" = 1 ]; then echo "lammps_from_bed $fl lammps_noreinit 0"; fi
+}
+
+if [ "$side" = 1 ]; then
+  pids=()
+  for fl in $fls; do bed_of "$fl" & pids+=($!); done
+  for p in "${pids[@]}"; do wait "$p"; done
+  pids=()
+  for fl in $fls; do while read -r job; do $job & pids+=($!); done < <(codes_of "$fl"); done
+  fail=0
+  for p in "${pids[@]}"; do wait "$p" || fail=1; done
+  [ "$fail" = 0 ] || { echo "physics.sh: a run failed (its output above)" >&2; exit 1; }
+else
+  for fl in $fls; do
+    bed_of "$fl"
+    while read -r job; do $job; done < <(codes_of "$fl")
+  done
+fi
+"$py" "$here/parity.py" "$work" --rotation-s "$rot_s" --json "$work/parity.json"
 echo "physics.sh: $(( $(stamp) - t_start )) s wall; load: $(uptime)"

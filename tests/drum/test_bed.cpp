@@ -90,6 +90,12 @@ TEST(Bed, NativeRoundTripContinuesBitwise) {
   const std::string body_b = mb.substr(mb.find('\n') + 1);
   ASSERT_GT(body_b.size(), 100u);
   EXPECT_EQ(ma.substr(ma.size() - body_b.size()), body_b);
+  // the test tells a continuation from a restart: run C from A's settled.data (the same positions, velocities and
+  // spins to the last bit, but no contact springs, as any LAMMPS data file) does not continue A
+  const Scene c = parse_scene(scene, "rt.toml", {{"time.settle_s", "0"}, {"drum.initial_state", (dir / "a" / "settled.data").string()}});
+  millsound::run(c, opts(dir / "c"));
+  EXPECT_NE(read_file(dir / "a" / "impacts.csv"), read_file(dir / "c" / "impacts.csv"));
+  EXPECT_NE(read_file(dir / "a" / "final.data"), read_file(dir / "c" / "final.data"));
 }
 
 TEST(Bed, DataFileReadsBackToTheSameDoubles) {
