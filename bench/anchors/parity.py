@@ -168,7 +168,7 @@ def transient(work, until_s, bin_s=0.01):
                 if not rows:
                     continue
                 n = float(len(rows))
-                print("| %.3f-%.3f | %s | %.1f | %.3e | %.3e | %.1f | %.4f |" % (
+                print("| %.4g-%.4g | %s | %.1f | %.3e | %.3e | %.1f | %.4f |" % (
                     lo, hi, name, sum(-r[1] * OMEGA for r in rows) / n, sum(r[2] for r in rows) / n,
                     sum(r[3] for r in rows) / n, sum(r[4] for r in rows) / n, sum(r[5] for r in rows) / n))
 

@@ -18,8 +18,9 @@
 # lammps_noreinit; NOREINIT=0 skips it), the measurement behind README "Parity with the peers".
 #
 # Needs: a Release build of millsound, Debian's liggghts, lammps and openmpi-bin (apt-get install -y liggghts lammps
-# openmpi-bin), python3 (standard library only: /usr/bin/python3 or any python3). Not part of CI: it takes about
-# 25 minutes of 2 cores (measured: see README "Parity with the peers"); every code runs on NP = 2
+# openmpi-bin), python3 (standard library only: /usr/bin/python3 or any python3). Not part of CI: about 22 minutes
+# of a quiet 2-core machine (estimated from the throughputs in README "Performance"; at a load of 15-23 a 2.0 s
+# LAMMPS run did not finish in an hour, README "Parity with the peers"); every code runs on NP = 2
 # threads/ranks (NP=1 to halve the load), at nice 5, one after the other. Existing outputs in WORKDIR are kept
 # (delete WORKDIR to run afresh; FLS="FL050" runs one filling level). SIDE=1 runs every code of both filling levels
 # side by side (millsound on one thread, the peers on NP ranks; on a busy machine NP=1: MPI ranks spin while they
