@@ -205,7 +205,7 @@ def main():
             results[fl]["LAMMPS, no re-init"] = peer(os.path.join(d, "lammps_noreinit"), ms["balls"])
     for fl, r in results.items():
         ms = r["millsound"]
-        print("\n%s, %d balls, 45 rpm, one bed; means over %.1f-%.1f s of rotation, impacts over the last %.1f s; "
+        print("\n%s, %d balls, 45 rpm, one bed; means over %.3g-%.3g s of rotation, impacts over the last %.3g s; "
               "millsound: mean of %d runs from the bed (relaxed 2000, 2100, ... steps), their range the spread of a "
               "chaotic trajectory:" % (fl, ms["balls"], T0, T1, REC_S, ms["runs"]))
         extra = "LAMMPS, no re-init" in r
@@ -214,6 +214,9 @@ def main():
         print("| --- | --- | --- | --- | --- | --- | --- |" + (" --- |" if extra else ""))
         for key, name, f in QUANTITIES:
             m, g, l = ms[key], r["LIGGGHTS"][key], r["LAMMPS"][key]
+            if any(math.isnan(x) for x in (m, g, l)):   # E80 of a window without a counted impact
+                print("| %s | %s | — | %s | %s | — | — |" % (name, f % m, f % g, f % l))
+                continue
             spread = 100.0 * (ms[key + "_max"] - ms[key + "_min"]) / m if m else 0.0
             print("| %s | %s | %.1f %% | %s | %s | %+.1f %% | %+.1f %% |" % (name, f % m, spread, f % g, f % l,
                                                                         100.0 * (m / (0.5 * (g + l)) - 1.0), 100.0 * (g / l - 1.0)) +

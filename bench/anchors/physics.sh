@@ -114,14 +114,14 @@ if [ "$side" = 1 ]; then
   for fl in $fls; do bed_of "$fl" & pids+=($!); done
   for p in "${pids[@]}"; do wait "$p"; done
   pids=()
-  for fl in $fls; do while read -r job; do $job & pids+=($!); done < <(codes_of "$fl"); done
+  for fl in $fls; do while read -r job; do $job < /dev/null & pids+=($!); done < <(codes_of "$fl"); done   # mpirun reads stdin
   fail=0
   for p in "${pids[@]}"; do wait "$p" || fail=1; done
   [ "$fail" = 0 ] || { echo "physics.sh: a run failed (its output above)" >&2; exit 1; }
 else
   for fl in $fls; do
     bed_of "$fl"
-    while read -r job; do $job; done < <(codes_of "$fl")
+    while read -r job; do $job < /dev/null; done < <(codes_of "$fl")   # mpirun would eat the job list
   done
 fi
 "$py" "$here/parity.py" "$work" --rotation-s "$rot_s" --json "$work/parity.json"
