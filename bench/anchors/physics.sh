@@ -5,7 +5,7 @@
 #
 # For FL 0.35 (3150 balls) and FL 0.5 (4500 balls) at 45 rpm: millsound fills and settles the anchor scene
 # (anchor_FL0xx.toml) and writes its settled bed as a LAMMPS data file (output.beds); millsound, LIGGGHTS
-# (liggghts/in.physics, 360-facet mesh drum) and LAMMPS (lammps/in.physics, analytic rotating cylinder) each read
+# (liggghts/in.physics, a mesh drum of MESH_FACETS facets) and LAMMPS (lammps/in.physics, analytic rotating cylinder) each read
 # that file, relax it 2000 steps (0.01 s) in the still drum and turn the drum from rest at full speed for 2.0 s,
 # sampling every 100 steps the same instantaneous quantities and recording every ball-shell contact onset over the
 # last 0.2 s. parity.py then prints, with one definition for all three, power, translational and rotational KE
@@ -13,6 +13,9 @@
 # m/s): means over 1.0-2.0 s of rotation, impacts over the last 0.2 s (and --json WORKDIR/parity.json). ROT_S=1.0
 # turns the drum 1.0 s instead (means over 0.5-1.0 s, impacts over the last 0.1 s): half the cost, a younger bed.
 #
+# LIGGGHTS's drum is a mesh of MESH_FACETS (default 3600) flat facets with their vertices on the circle: the shared
+# decks' 360 facets lie up to 12 um inside it, ten times the overlap of the bed with the cylinder it settled in,
+# and kick the bed (README "Parity with the peers").
 # At FL 0.5 LAMMPS runs twice: as the deck reads (the relaxed bed written out, a full re-initialisation before the
 # rotation, as the shared decks restart from their restart files) and straight on (REINIT 0, WORKDIR/FL050/
 # lammps_noreinit; NOREINIT=0 skips it), the measurement behind README "Parity with the peers".
@@ -37,6 +40,7 @@ np=${NP:-2}
 threads=$np; if [ "$side" = 1 ]; then threads=1; fi   # millsound's threads (1 side by side: it is the fast one)
 fls=${FLS:-"FL035 FL050"}
 nspread=${NSPREAD:-2}
+facets=${MESH_FACETS:-3600}   # LIGGGHTS's drum: 3600 facets, 0.12 um inside the circle (360: 12 um, README)
 rot_s=${ROT_S:-2.0}   # s of rotation; means over the second half, impacts over the last tenth
 num() { "$py" -c "print($1)"; }
 py=$(command -v /usr/bin/python3 || command -v python3)
@@ -82,7 +86,7 @@ liggghts_from_bed() {
     t=$(stamp)
     rm -rf "$d/liggghts" && mkdir -p "$d/liggghts/mesh" "$d/liggghts/data"
     cp "$here"/liggghts/in.* "$here/liggghts/gen_geometry.py" "$d/liggghts/"
-    (cd "$d/liggghts" && "$py" -c "import gen_geometry as g; g.write_stl('mesh/drum.stl')" &&   # the mesh only
+    (cd "$d/liggghts" && "$py" -c "import gen_geometry as g; g.NSEG = $facets; g.write_stl('mesh/drum.stl')" &&   # the mesh only
      mpi liggghts -in in.physics -var DATA "$d/bed/settled.data" -var OUT out $(steps) $(grid) -log log.liggghts -screen screen.liggghts)
     touch "$d/liggghts/done"
     echo "$fl LIGGGHTS: $(( $(stamp) - t )) s"
