@@ -46,11 +46,13 @@ def quantile(values, q):
     return v[lo] + (pos - lo) * (v[hi] - v[lo])
 
 
-def window(samples):
-    """samples: (t_rot, torque, ke_t, ke_r, contacts, slip_sum_or_mean, is_sum); means over (T0, T1]."""
-    rows = [s for s in samples if T0 + 1e-9 < s[0] <= T1 + 1e-9]
-    if not rows:
-        raise SystemExit("no samples in the window (%.2f, %.2f] s of rotation: did the run finish?" % (T0, T1))
+def samples_in(samples, lo, hi):
+    """The samples (t_rot, torque, ke_t, ke_r, contacts, slip[, contacts_geometric]) with lo < t_rot <= hi."""
+    return [s for s in samples if lo + 1e-9 < s[0] <= hi + 1e-9]
+
+
+def means(rows):
+    """One definition for every code: power -T_z Omega, KE per ball, shell contacts, slip; means over the rows."""
     n = float(len(rows))
     return {"samples": len(rows),
             "power_W": sum(-r[1] * OMEGA for r in rows) / n,
@@ -59,6 +61,14 @@ def window(samples):
             "contacts": sum(r[4] for r in rows) / n,
             "slip": sum(r[5] for r in rows) / n,
             **({"contacts_geometric": sum(r[6] for r in rows) / n} if all(len(r) > 6 for r in rows) else {})}
+
+
+def window(samples):
+    """Means over the window (T0, T1] of rotation time."""
+    rows = samples_in(samples, T0, T1)
+    if not rows:
+        raise SystemExit("no samples in the window (%.2f, %.2f] s of rotation: did the run finish?" % (T0, T1))
+    return means(rows)
 
 
 def peer_series(path, balls):
@@ -164,13 +174,11 @@ def transient(work, until_s, bin_s=0.01):
         for b in range(nbins):
             lo, hi = b * bin_s, (b + 1) * bin_s
             for name, s in runs:
-                rows = [r for r in s if lo + 1e-9 < r[0] <= hi + 1e-9]
-                if not rows:
-                    continue
-                n = float(len(rows))
-                print("| %.4g-%.4g | %s | %.1f | %.3e | %.3e | %.1f | %.4f |" % (
-                    lo, hi, name, sum(-r[1] * OMEGA for r in rows) / n, sum(r[2] for r in rows) / n,
-                    sum(r[3] for r in rows) / n, sum(r[4] for r in rows) / n, sum(r[5] for r in rows) / n))
+                rows = samples_in(s, lo, hi)
+                if rows:
+                    m = means(rows)
+                    print("| %.4g-%.4g | %s | %.1f | %.3e | %.3e | %.1f | %.4f |" % (
+                        lo, hi, name, m["power_W"], m["ke_t"], m["ke_r"], m["contacts"], m["slip"]))
 
 
 def main():
