@@ -159,6 +159,8 @@ void write_signal_wav(const fs::path& path, const Signal& signal) {
     info.format = SF_FORMAT_WAV | SF_FORMAT_FLOAT;
     SNDFILE* file = sf_open(temp.c_str(), SFM_WRITE, &info);
     if (file == nullptr) throw std::runtime_error("cannot create WAV '" + path.string() + "': " + sf_strerror(nullptr));
+    // no PEAK chunk: libsndfile stamps it with the wall-clock time, so the same signal written twice differed
+    sf_command(file, SFC_SET_ADD_PEAK_CHUNK, nullptr, SF_FALSE);
     constexpr std::size_t kFrames = 8192;
     std::vector<float> interleaved(kFrames * C);
     bool ok = true;

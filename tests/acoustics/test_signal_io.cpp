@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include "acoustics_test_util.hpp"
 #include "millsound/acoustics/pipeline.hpp"
@@ -35,6 +37,18 @@ TEST(SignalIo, WavRoundTripKeepsPascalsAsFloat) {
   ASSERT_EQ(back.samples, s.samples);
   for (std::size_t i = 0; i < s.data.size(); ++i)
     EXPECT_NEAR(back.data[i], s.data[i], 6e-8 * std::abs(s.data[i]) + 1e-45);  // float rounding: 2^-24 relative
+}
+
+TEST(SignalIo, WavBytesDependOnTheSignalOnly) {
+  // libsndfile's default PEAK chunk carries the wall-clock time of writing: two runs of one scene (e.g. on
+  // 1 and 2 threads) wrote signal.wav files that differed in that stamp. The file must hold no such chunk.
+  testing::TempDir dir("wav_bytes");
+  write_signal_wav(dir.path() / "signal.wav", two_channel_signal());
+  std::ifstream in(dir.path() / "signal.wav", std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t data = bytes.find("data");
+  ASSERT_NE(data, std::string::npos);
+  EXPECT_EQ(bytes.substr(0, data).find("PEAK"), std::string::npos);
 }
 
 TEST(SignalIo, CsvRoundTripIsExact) {
