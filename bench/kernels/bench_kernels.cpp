@@ -259,8 +259,12 @@ const SizeScene& size_scene(int kind, std::size_t n) {
 }
 
 /// Cost against size: particle-steps/s and bytes per ball of the two size-scaling scenes on 1 and 2 threads.
-/// Each iteration is max(300, 3e7 / N) steps, so every size runs through its neighbour rebuilds (every ~150
-/// steps). Args: particles (1e3 .. 1e6), threads, kind (0 long paper drum, 1 industrial drum).
+/// Every size runs the same window, 300 steps after a 100-step warm-up from the same bed state (through two
+/// neighbour rebuilds, every ~150 steps), so the work per particle-step is the same at every size of a kind
+/// (the bed just after its restart changes its contacts over thousands of steps; a window scaled with 1/N
+/// compared different beds). seconds_per_particle_step is wall time; on a loaded machine compare the 1-thread
+/// rows' CPU time per particle-step as well. Args: particles (1e3 .. 1e6), threads, kind (0 long paper drum,
+/// 1 industrial drum).
 ///   kernels_bench --benchmark_filter=BM_Size --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 void BM_Size(benchmark::State& state) {
   const std::size_t n = static_cast<std::size_t>(state.range(0));
@@ -270,7 +274,7 @@ void BM_Size(benchmark::State& state) {
   Engine e(scene.config, scene.bed);
   e.step(100);
   e.reset_phase_times();
-  const StepCount steps = std::max<StepCount>(300, static_cast<StepCount>(3e7 / static_cast<double>(scene.bed.size())));
+  constexpr StepCount steps = 300;
   run_and_count(state, e, steps);
   add_phase_counters(state, e);
   state.counters["particles"] = static_cast<double>(scene.bed.size());
@@ -281,7 +285,7 @@ void BM_Size(benchmark::State& state) {
 }
 BENCHMARK(BM_Size)->ArgsProduct({{1000, 10000, 100000, 1000000}, {1, 2}, {0}})
     ->Args({1000000, 1, 1})->Args({1000000, 2, 1})->ArgNames({"particles", "threads", "kind"})
-    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(1);
 
 }  // namespace
 
