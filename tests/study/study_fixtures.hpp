@@ -1,12 +1,16 @@
 #pragma once
 // Shared helpers of the study tests: scratch directories and synthetic condition directories that look like
 // the output of `millsound run` (summary.json with peaks, signal.csv, spectrum.csv, final.vtp).
+#include <sys/wait.h>
+
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -87,6 +91,16 @@ inline millsound::study::ReportOptions report_opts(const fs::path& script = {}, 
   o.script = script;
   o.python = python;
   return o;
+}
+
+/// Runs a shell command, returns its exit status and combined output.
+inline std::pair<int, std::string> shell(const std::string& cmd) {
+  std::string out;
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  std::array<char, 512> buf{};
+  while (p && std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int status = p ? ::pclose(p) : -1;
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
 inline nlohmann::json read_json(const fs::path& p) {

@@ -49,16 +49,6 @@ void expect_report(const fs::path& dir, std::size_t conditions, const std::vecto
   for (const auto& f : figures) EXPECT_NE(ss.str().find("report/" + f + ".png"), std::string::npos) << f;
 }
 
-/// Runs a shell command, returns its exit status and combined output.
-std::pair<int, std::string> shell(const std::string& cmd) {
-  std::string out;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  std::array<char, 512> buf{};
-  while (p && std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? ::pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
 const std::vector<std::string> kAllFigures = {"fig2", "fig3a", "fig3b", "power", "fig4a", "fig4b", "fig5"};
 
 }  // namespace

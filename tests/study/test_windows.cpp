@@ -21,15 +21,6 @@ using millsound::testutil::error_of;
 
 namespace {
 
-std::pair<int, std::string> shell(const std::string& cmd) {
-  std::string out;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  std::array<char, 512> buf{};
-  while (p && std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int status = p ? ::pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
 // One tiny drum run (tiny_drum.toml: ~250 balls, 150 mm drum, a lab-mounted sensor at the bottom) recorded
 // for 0.1 s after 0.15 s of rotation (the bed needs that long from rest to throw counted impacts).
 class TinyRecording : public ::testing::Test {

@@ -10,6 +10,7 @@
 #include <random>
 #include <set>
 
+#include "format.hpp"
 #include "millsound/drum/impacts.hpp"
 
 namespace millsound::study {
@@ -18,11 +19,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string g4(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
+std::string g4(double v) { return detail::format_number(v, "%.4g", "n/a"); }  // trend labels
 
 /// What identifies a condition apart from its seed: the resolved scene without scene.seed and scene.name,
 /// plus the summary's own fill level and speed (summaries without a scene stay apart by those).
@@ -184,6 +181,7 @@ ReplicateAnalysis analyse_replicates(const std::vector<ConditionResult>& conds, 
   if (fit_peaks.empty())
     for (std::size_t p = 1; p <= conds[usable.front()].peaks[sensor].size(); ++p) fit_peaks.push_back(p);
   Eq6Spread es;
+  es.peaks = fit_peaks;
   const auto fit_of = [&](const std::vector<std::size_t>& rows) -> std::optional<Eq6Fit> {
     std::vector<ConditionResult> sub;
     for (std::size_t r : rows) sub.push_back(conds[r]);

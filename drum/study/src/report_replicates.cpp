@@ -5,24 +5,15 @@
 #include <cstdio>
 #include <sstream>
 
+#include "format.hpp"
 #include "millsound/study/replicates.hpp"
 
 namespace millsound::study {
 
 namespace {
 
-std::string g4(double v) {
-  if (!std::isfinite(v)) return "n/a";
-  char b[40];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
-std::string g17(double v) {
-  if (!std::isfinite(v)) return "";
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
+std::string g4(double v) { return detail::format_number(v, "%.4g", "n/a"); }  // report.md
+std::string g17(double v) { return detail::format_number(v, "%.17g", ""); }  // groups.csv: empty where undefined
 nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }  // NaN -> null
 
 nlohmann::json spread_json(const Spread& s) { return {{"mean", number(s.mean)}, {"sd", number(s.sd)}, {"cv", number(s.cv)}, {"n", s.n}}; }
@@ -94,7 +85,7 @@ nlohmann::json replicates_to_json(const ReplicateAnalysis& ra, const std::vector
     nlohmann::json r2 = nlohmann::json::array(), loo = nlohmann::json::array();
     for (double v : e.r2) r2.push_back(number(v));
     for (double v : e.loo_rmse_j) loo.push_back(number(v));
-    j["eq6"] = {{"refit_seeds", e.seeds}, {"refit_weights_j_per_pa", e.weights}, {"refit_r2", r2}, {"refit_loo_rmse_j", loo},
+    j["eq6"] = {{"peaks", e.peaks}, {"refit_seeds", e.seeds}, {"refit_weights_j_per_pa", e.weights}, {"refit_r2", r2}, {"refit_loo_rmse_j", loo},
                 {"weights", ws}, {"r2", spread_json(e.r2_spread)}, {"loo_rmse_j", spread_json(e.loo_rmse_spread)},
                 {"bootstrap_samples", e.bootstrap_samples}, {"bootstrap_weights", bs},
                 {"bootstrap_r2_95", {number(e.bootstrap_r2_low), number(e.bootstrap_r2_high)}}, {"warnings", e.warnings}};
@@ -136,7 +127,8 @@ std::string replicates_markdown(const ReplicateAnalysis& ra, const std::vector<C
     md << "**The spread is unmeasured**: every condition has one replicate. Add a seed axis to the sweep's `[grid]`, e.g. "
           "`\"scene.seed\" = [1, 2, 3]` (as `drum/scenes/sweeps/paper_replicates.toml` does), to measure it.\n\n";
   else
-    md << ra.groups.size() << " groups of " << ra.min_replicates << "–" << ra.max_replicates << " replicates.\n\n";
+    md << ra.groups.size() << " groups of " << ra.min_replicates
+       << (ra.max_replicates > ra.min_replicates ? "–" + std::to_string(ra.max_replicates) : std::string()) << " replicates.\n\n";
   std::size_t modes = 0;
   std::string sensor_name;
   for (const auto& g : ra.groups)
@@ -195,12 +187,11 @@ std::string replicates_markdown(const ReplicateAnalysis& ra, const std::vector<C
     if (e.seeds.empty() && e.bootstrap_samples == 0) {
       md << "Not measured: one replicate set (refit per seed needs two seeds, the bootstrap two replicates in some group).\n\n";
     } else {
-      md << "Refitted (ordinary or non-negative least squares, as the first fit above) on each replicate set — the conditions of "
-            "one seed — and on "
+      md << "Refitted with the first fit's options above on each replicate set — the conditions of one seed — and on "
          << e.bootstrap_samples << " bootstrap resamples in which every group contributes one of its replicates at random.\n\n"
          << "| peak | w over " << e.seeds.size() << " refits (J/Pa) | w bootstrap (J/Pa) |\n|---|---|---|\n";
       for (std::size_t p = 0; p < std::max(e.weight_spread.size(), e.bootstrap_weights.size()); ++p)
-        md << "| " << p + 1 << " | " << (p < e.weight_spread.size() ? pm(e.weight_spread[p]) : "") << " | "
+        md << "| P" << (p < e.peaks.size() ? e.peaks[p] : p + 1) << " | " << (p < e.weight_spread.size() ? pm(e.weight_spread[p]) : "") << " | "
            << (p < e.bootstrap_weights.size() ? pm(e.bootstrap_weights[p]) : "") << " |\n";
       double r2_lo = NAN, r2_hi = NAN, loo_lo = NAN, loo_hi = NAN;
       for (double v : e.r2)

@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
-#include <numbers>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -16,6 +15,8 @@
 #include "millsound/drum/api.hpp"
 #include "millsound/drum/bed.hpp"
 #include "millsound/drum/impacts.hpp"
+#include "millsound/kernels/laws.hpp"
+#include "format.hpp"
 
 namespace millsound::study {
 namespace fs = std::filesystem;
@@ -83,18 +84,8 @@ std::vector<MonitorSample> read_monitors(const fs::path& file) {
   return out;
 }
 
-std::string g6(double v) {  // for messages
-  char b[40];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
-
-std::string g17(double v) {
-  if (!std::isfinite(v)) return "";
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
+std::string g6(double v) { return detail::format_number(v, "%.6g", "nan"); }  // messages
+std::string g17(double v) { return detail::format_number(v, "%.17g", ""); }  // CSV: empty where undefined
 
 }  // namespace
 
@@ -127,7 +118,7 @@ RunRecording load_recording(const fs::path& dir) {
   const fs::path impacts = dir / "impacts.csv";
   if (!fs::exists(impacts)) throw RecordingError(impacts.string() + ": missing (every drum run writes it; the run directory is incomplete)");
   acoustics::ImpactCsvOptions csv;
-  csv.particle_mass_kg = r.scene.particles.density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * std::pow(0.5 * r.scene.particles.diameter_m, 3);
+  csv.particle_mass_kg = kernels::sphere_mass(0.5 * r.scene.particles.diameter_m, r.scene.particles.density_kg_m3);
   csv.impact_threshold_mps = r.scene.impacts.min_normal_velocity_mps;
   try {
     r.impacts = acoustics::read_impacts_csv(impacts, csv);

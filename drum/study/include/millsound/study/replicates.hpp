@@ -54,6 +54,7 @@ struct RegimeChange {
 
 /// Eq. 6 fitted once per replicate set and over bootstrap resamples of the replicates.
 struct Eq6Spread {
+  std::vector<std::size_t> peaks;             ///< 1-based P_i fitted
   std::vector<std::int64_t> seeds;            ///< the replicate sets refitted (one fit each)
   std::vector<std::vector<double>> weights;   ///< [refit][peak] w_i (J/Pa)
   std::vector<double> r2, loo_rmse_j;         ///< per refit (NaN where undefined)
