@@ -168,3 +168,25 @@ TEST(Replicates, RealSeedsOfTheTinyDrumScatter) {
   EXPECT_GT(ra.groups[0].e80_J.sd, 0.0);
   EXPECT_GT(ra.groups[0].power_W.sd, 0.0);
 }
+
+// The shipped replicate sweep is the paper's grid times seeds 1-3, each condition the paper sweep's own scene
+// but for the seed.
+TEST(Replicates, PaperReplicateSweepIsThePaperGridTimesThreeSeeds) {
+  const auto shipped = [](const std::string& n) { return source_dir() / "drum" / "scenes" / (n + ".toml"); };
+  const auto rep = study::load_sweep(sweeps_dir() / "paper_replicates.toml", shipped);
+  const auto paper = study::load_sweep(sweeps_dir() / "paper.toml", shipped);
+  const auto c = study::expand(rep), p = study::expand(paper);
+  ASSERT_EQ(c.size(), 3 * p.size());  // 60
+  EXPECT_EQ(c[0].name, "FL0.35_N30rpm_seed1");
+  EXPECT_EQ(c[2].name, "FL0.35_N30rpm_seed3");
+  EXPECT_EQ(c.back().name, "FL0.5_N75rpm_seed3");
+  EXPECT_EQ(rep.report.featured, "FL0.5_N45rpm_seed1");
+  for (std::size_t k = 0; k < p.size(); ++k)
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      const drum::Scene a = study::condition_scene(rep, c[3 * k + seed - 1]);
+      drum::Scene b = study::condition_scene(paper, p[k]);
+      EXPECT_EQ(a.seed, seed);
+      b.seed = seed, b.name = a.name;
+      EXPECT_EQ(drum::scene_to_json(a), drum::scene_to_json(b)) << c[3 * k + seed - 1].name;
+    }
+}
