@@ -75,6 +75,18 @@ nlohmann::json synthesise_to_directory(const ImpactList& impacts, const Acoustic
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) throw std::runtime_error("cannot create output directory '" + out_dir.string() + "': " + ec.message());
+  // refused before a byte is written when the disk cannot hold it: signal.wav (4 B a value), signal.csv and
+  // spectrum.csv (at most 25 B a value, %.17g and a separator)
+  const double values = static_cast<double>(result.signal.samples) * static_cast<double>(result.signal.channels.size());
+  const double bytes = values * (4.0 + 25.0) + static_cast<double>(result.spectrum.bins) * static_cast<double>(result.spectrum.channels.size() + 1) * 25.0;
+  const std::filesystem::space_info space = std::filesystem::space(out_dir, ec);
+  if (!ec && bytes > static_cast<double>(space.available)) {
+    std::ostringstream m;
+    m.precision(3);
+    m << "the AE outputs (signal.wav, signal.csv, spectrum.csv) need about " << bytes * 1e-9 << " GB and '" << out_dir.string()
+      << "' has " << static_cast<double>(space.available) * 1e-9 << " GB free; shorten the signal window or free space";
+    throw std::invalid_argument(m.str());
+  }
   StagedFiles files;  // all three appear together or not at all
   write_signal_wav(files.stage(out_dir / "signal.wav"), result.signal);
   write_signal_csv(files.stage(out_dir / "signal.csv"), result.signal);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdint>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -124,7 +125,37 @@ Signal read_signal_csv(const fs::path& path) {
   return signal;
 }
 
+/// A RIFF/WAVE file whose data chunk declares more bytes than the file holds is truncated (libsndfile reads the
+/// frames present and says nothing). Throws naming both sizes; other formats and a streaming header (size 0 or
+/// 0xFFFFFFFF, written before the length was known) pass.
+void check_wav_length(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  char id[4];
+  unsigned char size_le[4];
+  const auto u32 = [&] { return std::uint32_t(size_le[0]) | std::uint32_t(size_le[1]) << 8 | std::uint32_t(size_le[2]) << 16 | std::uint32_t(size_le[3]) << 24; };
+  if (!in.read(id, 4) || std::string(id, 4) != "RIFF" || !in.read(reinterpret_cast<char*>(size_le), 4) || !in.read(id, 4) ||
+      std::string(id, 4) != "WAVE")
+    return;
+  const std::uintmax_t file_bytes = fs::file_size(path);
+  std::uintmax_t offset = 12;
+  while (in.read(id, 4) && in.read(reinterpret_cast<char*>(size_le), 4)) {
+    const std::uint32_t chunk = u32();
+    offset += 8;
+    if (std::string(id, 4) == "data") {
+      if (chunk != 0 && chunk != 0xFFFFFFFFu && offset + chunk > file_bytes)
+        throw std::runtime_error("audio file '" + path.string() + "' is truncated: its header declares " + std::to_string(chunk) +
+                                 " bytes of samples, the file holds " + std::to_string(file_bytes - std::min(file_bytes, offset)) +
+                                 " (" + std::to_string(file_bytes) + " bytes in all); copy the recording again");
+      return;
+    }
+    offset += chunk + (chunk & 1u);  // chunks are padded to an even size
+    if (offset > file_bytes) return;  // the header itself is cut: libsndfile reports it
+    in.seekg(static_cast<std::streamoff>(offset));
+  }
+}
+
 Signal read_signal_sndfile(const fs::path& path) {
+  check_wav_length(path);
   SF_INFO info{};
   SNDFILE* file = sf_open(path.c_str(), SFM_READ, &info);
   if (file == nullptr)

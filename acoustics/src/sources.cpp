@@ -7,6 +7,7 @@
 //   prepare_sources_reference  the plain version (std::sort, model.hpp's functions per pair); tests compare.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -279,7 +280,18 @@ SampleGrid signal_grid(const SourceTerms& sources, const AcousticsConfig& config
     throw std::invalid_argument("acoustics.end_s (" + std::to_string(end) + " s) is before the signal start (" +
                                 std::to_string(grid.start_s) + " s): set end_s later or leave it unset");
   // Samples at start + n/fs for n = 0 .. floor((end - start) fs) (1e-9 absorbs rounding of an exact end).
-  grid.samples = static_cast<std::size_t>(std::floor((end - grid.start_s) * grid.sample_rate_hz + 1e-9)) + 1;
+  const double samples = std::floor((end - grid.start_s) * grid.sample_rate_hz + 1e-9) + 1.0;
+  const double sensors = static_cast<double>(std::max<std::size_t>(1, config.sensors.size()));
+  if (!(samples * sensors <= kMaxSignalValues)) {
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "the signal window %.6g s to %.6g s at %.6g Hz is %.4g samples x %.0f sensor(s) = %.3g values, above the "
+                  "limit of %.3g (%.3g GB in memory); shorten the window (synth --start/--end, a run's time.record_s) or "
+                  "lower acoustics.sample_rate_hz",
+                  grid.start_s, end, grid.sample_rate_hz, samples, sensors, samples * sensors, kMaxSignalValues, 8e-9 * kMaxSignalValues);
+    throw std::invalid_argument(text);
+  }
+  grid.samples = static_cast<std::size_t>(samples);
   return grid;
 }
 

@@ -1,8 +1,11 @@
 // `millsound report DIR [--script PATH] [--python PATH] [--no-plots] [--intercept] [--sensor I] [--peaks 1,2,..]`
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstdlib>
 
 #include "commands.hpp"
+#include "millsound/study/analysis.hpp"
 #include "millsound/study/report.hpp"
 
 #ifndef MILLSOUND_REPORT_SOURCE_DIR
@@ -24,6 +27,23 @@ struct ReportArgs {
 };
 
 int report_command(const ReportArgs& a) {
+  namespace fs = std::filesystem;
+  // what is wrong with the directory or the interpreter is said before any work (exit 2)
+  if (fs::exists(fs::path(a.dir) / "summary.json"))
+    throw UsageError(a.dir + ": holds one run's summary.json, not a sweep; `millsound report` merges the conditions of a sweep "
+                     "(millsound sweep SWEEP.toml --out DIR, then millsound report DIR)");
+  try {
+    if (study::load_conditions(a.dir).empty())
+      throw UsageError(a.dir + ": no finished condition (no <condition>/summary.json with e80_J); run `millsound sweep SWEEP.toml --out " +
+                       a.dir + "` first");
+  } catch (const UsageError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    throw UsageError(e.what());
+  }
+  if (!a.no_plots && ::access(a.python.c_str(), X_OK) != 0)
+    throw UsageError("--python " + a.python + ": not an executable (install python3-numpy and python3-matplotlib for Debian's "
+                     "/usr/bin/python3, pass --python PATH, or use --no-plots)");
   study::ReportOptions opt;
   opt.python = a.python;
   if (!a.no_plots) opt.script = find_script("plot_report.py", a.script, "MILLSOUND_REPORT_SCRIPT", MILLSOUND_REPORT_SOURCE_DIR);
@@ -44,13 +64,13 @@ int report_command(const ReportArgs& a) {
 void add_report(CLI::App& app, Action& action) {
   auto args = std::make_shared<ReportArgs>();
   auto* cmd = app.add_subcommand("report", "Merge a sweep's finished conditions (any shards): figures, Eq. 6 fit, report.md");
-  cmd->add_option("dir", args->dir, "Sweep output directory")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("dir", args->dir, "Sweep output directory")->required()->check(existing_directory());
   cmd->add_option("--script", args->script, "Plotting script (default: <prefix>/share/millsound/report/plot_report.py, else the source tree's drum/study/report/)");
   cmd->add_option("--python", args->python, "Python 3 interpreter with numpy and matplotlib (default Debian's /usr/bin/python3 with python3-numpy, python3-matplotlib)");
   cmd->add_flag("--no-plots", args->no_plots, "Write the data, tables and fit but no figures");
   cmd->add_flag("--intercept", args->intercept, "Also fit Eq. 6 with an intercept, E80 = sum w_i P_i + c");
-  cmd->add_option("--sensor", args->sensor, "Sensor index whose peaks are fitted (default: the sweep file's, else 0)")->check(CLI::NonNegativeNumber);
-  cmd->add_option("--peaks", args->peaks, "1-based peaks P_i used by the fit, e.g. --peaks 1,2,3 (default: all)")->delimiter(',')->check(CLI::PositiveNumber);
+  cmd->add_option("--sensor", args->sensor, "Sensor index whose peaks are fitted (default: the sweep file's, else 0)")->check(whole_number_at_least(0));
+  cmd->add_option("--peaks", args->peaks, "1-based peaks P_i used by the fit, e.g. --peaks 1,2,3 (default: all)")->delimiter(',')->check(whole_number_at_least(1));
   cmd->add_option("--featured", args->featured, "Condition shown in Figs. 2 and 4 (default: closest to FL 0.5, 45 rpm)");
   cmd->callback([&action, args] { action = [args] { return report_command(*args); }; });
 }

@@ -13,7 +13,15 @@ namespace millsound::cli {
 namespace {
 
 std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop.store(true); }
+/// First SIGINT/SIGTERM: checkpoint at the end of the current chunk (exit 4). A second one stops at once: no
+/// checkpoint, only the hidden staging directory is left, which the next run into the same directory removes.
+extern "C" void on_signal(int) {
+  if (g_stop.exchange(true)) {
+    static const char msg[] = "\nmillsound: second signal: stopped at once, nothing written (no checkpoint)\n";
+    [[maybe_unused]] const auto n = ::write(STDERR_FILENO, msg, sizeof msg - 1);
+    ::_exit(kExitInterrupted);
+  }
+}
 
 struct RunArgs {
   std::string scene;
@@ -31,6 +39,21 @@ std::string clock_text(double s) {
   if (t >= 3600) std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
   else std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
   return buf;
+}
+
+/// Without a terminal (a log file, nohup, a batch job): one line per phase and every kLogEvery_s of wall time.
+constexpr double kLogEvery_s = 10.0;
+void log_progress(const Progress& p) {
+  static std::string phase;
+  static double last_wall = -1.0;
+  if (p.phase == phase && p.wall_s - last_wall < kLogEvery_s && p.phase != "done") return;
+  phase = p.phase, last_wall = p.wall_s;
+  const double rate = p.wall_s > 0.0 ? p.simulated_s / p.wall_s : 0.0;
+  const double eta = rate > 0.0 ? (p.target_s - p.simulated_s) / rate : -1.0;
+  std::fprintf(stderr, "millsound: %-6s t = %.3f of %s%.3f s simulated, %.3g particle-steps/s, wall %s, ETA %s\n", p.phase.c_str(),
+               p.simulated_s, p.phase == "fill" ? "at most " : "", p.target_s, p.particle_steps_per_s, clock_text(p.wall_s).c_str(),
+               p.phase == "fill" ? "after the fill" : clock_text(eta).c_str());
+  std::fflush(stderr);
 }
 
 /// One-line progress bar on stderr: phase, simulated time, speed, ETA.
@@ -53,6 +76,7 @@ int run_command(const RunArgs& a) {
   opt.stop = &g_stop;
   opt.progress_bar = !a.quiet && ::isatty(STDERR_FILENO);
   if (opt.progress_bar) opt.on_progress = draw_progress;
+  else if (!a.quiet) opt.on_progress = log_progress;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   nlohmann::json summary;
@@ -60,6 +84,9 @@ int run_command(const RunArgs& a) {
     if (!a.resume.empty()) {
       if (!a.scene.empty() || !a.sets.empty())
         throw UsageError("--resume DIR continues the scene stored in DIR's checkpoint; drop the scene argument and --set");
+      if (!a.out.empty() && std::filesystem::weakly_canonical(a.out) != std::filesystem::weakly_canonical(a.resume))
+        throw UsageError("--resume " + a.resume + " finishes the run in " + a.resume + " itself; drop --out " + a.out +
+                         " (copy the directory first to keep the checkpoint)");
       opt.out_dir = a.resume;
       summary = resume(opt);
     } else {
@@ -84,9 +111,13 @@ int run_command(const RunArgs& a) {
                   summary.value("e50_J", 0.0), summary.value("power_W", 0.0), summary.value("froude", 0.0));
   }
   if (!a.quiet) {
-    if (summary.contains("peak_force_N"))
-      std::printf("peak force %.5g N, contact %.5g s, restitution %.4f\n", summary.value("peak_force_N", 0.0),
-                  summary.value("contact_duration_s", 0.0), summary.value("restitution", 0.0));
+    if (summary.contains("peak_force_N")) {
+      const nlohmann::json hertz = summary.value("hertz", nlohmann::json::object());
+      std::printf("peak force %.5g N (Hertz %.5g N), contact %.5g s (Hertz %.5g s), restitution %.4f (scene %.4g)\n",
+                  summary.value("peak_force_N", 0.0), hertz.value("peak_force_N", 0.0), summary.value("contact_duration_s", 0.0),
+                  hertz.value("contact_duration_s", 0.0), summary.value("restitution", 0.0),
+                  summary.value("/scene/particles/restitution"_json_pointer, 0.0));
+    }
   }
   return 0;
 }
@@ -99,7 +130,7 @@ void add_run(CLI::App& app, Action& action) {
   cmd->add_option("scene", args->scene, "Scene file (TOML); default: the shipped quick.toml");
   cmd->add_option("--out,-o", args->out, "Output directory (must not exist or be empty); default out/<scene name>");
   cmd->add_option("--set", args->sets, "Override a scene key: section.key=value (value parsed as TOML); repeatable");
-  cmd->add_option("--threads,-j", args->threads, "TBB worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads,-j", args->threads, "TBB worker threads (default: all cores)")->check(whole_number_at_least(0));
   cmd->add_flag("--quiet,-q", args->quiet, "No progress bar and no summary line");
   cmd->add_option("--resume", args->resume, "Continue the interrupted run whose checkpoint is in DIR");
   cmd->callback([&action, args] { action = [args] { return run_command(*args); }; });

@@ -1,9 +1,12 @@
 // `millsound sweep SWEEP.toml --out DIR [--shard i/n] [--jobs J] [--threads N] [--quiet]`
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <map>
+#include <string>
 
 #include "commands.hpp"
 #include "millsound/study/sweep.hpp"
@@ -12,7 +15,14 @@ namespace millsound::cli {
 namespace {
 
 std::atomic<bool> g_sweep_stop{false};
-extern "C" void on_sweep_signal(int) { g_sweep_stop.store(true); }
+/// First signal: the running conditions checkpoint (exit 4); a second one stops at once, nothing written.
+extern "C" void on_sweep_signal(int) {
+  if (g_sweep_stop.exchange(true)) {
+    static const char msg[] = "\nmillsound: second signal: stopped at once (the running conditions are not checkpointed)\n";
+    [[maybe_unused]] const auto n = ::write(STDERR_FILENO, msg, sizeof msg - 1);
+    ::_exit(kExitInterrupted);
+  }
+}
 
 struct SweepArgs {
   std::string file;
@@ -54,6 +64,16 @@ int sweep_command(const SweepArgs& a) {
     }
     std::fflush(stderr);
   };
+  if (!quiet)  // a line per condition and phase, and every 30 s, so a log file or batch job shows the sweep moving
+    opt.on_progress = [](const study::Condition& c, const Progress& p) {
+      static std::map<std::string, std::pair<std::string, double>> last;  // condition -> (phase, wall_s)
+      auto& [phase, wall] = last[c.name];
+      if (p.phase == phase && p.wall_s - wall < 30.0) return;
+      phase = p.phase, wall = p.wall_s;
+      std::fprintf(stderr, "  %s: %-6s t = %.3f of %s%.3f s simulated, %.3g particle-steps/s\n", c.name.c_str(), p.phase.c_str(),
+                   p.simulated_s, p.phase == "fill" ? "at most " : "", p.target_s, p.particle_steps_per_s);
+      std::fflush(stderr);
+    };
   std::signal(SIGINT, on_sweep_signal);
   std::signal(SIGTERM, on_sweep_signal);
   const study::SweepResult r = study::run_sweep(sweep, opt);
@@ -66,7 +86,8 @@ int sweep_command(const SweepArgs& a) {
     for (const auto& f : r.failed) names += (names.empty() ? "" : ", ") + f.name;
     std::fprintf(stderr, "millsound: error: %zu condition(s) failed: %s (details in %s/<name>.error.txt)\n", r.failed.size(),
                  names.c_str(), opt.out_dir.string().c_str());
-    return 1;
+    const bool numerical = std::all_of(r.failed.begin(), r.failed.end(), [](const study::FailedCondition& f) { return f.numerical; });
+    return numerical ? kExitNumerical : 1;
   }
   if (r.interrupted > 0 || g_sweep_stop.load()) {
     std::fprintf(stderr, "millsound: sweep interrupted; run the same command again to continue\n");
@@ -83,8 +104,8 @@ void add_sweep(CLI::App& app, Action& action) {
   cmd->add_option("sweep", args->file, "Sweep file (TOML), or a shipped sweep name (paper, tiny)")->required();
   cmd->add_option("--out,-o", args->out, "Output directory (default out/sweep_<name>); finished conditions in it are skipped");
   cmd->add_option("--shard", args->shard, "Run only shard i of n (round-robin over the conditions), e.g. --shard $SLURM_ARRAY_TASK_ID/4");
-  cmd->add_option("--jobs,-J", args->jobs, "Conditions run concurrently (threads are split between them)")->check(CLI::PositiveNumber);
-  cmd->add_option("--threads,-j", args->threads, "Total TBB worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--jobs,-J", args->jobs, "Conditions run concurrently (threads are split between them)")->check(whole_number_at_least(1));
+  cmd->add_option("--threads,-j", args->threads, "Total TBB worker threads (default: all cores)")->check(whole_number_at_least(0));
   cmd->add_flag("--quiet,-q", args->quiet, "Print only failures");
   cmd->callback([&action, args] { action = [args] { return sweep_command(*args); }; });
 }

@@ -1,4 +1,5 @@
 // `millsound synth IMPACTS.csv [--scene S] [--method m] [--set k=v]... --out DIR`
+#include <algorithm>
 #include <cstdio>
 #include <optional>
 #include <string>
@@ -21,7 +22,11 @@ struct SynthArgs {
 
 int synth_command(const SynthArgs& a) {
   auto overrides = parse_overrides(a.sets);
-  if (!a.method.empty()) overrides.push_back({"acoustics.method", a.method});
+  const bool sensors_given = std::any_of(overrides.begin(), overrides.end(), [](const drum::Override& o) { return o.key.rfind("acoustics.sensors", 0) == 0; });
+  if (a.scene.empty() && !sensors_given)  // the built-in defaults: one sensor on the shell at the drum bottom (paper Fig. 4)
+    overrides.emplace_back("acoustics.sensors", "[{ name = \"bottom\", theta_rad = -1.5707963267948966, mount = \"shell\" }]",
+                           "the default sensor of synth without --scene");
+  if (!a.method.empty()) overrides.push_back({"acoustics.method", a.method, "command line '--method " + a.method + "'"});
   const drum::Scene scene = a.scene.empty() ? drum::parse_scene("", "(defaults)", overrides)
                                             : drum::load_scene(a.scene, overrides);
   const acoustics::AcousticsConfig cfg = acoustics_config(scene);
@@ -41,8 +46,9 @@ int synth_command(const SynthArgs& a) {
     throw UsageError("--end (" + std::to_string(*a.end_s) + " s) must be after --start (" + std::to_string(*a.start_s) + " s)");
   const nlohmann::json summary = synthesise(impacts, scene, a.out, window);
   if (!a.quiet)
-    std::printf("%s: %s synthesis of %zu impacts at %zu sensor(s), %lld samples in %.3f s\n", a.out.c_str(),
-                summary.value("method", std::string("?")).c_str(), impacts.size(), cfg.sensors.size(),
+    std::printf("%s: %s synthesis of %lld impacts (of %zu rows in %s%s) at %zu sensor(s), %lld samples in %.3f s\n", a.out.c_str(),
+                summary.value("method", std::string("?")).c_str(), summary.value("impacts", 0LL), impacts.size(), a.impacts.c_str(),
+                scene.acoustics.counted_only ? "; counted impacts only, acoustics.counted_only" : "", cfg.sensors.size(),
                 summary.value("samples", 0LL), summary.value("synthesis_s", 0.0));
   return 0;
 }

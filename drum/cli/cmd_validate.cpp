@@ -57,7 +57,7 @@ void add_validate(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("validate", "Chung & Ooi (2011) single-contact benchmarks against published and analytic values");
   cmd->add_option("--out,-o", args->out, "Output directory (must not exist or be empty); default out/validation");
   cmd->add_option("--steps-per-contact", args->steps_per_contact, "Time resolution of each contact (default 400; the stiff plane's Rayleigh bound may refine it)")
-      ->check(CLI::Range(10.0, 1e6));
+      ->check(number_between(10.0, 1e6));
   cmd->add_flag("--no-plots", args->no_plots, "Write the tables but no figures (no Python needed)");
   cmd->add_option("--python", args->python, "Python 3 with matplotlib for the figures (default Debian's /usr/bin/python3 with python3-matplotlib)");
   cmd->add_option("--script", args->script, "Plotting script (default: <prefix>/share/millsound/report/plot_validation.py, else the source tree's drum/report/)");

@@ -30,6 +30,14 @@ inline constexpr int kExitInput = 2;
 inline constexpr int kExitNumerical = 3;
 inline constexpr int kExitInterrupted = 4;
 
+/// Option checks whose errors give the allowed values in words ("a whole number >= 1, got -1"), not CLI11's raw
+/// numeric ranges: a whole number >= min; a number in [lo, hi]; an existing file, path or directory.
+CLI::Validator whole_number_at_least(long long min);
+CLI::Validator number_between(double lo, double hi);
+CLI::Validator existing_file();
+CLI::Validator existing_path();
+CLI::Validator existing_directory();
+
 /// Parses each `--set k=v` text into overrides (throws SceneError on a malformed one).
 std::vector<drum::Override> parse_overrides(const std::vector<std::string>& sets);
 

@@ -1,4 +1,5 @@
 // Helpers shared by the subcommands.
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 
@@ -15,6 +16,64 @@
 #endif
 
 namespace millsound::cli {
+
+CLI::Validator whole_number_at_least(long long min) {
+  const std::string words = "a whole number >= " + std::to_string(min);
+  return CLI::Validator(
+      [min, words](std::string& text) -> std::string {
+        long long v = 0;
+        std::size_t used = 0;
+        try {
+          v = std::stoll(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size() || v < min) return "expected " + words + ", got '" + text + "'";
+        return {};
+      },
+      ">= " + std::to_string(min));
+}
+
+CLI::Validator number_between(double lo, double hi) {
+  char words[96];
+  std::snprintf(words, sizeof words, "a number from %g to %g", lo, hi);
+  return CLI::Validator(
+      [lo, hi, w = std::string(words)](std::string& text) -> std::string {
+        double v = 0.0;
+        std::size_t used = 0;
+        try {
+          v = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size() || !(v >= lo && v <= hi)) return "expected " + w + ", got '" + text + "'";
+        return {};
+      },
+      std::string(words).substr(9));
+}
+
+namespace {
+CLI::Validator path_check(bool (*test)(const std::filesystem::path&, std::error_code&), const char* what) {
+  return CLI::Validator(
+      [test, what](std::string& text) -> std::string {
+        std::error_code ec;
+        if (test(text, ec)) return {};
+        if (!std::filesystem::exists(text, ec)) return "'" + text + "': no such file or directory (check the path)";
+        return "'" + text + "' is not " + what;
+      },
+      "");
+}
+}  // namespace
+
+CLI::Validator existing_file() {
+  return path_check([](const std::filesystem::path& p, std::error_code& ec) { return std::filesystem::is_regular_file(p, ec); }, "a file");
+}
+CLI::Validator existing_path() {
+  return path_check([](const std::filesystem::path& p, std::error_code& ec) { return std::filesystem::exists(p, ec); }, "there");
+}
+CLI::Validator existing_directory() {
+  return path_check([](const std::filesystem::path& p, std::error_code& ec) { return std::filesystem::is_directory(p, ec); }, "a directory");
+}
 
 std::vector<drum::Override> parse_overrides(const std::vector<std::string>& sets) {
   std::vector<drum::Override> out;

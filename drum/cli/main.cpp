@@ -1,9 +1,12 @@
 // millsound command-line tool: a small dispatcher; each subcommand is in its own cmd_<name>.cpp.
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
 #include "commands.hpp"
 #include "millsound/drum/api.hpp"
+#include "millsound/drum/fill.hpp"
+#include "millsound/drum/suggest.hpp"
 #include "millsound/drum/version.hpp"
 #include "millsound/kernels/engine.hpp"
 
@@ -32,8 +35,20 @@ int main(int argc, char** argv) {
   CLI::App app{"millsound: DEM of a rotating grinding drum, its particle–wall impacts and their acoustic emission"};
   app.set_version_flag("--version", std::string("millsound ") + drum::version());
   app.require_subcommand(1);
+  app.option_defaults()->always_capture_default();  // every --help shows the defaults
   cli::Action action;
   for (auto reg : kCommands) reg(app, action);
+  if (argc > 1 && argv[1][0] != '-') {  // the first word names the command: an unknown one is named, with the closest
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+    if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+      std::string list;
+      for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+      return error("unknown command '" + std::string(argv[1]) + "'" + drum::did_you_mean(argv[1], names) + "; commands: " + list +
+                       " (see millsound --help)",
+                   cli::kExitInput);
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -48,6 +63,8 @@ int main(int argc, char** argv) {
   try {
     return action ? action() : 0;
   } catch (const Interrupted& e) {
+    return error(e.what(), cli::kExitInterrupted);
+  } catch (const drum::FillStopped& e) {
     return error(e.what(), cli::kExitInterrupted);
   } catch (const NumericalFailure& e) {
     return error(e.what(), cli::kExitNumerical);

@@ -101,7 +101,7 @@ namespace {
 /// the request) — so the bed fills the requested FL at the packing it actually reached. If the
 /// bed is too small to measure φ_c, the nominal count (φ = 0.6) stays. Returns the remaining balls at rest, in
 /// id order; the production engine (the scene's materials and variant) starts from them.
-CompactedBed compact_bed(const Scene& s, const std::vector<kernels::ParticleInit>& sites, std::int64_t nominal) {
+CompactedBed compact_bed(const Scene& s, const std::vector<kernels::ParticleInit>& sites, std::int64_t nominal, const FillControl& control) {
   CompactedBed bed;
   auto steps_for = [&](double seconds) { return static_cast<std::uint64_t>(std::llround(seconds / s.time.dt_s)); };
   constexpr double kMinFillS = 0.05;      // s: balls at the lattice's 0.03 d gaps start at rest (KE = 0)
@@ -123,6 +123,10 @@ CompactedBed compact_bed(const Scene& s, const std::vector<kernels::ParticleInit
     } catch (const kernels::NumericalError& e) {
       throw NumericalFailure(std::string("numerical failure in the fill phase at t = ") + std::to_string(fill.time_s()) + " s: " + e.what());
     }
+    if (control.stop && control.stop->load())
+      throw FillStopped("interrupted during the fill at t = " + std::to_string(fill.time_s()) +
+                        " s; the fill is not checkpointed, so nothing was written: run the same command again");
+    if (control.on_progress) control.on_progress(fill.time_s(), kMaxFillS, fill.step_count(), sites.size());
     const kernels::Monitors m = fill.monitors();
     if (fill.step_count() >= min_steps && m.translational_kinetic_energy_j + m.rotational_kinetic_energy_j < ke_rest) break;
   }
@@ -193,19 +197,29 @@ CompactedBed compact_bed(const Scene& s, const std::vector<kernels::ParticleInit
 
 }  // namespace
 
-FilledBed fill_drum(const Scene& s) {
+void check_fill(const Scene& s) {
+  const std::int64_t pinned = s.drum.particle_count;  // > 0: exactly this many balls
+  const std::int64_t nominal = pinned > 0 ? pinned : fill_particle_count(s);
+  const std::int64_t sites = fill_site_count(s);
+  const std::string where = s.source.empty() ? std::string("scene") : s.source;
+  if (pinned > sites)
+    throw SceneError(where + ": drum.particle_count = " + std::to_string(pinned) + " balls do not fit the fill lattice of this drum (at most " +
+                     std::to_string(sites) + "); lower drum.particle_count or enlarge the drum");
+  if (nominal > sites)
+    throw SceneError(where + ": drum.fill_level: " + std::to_string(nominal) + " balls do not fit the filling lattice (" +
+                     std::to_string(sites) + " sites inside the shell); lower drum.fill_level or enlarge the drum");
+}
+
+FilledBed fill_drum(const Scene& s, const FillControl& control) {
+  check_fill(s);
   FilledBed out;
   // a surplus at φ = kInsertSolidFraction (at least the nominal count, at most what the lattice holds) ...
   const std::int64_t pinned = s.drum.particle_count;  // > 0: exactly this many balls
   const std::int64_t nominal = pinned > 0 ? pinned : fill_particle_count(s);
-  if (pinned > fill_site_count(s))
-    throw SceneError((s.source.empty() ? std::string("scene") : s.source) + ": drum.particle_count = " +
-                     std::to_string(pinned) + " balls do not fit the fill lattice of this drum (at most " +
-                     std::to_string(fill_site_count(s)) + "); lower drum.particle_count or enlarge the drum");
   const std::int64_t n = std::max(nominal, std::min(fill_particle_count(s, kInsertSolidFraction), fill_site_count(s)));
   out.particles_inserted = n;
   // ... packed, measured, and cut down to the requested FL at the packing it reached
-  out.bed = compact_bed(s, fill_sites(s, n), nominal);
+  out.bed = compact_bed(s, fill_sites(s, n), nominal, control);
   return out;
 }
 

@@ -1,9 +1,11 @@
 // Atomic output directories and files.
 #include "millsound/drum/output.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <fstream>
 #include <stdexcept>
 #include <system_error>
@@ -25,6 +27,31 @@ std::string hidden_name(const fs::path& target, const char* tag) {
 }
 }  // namespace
 
+std::vector<fs::path> remove_stale_staging(const fs::path& target) {
+  std::vector<fs::path> removed;
+  std::error_code ec;
+  const fs::path abs = fs::absolute(target, ec).lexically_normal();
+  const fs::path parent = abs.filename().empty() ? abs.parent_path().parent_path() : abs.parent_path();
+  const std::string name = abs.filename().empty() ? abs.parent_path().filename().string() : abs.filename().string();
+  {  // not .old-: a crash inside commit() can leave the previous results only there
+    const std::string prefix = "." + name + ".partial-";
+    for (fs::directory_iterator it(parent, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string entry = it->path().filename().string();
+      if (entry.rfind(prefix, 0) != 0) continue;
+      // .<name><tag><pid>-<n>: only a process that no longer exists gives up its directory
+      const std::string rest = entry.substr(prefix.size());
+      const std::size_t dash = rest.find('-');
+      if (dash == 0 || dash == std::string::npos || rest.find_first_not_of("0123456789-") != std::string::npos) continue;
+      const long pid = std::stol(rest.substr(0, dash));
+      if (pid <= 0 || pid == ::getpid() || ::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+      std::error_code rm;
+      fs::remove_all(it->path(), rm);
+      if (!rm) removed.push_back(it->path());
+    }
+  }
+  return removed;
+}
+
 StagedDirectory::StagedDirectory(fs::path target, bool allow_existing) : target_(std::move(target)) {
   if (target_.empty()) throw std::invalid_argument("output directory: empty path; pass --out DIR");
   target_ = fs::absolute(target_).lexically_normal();
@@ -38,6 +65,7 @@ StagedDirectory::StagedDirectory(fs::path target, bool allow_existing) : target_
   }
   fs::create_directories(target_.parent_path(), ec);
   if (ec) throw std::invalid_argument(target_.parent_path().string() + ": cannot create the output's parent directory (" + ec.message() + ")");
+  stale_removed_ = remove_stale_staging(target_);
   staging_ = target_.parent_path() / hidden_name(target_, ".partial-");
   fs::create_directory(staging_, ec);
   if (ec) throw std::invalid_argument(staging_.string() + ": cannot create the staging directory (" + ec.message() + "); is the output location writable?");

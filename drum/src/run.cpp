@@ -66,7 +66,23 @@ class Driver {
 
   nlohmann::json run_fresh(drum::StagedDirectory& out) {
     const auto t0 = Clock::now();
-    const drum::FilledBed fill = drum::fill_drum(s_);
+    drum::FillControl control;
+    control.stop = opt_.stop;
+    if (opt_.on_progress)
+      control.on_progress = [this, t0](double simulated_s, double max_s, std::uint64_t steps, std::size_t balls) {
+        const double now = seconds_since(t0);
+        if (now - last_progress_s_ < 0.1) return;
+        last_progress_s_ = now;
+        Progress p;
+        p.phase = "fill";
+        p.simulated_s = simulated_s;
+        p.target_s = max_s;  // the fill's cap; it comes to rest before it
+        p.wall_s = now;
+        p.particle_steps_per_s = now > 0.0 ? static_cast<double>(steps) * static_cast<double>(balls) / now : 0.0;
+        opt_.on_progress(p);
+      };
+    const drum::FilledBed fill = drum::fill_drum(s_, control);
+    last_progress_s_ = -1.0;  // drive() measures from its own start
     st_.particles_inserted = fill.particles_inserted;
     st_.fill_steps = fill.bed.steps;
     st_.fill_solid_fraction_compacted = fill.bed.solid_fraction;
@@ -167,11 +183,12 @@ class Driver {
     throw Interrupted(out.target(), engine_->time_s());
   }
 
-  void progress(double wall0_s, Clock::time_point t0, const char* phase) {
+  void progress(double wall0_s, Clock::time_point t0, const char* phase, bool force = false) {
     if (!opt_.on_progress) return;
     const double now = seconds_since(t0);
-    if (now - last_progress_s_ < 0.1) return;
+    if (!force && phase == last_phase_ && now - last_progress_s_ < 0.1) return;  // every phase is reported at least once
     last_progress_s_ = now;
+    last_phase_ = phase;
     Progress p;
     p.phase = phase;
     p.simulated_s = engine_->time_s();
@@ -234,6 +251,7 @@ class Driver {
       if ((opt_.stop && opt_.stop->load()) || (opt_.checkpoint_at_step && now >= opt_.checkpoint_at_step && !resumed_))
         checkpoint(out);
     }
+    progress(wall_before, t0, "done", /*force=*/true);  // the last report: simulated time = target (100 %)
     return finish(out);
   }
 
@@ -360,6 +378,7 @@ class Driver {
   std::uint64_t settle_steps_ = 0, record_steps_ = 0, ramp_steps_ = 0, monitor_every_ = 1, window_steps_ = 1,
                 max_rotate_steps_ = 0;
   double last_progress_s_ = -1.0;
+  std::string last_phase_;
   bool resumed_ = false;
 };
 

@@ -13,8 +13,12 @@
 #include <sstream>
 #include <variant>
 
+#include <unistd.h>
+
 #include <toml++/toml.h>
 
+#include "millsound/acoustics/config.hpp"
+#include "millsound/drum/suggest.hpp"
 #include "millsound/kernels/laws.hpp"
 
 namespace millsound::drum {
@@ -88,18 +92,41 @@ bool in_range(double v, const Range& r) {
 /// Where messages point: the file (line:column) or the --set override that gave a key.
 struct Context {
   std::string origin;
-  std::map<std::string, std::string> overrides;  ///< full key -> "--set k=v"
+  std::map<std::string, std::string> overrides;  ///< full key -> where it was given ("command line '--set k=v'")
 
   std::string where(const toml::node& node, const std::string& full_key) const {
-    for (const auto& [k, text] : overrides)
-      if (full_key == k || full_key.rfind(k + ".", 0) == 0 || full_key.rfind(k + "[", 0) == 0)
-        return "command line '" + text + "'";
+    if (const std::string* text = override_of(full_key)) return *text;
     const auto& src = node.source();
     std::string s = origin;
     if (src.begin.line > 0) s += ":" + std::to_string(src.begin.line) + ":" + std::to_string(src.begin.column);
     return s;
   }
+  /// For a check across keys (no one node): the --set that gave the key, else the file.
+  std::string where(const std::string& full_key) const {
+    if (const std::string* text = override_of(full_key)) return *text;
+    return origin;
+  }
+
+ private:
+  const std::string* override_of(const std::string& full_key) const {
+    for (const auto& [k, text] : overrides)
+      if (full_key == k || full_key.rfind(k + ".", 0) == 0 || full_key.rfind(k + "[", 0) == 0) return &text;
+    return nullptr;
+  }
 };
+
+/// "a, b, c" -> {"a", "b", "c"} (the schema's key lists, for the did-you-mean of an unknown key).
+std::vector<std::string> split_list(const std::string& list) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start < list.size()) {
+    const std::size_t comma = list.find(", ", start);
+    out.push_back(list.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 2;
+  }
+  return out;
+}
 
 [[noreturn]] void fail(const Context& ctx, const toml::node& node, const std::string& full_key, const std::string& what) {
   throw SceneError(ctx.where(node, full_key) + ": " + full_key + ": " + what);
@@ -319,7 +346,8 @@ struct ArrayGroup final : Section {
       E e{};
       for (const auto& [k, v] : *t)
         if (!knows(std::string(k.str())))
-          fail(ctx, v, prefix + "." + std::string(k.str()), "unknown key; allowed keys here: " + key_list());
+          fail(ctx, v, prefix + "." + std::string(k.str()),
+               "unknown key" + did_you_mean(std::string(k.str()), split_list(key_list()), prefix + ".") + "; allowed keys here: " + key_list());
       for (const auto& f : fields)
         if (const toml::node* n = t->get(f.key)) read_field(f, e, *n, prefix + "." + f.key, ctx);
       out.push_back(std::move(e));
@@ -484,7 +512,7 @@ void insert_path(toml::table& root, const std::string& key, toml::node&& value, 
   for (;;) {
     const std::size_t dot = key.find('.', start);
     const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (part.empty()) throw SceneError("command line '" + text + "': empty key component in '" + key + "'; use section.key=value");
+    if (part.empty()) throw SceneError(text + ": empty key component in '" + key + "'; use section.key=value");
     if (dot == std::string::npos) {
       t->insert_or_assign(part, std::move(value));
       return;
@@ -495,7 +523,7 @@ void insert_path(toml::table& root, const std::string& key, toml::node&& value, 
       n = t->get(part);
     }
     if (!n->is_table())
-      throw SceneError("command line '" + text + "': '" + key.substr(0, dot) + "' is not a table, so '" + key + "' cannot be set");
+      throw SceneError(text + ": '" + key.substr(0, dot) + "' is not a table, so '" + key + "' cannot be set");
     t = n->as_table();
     start = dot + 1;
   }
@@ -531,13 +559,18 @@ void check_unknown(const toml::table& root, const Context& ctx) {
         walk(*v.as_table(), full);
         continue;
       }
-      if (path.empty()) fail(ctx, v, full, "unknown section; allowed sections: " + sections);
+      if (path.empty()) {
+        std::vector<std::string> names;
+        for (auto& n : split_list(sections)) names.push_back(n.substr(1, n.size() - 2));  // "[drum]" -> "drum"
+        fail(ctx, v, full, "unknown section" + did_you_mean(key, names) + "; allowed sections: " + sections);
+      }
       std::string keys;
       for (const Section* s : here) keys += (keys.empty() ? "" : ", ") + s->key_list();
       for (const auto& s : sch)
         if (s->path().rfind(path + ".", 0) == 0 && s->path().find('.', path.size() + 1) == std::string::npos)
           keys += ", " + s->path().substr(path.size() + 1);
-      fail(ctx, v, full, "unknown key; allowed keys in [" + path + "]: " + keys + " (see drum/SCENE_KEYS.md)");
+      fail(ctx, v, full, "unknown key" + did_you_mean(key, split_list(keys), path + ".") + "; allowed keys in [" + path + "]: " + keys +
+                             " (see drum/SCENE_KEYS.md)");
     }
   };
   walk(root, "");
@@ -558,13 +591,15 @@ const toml::table* table_at(const toml::table& root, const std::string& path) {
   return nullptr;
 }
 
-[[noreturn]] void fail_key(const std::string& where, const std::string& key, const std::string& what) {
-  throw SceneError(where + ": " + key + ": " + what);
+/// A check across keys fails: blamed on the --set that gave `key`, else on the scene file.
+[[noreturn]] void fail_key(const Context& ctx, const std::string& key, const std::string& what) {
+  throw SceneError(ctx.where(key) + ": " + key + ": " + what);
 }
 
-void resolve(Scene& s, const std::vector<std::string>& given, const std::string& origin) {
+/// `origin`: the scene file and the --set overrides its values came from.
+void resolve(Scene& s, const std::vector<std::string>& given, const Context& origin) {
   auto has = [&](const std::string& k) { return std::find(given.begin(), given.end(), k) != given.end(); };
-  if (!has("scene.name")) s.name = origin.empty() ? "scene" : std::filesystem::path(origin).stem().string();
+  if (!has("scene.name")) s.name = origin.origin.empty() ? "scene" : std::filesystem::path(origin.origin).stem().string();
   // wall material inherits each key the scene leaves out from the particles
   const Material& p = s.particles.material;
   if (!has("wall.youngs_modulus_pa")) s.wall.youngs_modulus_pa = p.youngs_modulus_pa;
@@ -645,7 +680,7 @@ void resolve(Scene& s, const std::vector<std::string>& given, const std::string&
     if (m.beta_per_s == 0.0) m.beta_per_s = s.acoustics.beta_per_s;
   for (std::size_t i = 0; i < s.acoustics.sensors.size(); ++i)
     if (s.acoustics.sensors[i].name.empty()) s.acoustics.sensors[i].name = "s" + std::to_string(i);
-  s.source = origin;
+  s.source = origin.origin;
 }
 
 }  // namespace
@@ -688,6 +723,40 @@ Override parse_override(const std::string& text) {
   return {text.substr(0, eq), text.substr(eq + 1)};
 }
 
+namespace {
+/// What a resolved scene is refused for before anything runs: a bed too small to mean anything, a ball count
+/// or an AE window that would exhaust memory, a method without its input.
+void check_feasible(const Scene& s, const Context& ctx) {
+  if (s.acoustics.method == "response" && s.acoustics.response_file.empty())
+    fail_key(ctx, "acoustics.method", "\"response\" convolves the impacts with a recorded impulse response, and none is given: set "
+                                      "acoustics.response_file = \"ir.wav\" (WAV or CSV), or use method modal or direct");
+  if (s.kind != "drum") return;
+  const bool pinned = s.drum.particle_count > 0;
+  const std::string key = pinned ? "drum.particle_count" : "drum.fill_level";
+  const std::int64_t balls = pinned ? s.drum.particle_count : fill_particle_count(s);
+  if (balls < kMinDrumParticles)
+    fail_key(ctx, key, (pinned ? "" : "fill_level = " + fmt_double(s.drum.fill_level) + " gives ") + std::to_string(balls) +
+                           " ball(s) in this drum (D = " + fmt_double(s.drum.diameter_m) + " m, L = " + fmt_double(s.drum.length_m) +
+                           " m); a bed needs at least " + std::to_string(kMinDrumParticles) +
+                           " balls: raise drum.fill_level or drum.length_m, or set drum.particle_count");
+  // the fill inserts up to kInsertSolidFraction / kBedSolidFraction of the nominal count
+  const double inserted = std::max(static_cast<double>(balls), static_cast<double>(fill_particle_count(s, kInsertSolidFraction)));
+  const double memory = 0.8 * static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  if (memory > 0.0 && inserted * kMaxBytesPerBall > memory)
+    fail_key(ctx, key, fmt_double(inserted) + " balls to fill need about " + fmt_double(inserted * kMaxBytesPerBall * 1e-9) +
+                           " GB (" + fmt_double(kMaxBytesPerBall) + " B per ball), above the limit of 80 % of this machine's memory, " +
+                           fmt_double(memory * 1e-9) + " GB; lower drum.fill_level, drum.diameter_m or drum.length_m");
+  if (s.acoustics.enabled && !s.acoustics.sensors.empty()) {
+    const double values = (std::floor(s.time.record_s * s.acoustics.sample_rate_hz) + 1.0) * static_cast<double>(s.acoustics.sensors.size());
+    if (values > acoustics::kMaxSignalValues)
+      fail_key(ctx, "time.record_s", "the AE signal of the recording window (" + fmt_double(s.time.record_s) + " s at " +
+                                         fmt_double(s.acoustics.sample_rate_hz) + " Hz x " + std::to_string(s.acoustics.sensors.size()) +
+                                         " sensor(s) = " + fmt_double(values) + " values) is above the limit of " +
+                                         fmt_double(acoustics::kMaxSignalValues) + "; shorten time.record_s or lower acoustics.sample_rate_hz");
+  }
+}
+}  // namespace
+
 Scene parse_scene(const std::string& toml_text, const std::string& origin, const std::vector<Override>& overrides) {
   toml::table root;
   try {
@@ -699,7 +768,7 @@ Scene parse_scene(const std::string& toml_text, const std::string& origin, const
   }
   Context ctx{origin, {}};
   for (const auto& o : overrides) {
-    const std::string text = "--set " + o.key + "=" + o.value;
+    const std::string text = o.given_as.empty() ? "command line '--set " + o.key + "=" + o.value + "'" : o.given_as;
     toml::table vt;
     try {
       vt = toml::parse(std::string_view("v = " + o.value), std::string_view("--set"));
@@ -729,16 +798,33 @@ Scene parse_scene(const std::string& toml_text, const std::string& origin, const
     }
     if (const toml::table* t = table_at(root, sec->path())) sec->read(s, *t, sec->path(), ctx, given);
   }
-  resolve(s, given, origin);
+  resolve(s, given, ctx);
+  check_feasible(s, ctx);
   return s;
 }
 
 Scene load_scene(const std::filesystem::path& file, const std::vector<Override>& overrides) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    throw SceneError(file.string() + ": is a directory, not a scene file; give a scene TOML such as drum/scenes/quick.toml "
+                     "(to continue an interrupted run in a directory: millsound run --resume DIR)");
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw SceneError(file.string() + ": cannot open the scene file (check the path; shipped scenes are in drum/scenes/)");
+  if (!in || !std::filesystem::is_regular_file(file, ec))
+    throw SceneError(file.string() + ": cannot open the scene file (check the path; shipped scenes are in drum/scenes/)");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return parse_scene(ss.str(), file.string(), overrides);
+  const std::string text = ss.str();
+  // a scene says what it is: an empty file (or one of comments only) would silently run every default
+  bool has_keys = false;
+  try {
+    has_keys = !toml::parse(std::string_view(text), std::string_view(file.string())).empty();
+  } catch (const toml::parse_error&) {
+    has_keys = true;  // parse_scene reports the syntax error with its position
+  }
+  if (!has_keys)
+    throw SceneError(file.string() + ": the scene file is empty (no keys); a scene names its kind and sections, e.g. "
+                     "[scene] kind = \"drum\" and [drum] fill_level = 0.5 (see drum/scenes/quick.toml and drum/SCENE_KEYS.md)");
+  return parse_scene(text, file.string(), overrides);
 }
 
 namespace {

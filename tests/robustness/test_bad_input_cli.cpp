@@ -349,28 +349,53 @@ TEST(BadInputCli, ResumeOfTruncatedStateJsonFailsCleanly) {
 
 // ---- a sweep whose conditions fail (study::run_sweep, the library behind `millsound sweep`) -----------
 
-TEST(BadInputCli, SweepWithAFailingConditionReportsItAndKeepsTheOthers) {
-  // FL 0.85 cannot be packed in the 0.12 m drum (see FillLevelAboveWhatCanPack); FL 0.3 runs.
+TEST(BadInputCli, SweepRefusesAnUnfillableConditionBeforeAnyRuns) {
+  // FL 0.85 cannot be packed in the 0.12 m drum (see FillLevelAboveWhatCanPack): load_sweep checks every
+  // condition, so the sweep is refused before FL 0.3 runs and nothing is written (issue 15)
   ScratchDir dir;
   write_file(dir / "tiny.toml", tiny_drum_scene());
   write_file(dir / "sweep.toml", "scene = \"tiny.toml\"\n[grid]\n\"drum.fill_level\" = [0.3, 0.85]\n");
+  try {
+    (void)millsound::study::load_sweep(dir / "sweep.toml");
+    ADD_FAILURE() << "the unfillable condition was accepted";
+  } catch (const millsound::study::SweepError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("1 of 2 condition(s) refused before any runs"), std::string::npos) << what;
+    EXPECT_NE(what.find("FL0.85"), std::string::npos) << what;
+    EXPECT_NE(what.find("drum.fill_level"), std::string::npos) << what;
+  }
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"sweep.toml", "tiny.toml"}));
+}
+
+TEST(BadInputCli, SweepWithAFailingConditionReportsItAndKeepsTheOthers) {
+  // a condition that fails while it runs (here: a runner that reports a blow-up for FL 0.35) is recorded and
+  // the others go on; the failure is marked numerical (the CLI's exit code 3)
+  ScratchDir dir;
+  write_file(dir / "tiny.toml", tiny_drum_scene());
+  write_file(dir / "sweep.toml", "scene = \"tiny.toml\"\n[grid]\n\"drum.fill_level\" = [0.3, 0.35]\n");
   const auto sweep = millsound::study::load_sweep(dir / "sweep.toml");
   millsound::study::SweepOptions o;
   o.out_dir = dir / "out";
   o.threads = 1;
+  const millsound::study::Runner production = millsound::study::default_runner();
+  o.runner = [&](const millsound::study::RunRequest& req) {
+    if (req.out_dir.filename().string().find("0.35") != std::string::npos)
+      throw millsound::NumericalFailure("numerical failure in the rotate phase (test)");
+    return production(req);
+  };
   const auto result = millsound::study::run_sweep(sweep, o);
   EXPECT_EQ(result.total, 2u);
   ASSERT_EQ(result.failed.size(), 1u);
-  EXPECT_NE(result.failed[0].name.find("0.85"), std::string::npos) << result.failed[0].name;
-  EXPECT_NE(result.failed[0].message.find("drum.fill_level"), std::string::npos) << result.failed[0].message;
+  EXPECT_NE(result.failed[0].name.find("0.35"), std::string::npos) << result.failed[0].name;
+  EXPECT_TRUE(result.failed[0].numerical);
   bool ok_done = false, error_file = false;
   for (const auto& e : fs::directory_iterator(dir / "out")) {
     const std::string name = e.path().filename().string();
-    if (name.find("0.3") != std::string::npos && e.is_directory()) ok_done = fs::exists(e.path() / "summary.json");
-    if (name.find("0.85") != std::string::npos) {
+    if (name.find("0.3_") != std::string::npos || name == "FL0.3") ok_done = ok_done || fs::exists(e.path() / "summary.json");
+    if (name.find("0.35") != std::string::npos) {
       if (e.is_regular_file()) {
         error_file = true;
-        EXPECT_NE(read_file(e.path()).find("fill_level"), std::string::npos) << read_file(e.path());
+        EXPECT_NE(read_file(e.path()).find("rotate phase"), std::string::npos) << read_file(e.path());
       } else {
         EXPECT_FALSE(fs::exists(e.path() / "summary.json")) << "a failed condition has no result";
       }

@@ -9,6 +9,7 @@ Runner default_runner() {
     opt.out_dir = req.out_dir;
     opt.threads = req.threads;
     opt.stop = req.stop;
+    opt.on_progress = req.on_progress;
     return req.resume ? millsound::resume(opt) : millsound::run(*req.scene, opt);
   };
 }

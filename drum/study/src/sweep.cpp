@@ -14,6 +14,7 @@
 #include <toml++/toml.h>
 
 #include "millsound/acoustics/atomic_file.hpp"
+#include "millsound/drum/fill.hpp"
 #include "millsound/study/sweep.hpp"
 
 namespace millsound::study {
@@ -166,7 +167,8 @@ Sweep load_sweep(const fs::path& file, const SceneResolver& shipped) {
 
   if (auto set = root["set"].as_table())
     flatten(*set, "", [&](const std::string& key, const toml::node& v) {
-      s.base_overrides.push_back({key, value_text(v, file, "[set] " + key)});
+      const std::string value = value_text(v, file, "[set] " + key);
+      s.base_overrides.push_back({key, value, where(file, v.source()) + ": [set] " + key + " = " + value});
     });
   else if (root.contains("set"))
     throw SweepError(where(file, root["set"].node()->source()) + ": `set` must be a table of scene keys");
@@ -230,6 +232,22 @@ Sweep load_sweep(const fs::path& file, const SceneResolver& shipped) {
   if (base.kind != "drum")
     throw SweepError(file.string() + ": the base scene " + s.scene_file.string() + " has kind = \"" + base.kind +
                      "\"; a sweep varies drum conditions (kind = \"drum\")");
+  // every condition is checked before the first one runs: a bad grid value, a misspelt grid key or a bed that
+  // cannot be filled fails here (exit 2), not after the good conditions have run
+  std::string refused;
+  std::size_t bad = 0;
+  const std::vector<Condition> conditions = expand(s);
+  for (const Condition& c : conditions) {
+    try {
+      drum::check_fill(condition_scene(s, c));
+    } catch (const drum::SceneError& e) {
+      if (++bad <= 5) refused += "\n  " + c.name + ": " + e.what();
+    }
+  }
+  if (bad > 5) refused += "\n  ... and " + std::to_string(bad - 5) + " more";
+  if (bad > 0)
+    throw SweepError(file.string() + ": " + std::to_string(bad) + " of " + std::to_string(conditions.size()) +
+                     " condition(s) refused before any runs (fix the [grid] or [set] value named):" + refused);
   return s;
 }
 
@@ -242,12 +260,13 @@ std::vector<Condition> expand(const Sweep& sweep) {
     Condition c;
     c.index = i;
     std::size_t rest = i;
-    c.overrides.resize(sweep.grid.size());
-    for (std::size_t a = sweep.grid.size(); a-- > 0;) {
+    for (std::size_t a = sweep.grid.size(); a-- > 0;) {  // the last axis varies fastest
       const auto& axis = sweep.grid[a];
-      c.overrides[a] = {axis.key, axis.values[rest % axis.values.size()]};
+      const std::string& value = axis.values[rest % axis.values.size()];
+      c.overrides.emplace_back(axis.key, value, sweep.source.string() + ": [grid] " + axis.key + " = " + value);
       rest /= axis.values.size();
     }
+    std::reverse(c.overrides.begin(), c.overrides.end());  // in axis order
     c.name = condition_name(c.overrides);
     out.push_back(std::move(c));
   }
@@ -375,9 +394,9 @@ SweepResult run_sweep(const Sweep& sweep, const SweepOptions& options) {
     e.total = result.assigned;
     if (options.on_event) options.on_event(e);
   };
-  const auto fail = [&](const Condition& c, const std::string& msg, double wall) {  // caller holds mu
+  const auto fail = [&](const Condition& c, const std::string& msg, double wall, bool numerical = false) {  // caller holds mu
     ++settled;
-    result.failed.push_back({c.name, msg});
+    result.failed.push_back({c.name, msg, numerical});
     try {
       acoustics::write_text_atomically(error_file(options.out_dir, c.name), c.name + ": " + msg + "\n");
     } catch (const std::exception&) {
@@ -445,6 +464,11 @@ SweepResult run_sweep(const Sweep& sweep, const SweepOptions& options) {
         req.out_dir = dir;
         req.threads = per_job;
         req.stop = options.stop;
+        if (options.on_progress)
+          req.on_progress = [&](const Progress& p) {
+            std::lock_guard lock(mu);
+            options.on_progress(c, p);
+          };
         switch (condition_state(dir)) {
           case ConditionState::interrupted: req.resume = true; break;
           case ConditionState::stale: fs::remove_all(dir); break;
@@ -462,6 +486,13 @@ SweepResult run_sweep(const Sweep& sweep, const SweepOptions& options) {
         std::lock_guard lock(mu);
         ++result.interrupted;
         emit({SweepEvent::Kind::interrupted, &c, 0, 0, since(tc), e.what(), nullptr});
+      } catch (const drum::FillStopped& e) {  // stopped in its fill: nothing to resume, the rerun starts it afresh
+        std::lock_guard lock(mu);
+        ++result.interrupted;
+        emit({SweepEvent::Kind::interrupted, &c, 0, 0, since(tc), e.what(), nullptr});
+      } catch (const NumericalFailure& e) {
+        std::lock_guard lock(mu);
+        fail(c, e.what(), since(tc), true);
       } catch (const std::exception& e) {
         std::lock_guard lock(mu);
         fail(c, e.what(), since(tc));

@@ -105,6 +105,11 @@ struct SpectrumOptions {
   int top_k = 6;                 // number of global top local maxima reported besides P_1..P_m
 };
 
+/// Most values (samples x sensors) one synthesis may hold: 1e8, i.e. 1000 s at 100 kHz at one sensor, 0.8 GB
+/// as doubles in memory (the spectrum's FFT buffer doubles it) and about 2.5 GB of signal.csv. A longer window is
+/// refused before any work (std::invalid_argument from signal_grid, SceneError from a scene's recording window).
+inline constexpr double kMaxSignalValues = 1e8;
+
 /// Everything the acoustics module needs besides the impact list.
 struct AcousticsConfig {
   std::vector<Mode> modes = table1_modes();               // Eq. 2 modes (any number >= 1)

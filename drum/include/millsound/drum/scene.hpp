@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -160,8 +161,10 @@ struct Scene {
 
 /// One `--set section.key=value` override; the value is parsed as TOML (bare words as strings).
 struct Override {
+  Override(std::string k, std::string v, std::string where = {}) : key(std::move(k)), value(std::move(v)), given_as(std::move(where)) {}
   std::string key;
   std::string value;
+  std::string given_as;  ///< where messages say it came from; empty = "command line '--set key=value'"
 };
 
 /// Parses "section.key=value" into an Override; throws SceneError naming the text when there is no '='.
@@ -203,5 +206,14 @@ inline constexpr double kBedSolidFraction = 0.6;
 /// Solid fraction of the surplus the filling inserts before it measures the packed bed and removes the balls
 /// above the requested FL: above every packing the fill reaches (measured 0.60–0.64 with μ = 0.3).
 inline constexpr double kInsertSolidFraction = 0.68;
+
+/// Fewest balls a drum scene may have: below it there is no bed (no interior to measure the filling level in, no
+/// cascade, an E80 of a handful of impacts), so parse_scene refuses the scene before anything runs.
+inline constexpr std::int64_t kMinDrumParticles = 10;
+
+/// What one ball takes at most (the engine's measured 283–298 B/ball, summary.json bytes_per_particle, plus the
+/// fill's lattice and compaction engine): parse_scene refuses a fill whose balls need more than 80 % of this
+/// machine's physical memory.
+inline constexpr double kMaxBytesPerBall = 1000.0;
 
 }  // namespace millsound::drum

@@ -109,6 +109,7 @@ struct RunRequest {
   bool resume = false;
   int threads = 1;
   const std::atomic<bool>* stop = nullptr;
+  std::function<void(const Progress&)> on_progress;  ///< the run's progress (RunOptions::on_progress), may be empty
 };
 using Runner = std::function<nlohmann::json(const RunRequest&)>;
 
@@ -139,11 +140,14 @@ struct SweepOptions {
   Runner runner;                      ///< empty = default_runner()
   const std::atomic<bool>* stop = nullptr;
   std::function<void(const SweepEvent&)> on_event;  ///< called under a lock, in event order
+  /// progress of a running condition (phase, simulated time, speed), called under the same lock
+  std::function<void(const Condition&, const Progress&)> on_progress;
 };
 
 struct FailedCondition {
   std::string name;
   std::string message;
+  bool numerical = false;  ///< a NumericalFailure (blow-up, no steady state): the CLI's exit code 3, else 1
 };
 
 struct SweepResult {
