@@ -4,3 +4,8 @@ set(CMAKE_CXX_STANDARD 20)
 find_package(millsound 0.1 REQUIRED)
 add_executable(millsound_consumer main.cpp)
 target_link_libraries(millsound_consumer PRIVATE millsound::millsound)
+# The README's library-API program as written (extracted by tests/package/CMakeLists.txt).
+if(MILLSOUND_README_EXAMPLE)
+  add_executable(millsound_readme_example ${MILLSOUND_README_EXAMPLE})
+  target_link_libraries(millsound_readme_example PRIVATE millsound::millsound)
+endif()
