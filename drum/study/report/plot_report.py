@@ -43,7 +43,7 @@ def by_fill(data):
     return sorted(groups.items())
 
 
-def fig2(data_dir, ax, meta):
+def fig2(data_dir, ax, meta, fig):
     d = rows(os.path.join(data_dir, "fig2.csv"))
     x, y, r, v = (column(d, k) for k in ("x_m", "y_m", "radius_m", "speed_mps"))
     # balls drawn at their true size: ellipse widths in data units (units="xy")
@@ -62,16 +62,23 @@ def fig2(data_dir, ax, meta):
     ax.set_ylabel("y (m)")
 
 
-def fig3a(data_dir, ax, meta):
+def fig3a(data_dir, ax, meta, fig):
     d = rows(os.path.join(data_dir, "fig3a.csv"))
     names = []
     for r in d:
         if r["name"] not in names:
             names.append(r["name"])
+    # one colour per speed (ordered along a colour map), one line style per filling level: 20 curves stay apart
+    speeds = sorted({float(r["rpm"]) for r in d})
+    fills = sorted({float(r["fill_level"]) for r in d})
+    cmap = plt.get_cmap("viridis")
+    styles = ["-", "--", ":", "-."]
     for n in names:
         sub = [r for r in d if r["name"] == n]
-        ax.plot(column(sub, "energy_J"), 100 * column(sub, "fraction"),
-                label="FL %g, %g rpm" % (float(sub[0]["fill_level"]), float(sub[0]["rpm"])))
+        rpm, fl = float(sub[0]["rpm"]), float(sub[0]["fill_level"])
+        colour = cmap(speeds.index(rpm) / max(1, len(speeds) - 1) * 0.9)
+        ax.plot(column(sub, "energy_J"), 100 * column(sub, "fraction"), color=colour,
+                ls=styles[fills.index(fl) % len(styles)], lw=1.2, label="FL %g, %g rpm" % (fl, rpm))
     ax.set_xscale("log")
     ax.set_xlabel("impact energy E (J)")
     ax.set_ylabel("cumulative fraction of impacts (%)")
@@ -79,17 +86,17 @@ def fig3a(data_dir, ax, meta):
     ax.legend(fontsize=7, ncol=2)
 
 
-def fig3b(data_dir, ax, meta):
+def fig3b(data_dir, ax, meta, fig):
     d = rows(os.path.join(data_dir, "conditions.csv"))
     for fl, sub in by_fill(d):
         sub.sort(key=lambda r: float(r["rpm"]))
-        ax.plot(column(sub, "rpm"), column(sub, "e80_J"), "o-", label="FL = %g" % fl)
+        ax.plot(column(sub, "rpm"), 1e3 * column(sub, "e80_J"), "o-", label="FL = %g" % fl)
     ax.set_xlabel("rotation speed N (rpm)")
-    ax.set_ylabel("E80 (J)")
+    ax.set_ylabel("E80 (mJ)")
     ax.legend()
 
 
-def power(data_dir, ax, meta):
+def power(data_dir, ax, meta, fig):
     d = rows(os.path.join(data_dir, "conditions.csv"))
     for fl, sub in by_fill(d):
         sub.sort(key=lambda r: float(r["rpm"]))
@@ -99,14 +106,14 @@ def power(data_dir, ax, meta):
     ax.legend()
 
 
-def fig4a(data_dir, ax, meta):
+def fig4a(data_dir, ax, meta, fig):
     d = np.loadtxt(os.path.join(data_dir, "fig4a.csv"), delimiter=",", skiprows=1, ndmin=2)
     ax.plot(d[:, 0], d[:, 1], lw=0.4)
     ax.set_xlabel("time t (s)")
     ax.set_ylabel("acoustic pressure P (Pa)")
 
 
-def fig4b(data_dir, ax, meta):
+def fig4b(data_dir, ax, meta, fig):
     d = np.loadtxt(os.path.join(data_dir, "fig4b.csv"), delimiter=",", skiprows=1, ndmin=2)
     ax.plot(d[:, 0] / 1e3, d[:, 1], lw=0.6)
     for p in rows(os.path.join(data_dir, "fig4b_peaks.csv")):
@@ -118,18 +125,28 @@ def fig4b(data_dir, ax, meta):
     ax.set_ylabel("amplitude (Pa)")
 
 
-def fig5(data_dir, ax, meta):
+def fig5(data_dir, ax, meta, fig):
     d = rows(os.path.join(data_dir, "fig5.csv"))
-    e80, fit, loo = column(d, "e80_J"), column(d, "fitted_J"), column(d, "loo_J")
+    e80, fit, loo = 1e3 * column(d, "e80_J"), 1e3 * column(d, "fitted_J"), 1e3 * column(d, "loo_J")  # mJ
     ax.plot(e80, fit, "o", label="Eq. 6, fitted to all conditions")
     if np.isfinite(loo).any():
         ax.plot(e80, loo, "x", label="Eq. 6, leave-one-out")
-    lo = min(np.nanmin(e80), np.nanmin(fit)) * 0.9
-    hi = max(np.nanmax(e80), np.nanmax(fit)) * 1.1
+    values = np.concatenate([e80, fit, loo[np.isfinite(loo)]])
+    lo, hi = np.nanmin(values), np.nanmax(values)
+    pad = 0.05 * (hi - lo) if hi > lo else 0.1 * abs(hi) + 1e-12
+    lo, hi = lo - pad, hi + pad
     ax.plot([lo, hi], [lo, hi], "k--", lw=0.8, label="y = x")
-    ax.set_xlabel("simulated E80 (J)")
-    ax.set_ylabel("predicted E80 (J)")
-    ax.legend()
+    ax.set_xlim(lo, hi)
+    ax.set_ylim(lo, hi)
+    ax.set_aspect("equal", adjustable="box")  # equal axes: distance from y = x reads the same both ways
+    r2, loo_rmse = fig.get("r2"), fig.get("loo_rmse_J")  # computed by the C++ side (report.md uses the same)
+    text = "R² = %s\nleave-one-out RMSE = %s" % ("%.3g" % r2 if r2 is not None else "n/a",
+                                                  "%.3g mJ" % (1e3 * loo_rmse) if loo_rmse is not None else "n/a")
+    ax.text(0.03, 0.97, text, transform=ax.transAxes, va="top", fontsize=8,
+            bbox=dict(boxstyle="round", fc="white", ec="0.7"))
+    ax.set_xlabel("simulated E80 (mJ)")
+    ax.set_ylabel("predicted E80 (mJ)")
+    ax.legend(fontsize=8, loc="lower right")
 
 
 PLOTS = {"fig2": fig2, "fig3a": fig3a, "fig3b": fig3b, "power": power, "fig4a": fig4a, "fig4b": fig4b, "fig5": fig5}
@@ -145,7 +162,7 @@ def main(argv):
     w, h = meta["width_px"] / DPI, meta["height_px"] / DPI
     for fig in meta["figures"]:
         figure, ax = plt.subplots(figsize=(w, h), dpi=DPI)
-        PLOTS[fig["id"]](data_dir, ax, meta)
+        PLOTS[fig["id"]](data_dir, ax, meta, fig)  # fig: its entry in meta.json (id, title, the fit's R² for Fig. 5)
         ax.set_title(fig["title"], fontsize=10)
         figure.tight_layout()
         # no bbox_inches="tight": the PNG keeps exactly width_px x height_px, which the C++ side checks

@@ -325,6 +325,8 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
     }
     write_text_atomically(data / "fig5.csv", f5.str());
     figure("fig5", "Fig. 5: E80 predicted by Eq. 6 (" + primary->title + ") vs simulated", true);
+    if (r.r2) figures.back()["r2"] = *r.r2;  // printed in the figure, as report.md prints them
+    if (r.loo_rmse_j) figures.back()["loo_rmse_J"] = *r.loo_rmse_j;
   }
 
   // Figs. 2, 4a, 4b from the featured condition's files
