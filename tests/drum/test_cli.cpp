@@ -73,7 +73,8 @@ TEST(Cli, BadScenesExit2AndLeaveNothing) {
     EXPECT_NE(r.err.find("bad.toml:"), std::string::npos) << r.err;
     EXPECT_FALSE(leftovers(out));
   }
-  const Result r = cli("run " + write_scene("ok.toml", "").string() + " --set drum.rpm=-1 --out " + out.string());
+  // (an empty scene file is itself refused since issue 15, so the scene says what it is)
+  const Result r = cli("run " + write_scene("ok.toml", "[drum]\nrpm = 30\n").string() + " --set drum.rpm=-1 --out " + out.string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--set drum.rpm=-1"), std::string::npos) << r.err;
   EXPECT_EQ(cli("run --no-such-flag").code, 2);

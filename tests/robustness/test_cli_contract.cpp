@@ -163,6 +163,8 @@ const std::vector<Case>& cases() {
   return table;
 }
 
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }  // ctest lists the row by its name
+
 class CliContract : public ::testing::TestWithParam<Case> {};
 
 TEST_P(CliContract, ExitCodeMessageAndNothingWritten) {

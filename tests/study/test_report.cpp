@@ -206,24 +206,31 @@ TEST_F(TinyRuns, Eq6SensitivityScriptReproducesTheReportsFit) {
 TEST_F(TinyRuns, CommandLineSweepResumeFailureReportPredict) {
   const std::string cli = MILLSOUND_CLI;
   ScratchDir d("cli");
-  // one good and one impossible condition (FL 0.95 is outside the scene's (0, 0.9) range)
+  // an impossible condition (FL 0.95 is outside the scene's (0, 0.9) range) is refused before any runs (issue 15)
+  write(d.path() / "bad.toml", "scene = \"" + (sweeps_dir() / "tiny_drum.toml").string() +
+                                 "\"\n[grid]\n\"drum.fill_level\" = [0.35, 0.95]\n\"drum.rpm\" = [45.0]\n");
+  const auto [rc0, text0] = shell(cli + " sweep " + (d.path() / "bad.toml").string() + " --out " + (d.path() / "bad").string());
+  EXPECT_EQ(rc0, 2) << text0;
+  EXPECT_NE(text0.find("refused before any runs"), std::string::npos) << text0;
+  EXPECT_NE(text0.find("FL0.95_N45rpm"), std::string::npos) << text0;
+  EXPECT_FALSE(fs::exists(d.path() / "bad")) << "nothing run, nothing written";
+  // two good conditions run; a rerun skips them (a condition failing while it runs is BadInputCli's sweep test)
   write(d.path() / "s.toml", "scene = \"" + (sweeps_dir() / "tiny_drum.toml").string() +
-                               "\"\n[grid]\n\"drum.fill_level\" = [0.35, 0.95]\n\"drum.rpm\" = [45.0]\n");
+                               "\"\n[grid]\n\"drum.fill_level\" = [0.35]\n\"drum.rpm\" = [45.0, 50.0]\n"
+                               "[set]\n\"time.dt_rayleigh_fraction\" = 0.2\n");
   const std::string out = (d.path() / "out").string();
   const auto [rc, text] = shell(cli + " sweep " + (d.path() / "s.toml").string() + " --out " + out + " --threads 2");
-  EXPECT_NE(rc, 0) << text;
-  EXPECT_NE(text.find("FL0.95_N45rpm: FAILED"), std::string::npos) << text;
-  EXPECT_NE(text.find("fill_level"), std::string::npos) << text;
+  EXPECT_EQ(rc, 0) << text;
   EXPECT_TRUE(fs::exists(d.path() / "out" / "FL0.35_N45rpm" / "summary.json"));
   const auto mtime = fs::last_write_time(d.path() / "out" / "FL0.35_N45rpm" / "summary.json");
   const auto [rc2, text2] = shell(cli + " sweep " + (d.path() / "s.toml").string() + " --out " + out);
-  EXPECT_NE(rc2, 0);
+  EXPECT_EQ(rc2, 0);
   EXPECT_NE(text2.find("FL0.35_N45rpm: already finished, skipped"), std::string::npos) << text2;
   EXPECT_EQ(fs::last_write_time(d.path() / "out" / "FL0.35_N45rpm" / "summary.json"), mtime);
 
   const auto [rc3, text3] = shell(cli + " report " + out + " --no-plots");
   EXPECT_EQ(rc3, 0) << text3;
-  EXPECT_NE(text3.find("1 conditions merged (1 missing, 1 failed)"), std::string::npos) << text3;
+  EXPECT_NE(text3.find("2 conditions merged"), std::string::npos) << text3;
 
   // predict with the fit of the real tiny sweep, on its own conditions: equals the report's fitted values
   study::write_report(whole_->path(), report_opts());
