@@ -95,7 +95,8 @@ std::vector<kernels::ParticleInit> fill_sites(const Scene& s, std::int64_t count
   return out;
 }
 
-std::uint64_t settle_until_rest(kernels::Engine& engine, const Scene& s, double min_s, double max_s, const char* what) {
+std::uint64_t settle_until_rest(kernels::Engine& engine, const Scene& s, double min_s, double max_s, const char* what,
+                                const FillControl& control) {
   constexpr double kRestFraction = 1e-4;  // ½ m v² < 1e-4 m g d: v < √(2e-4 g d) = 5 mm/s for d = 12.7 mm
   constexpr std::uint64_t kChunk = 100;   // steps between kinetic-energy checks
   auto steps_for = [&](double seconds) { return static_cast<std::uint64_t>(std::llround(seconds / s.time.dt_s)); };
@@ -108,6 +109,10 @@ std::uint64_t settle_until_rest(kernels::Engine& engine, const Scene& s, double 
     } catch (const kernels::NumericalError& e) {
       throw NumericalFailure(std::string("numerical failure in ") + what + " at t = " + std::to_string(engine.time_s()) + " s: " + e.what());
     }
+    if (control.stop && control.stop->load())
+      throw FillStopped(std::string("interrupted during ") + what + " at t = " + std::to_string(engine.time_s()) +
+                        " s; the fill is not checkpointed, so nothing was written: run the same command again");
+    if (control.on_progress) control.on_progress(engine.time_s(), max_s, engine.step_count() - start, engine.particles().size());
     const kernels::Monitors m = engine.monitors();
     if (engine.step_count() >= min_steps && m.translational_kinetic_energy_j + m.rotational_kinetic_energy_j < ke_rest) break;
   }
@@ -125,7 +130,7 @@ namespace {
 /// the request) — so the bed fills the requested FL at the packing it actually reached. If the
 /// bed is too small to measure φ_c, the nominal count (φ = 0.6) stays. Returns the remaining balls at rest, in
 /// id order; the production engine (the scene's materials and variant) starts from them.
-CompactedBed compact_bed(const Scene& s, const std::vector<kernels::ParticleInit>& sites, std::int64_t nominal) {
+CompactedBed compact_bed(const Scene& s, const std::vector<kernels::ParticleInit>& sites, std::int64_t nominal, const FillControl& control) {
   CompactedBed bed;
   constexpr double kMinFillS = 0.05;      // s: balls at the lattice's 0.03 d gaps start at rest (KE = 0)
   constexpr double kMaxFillS = 1.0;       // s: cap; ~4 free falls across a 0.6 m drum, √(2D/g) = 0.35 s
@@ -135,7 +140,7 @@ CompactedBed compact_bed(const Scene& s, const std::vector<kernels::ParticleInit
     m->normal_damping_coefficient.reset();
   }
   kernels::Engine fill(c, sites);
-  bed.steps = settle_until_rest(fill, s, kMinFillS, kMaxFillS, "the fill phase");
+  bed.steps = settle_until_rest(fill, s, kMinFillS, kMaxFillS, "the fill phase", control);
   const kernels::ParticleView p = fill.particles();
   const double radius = 0.5 * s.drum.diameter_m;
   const double phi = measure_fill(p, radius, s.drum.length_m).bulk_solid_fraction;
@@ -202,12 +207,26 @@ CompactedBed compact_bed(const Scene& s, const std::vector<kernels::ParticleInit
 
 }  // namespace
 
-FilledBed fill_drum(const Scene& s) {
+void check_fill(const Scene& s) {
+  const std::int64_t pinned = s.drum.particle_count;  // > 0: exactly this many balls
+  const std::int64_t nominal = pinned > 0 ? pinned : fill_particle_count(s);
+  const std::int64_t sites = fill_site_count(s);
+  const std::string where = s.source.empty() ? std::string("scene") : s.source;
+  if (pinned > sites)
+    throw SceneError(where + ": drum.particle_count = " + std::to_string(pinned) + " balls do not fit the fill lattice of this drum (at most " +
+                     std::to_string(sites) + "); lower drum.particle_count or enlarge the drum");
+  if (nominal > sites)
+    throw SceneError(where + ": drum.fill_level: " + std::to_string(nominal) + " balls do not fit the filling lattice (" +
+                     std::to_string(sites) + " sites inside the shell); lower drum.fill_level or enlarge the drum");
+}
+
+FilledBed fill_drum(const Scene& s, const FillControl& control) {
+  check_fill(s);
   FilledBed out;
   const std::int64_t pinned = s.drum.particle_count;  // > 0: exactly this many balls
   const std::int64_t nominal = pinned > 0 ? pinned : fill_particle_count(s);
   if (s.drum.fill == "pour") {  // the peers' bed: that many balls poured at random, FL measured, not cut
-    PourResult poured = pour(s, nominal);
+    PourResult poured = pour(s, nominal, control);
     out.particles_inserted = nominal;
     out.bed.steps = poured.steps;
     out.bed.particles = std::move(poured.balls);
@@ -216,14 +235,10 @@ FilledBed fill_drum(const Scene& s) {
     return out;
   }
   // a surplus at φ = kInsertSolidFraction (at least the nominal count, at most what the lattice holds) ...
-  if (pinned > fill_site_count(s))
-    throw SceneError((s.source.empty() ? std::string("scene") : s.source) + ": drum.particle_count = " +
-                     std::to_string(pinned) + " balls do not fit the fill lattice of this drum (at most " +
-                     std::to_string(fill_site_count(s)) + "); lower drum.particle_count or enlarge the drum");
   const std::int64_t n = std::max(nominal, std::min(fill_particle_count(s, kInsertSolidFraction), fill_site_count(s)));
   out.particles_inserted = n;
   // ... packed, measured, and cut down to the requested FL at the packing it reached
-  out.bed = compact_bed(s, fill_sites(s, n), nominal);
+  out.bed = compact_bed(s, fill_sites(s, n), nominal, control);
   return out;
 }
 

@@ -73,11 +73,11 @@ std::vector<kernels::ParticleInit> pour_sites(const Scene& s, std::int64_t count
   return out;
 }
 
-PourResult pour(const Scene& s, std::int64_t count) {
+PourResult pour(const Scene& s, std::int64_t count, const FillControl& control) {
   const std::vector<kernels::ParticleInit> sites = pour_sites(s, count);
   kernels::Engine engine(engine_config(s, false), sites);
   PourResult r;
-  r.steps = settle_until_rest(engine, s, kPourMinS, kPourMaxS, "the pour");
+  r.steps = settle_until_rest(engine, s, kPourMinS, kPourMaxS, "the pour", control);
   const kernels::ParticleView p = engine.particles();
   const FillMeasure f = measure_fill(p, 0.5 * s.drum.diameter_m, s.drum.length_m);
   r.solid_fraction = f.bulk_solid_fraction;
