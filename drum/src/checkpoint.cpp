@@ -154,9 +154,11 @@ nlohmann::json DriverState::to_json() const {
   j["win_samples"] = win_samples;
   j["win_start_step"] = win_start_step;
   j["have_prev"] = have_prev;
-  j["rec"] = {rec_ke, rec_torque, rec_power, rec_bed_omega, rec_shell_omega, rec_surface_angle, rec_corotating, rec_airborne};
+  j["rec"] = {rec_ke, rec_torque, rec_power, rec_bed_omega, rec_shell_omega, rec_surface_angle, rec_corotating, rec_airborne, rec_axial};
   j["rec_samples"] = rec_samples;
-  j["monitors"] = monitors;
+  j["monitors"] = nlohmann::json::array();
+  for (const MonitorSample& m : monitors) j["monitors"].push_back(m.to_array());
+  j["origin"] = origin;
   return j;
 }
 void DriverState::from_json(const nlohmann::json& j) {
@@ -184,8 +186,11 @@ void DriverState::from_json(const nlohmann::json& j) {
   rec_ke = r.at(0), rec_torque = r.at(1), rec_power = r.at(2), rec_bed_omega = r.at(3), rec_shell_omega = r.at(4);
   rec_surface_angle = r.at(5), rec_corotating = r.at(6);
   rec_airborne = r.size() > 7 ? r.at(7).get<double>() : 0.0;  // checkpoints before airborne_fraction
+  rec_axial = r.size() > 8 ? r.at(8).get<double>() : 0.0;     // checkpoints before axial_velocity_fraction
   rec_samples = j.at("rec_samples");
-  j.at("monitors").get_to(monitors);
+  monitors.clear();
+  for (const auto& row : j.at("monitors")) monitors.push_back(MonitorSample::from_array(row.get<std::vector<double>>()));
+  if (j.contains("origin")) origin = j.at("origin");  // checkpoints before imported beds: a fill
 }
 
 }  // namespace millsound::drum

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "millsound/drum/impacts.hpp"
+#include "millsound/drum/monitors.hpp"
 #include "millsound/drum/scene.hpp"
 #include "millsound/kernels/engine.hpp"
 
@@ -52,8 +53,10 @@ struct DriverState {
   double rec_ke = 0.0, rec_torque = 0.0, rec_power = 0.0, rec_bed_omega = 0.0, rec_shell_omega = 0.0;
   double rec_surface_angle = 0.0, rec_corotating = 0.0;  // free-surface angle (rad), co-rotating fraction
   double rec_airborne = 0.0;                              // fraction of balls in flight above the bed
+  double rec_axial = 0.0;                                 // axial share of the translational motion (3D flow)
   std::uint64_t rec_samples = 0;
-  std::vector<std::array<double, 7>> monitors;  // t, KE, torque, power, impacts, onsets, omega
+  std::vector<MonitorSample> monitors;
+  nlohmann::json origin;                   // where the bed came from: the fill method, or the imported file
 
   nlohmann::json to_json() const;
   void from_json(const nlohmann::json& j);

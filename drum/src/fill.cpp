@@ -51,6 +51,24 @@ std::vector<Site> lattice_sites(const Scene& s) {
 }
 }  // namespace
 
+std::vector<double> fill_radii(const Scene& s, std::int64_t count, std::mt19937_64& rng) {
+  std::vector<double> radii(static_cast<std::size_t>(count), 0.0);
+  const auto& sd = s.particles.size_distribution;
+  if (!sd.diameters_m.empty()) {
+    const std::vector<double> n = number_fractions(sd);
+    std::size_t at = 0;
+    double cumulative = 0.0;
+    for (std::size_t c = 0; c < n.size(); ++c) {
+      cumulative += n[c];
+      const auto end = c + 1 == n.size() ? radii.size()
+                                         : std::min(radii.size(), static_cast<std::size_t>(std::llround(cumulative * count)));
+      for (; at < end; ++at) radii[at] = 0.5 * sd.diameters_m[c];
+    }
+    std::shuffle(radii.begin(), radii.end(), rng);
+  }
+  return radii;
+}
+
 std::int64_t fill_site_count(const Scene& s) { return static_cast<std::int64_t>(lattice_sites(s).size()); }
 
 std::vector<kernels::ParticleInit> fill_sites(const Scene& s, std::int64_t count) {
@@ -68,26 +86,37 @@ std::vector<kernels::ParticleInit> fill_sites(const Scene& s, std::int64_t count
   auto uniform = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53 * 2.0 - 1.0; };
   auto jitter = [&] { return uniform() * 0.008 * d; };
   auto axial_jitter = [&] { return uniform() * 0.1 * d; };
-  std::vector<double> radii(static_cast<std::size_t>(count), 0.0);
-  const auto& sd = s.particles.size_distribution;
-  if (!sd.diameters_m.empty()) {
-    const std::vector<double> n = number_fractions(sd);
-    std::size_t at = 0;
-    double cumulative = 0.0;
-    for (std::size_t c = 0; c < n.size(); ++c) {
-      cumulative += n[c];
-      const auto end = c + 1 == n.size() ? radii.size()
-                                         : std::min(radii.size(), static_cast<std::size_t>(std::llround(cumulative * count)));
-      for (; at < end; ++at) radii[at] = 0.5 * sd.diameters_m[c];
-    }
-    std::shuffle(radii.begin(), radii.end(), rng);
-  }
+  const std::vector<double> radii = fill_radii(s, count, rng);
   std::vector<kernels::ParticleInit> out(static_cast<std::size_t>(count));
   for (std::size_t i = 0; i < out.size(); ++i) {
     out[i].position_m = {sites[i].x + jitter(), sites[i].y + jitter(), sites[i].z + axial_jitter()};
     out[i].radius_m = radii[i];
   }
   return out;
+}
+
+std::uint64_t settle_until_rest(kernels::Engine& engine, const Scene& s, double min_s, double max_s, const char* what,
+                                const FillControl& control) {
+  constexpr double kRestFraction = 1e-4;  // ½ m v² < 1e-4 m g d: v < √(2e-4 g d) = 5 mm/s for d = 12.7 mm
+  constexpr std::uint64_t kChunk = 100;   // steps between kinetic-energy checks
+  auto steps_for = [&](double seconds) { return static_cast<std::uint64_t>(std::llround(seconds / s.time.dt_s)); };
+  const double mass = kernels::sphere_mass(0.5 * s.particles.diameter_m, s.particles.material.density_kg_m3);
+  const double ke_rest = kRestFraction * mass * -s.gravity_m_s2[1] * s.particles.diameter_m * static_cast<double>(engine.particles().size());
+  const std::uint64_t start = engine.step_count(), min_steps = start + steps_for(min_s), max_steps = start + steps_for(max_s);
+  while (engine.step_count() < max_steps) {
+    try {
+      engine.step(kChunk);
+    } catch (const kernels::NumericalError& e) {
+      throw NumericalFailure(std::string("numerical failure in ") + what + " at t = " + std::to_string(engine.time_s()) + " s: " + e.what());
+    }
+    if (control.stop && control.stop->load())
+      throw FillStopped(std::string("interrupted during ") + what + " at t = " + std::to_string(engine.time_s()) +
+                        " s; the fill is not checkpointed, so nothing was written: run the same command again");
+    if (control.on_progress) control.on_progress(engine.time_s(), max_s, engine.step_count() - start, engine.particles().size());
+    const kernels::Monitors m = engine.monitors();
+    if (engine.step_count() >= min_steps && m.translational_kinetic_energy_j + m.rotational_kinetic_energy_j < ke_rest) break;
+  }
+  return engine.step_count() - start;
 }
 
 namespace {
@@ -101,32 +130,17 @@ namespace {
 /// the request) — so the bed fills the requested FL at the packing it actually reached. If the
 /// bed is too small to measure φ_c, the nominal count (φ = 0.6) stays. Returns the remaining balls at rest, in
 /// id order; the production engine (the scene's materials and variant) starts from them.
-CompactedBed compact_bed(const Scene& s, const std::vector<kernels::ParticleInit>& sites, std::int64_t nominal) {
+CompactedBed compact_bed(const Scene& s, const std::vector<kernels::ParticleInit>& sites, std::int64_t nominal, const FillControl& control) {
   CompactedBed bed;
-  auto steps_for = [&](double seconds) { return static_cast<std::uint64_t>(std::llround(seconds / s.time.dt_s)); };
   constexpr double kMinFillS = 0.05;      // s: balls at the lattice's 0.03 d gaps start at rest (KE = 0)
   constexpr double kMaxFillS = 1.0;       // s: cap; ~4 free falls across a 0.6 m drum, √(2D/g) = 0.35 s
-  constexpr double kRestFraction = 1e-4;  // ½ m v² < 1e-4 m g d: v < √(2e-4 g d) = 5 mm/s for d = 12.7 mm
-  constexpr std::uint64_t kChunk = 100;   // steps between kinetic-energy checks
   kernels::EngineConfig c = engine_config(s, false);
   for (kernels::Material* m : {&c.particle_material, &c.wall_material}) {
     m->restitution = kFillRestitution;
     m->normal_damping_coefficient.reset();
   }
   kernels::Engine fill(c, sites);
-  const double mass = kernels::sphere_mass(0.5 * s.particles.diameter_m, s.particles.material.density_kg_m3);
-  const double ke_rest = kRestFraction * mass * -s.gravity_m_s2[1] * s.particles.diameter_m * static_cast<double>(sites.size());
-  const std::uint64_t min_steps = steps_for(kMinFillS), max_steps = steps_for(kMaxFillS);
-  while (fill.step_count() < max_steps) {
-    try {
-      fill.step(kChunk);
-    } catch (const kernels::NumericalError& e) {
-      throw NumericalFailure(std::string("numerical failure in the fill phase at t = ") + std::to_string(fill.time_s()) + " s: " + e.what());
-    }
-    const kernels::Monitors m = fill.monitors();
-    if (fill.step_count() >= min_steps && m.translational_kinetic_energy_j + m.rotational_kinetic_energy_j < ke_rest) break;
-  }
-  bed.steps = fill.step_count();
+  bed.steps = settle_until_rest(fill, s, kMinFillS, kMaxFillS, "the fill phase", control);
   const kernels::ParticleView p = fill.particles();
   const double radius = 0.5 * s.drum.diameter_m;
   const double phi = measure_fill(p, radius, s.drum.length_m).bulk_solid_fraction;
@@ -193,19 +207,38 @@ CompactedBed compact_bed(const Scene& s, const std::vector<kernels::ParticleInit
 
 }  // namespace
 
-FilledBed fill_drum(const Scene& s) {
-  FilledBed out;
-  // a surplus at φ = kInsertSolidFraction (at least the nominal count, at most what the lattice holds) ...
+void check_fill(const Scene& s) {
   const std::int64_t pinned = s.drum.particle_count;  // > 0: exactly this many balls
   const std::int64_t nominal = pinned > 0 ? pinned : fill_particle_count(s);
-  if (pinned > fill_site_count(s))
-    throw SceneError((s.source.empty() ? std::string("scene") : s.source) + ": drum.particle_count = " +
-                     std::to_string(pinned) + " balls do not fit the fill lattice of this drum (at most " +
-                     std::to_string(fill_site_count(s)) + "); lower drum.particle_count or enlarge the drum");
+  const std::int64_t sites = fill_site_count(s);
+  const std::string where = s.source.empty() ? std::string("scene") : s.source;
+  if (pinned > sites)
+    throw SceneError(where + ": drum.particle_count = " + std::to_string(pinned) + " balls do not fit the fill lattice of this drum (at most " +
+                     std::to_string(sites) + "); lower drum.particle_count or enlarge the drum");
+  if (nominal > sites)
+    throw SceneError(where + ": drum.fill_level: " + std::to_string(nominal) + " balls do not fit the filling lattice (" +
+                     std::to_string(sites) + " sites inside the shell); lower drum.fill_level or enlarge the drum");
+}
+
+FilledBed fill_drum(const Scene& s, const FillControl& control) {
+  check_fill(s);
+  FilledBed out;
+  const std::int64_t pinned = s.drum.particle_count;  // > 0: exactly this many balls
+  const std::int64_t nominal = pinned > 0 ? pinned : fill_particle_count(s);
+  if (s.drum.fill == FillMethod::pour) {  // the peers' bed: that many balls poured at random, FL measured, not cut
+    PourResult poured = pour(s, nominal, control);
+    out.particles_inserted = nominal;
+    out.bed.steps = poured.steps;
+    out.bed.particles = std::move(poured.balls);
+    out.bed.solid_fraction = poured.solid_fraction;
+    out.bed.fill_level = poured.fill_level;
+    return out;
+  }
+  // a surplus at φ = kInsertSolidFraction (at least the nominal count, at most what the lattice holds) ...
   const std::int64_t n = std::max(nominal, std::min(fill_particle_count(s, kInsertSolidFraction), fill_site_count(s)));
   out.particles_inserted = n;
   // ... packed, measured, and cut down to the requested FL at the packing it reached
-  out.bed = compact_bed(s, fill_sites(s, n), nominal);
+  out.bed = compact_bed(s, fill_sites(s, n), nominal, control);
   return out;
 }
 

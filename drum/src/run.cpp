@@ -17,8 +17,10 @@
 #include "millsound/drum/adapters.hpp"
 #include "millsound/drum/api.hpp"
 #include "millsound/drum/bed.hpp"
+#include "millsound/drum/bed_io.hpp"
 #include "millsound/drum/fill.hpp"
 #include "millsound/drum/impacts.hpp"
+#include "millsound/drum/monitors.hpp"
 #include "millsound/drum/output.hpp"
 #include "millsound/drum/plate.hpp"
 #include "millsound/drum/summary.hpp"
@@ -41,16 +43,6 @@ using drum::kRotate;
 using drum::kRecord;
 using drum::kDone;
 using drum::kPhaseNames;
-
-std::string monitors_csv(const DriverState& st) {
-  std::string s = "t_s,kinetic_energy_J,torque_N_m,power_W,impacts,onsets,omega_rad_s\n";
-  char buf[256];
-  for (const auto& r : st.monitors) {
-    std::snprintf(buf, sizeof buf, "%.17g,%.17g,%.17g,%.17g,%.0f,%.0f,%.17g\n", r[0], r[1], r[2], r[3], r[4], r[5], r[6]);
-    s += buf;
-  }
-  return s;
-}
 
 /// The run's summary (summary.json): the bed, the phases, the recording window's means and impacts.
 drum::RunSummary summarise(const drum::Scene& s, const DriverState& st, const kernels::Engine& engine, const acoustics::ImpactList& impacts,
@@ -99,10 +91,16 @@ drum::RunSummary summarise(const drum::Scene& s, const DriverState& st, const ke
   r.surface_angle_deg = st.rec_surface_angle / n * 180.0 / std::numbers::pi;  // dynamic angle of repose
   r.corotating_fraction = st.rec_corotating / n;
   r.airborne_fraction = st.rec_airborne / n;  // balls in flight above the bed (cataracting)
+  r.axial_velocity_fraction = st.rec_axial / n;  // √(Σv_z²/Σ|v|²): 0 exactly in a bed of axial planes
   r.steady_mode = s.time.steady;
   r.steady_reached_after_s = st.steady_at_s;
+  r.bed = st.origin;
+  const auto& w = s.output.means_window_s;  // rotation began steady_at_s before the recording
+  r.window = drum::window_means(st.monitors, st.record_start_s - st.steady_at_s, w.empty() ? st.steady_at_s : w[0],
+                                w.empty() ? st.steady_at_s + static_cast<double>(record_steps) * dt : w[1], static_cast<std::size_t>(st.particles));
   r.record_start_s = st.record_start_s;
   r.record_s = static_cast<double>(record_steps) * dt;
+  r.record_angle0_rad = st.record_angle0_rad;  // drum angle at t = 0 the AE used (lab sensors; `millsound windows`)
   r.impacts_enabled = s.impacts.enabled;
   r.min_normal_velocity_mps = s.impacts.min_normal_velocity_mps;
   r.statistics = drum::impact_statistics(impacts, static_cast<double>(record_steps) * dt);
@@ -125,11 +123,43 @@ class Driver {
     monitor_every_ = static_cast<std::uint64_t>(s_.output.monitors_every);
     window_steps_ = std::max<std::uint64_t>(1, steps_for(s_.time.steady_window_s));
     max_rotate_steps_ = steps_for(s_.time.max_s);
+    const auto& w = s_.output.means_window_s;
+    if (!w.empty() && s_.time.steady == drum::SteadyMode::fixed && w[1] > s_.time.steady_s + s_.time.record_s + 1e-9)
+      throw drum::SceneError((s_.source.empty() ? std::string("scene") : s_.source) + ": output.means_window_s ends at " +
+                             std::to_string(w[1]) + " s of rotation, the run turns " + std::to_string(s_.time.steady_s + s_.time.record_s) +
+                             " s (time.steady_s + time.record_s); shorten the window or turn longer");
   }
 
   nlohmann::json run_fresh(drum::StagedDirectory& out) {
     const auto t0 = Clock::now();
-    const drum::FilledBed fill = drum::fill_drum(s_);
+    if (!s_.drum.initial_state.empty()) {  // a given bed instead of a fill; time.settle_s still applies
+      drum::InitialState b = drum::load_initial_state(s_);
+      st_.origin = {{"method", "import"}, {"file", s_.drum.initial_state}, {"format", drum::bed_format_name(b.format)},
+                    {"velocities", b.has_velocities}, {"angular_velocities", b.has_angular_velocities},
+                    {"start_time_s", b.time_s}, {"max_overlap_ratio", b.fit.max_overlap_ratio}};
+      engine_.emplace(std::move(b.engine));
+      st_.particles = static_cast<std::int64_t>(b.balls);
+      st_.fill_wall_s = seconds_since(t0);
+      return drive(out);
+    }
+    st_.origin = {{"method", drum::to_string(s_.drum.fill)}};
+    drum::FillControl control;
+    control.stop = opt_.stop;
+    if (opt_.on_progress)
+      control.on_progress = [this, t0](double simulated_s, double max_s, std::uint64_t steps, std::size_t balls) {
+        const double now = seconds_since(t0);
+        if (now - last_progress_s_ < 0.1) return;
+        last_progress_s_ = now;
+        Progress p;
+        p.phase = s_.drum.fill == drum::FillMethod::pour ? "pour" : "fill";
+        p.simulated_s = simulated_s;
+        p.target_s = max_s;  // the fill's cap; it comes to rest before it
+        p.wall_s = now;
+        p.particle_steps_per_s = now > 0.0 ? static_cast<double>(steps) * static_cast<double>(balls) / now : 0.0;
+        opt_.on_progress(p);
+      };
+    const drum::FilledBed fill = drum::fill_drum(s_, control);
+    last_progress_s_ = -1.0;  // drive() measures from its own start
     st_.particles_inserted = fill.particles_inserted;
     st_.fill_steps = fill.bed.steps;
     st_.fill_solid_fraction_compacted = fill.bed.solid_fraction;
@@ -150,6 +180,8 @@ class Driver {
     recorder_ = std::move(restored.recorder);
     const auto snaps = ckpt.parent_path() / "snapshots";
     if (std::filesystem::exists(snaps)) std::filesystem::copy(snaps, out.path() / "snapshots", std::filesystem::copy_options::recursive);
+    for (const char* bed : {"settled.data", "settled.msbed"})  // written before the interruption
+      if (std::filesystem::exists(ckpt.parent_path() / bed)) std::filesystem::copy_file(ckpt.parent_path() / bed, out.path() / bed);
     return drive(out);
   }
 
@@ -177,7 +209,9 @@ class Driver {
     const double power = -m.cylinder_torque_n_m * omega;  // power drawn by the drive = −T Ω (torque of the bed on the shell)
     const double impacts = recorder_ ? static_cast<double>(std::count(recorder_->impacts().counted.begin(), recorder_->impacts().counted.end(), 1)) : 0.0;
     const double onsets = recorder_ ? static_cast<double>(recorder_->impacts().size()) : 0.0;
-    st_.monitors.push_back({engine_->time_s(), ke, m.cylinder_torque_n_m, power, impacts, onsets, omega});
+    const drum::ShellContacts shell = drum::shell_contacts(engine_->particles(), 0.5 * s_.drum.diameter_m, omega);
+    st_.monitors.push_back({engine_->time_s(), ke, m.cylinder_torque_n_m, power, impacts, onsets, omega, m.translational_kinetic_energy_j,
+                            m.rotational_kinetic_energy_j, static_cast<double>(shell.count), shell.mean_slip_speed_m_s});
     if (st_.phase == kRotate && s_.time.steady == drum::SteadyMode::automatic && st_.phase_steps[kRotate] > ramp_steps_) {
       st_.win_ke += ke, st_.win_power += power, ++st_.win_samples;
       st_.win_ke_sq += ke * ke, st_.win_power_sq += power * power;
@@ -189,6 +223,7 @@ class Driver {
       st_.rec_surface_angle += drum::free_surface_angle(engine_->particles(), 0.5 * s_.drum.diameter_m);
       st_.rec_corotating += drum::corotating_fraction(engine_->particles(), omega_target_);
       st_.rec_airborne += drum::airborne_fraction(engine_->particles(), 0.5 * s_.drum.diameter_m, s_.drum.length_m);
+      st_.rec_axial += drum::axial_velocity_fraction(engine_->particles());
       ++st_.rec_samples;
     }
   }
@@ -230,11 +265,12 @@ class Driver {
     throw Interrupted(out.target(), engine_->time_s());
   }
 
-  void progress(double wall0_s, Clock::time_point t0, const char* phase) {
+  void progress(double wall0_s, Clock::time_point t0, const char* phase, bool force = false) {
     if (!opt_.on_progress) return;
     const double now = seconds_since(t0);
-    if (now - last_progress_s_ < 0.1) return;
+    if (!force && phase == last_phase_ && now - last_progress_s_ < 0.1) return;  // every phase is reported at least once
     last_progress_s_ = now;
+    last_phase_ = phase;
     Progress p;
     p.phase = phase;
     p.simulated_s = engine_->time_s();
@@ -264,6 +300,7 @@ class Driver {
           throw NumericalFailure("no steady state after " + std::to_string(s_.time.max_s) +
                                  " s of rotation (KE and power window means still change by more than time.steady_tolerance = " +
                                  std::to_string(s_.time.steady_tolerance) + " between windows); raise time.max_s or time.steady_tolerance, or use time.steady = \"fixed\"");
+        if (ph == kSettle) drum::write_run_beds(out.path(), "settled", *engine_, s_);
         advance_phase();
         continue;
       }
@@ -297,6 +334,7 @@ class Driver {
       if ((opt_.stop && opt_.stop->load()) || (opt_.checkpoint_at_step && now >= opt_.checkpoint_at_step && !resumed_))
         checkpoint(out);
     }
+    progress(wall_before, t0, "done", /*force=*/true);  // the last report: simulated time = target (100 %)
     return finish(out);
   }
 
@@ -306,6 +344,7 @@ class Driver {
       st_.fill_level = f.fill_level;
       st_.fill_solid_fraction = f.bulk_solid_fraction;
       st_.fill_level_envelope = f.envelope_fill_level;
+      st_.origin["axial_layering"] = drum::axial_layering(engine_->particles(), s_.drum.length_m);  // of the settled bed
       st_.phase = kRotate;
     } else if (st_.phase == kRotate) {
       if (s_.time.steady == drum::SteadyMode::fixed) st_.steady_at_s = static_cast<double>(st_.phase_steps[kRotate]) * dt_;
@@ -333,7 +372,8 @@ class Driver {
     drum::RunSummary r = summarise(s_, st_, *engine_, impacts, dt_, omega_target_, record_steps_, threads_);
     // outputs
     acoustics::write_impacts_csv(out.path() / "impacts.csv", impacts);
-    drum::write_text_file(out.path() / "monitors.csv", monitors_csv(st_));
+    drum::write_text_file(out.path() / "monitors.csv", drum::monitors_csv(st_.monitors));
+    drum::write_run_beds(out.path(), "final", *engine_, s_);
     if (s_.output.snapshots) drum::write_vtp(out.path() / "final.vtp", engine_->particles(), engine_->time_s());
     if (s_.acoustics.enabled && !s_.acoustics.sensors.empty()) {
       acoustics::AcousticsConfig cfg = acoustics_config(s_, omega_target_, st_.record_angle0_rad);
@@ -361,6 +401,7 @@ class Driver {
   std::uint64_t settle_steps_ = 0, record_steps_ = 0, ramp_steps_ = 0, monitor_every_ = 1, window_steps_ = 1,
                 max_rotate_steps_ = 0;
   double last_progress_s_ = -1.0;
+  std::string last_phase_;
   bool resumed_ = false;
 };
 

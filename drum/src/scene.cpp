@@ -13,12 +13,17 @@
 #include <sstream>
 #include <variant>
 
+#include <unistd.h>
+
 #include <toml++/toml.h>
 
 #include "millsound/acoustics/number_text.hpp"
 #include "millsound/drum/adapters.hpp"
 #include "millsound/drum/fill.hpp"
 #include "millsound/kernels/time_step.hpp"
+#include "millsound/acoustics/config.hpp"
+#include "millsound/drum/suggest.hpp"
+#include "millsound/kernels/laws.hpp"
 
 namespace millsound::drum {
 namespace {
@@ -104,18 +109,41 @@ bool in_range(double v, const Range& r) {
 /// Where messages point: the file (line:column) or the --set override that gave a key.
 struct Context {
   std::string origin;
-  std::map<std::string, std::string> overrides;  ///< full key -> "--set k=v"
+  std::map<std::string, std::string> overrides;  ///< full key -> where it was given ("command line '--set k=v'")
 
   std::string where(const toml::node& node, const std::string& full_key) const {
-    for (const auto& [k, text] : overrides)
-      if (full_key == k || full_key.rfind(k + ".", 0) == 0 || full_key.rfind(k + "[", 0) == 0)
-        return "command line '" + text + "'";
+    if (const std::string* text = override_of(full_key)) return *text;
     const auto& src = node.source();
     std::string s = origin;
     if (src.begin.line > 0) s += ":" + std::to_string(src.begin.line) + ":" + std::to_string(src.begin.column);
     return s;
   }
+  /// For a check across keys (no one node): the --set that gave the key, else the file.
+  std::string where(const std::string& full_key) const {
+    if (const std::string* text = override_of(full_key)) return *text;
+    return origin;
+  }
+
+ private:
+  const std::string* override_of(const std::string& full_key) const {
+    for (const auto& [k, text] : overrides)
+      if (full_key == k || full_key.rfind(k + ".", 0) == 0 || full_key.rfind(k + "[", 0) == 0) return &text;
+    return nullptr;
+  }
 };
+
+/// "a, b, c" -> {"a", "b", "c"} (the schema's key lists, for the did-you-mean of an unknown key).
+std::vector<std::string> split_list(const std::string& list) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start < list.size()) {
+    const std::size_t comma = list.find(", ", start);
+    out.push_back(list.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 2;
+  }
+  return out;
+}
 
 [[noreturn]] void fail(const Context& ctx, const toml::node& node, const std::string& full_key, const std::string& what) {
   throw SceneError(ctx.where(node, full_key) + ": " + full_key + ": " + what);
@@ -365,7 +393,8 @@ struct ArrayGroup final : Section {
       E e{};
       for (const auto& [k, v] : *t)
         if (!knows(std::string(k.str())))
-          fail(ctx, v, prefix + "." + std::string(k.str()), "unknown key; allowed keys here: " + key_list());
+          fail(ctx, v, prefix + "." + std::string(k.str()),
+               "unknown key" + did_you_mean(std::string(k.str()), split_list(key_list()), prefix + ".") + "; allowed keys here: " + key_list());
       for (const auto& f : fields)
         if (const toml::node* n = t->get(f.key)) read_field(f, e, *n, prefix + "." + f.key, ctx);
       out.push_back(std::move(e));
@@ -446,6 +475,8 @@ const std::vector<std::unique_ptr<Section>>& schema() {
         {"rpm", &DrumSpec::rpm, "1/min", nonneg(1000.0), {}, "rotation speed N about +z (counter-clockwise seen from +z)"},
         {"ramp_s", &DrumSpec::ramp_s, "s", nonneg(100.0), {}, "linear spin-up time from rest to rpm"},
         {"particle_count", &DrumSpec::particle_count, "", closed(0, 1000000000), {}, "0 = the count that fills fill_level (see above); > 0 = exactly this many balls, the lowest of the packed surplus (to run the very scene of a peer code, e.g. the LIGGGHTS anchor's 3150)"},
+        {"fill", choice(&DrumSpec::fill, {FillMethod::compact, FillMethod::pour}), "", {}, {}, "how the bed is made (see **Beds** above): `compact` = lattice surplus packed strongly damped and cut to fill_level; `pour` = the peers' pour, random non-overlapping insertion from the bottom up with the scene's own contacts until at rest, drum.particle_count (or the nominal count at φ = 0.6) balls"},
+        {"initial_state", &DrumSpec::initial_state, "", {}, {}, "start from this bed instead of a fill (see **Beds** above): a LAMMPS/LIGGGHTS data file or text dump, a millsound .vtp snapshot or .msbed bed; relative to the scene file (to the working directory when given with --set); \"\" = fill"},
     }));
     v.push_back(std::make_unique<Group<Lifters>>("drum.lifters", [](Scene& s) -> Lifters& { return s.drum.lifters; }, std::vector<Field<Lifters>>{
         {"count", &Lifters::count, "", closed(0, 360), {}, "number of lifter bars, evenly spaced; 0 = smooth shell"},
@@ -502,6 +533,8 @@ const std::vector<std::unique_ptr<Section>>& schema() {
         {"vtk_every", &OutputSpec::vtk_every, "steps", nonneg(1e12), {}, "write a VTK particle snapshot (.vtp) every this many steps; 0 = none"},
         {"monitors_every", &OutputSpec::monitors_every, "steps", positive(1e12), {}, "steps between monitors.csv rows"},
         {"snapshots", &OutputSpec::snapshots, "", {}, {}, "write the final cross-section snapshot final.vtp (report Fig. 2)"},
+        {"beds", choice(&OutputSpec::beds, {BedOutput::none, BedOutput::data, BedOutput::native, BedOutput::both}), "", {}, {}, "write the bed after the settling (settled.*) and at the end (final.*): `data` = LAMMPS data files (LAMMPS/LIGGGHTS read_data), `native` = millsound beds .msbed (continue bitwise), `both`"},
+        {"means_window_s", &OutputSpec::means_window_s, "s", nonneg(1e5), {}, "[from, to]: rotation time (since the drum started turning) over which summary.json `window` averages the monitor samples (power, KE, wall contacts, slip); [] = the recording window"},
     }));
     v.push_back(std::make_unique<Group<PlateSpec>>("plate", [](Scene& s) -> PlateSpec& { return s.plate; }, std::vector<Field<PlateSpec>>{
         {"impact_speed_mps", &PlateSpec::impact_speed_mps, "m/s", positive(1000.0), {}, "plate_impact: speed of the ball at first contact (paper: 1.2 m/s); its normal part is impact_speed_mps · cos(incident_angle_deg)"},
@@ -538,7 +571,7 @@ void insert_path(toml::table& root, const std::string& key, toml::node&& value, 
   for (;;) {
     const std::size_t dot = key.find('.', start);
     const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (part.empty()) throw SceneError("command line '" + text + "': empty key component in '" + key + "'; use section.key=value");
+    if (part.empty()) throw SceneError(text + ": empty key component in '" + key + "'; use section.key=value");
     if (dot == std::string::npos) {
       t->insert_or_assign(part, std::move(value));
       return;
@@ -549,7 +582,7 @@ void insert_path(toml::table& root, const std::string& key, toml::node&& value, 
       n = t->get(part);
     }
     if (!n->is_table())
-      throw SceneError("command line '" + text + "': '" + key.substr(0, dot) + "' is not a table, so '" + key + "' cannot be set");
+      throw SceneError(text + ": '" + key.substr(0, dot) + "' is not a table, so '" + key + "' cannot be set");
     t = n->as_table();
     start = dot + 1;
   }
@@ -585,13 +618,18 @@ void check_unknown(const toml::table& root, const Context& ctx) {
         walk(*v.as_table(), full);
         continue;
       }
-      if (path.empty()) fail(ctx, v, full, "unknown section; allowed sections: " + sections);
+      if (path.empty()) {
+        std::vector<std::string> names;
+        for (auto& n : split_list(sections)) names.push_back(n.substr(1, n.size() - 2));  // "[drum]" -> "drum"
+        fail(ctx, v, full, "unknown section" + did_you_mean(key, names) + "; allowed sections: " + sections);
+      }
       std::string keys;
       for (const Section* s : here) keys += (keys.empty() ? "" : ", ") + s->key_list();
       for (const auto& s : sch)
         if (s->path().rfind(path + ".", 0) == 0 && s->path().find('.', path.size() + 1) == std::string::npos)
           keys += ", " + s->path().substr(path.size() + 1);
-      fail(ctx, v, full, "unknown key; allowed keys in [" + path + "]: " + keys + " (see drum/SCENE_KEYS.md)");
+      fail(ctx, v, full, "unknown key" + did_you_mean(key, split_list(keys), path + ".") + "; allowed keys in [" + path + "]: " + keys +
+                             " (see drum/SCENE_KEYS.md)");
     }
   };
   walk(root, "");
@@ -612,13 +650,15 @@ const toml::table* table_at(const toml::table& root, const std::string& path) {
   return nullptr;
 }
 
-[[noreturn]] void fail_key(const std::string& where, const std::string& key, const std::string& what) {
-  throw SceneError(where + ": " + key + ": " + what);
+/// A check across keys fails: blamed on the --set that gave `key`, else on the scene file.
+[[noreturn]] void fail_key(const Context& ctx, const std::string& key, const std::string& what) {
+  throw SceneError(ctx.where(key) + ": " + key + ": " + what);
 }
 
-void resolve(Scene& s, const std::vector<std::string>& given, const std::string& origin) {
+/// `origin`: the scene file and the --set overrides its values came from.
+void resolve(Scene& s, const std::vector<std::string>& given, const Context& origin) {
   auto has = [&](const std::string& k) { return std::find(given.begin(), given.end(), k) != given.end(); };
-  if (!has("scene.name")) s.name = origin.empty() ? "scene" : std::filesystem::path(origin).stem().string();
+  if (!has("scene.name")) s.name = origin.origin.empty() ? "scene" : std::filesystem::path(origin.origin).stem().string();
   // wall material inherits each key the scene leaves out from the particles
   const Material& p = s.particles.material;
   if (!has("wall.youngs_modulus_pa")) s.wall.youngs_modulus_pa = p.youngs_modulus_pa;
@@ -687,7 +727,20 @@ void resolve(Scene& s, const std::vector<std::string>& given, const std::string&
     if (m.beta_per_s == 0.0) m.beta_per_s = s.acoustics.beta_per_s;
   for (std::size_t i = 0; i < s.acoustics.sensors.size(); ++i)
     if (s.acoustics.sensors[i].name.empty()) s.acoustics.sensors[i].name = "s" + std::to_string(i);
-  s.source = origin;
+  const auto& w = s.output.means_window_s;
+  if (!w.empty() && (w.size() != 2 || !(w[1] > w[0])))
+    fail_key(origin, "output.means_window_s", "expected [from, to] with from < to (seconds of rotation), e.g. [1.0, 2.0]; [] = the recording window");
+  if (!s.drum.initial_state.empty()) {
+    if (s.kind != SceneKind::drum)
+      fail_key(origin, "drum.initial_state", std::string("only a drum scene starts from a bed; remove the key for kind = \"") + to_string(s.kind) + "\"");
+    // a path in the scene file is relative to the file; one given with --set, to the working directory.
+    // Stored absolute, so the resolved scene (checkpoints, summary.json) names the same file from anywhere.
+    std::filesystem::path p = s.drum.initial_state;
+    if (p.is_relative() && !origin.overrides.count("drum.initial_state") && !origin.origin.empty())
+      p = std::filesystem::path(origin.origin).parent_path() / p;
+    s.drum.initial_state = std::filesystem::absolute(p).lexically_normal().string();
+  }
+  s.source = origin.origin;
 }
 
 }  // namespace
@@ -713,6 +766,16 @@ const char* to_string(SceneKind kind) {
 }
 const char* to_string(SteadyMode mode) { return mode == SteadyMode::automatic ? "auto" : "fixed"; }
 const char* to_string(SizeBasis basis) { return basis == SizeBasis::number ? "number" : "mass"; }
+const char* to_string(FillMethod method) { return method == FillMethod::compact ? "compact" : "pour"; }
+const char* to_string(BedOutput beds) {
+  switch (beds) {
+    case BedOutput::none: return "none";
+    case BedOutput::data: return "data";
+    case BedOutput::native: return "native";
+    case BedOutput::both: return "both";
+  }
+  return "?";
+}
 
 double max_diameter(const Scene& s) {
   const auto& d = s.particles.size_distribution.diameters_m;
@@ -748,6 +811,40 @@ Override parse_override(const std::string& text) {
   return {text.substr(0, eq), text.substr(eq + 1)};
 }
 
+namespace {
+/// What a resolved scene is refused for before anything runs: a bed too small to mean anything, a ball count
+/// or an AE window that would exhaust memory, a method without its input.
+void check_feasible(const Scene& s, const Context& ctx) {
+  if (s.acoustics.method == acoustics::SynthesisMethod::response && s.acoustics.response_file.empty())
+    fail_key(ctx, "acoustics.method", "\"response\" convolves the impacts with a recorded impulse response, and none is given: set "
+                                      "acoustics.response_file = \"ir.wav\" (WAV or CSV), or use method modal or direct");
+  if (s.kind != SceneKind::drum) return;
+  const bool pinned = s.drum.particle_count > 0;
+  const std::string key = pinned ? "drum.particle_count" : "drum.fill_level";
+  const std::int64_t balls = pinned ? s.drum.particle_count : fill_particle_count(s);
+  if (balls < kMinDrumParticles)
+    fail_key(ctx, key, (pinned ? "" : "fill_level = " + fmt_double(s.drum.fill_level) + " gives ") + std::to_string(balls) +
+                           " ball(s) in this drum (D = " + fmt_double(s.drum.diameter_m) + " m, L = " + fmt_double(s.drum.length_m) +
+                           " m); a bed needs at least " + std::to_string(kMinDrumParticles) +
+                           " balls: raise drum.fill_level or drum.length_m, or set drum.particle_count");
+  // the fill inserts up to kInsertSolidFraction / kBedSolidFraction of the nominal count
+  const double inserted = std::max(static_cast<double>(balls), static_cast<double>(fill_particle_count(s, kInsertSolidFraction)));
+  const double memory = 0.8 * static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  if (memory > 0.0 && inserted * kMaxBytesPerBall > memory)
+    fail_key(ctx, key, fmt_double(inserted) + " balls to fill need about " + fmt_double(inserted * kMaxBytesPerBall * 1e-9) +
+                           " GB (" + fmt_double(kMaxBytesPerBall) + " B per ball), above the limit of 80 % of this machine's memory, " +
+                           fmt_double(memory * 1e-9) + " GB; lower drum.fill_level, drum.diameter_m or drum.length_m");
+  if (s.acoustics.enabled && !s.acoustics.sensors.empty()) {
+    const double values = (std::floor(s.time.record_s * s.acoustics.sample_rate_hz) + 1.0) * static_cast<double>(s.acoustics.sensors.size());
+    if (values > acoustics::kMaxSignalValues)
+      fail_key(ctx, "time.record_s", "the AE signal of the recording window (" + fmt_double(s.time.record_s) + " s at " +
+                                         fmt_double(s.acoustics.sample_rate_hz) + " Hz x " + std::to_string(s.acoustics.sensors.size()) +
+                                         " sensor(s) = " + fmt_double(values) + " values) is above the limit of " +
+                                         fmt_double(acoustics::kMaxSignalValues) + "; shorten time.record_s or lower acoustics.sample_rate_hz");
+  }
+}
+}  // namespace
+
 Scene parse_scene(const std::string& toml_text, const std::string& origin, const std::vector<Override>& overrides) {
   toml::table root;
   try {
@@ -759,7 +856,7 @@ Scene parse_scene(const std::string& toml_text, const std::string& origin, const
   }
   Context ctx{origin, {}};
   for (const auto& o : overrides) {
-    const std::string text = "--set " + o.key + "=" + o.value;
+    const std::string text = o.given_as.empty() ? "command line '--set " + o.key + "=" + o.value + "'" : o.given_as;
     toml::table vt;
     try {
       vt = toml::parse(std::string_view("v = " + o.value), std::string_view("--set"));
@@ -789,16 +886,33 @@ Scene parse_scene(const std::string& toml_text, const std::string& origin, const
     }
     if (const toml::table* t = table_at(root, sec->path())) sec->read(s, *t, sec->path(), ctx, given);
   }
-  resolve(s, given, origin);
+  resolve(s, given, ctx);
+  check_feasible(s, ctx);
   return s;
 }
 
 Scene load_scene(const std::filesystem::path& file, const std::vector<Override>& overrides) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    throw SceneError(file.string() + ": is a directory, not a scene file; give a scene TOML such as drum/scenes/quick.toml "
+                     "(to continue an interrupted run in a directory: millsound run --resume DIR)");
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw SceneError(file.string() + ": cannot open the scene file (check the path; shipped scenes are in drum/scenes/)");
+  if (!in || !std::filesystem::is_regular_file(file, ec))
+    throw SceneError(file.string() + ": cannot open the scene file (check the path; shipped scenes are in drum/scenes/)");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return parse_scene(ss.str(), file.string(), overrides);
+  const std::string text = ss.str();
+  // a scene says what it is: an empty file (or one of comments only) would silently run every default
+  bool has_keys = false;
+  try {
+    has_keys = !toml::parse(std::string_view(text), std::string_view(file.string())).empty();
+  } catch (const toml::parse_error&) {
+    has_keys = true;  // parse_scene reports the syntax error with its position
+  }
+  if (!has_keys)
+    throw SceneError(file.string() + ": the scene file is empty (no keys); a scene names its kind and sections, e.g. "
+                     "[scene] kind = \"drum\" and [drum] fill_level = 0.5 (see drum/scenes/quick.toml and drum/SCENE_KEYS.md)");
+  return parse_scene(text, file.string(), overrides);
 }
 
 namespace {
@@ -844,6 +958,48 @@ nlohmann::json to_json(const toml::node& n) {
 
 nlohmann::json scene_to_json(const Scene& s) { return to_json(resolved_table(s)); }
 
+namespace {
+/// The inverse of to_json: JSON numbers keep their kind (nlohmann tells 45.0 from 45), so the TOML types match.
+void insert_json(toml::table& t, const std::string& key, const nlohmann::json& j);
+void push_json(toml::array& a, const nlohmann::json& j) {
+  if (j.is_object()) {
+    toml::table sub;
+    for (const auto& [k, v] : j.items()) insert_json(sub, k, v);
+    a.push_back(std::move(sub));
+  } else if (j.is_array()) {
+    toml::array sub;
+    for (const auto& v : j) push_json(sub, v);
+    a.push_back(std::move(sub));
+  } else if (j.is_number_float()) a.push_back(j.get<double>());
+  else if (j.is_number_integer()) a.push_back(j.get<std::int64_t>());
+  else if (j.is_boolean()) a.push_back(j.get<bool>());
+  else if (j.is_string()) a.push_back(j.get<std::string>());
+}
+void insert_json(toml::table& t, const std::string& key, const nlohmann::json& j) {
+  if (j.is_object()) {
+    toml::table sub;
+    for (const auto& [k, v] : j.items()) insert_json(sub, k, v);
+    t.insert_or_assign(key, std::move(sub));
+  } else if (j.is_array()) {
+    toml::array sub;
+    for (const auto& v : j) push_json(sub, v);
+    t.insert_or_assign(key, std::move(sub));
+  } else if (j.is_number_float()) t.insert_or_assign(key, j.get<double>());
+  else if (j.is_number_integer()) t.insert_or_assign(key, j.get<std::int64_t>());
+  else if (j.is_boolean()) t.insert_or_assign(key, j.get<bool>());
+  else if (j.is_string()) t.insert_or_assign(key, j.get<std::string>());
+}
+}  // namespace
+
+Scene scene_from_json(const nlohmann::json& j, const std::string& origin) {
+  if (!j.is_object()) throw SceneError(origin + ": the scene is not a JSON object (expected summary.json's \"scene\", as scene_to_json writes it)");
+  toml::table root;
+  for (const auto& [k, v] : j.items()) insert_json(root, k, v);
+  std::ostringstream os;
+  os << toml::toml_formatter(root);
+  return parse_scene(os.str(), origin);
+}
+
 std::string scene_to_toml(const Scene& s) {
   std::ostringstream os;
   os << toml::toml_formatter(resolved_table(s));
@@ -876,6 +1032,29 @@ std::string scene_keys_markdown() {
         "is kept only when the bed is too small to measure φ_c. `fill_level_envelope` is the area under the ball-top\n"
         "profile (bins of width d along x, from the shell to the highest y + r) / π(D/2)²: an upper bound that also\n"
         "counts the rough surface's and the wall layer's extra voids (measured 8–17% above FL).\n\n"
+        "**Beds.** A run's bed is made by `drum.fill` or read from `drum.initial_state`. `compact` (default) is the fill above.\n"
+        "`pour` makes the bed the LIGGGHTS/LAMMPS decks make: `drum.particle_count` balls (else the nominal count at\n"
+        "φ = 0.6) at random non-overlapping positions inserted from the drum bottom up (random sequential addition, centres\n"
+        "≥ 1.02 (r_i + r_j) apart, the insertion ceiling rising by d/4 every 2000 tries), settling with the scene's own\n"
+        "contacts until the mean kinetic energy per ball is below 1e-4·m g d (0.5–3 s); its FL is measured, not cut to the\n"
+        "request. `drum.initial_state = \"FILE\"` starts from a given bed instead: a LAMMPS/LIGGGHTS data file (atom_style\n"
+        "sphere or granular, `id type diameter density x y z [ix iy iz]`, optional Velocities `id vx vy vz wx wy wz`), a\n"
+        "LAMMPS/LIGGGHTS text dump (its last frame: `id x y z` or xu…/xs…, optional `vx vy vz`, `omegax omegay omegaz` or\n"
+        "`wx wy wz`, `radius` or `diameter`), a millsound VTK snapshot (final.vtp, snapshots/step_*.vtp; 9 digits) or a\n"
+        "millsound bed (`.msbed`, see `output.beds`). The bed must fit the scene: drum axis z through the origin, a periodic\n"
+        "z box (if the file gives one) of length drum.length_m (shifted to start at 0), the scene's ball sizes and density\n"
+        "(within 1e-5), exactly drum.particle_count balls when that is pinned (otherwise the bed sets the count and\n"
+        "fill_level is measured, not used), every centre inside the shell and no overlap above the engine's guard (5 % of a\n"
+        "radius). Otherwise the run stops before it writes anything (exit 2), naming the file, line and fix. Balls keep the\n"
+        "file's velocities and angular velocities (none given: at rest); tangential springs form anew — except from a\n"
+        "`.msbed`, which restores the whole engine state and its clock, so a run started from another run's settled.msbed\n"
+        "with `time.settle_s = 0` continues that run bitwise (same scene physics, time step, skin, sizes and drum required).\n"
+        "`time.settle_s` still applies to an imported bed: it settles that long in the still drum first (0: turn at once).\n"
+        "`output.beds` writes the bed after the settling (settled.data / settled.msbed: the state the rotation starts from)\n"
+        "and at the end (final.*). The data files (atom_style sphere, read by LAMMPS' and LIGGGHTS' read_data) hold\n"
+        "positions, velocities and angular velocities at %.17g, which read back to the same doubles, but no springs: a run\n"
+        "from one is close to, not bitwise, the original. `millsound bed SCENE --from FILE --out FILE.data` converts any bed\n"
+        "(e.g. a snapshot) into a data file. summary.json `bed` says where the run's bed came from.\n\n"
         "**Impacts.** An impact is the onset of a new particle–wall contact. Every onset is written to impacts.csv; it\n"
         "is `counted` when its normal approach speed v_n ≥ `impacts.min_normal_velocity_mps`. A ball resting or\n"
         "rolling on the wall keeps its contact and makes no onset; its micro re-contacts have v_n far below the\n"

@@ -81,9 +81,13 @@ void to_json(nlohmann::json& j, const RunSummary& s) {
   put("surface_angle_deg", s.surface_angle_deg);
   put("corotating_fraction", s.corotating_fraction);
   put("airborne_fraction", s.airborne_fraction);
+  put("axial_velocity_fraction", s.axial_velocity_fraction);
   j["steady"] = {{"mode", to_string(s.steady_mode)}, {"reached_after_s", s.steady_reached_after_s}};
+  if (!s.bed.is_null()) j["bed"] = s.bed;
+  if (!s.window.is_null()) j["window"] = s.window;
   j["record_start_s"] = s.record_start_s;
   j["record_s"] = s.record_s;
+  put("record_angle0_rad", s.record_angle0_rad);
   j["impacts_enabled"] = s.impacts_enabled;
   j["min_normal_velocity_mps"] = s.min_normal_velocity_mps;
   const ImpactStatistics& st = s.statistics;
@@ -144,6 +148,10 @@ void from_json(const nlohmann::json& j, RunSummary& s) {
   s.surface_angle_deg = optional_number(j, "surface_angle_deg");
   s.corotating_fraction = optional_number(j, "corotating_fraction");
   s.airborne_fraction = optional_number(j, "airborne_fraction");
+  s.axial_velocity_fraction = optional_number(j, "axial_velocity_fraction");
+  if (j.contains("bed")) s.bed = j.at("bed");
+  if (j.contains("window")) s.window = j.at("window");
+  s.record_angle0_rad = optional_number(j, "record_angle0_rad");
   if (j.contains("steady")) {
     s.steady_mode = enum_from_name(j.at("steady"), "mode", {SteadyMode::automatic, SteadyMode::fixed}, SteadyMode::automatic);
     s.steady_reached_after_s = j.at("steady").value("reached_after_s", 0.0);

@@ -14,6 +14,7 @@
 #include "millsound/acoustics/number_text.hpp"
 #include "millsound/drum/bed.hpp"
 #include "millsound/study/analysis.hpp"
+#include "millsound/study/replicates.hpp"
 #include "millsound/study/report.hpp"
 #include "millsound/study/sweep.hpp"
 
@@ -222,6 +223,8 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
 
   std::optional<PeakCorrelations> correlations;
   if (primary) correlations = peak_correlations(*primary->fit, with_peaks);
+  // replicates (conditions that differ only in scene.seed): every answer with its spread, trends with verdicts
+  const ReplicateAnalysis replicates = analyse_replicates(conds, sensor, peaks, primary ? primary->options : fits.front().options);
 
   // featured condition (Figs. 2, 4): named, else the one closest to the paper's FL 0.5, 45 rpm
   const ConditionResult* feat = nullptr;
@@ -287,6 +290,7 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
     table.push_back(row);
   }
   write_text_atomically(data / "conditions.csv", ct.str());
+  write_text_atomically(data / "groups.csv", groups_csv(replicates, sensor));  // Figs. 3b and power: error bars
 
   // Fig. 3a: cumulative impact-energy distributions (the drum summary's energy_distribution)
   std::ostringstream f3;
@@ -317,6 +321,8 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
     }
     write_text_atomically(data / "fig5.csv", f5.str());
     figure("fig5", "Fig. 5: E80 predicted by Eq. 6 (" + primary->title + ") vs simulated", true);
+    if (r.r2) figures.back()["r2"] = *r.r2;  // printed in the figure, as report.md prints them
+    if (r.loo_rmse_j) figures.back()["loo_rmse_J"] = *r.loo_rmse_j;
   }
 
   // Figs. 2, 4a, 4b from the featured condition's files
@@ -405,6 +411,7 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
                                                           {"with_impact_rate", json_numbers(correlations->with_impact_rate)},
                                                           {"e80_with_impact_rate", json_number(correlations->e80_with_impact_rate)}}
                                          : nlohmann::json()},
+      {"replicates", replicates_to_json(replicates, conds, sensor)},
       {"condition_wall_s_total", total_wall},
       {"warnings", rr.warnings}};
   write_text_atomically(rr.json, report.dump(2) + "\n");
@@ -456,6 +463,7 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
       md << "| P" << correlations->peaks[k] << " | " << r3(correlations->with_e80[k]) << " | " << r3(correlations->with_impact_rate[k]) << " |\n";
     md << "\nr(E80, impacts/s) = " << r3(correlations->e80_with_impact_rate) << ".\n\n";
   }
+  md << replicates_markdown(replicates, conds, sensor);
   md << "## Conditions\n\n| condition | FL req. | FL | N (rpm) | particles | impacts | E80 (J) | E50 (J) | power (W) | Fr | N/N_c "
         "| bed | wall layer | co-rot. | airborne | angle (°) | regime | E80 fit (J) | E80 LOO (J) |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";

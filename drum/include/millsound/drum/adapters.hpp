@@ -3,6 +3,8 @@
 // configuration (scene -> kernels) and an impact list in the acoustics module's frame (scene -> acoustics).
 // The public scene -> acoustics adapters, acoustics_config() and synthesise(), are in api.hpp (defined in
 // adapters.cpp beside these).
+#include <string>
+
 #include "millsound/acoustics/impacts.hpp"
 #include "millsound/drum/scene.hpp"
 #include "millsound/kernels/config.hpp"

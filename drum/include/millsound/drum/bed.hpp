@@ -60,13 +60,24 @@ double airborne_fraction(const kernels::ParticleView& particles, double drum_rad
 inline constexpr double kAirborneNeighbourRadius = 1.5;  // neighbour sphere radius, in d_max
 inline constexpr int kAirborneMaxNeighbours = 2;          // at most this many neighbours = airborne
 
+/// Axial layering of a bed, 0 (balls spread evenly along the axis) … 1 (all in planes): the largest axial
+/// structure factor max_k |(1/N) Σ_i exp(2πi k z_i / L)| over k = 1 … max(1, round(L / d_max)), L the periodic
+/// length. A bed of balls in K equally spaced axial planes — the old peer decks' lattice with layer spacing d,
+/// a 2D system in disguise — has 1 at k = K; N balls at random positions along the axis ~ √(π/4N) (0.05 at N = 300).
+double axial_layering(const kernels::ParticleView& particles, double length_m);
+
+/// Share of the kinetic energy of translation that is axial, √(Σ v_z² / Σ |v|²): exactly 0 for balls kept in
+/// axial planes (no contact has an axial component), of order 0.1–0.3 in a flowing 3D bed. 0 at rest.
+double axial_velocity_fraction(const kernels::ParticleView& particles);
+
 /// Froude number Ω² R / g of the drum.
 double froude_number(double omega_rad_s, double drum_radius_m, double gravity_m_s2 = 9.81);
 
 /// Angular speed for rpm: Ω = 2π N / 60.
 double omega_from_rpm(double rpm);
 
-/// Writes the particles as a VTK PolyData file (.vtp, ASCII): id, radius, velocity, speed (ParaView).
+/// Writes the particles as a VTK PolyData file (.vtp, ASCII, %.9g): id, radius, velocity, angular velocity,
+/// speed (ParaView). bed_io.hpp read_bed reads it back (to 9 digits: a run from it is close to, not bitwise, the original).
 void write_vtp(const std::filesystem::path& file, const kernels::ParticleView& particles, double time_s);
 
 }  // namespace millsound::drum

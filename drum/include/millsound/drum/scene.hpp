@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -28,10 +29,17 @@ enum class SceneKind { drum, plate_impact, sphere_collision };
 enum class SteadyMode { automatic, fixed };
 /// Whether a size distribution's fractions count particles or mass.
 enum class SizeBasis { number, mass };
+/// How the bed is made (drum.fill): "compact" (lattice surplus, damped packing, cut to FL) or "pour" (random
+/// insertion, settling).
+enum class FillMethod { compact, pour };
+/// Which beds a run writes (output.beds): "none", "data" (LAMMPS data files), "native" (.msbed) or "both".
+enum class BedOutput { none, data, native, both };
 /// The scene-file names of these (the acoustics enums of the scene have theirs in acoustics/config.hpp).
 const char* to_string(SceneKind kind);
 const char* to_string(SteadyMode mode);
 const char* to_string(SizeBasis basis);
+const char* to_string(FillMethod method);
+const char* to_string(BedOutput beds);
 
 /// Contact material of the balls or of the wall (Hertz–Mindlin, paper Table 2): the engine's one Material.
 /// A scene's normal_damping_coefficient of 0 leaves it unset (damping from restitution); the wall's density is
@@ -65,6 +73,8 @@ struct DrumSpec {
   double rpm = 45.0;
   double ramp_s = 0.1;       ///< linear spin-up time from rest to rpm
   int particle_count = 0;    ///< > 0: exactly this many balls (same scene as a peer code's); 0: from fill_level
+  FillMethod fill = FillMethod::compact;
+  std::string initial_state;     ///< bed file to start from instead of a fill (resolved path; "" = fill)
   Lifters lifters;
 };
 
@@ -126,6 +136,8 @@ struct OutputSpec {
   std::int64_t vtk_every = 0;        ///< steps between VTK snapshots; 0 = none
   std::int64_t monitors_every = 200; ///< steps between monitors.csv rows
   bool snapshots = true;             ///< final cross-section snapshot (final.vtp)
+  BedOutput beds = BedOutput::none;  ///< settled and final beds (bed_io.hpp)
+  std::vector<double> means_window_s;  ///< [from, to] s of rotation for the summary's `window` means; empty = the recording window
 };
 
 /// The single-impact calibration scene of paper section 2.2.
@@ -169,8 +181,10 @@ struct Scene {
 
 /// One `--set section.key=value` override; the value is parsed as TOML (bare words as strings).
 struct Override {
+  Override(std::string k, std::string v, std::string where = {}) : key(std::move(k)), value(std::move(v)), given_as(std::move(where)) {}
   std::string key;
   std::string value;
+  std::string given_as;  ///< where messages say it came from; empty = "command line '--set key=value'"
 };
 
 /// Parses "section.key=value" into an Override; throws SceneError naming the text when there is no '='.
@@ -185,6 +199,10 @@ Scene parse_scene(const std::string& toml_text, const std::string& origin,
 
 /// Every resolved key with its value, nested by section (the summary.json "scene" object).
 nlohmann::json scene_to_json(const Scene& scene);
+
+/// The scene of a scene_to_json object (e.g. a run's summary.json "scene"), parsed and validated like a file;
+/// `origin` names it in messages. Throws SceneError.
+Scene scene_from_json(const nlohmann::json& scene, const std::string& origin);
 
 /// The resolved scene as TOML text that parse_scene reads back to the same Scene.
 std::string scene_to_toml(const Scene& scene);
@@ -214,5 +232,14 @@ inline constexpr double kBedSolidFraction = 0.6;
 /// Solid fraction of the surplus the filling inserts before it measures the packed bed and removes the balls
 /// above the requested FL: above every packing the fill reaches (measured 0.60–0.64 with μ = 0.3).
 inline constexpr double kInsertSolidFraction = 0.68;
+
+/// Fewest balls a drum scene may have: below it there is no bed (no interior to measure the filling level in, no
+/// cascade, an E80 of a handful of impacts), so parse_scene refuses the scene before anything runs.
+inline constexpr std::int64_t kMinDrumParticles = 10;
+
+/// What one ball takes at most (the engine's measured 283–298 B/ball, summary.json bytes_per_particle, plus the
+/// fill's lattice and compaction engine): parse_scene refuses a fill whose balls need more than 80 % of this
+/// machine's physical memory.
+inline constexpr double kMaxBytesPerBall = 1000.0;
 
 }  // namespace millsound::drum

@@ -74,9 +74,17 @@ struct RunSummary {
   double bed_angular_velocity_rad_s = 0.0;
   // the flow measures (absent in summaries written before them)
   std::optional<double> bed_rotation_ratio, shell_layer_rotation_ratio, surface_angle_deg, corotating_fraction, airborne_fraction;
+  std::optional<double> axial_velocity_fraction;  ///< √(Σv_z²/Σ|v|²) over the recording: 0 in a bed of axial planes
   SteadyMode steady_mode = SteadyMode::automatic;
   double steady_reached_after_s = 0.0;
+  /// Where the bed came from (summary.json `bed`): {method: the fill, or "import" with file, format, ...} and the
+  /// settled bed's axial_layering (bed.hpp). A provenance record the study passes through; null in older summaries.
+  nlohmann::json bed;
+  /// Monitor means over output.means_window_s of rotation time (monitors.hpp window_means); null in older summaries.
+  nlohmann::json window;
   double record_start_s = 0.0, record_s = 0.0;
+  /// Drum angle at t = 0 the AE used (acoustics::drum_angle0); absent in summaries written before it.
+  std::optional<double> record_angle0_rad;
   bool impacts_enabled = true;
   double min_normal_velocity_mps = 0.0;
   ImpactStatistics statistics;

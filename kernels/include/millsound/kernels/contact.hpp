@@ -60,9 +60,10 @@ struct ContactResult {
 
 /// Hertz-Mindlin no-slip contact. Features switch terms off at compile time. `history` is the tangential
 /// spring (displacement, m) of this contact as seen from i, updated in place (ignored without Tangential).
-/// FLOPS ~ 90, 3 sqrt (+1 sliding, +1 rolling) with all features.
+/// FLOPS ~ 90, 3 sqrt (+1 sliding, +1 rolling) with all features. Always inlined: the batched pair pass
+/// vectorises its loop over contacts only with the law inside it (GCC's own limits dropped it once).
 template <bool Rolling, bool Tangential, bool Damping>
-inline ContactResult hertz_mindlin_contact(const ContactLaw& law, const ContactGeometry& g, Vec3& history,
+[[gnu::always_inline]] inline ContactResult hertz_mindlin_contact(const ContactLaw& law, const ContactGeometry& g, Vec3& history,
                                            double dt_s) {
   ContactResult out;
   const Vec3& n = g.normal;
@@ -124,5 +125,19 @@ inline ContactResult hertz_mindlin_contact(const ContactLaw& law, const ContactG
   }
   return out;
 }
+
+/// The Hertz-Mindlin law as a contact-law evaluator (HOOMD's Evaluator pattern): the pair and wall sweeps
+/// (src/pair_sweep.hpp, src/particle_pass.hpp) are templates on the law and call only `Law::evaluate`. A second
+/// law (Hooke, JKR) is a new struct of the same shape in its own header, plus a row in src/variants.hpp; the
+/// sweeps stay as they are. `Params` are the constants of one material pairing, resolved once per engine
+/// (here make_contact_law's ContactLaw); `evaluate` sees one contact and must be branch-free (selects of
+/// computed values) for the batched pair pass to vectorise, as hertz_mindlin_contact is.
+struct HertzMindlin {
+  using Params = ContactLaw;
+  template <bool Rolling, bool Tangential, bool Damping>
+  [[gnu::always_inline]] static ContactResult evaluate(const Params& law, const ContactGeometry& g, Vec3& history, double dt_s) {
+    return hertz_mindlin_contact<Rolling, Tangential, Damping>(law, g, history, dt_s);
+  }
+};
 
 }  // namespace millsound::kernels

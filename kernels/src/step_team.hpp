@@ -1,0 +1,335 @@
+#pragma once
+// The persistent thread team that runs the step sweep (pair_sweep.hpp, particle_pass.hpp) for a stretch of
+// steps inside one TBB region, and run_steps, the step(n) of every variant (instantiated in variant_*.cpp).
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <exception>
+#include <stdexcept>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "engine_state.hpp"
+#include "integrator.hpp"
+#include "pair_sweep.hpp"
+#include "particle_pass.hpp"
+#include "variant.hpp"
+
+namespace millsound::kernels {
+
+/// One stretch of steps run by a team of threads inside a single TBB region (a persistent team). A step is one
+/// item per slab (engine_state.hpp, SlabSchedule): the pair pass of the slab's rows, then the particle pass of
+/// the slabs it writes last. An item waits only for the items of lower colour that share a slab with it (a
+/// flag per item holds the last step in which it was done), so there is no barrier between colours; the team
+/// meets once per step, where the step's sums, guards and the rebuild test run (the serial part).
+///
+/// Each thread owns a contiguous run of slabs, the same in every step (cut by pair work + particles), so it
+/// keeps working on the particles whose cache lines it already holds (with items handed out first-come the
+/// particle pass once ran 2x slower per particle on two threads than on one, every block's lines sitting in
+/// the other core's cache). It walks its run as a wavefront: in slab order, each item as soon as the items it
+/// waits for in the run are done, so a step passes over memory once (colour by colour it would pass once per
+/// colour: 2-3 times the traffic once the particles leave the caches). Threads 0 and 1 (2 and 3, ...) walk
+/// away from their common boundary (even threads right to left, odd ones left to right), so the items there,
+/// which the neighbour waits for, come first.
+///
+/// A thread claims an item by raising its claim flag to the step number; it claims its own run in order,
+/// then what is left of the others' runs from the far end (a thread that was descheduled loses its tail to
+/// the others). An item whose predecessor is not done yet claims and runs that predecessor itself if nobody
+/// has, else spins on its flag: every wait is on an item a running thread holds, and waits go to strictly
+/// lower colours, so no wait can hang, whatever number of threads TBB actually starts (it guarantees none).
+/// A thread that has found every item claimed reports how many it ran; the report that completes the step's
+/// count runs the serial part and opens the next step. Which thread runs an item never changes a result: the
+/// items of a step add to each particle in the fixed colour order, and their sums are added in slab order
+/// afterwards. One region per stretch (a stretch ends at a rebuild, at the last step or on an error).
+struct StepTeam {
+  static constexpr std::uint32_t kStop = 0xFFFFFFFFu;
+  static constexpr int kMaxThreads = 64;
+  static constexpr std::uint32_t kTimingEvery = 8;  // item times are sampled on every 8th step (PhaseTimes)
+  struct alignas(64) ItemFlags {
+    std::atomic<std::uint32_t> claimed{0};  // the last step in which the item was claimed (steps count from 1)
+    std::atomic<std::uint32_t> done{0};     // the last step in which it was done
+  };
+  std::atomic<std::uint32_t> open{0};  // the open step (kStop: the stretch is over)
+  alignas(64) std::atomic<std::uint32_t> completed{0};  // items of the open step reported done
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;  // written once, by the thread that set `failed`
+  int threads = 1;
+  std::uint32_t items = 1;
+  std::vector<int> order;             // thread r's run in its walking order: order[extent[r] .. extent[r+1]-1]
+  std::vector<std::uint32_t> extent;  // threads + 1
+  std::unique_ptr<ItemFlags[]> flags;  // per item (slab)
+  std::atomic<double> pairs_s{0.0}, particles_s{0.0};  // sampled item times (thread-seconds)
+  // written only by the serial part (published by the release store to `open`)
+  StepCount k = 0, n = 0;
+  bool begun_next = false;  // the stretch stopped with step k begun (rebuild due)
+
+  void open_step(std::uint32_t step) {  // serial part only
+    completed.store(0, std::memory_order_relaxed);
+    open.store(step, std::memory_order_release);
+  }
+  /// Claims `item` for `step` unless claimed in this step or a later one (a thread still scanning a step
+  /// whose items are all done must not take an item of the next one).
+  bool claim(int item, std::uint32_t step) {
+    std::atomic<std::uint32_t>& c = flags[item].claimed;
+    std::uint32_t seen = c.load(std::memory_order_relaxed);
+    while (seen < step)
+      if (c.compare_exchange_weak(seen, step, std::memory_order_acq_rel, std::memory_order_relaxed)) return true;
+    return false;
+  }
+  void fail() {
+    if (!failed.exchange(true)) error = std::current_exception();
+  }
+};
+
+inline void spin_wait(int& spins) {
+  if (++spins < 2048) {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+  } else {
+    std::this_thread::yield();  // the thread we wait for may have been descheduled (a loaded machine)
+  }
+}
+
+/// Item `slab` of step `step`, claimed by the caller: makes sure the items it comes after are done (running
+/// those nobody has claimed yet), runs the pair pass of the slab's rows and the particle pass of the slabs it
+/// writes last, marks it done. `ran` counts the items this thread ran; `times` (if given) gets their times.
+template <class V>
+void run_team_item(EngineState& s, StepTeam& t, std::uint32_t step, int slab, std::uint32_t& ran, double* times) {
+  using Clock = std::chrono::steady_clock;
+  const SlabSchedule& q = s.schedule;
+  for (int other : q.after[slab]) {
+    if (other < 0) break;
+    int spins = 0;
+    while (t.flags[other].done.load(std::memory_order_acquire) < step) {
+      if (t.claim(other, step)) run_team_item<V>(s, t, step, other, ran, times);
+      else spin_wait(spins);
+    }
+  }
+  try {
+    Clock::time_point t0, t1;
+    if (times) t0 = Clock::now();
+    pair_slab<V>(s, slab, s.slab_results[slab]);
+    if (times) t1 = Clock::now();
+    const bool last_step = t.k + 1 >= t.n;
+    for (int c : q.integrates[slab]) {
+      if (c < 0) break;
+      if (last_step) particle_slab<V, PassMode::finish>(s, c, s.particle_results[c]);
+      else particle_slab<V, PassMode::finish_and_start_next>(s, c, s.particle_results[c]);
+    }
+    if (times) {
+      const Clock::time_point t2 = Clock::now();
+      times[0] += std::chrono::duration<double>(t1 - t0).count();
+      times[1] += std::chrono::duration<double>(t2 - t1).count();
+    }
+  } catch (...) {
+    t.fail();
+  }
+  t.flags[slab].done.store(step, std::memory_order_release);
+  ++ran;
+}
+
+/// Serial part after the last item of `step`; returns the step to open (StepTeam::kStop ends the stretch).
+inline std::uint32_t after_team_step(EngineState& s, StepTeam& t, std::uint32_t step) {
+  if (t.failed) return StepTeam::kStop;
+  try {
+    s.started = t.k + 1 < t.n;
+    finish_step(s, s.started);
+  } catch (...) {
+    t.fail();
+    return StepTeam::kStop;
+  }
+  ++s.times.steps;
+  s.times.pair_contacts += s.monitors.pair_contacts;
+  s.times.wall_contacts += s.monitors.wall_contacts;
+  if (++t.k == t.n) return StepTeam::kStop;
+  // the next step begins (its opening kick and drift ran in the particle passes)
+  s.started = false;
+  ++s.step;
+  s.time = static_cast<double>(s.step) * s.dt;
+  s.cylinder_angle += s.omega * s.dt;
+  if (s.displacement_bound_m > 0.5 * s.config.skin_m || step + 1 == StepTeam::kStop) {
+    t.begun_next = true;  // rebuild outside the stretch (or a new stretch before the step numbers wrap)
+    return StepTeam::kStop;
+  }
+  return step + 1;
+}
+
+/// What every thread of the team runs.
+template <class V>
+void team_worker(EngineState& s, StepTeam& t) {
+  const int index = tbb::this_task_arena::current_thread_index();
+  const int me = index >= 0 ? index % t.threads : 0;  // stable per thread: the same slabs every step
+  double times[2] = {0.0, 0.0};
+  std::uint32_t next = 1;
+  for (;;) {
+    std::uint32_t step = t.open.load(std::memory_order_acquire);
+    int spins = 0;
+    while (step < next) {
+      spin_wait(spins);
+      step = t.open.load(std::memory_order_acquire);
+    }
+    if (step == StepTeam::kStop) break;
+    double* timing = step % StepTeam::kTimingEvery == 0 ? times : nullptr;
+    std::uint32_t ran = 0;
+    for (std::uint32_t q = t.extent[me]; q < t.extent[me + 1]; ++q)  // the own run, in walking order
+      if (t.claim(t.order[q], step)) run_team_item<V>(s, t, step, t.order[q], ran, timing);
+    for (int r = 1; r < t.threads; ++r) {  // the others' leftovers, from the far end of their runs
+      const int v = (me + r) % t.threads;
+      for (std::uint32_t q = t.extent[v + 1]; q-- > t.extent[v];)
+        if (t.claim(t.order[q], step)) run_team_item<V>(s, t, step, t.order[q], ran, timing);
+    }
+    // every item is claimed: report; the report that completes the step runs the serial part
+    if (ran > 0 && t.completed.fetch_add(ran, std::memory_order_acq_rel) + ran == t.items)
+      t.open_step(after_team_step(s, t, step));
+    next = step + 1;
+  }
+  if (times[0] + times[1] > 0.0) {
+    t.pairs_s.fetch_add(times[0] * StepTeam::kTimingEvery, std::memory_order_relaxed);
+    t.particles_s.fetch_add(times[1] * StepTeam::kTimingEvery, std::memory_order_relaxed);
+  }
+}
+
+/// Gives each thread a contiguous run of slabs, cut where the cumulative work (list entries + particles)
+/// splits evenly, and orders each run as a wavefront walking away from the boundary it shares with its
+/// neighbour (thread r even: right to left, odd: left to right): in walking order, each item as soon as the
+/// items it waits for inside the run are placed (items outside the run are the neighbour's).
+inline void cut_team_runs(const EngineState& s, StepTeam& t) {
+  const int P = t.threads;
+  const int slabs = static_cast<int>(t.items);
+  const PairIndex* rs = s.nl.row_start.data();
+  auto work = [&](int slab) {
+    const ParticleIndex b = s.grid.slab_start[slab], e = s.grid.slab_start[slab + 1];
+    return static_cast<double>(rs[e] - rs[b]) + static_cast<double>(e - b);
+  };
+  double total = 0.0;
+  for (int c = 0; c < slabs; ++c) total += work(c);
+  std::array<int, StepTeam::kMaxThreads + 1> cut{};  // thread r: slabs cut[r] .. cut[r+1]-1
+  double sum = 0.0;
+  int c = 0;
+  for (int r = 1; r < P; ++r) {
+    const double target = total * r / P;
+    while (c < slabs && sum + 0.5 * work(c) < target) sum += work(c++);
+    cut[r] = c;
+  }
+  cut[P] = slabs;
+  t.order.clear();
+  t.extent.assign(static_cast<std::size_t>(P + 1), 0);
+  std::vector<char> placed(static_cast<std::size_t>(slabs), 0);
+  for (int r = 0; r < P; ++r) {
+    t.extent[r] = static_cast<std::uint32_t>(t.order.size());
+    const int a = cut[r], b = cut[r + 1];
+    auto ready = [&](int item) {
+      for (int other : s.schedule.after[item])
+        if (other >= a && other < b && !placed[other]) return false;
+      return true;
+    };
+    std::vector<int> waiting;
+    auto place = [&](int item) {
+      t.order.push_back(item);
+      placed[item] = 1;
+      for (bool again = true; again;) {  // place whatever waited for it
+        again = false;
+        for (std::size_t w = 0; w < waiting.size(); ++w)
+          if (ready(waiting[w])) {
+            const int next = waiting[w];
+            waiting.erase(waiting.begin() + static_cast<std::ptrdiff_t>(w));
+            t.order.push_back(next);
+            placed[next] = 1;
+            again = true;
+            break;
+          }
+      }
+    };
+    for (int k = 0; k < b - a; ++k) {
+      const int item = r % 2 == 0 ? b - 1 - k : a + k;
+      if (ready(item)) place(item);
+      else waiting.push_back(item);
+    }
+    if (!waiting.empty()) throw std::logic_error("cut_team_runs: an item of a run never became ready");
+  }
+  t.extent[P] = static_cast<std::uint32_t>(t.order.size());
+}
+
+/// Steps k .. n-1 of a step(n) call, step k begun and the list fresh, until a rebuild is due, the last step or
+/// an error. Returns the next step; `begun` says whether that step has already begun.
+template <class V>
+StepCount run_stretch(EngineState& s, StepCount k, StepCount n, bool& begun) {
+  using Clock = std::chrono::steady_clock;
+  StepTeam t;
+  t.k = k;
+  t.n = n;
+  const int slabs = s.grid.n[s.grid.slab_axis];
+  s.slab_results.resize(static_cast<std::size_t>(slabs));
+  s.particle_results.resize(static_cast<std::size_t>(slabs));
+  t.items = static_cast<std::uint32_t>(slabs);
+  int threads = tbb::this_task_arena::max_concurrency();
+  threads = std::min<int>(threads, static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
+  t.threads = std::clamp(threads, 1, std::min(StepTeam::kMaxThreads, slabs));
+  t.flags = std::make_unique<StepTeam::ItemFlags[]>(static_cast<std::size_t>(slabs));
+  cut_team_runs(s, t);
+  const Clock::time_point start = Clock::now();
+  t.open_step(1);
+  if (t.threads == 1) {
+    team_worker<V>(s, t);
+  } else {
+    tbb::parallel_for(tbb::blocked_range<int>(0, t.threads, 1),
+                      [&](const tbb::blocked_range<int>&) { team_worker<V>(s, t); }, tbb::simple_partitioner());
+  }
+  s.times.stepping_s += std::chrono::duration<double>(Clock::now() - start).count();
+  s.times.pairs_s += t.pairs_s.load();
+  s.times.particles_s += t.particles_s.load();
+  if (t.failed) std::rethrow_exception(t.error);
+  begun = t.begun_next;
+  return t.k;
+}
+
+template <class V>
+void run_steps(EngineState& s, StepCount n) {
+  s.onsets.clear();
+  s.ends.clear();
+  if (s.needs_setup) {
+    rebuild_neighbours(s);
+    setup_forces<V>(s);
+    s.needs_setup = false;
+    s.started = false;
+  }
+  const double half_skin = 0.5 * s.config.skin_m;
+  using Clock = std::chrono::steady_clock;
+  auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
+  StepCount k = 0;
+  bool begun = false;
+  while (k < n) {
+    Clock::time_point t0 = Clock::now();
+    if (!begun) {
+      if (!s.started) {
+        kick_drift_pass(s);
+        const Clock::time_point t1 = Clock::now();
+        s.times.kick_drift_s += seconds(t0, t1);
+        t0 = t1;
+      }
+      s.started = false;
+      ++s.step;
+      s.time = static_cast<double>(s.step) * s.dt;
+      s.cylinder_angle += s.omega * s.dt;
+    }
+    if (s.displacement_bound_m > half_skin) {
+      rebuild_neighbours(s);
+      s.times.rebuild_s += seconds(t0, Clock::now());
+      ++s.times.rebuilds;
+    }
+    if constexpr (V::tangential_history) sync_touching(s);  // no-op unless the list was just loaded
+    k = run_stretch<V>(s, k, n, begun);
+  }
+}
+
+}  // namespace millsound::kernels
+
