@@ -229,7 +229,7 @@ std::set<std::string> options_in(const std::string& text, bool help) {
 TEST(CliHelp, CommandsTableAndEveryHelpAgree) {
   const std::string readme = read_file(fs::path(MILLSOUND_SOURCE_DIR) / "README.md");
   ScratchDir dir;
-  for (const std::string cmd : {"run", "synth", "calibrate", "sweep", "report", "predict", "convergence", "keys", "validate"}) {
+  for (const std::string cmd : {"run", "synth", "calibrate", "sweep", "report", "windows", "predict", "convergence", "keys", "bed", "validate"}) {
     const std::size_t at = readme.find("| `millsound " + cmd + (cmd == "keys" ? "`" : " "));
     ASSERT_NE(at, std::string::npos) << "README's commands table has no row for " << cmd;
     const std::size_t end = readme.find("` |", at);
