@@ -201,8 +201,8 @@ TEST(Bed, BadBedsAreClearErrors) {
   e = start_error(file("shell.data", data_file({{0.0, -0.125 + 0.5 * d - 0.001, 0.01}})));
   EXPECT_TRUE(contains(e, "overlaps the shell by")) << e;
   // wrong count against a pinned particle_count
-  e = start_error(file("count.data", data_file(two)), "particle_count = 3\n");
-  EXPECT_TRUE(contains(e, "2 balls") && contains(e, "drum.particle_count = 3")) << e;
+  e = start_error(file("count.data", data_file(two)), "particle_count = 12\n");  // >= kMinDrumParticles, so the count check speaks
+  EXPECT_TRUE(contains(e, "2 balls") && contains(e, "drum.particle_count = 12")) << e;
   // wrong size, wrong density
   e = start_error(file("size.data", data_file(two, 0.01)));
   EXPECT_TRUE(contains(e, "size.data:12: ball id 1") && contains(e, "radius 0.005") && contains(e, "particles.diameter_m = 0.01")) << e;
