@@ -154,20 +154,22 @@ std::vector<double> modal_impulse_response(std::span<const Mode> modes, double s
   return h;
 }
 
+std::vector<double> load_response(const AcousticsConfig& config) {
+  const Signal recording = read_signal(config.response_path);
+  if (recording.channels.empty() || recording.samples == 0)
+    throw std::runtime_error("response file '" + config.response_path.string() + "' holds no samples");
+  if (std::abs(recording.sample_rate_hz - config.sample_rate_hz) > 1e-6 * config.sample_rate_hz)
+    throw std::runtime_error("response file '" + config.response_path.string() + "' is sampled at " +
+                             std::to_string(recording.sample_rate_hz) + " Hz but acoustics.sample_rate_hz = " +
+                             std::to_string(config.sample_rate_hz) + " Hz: resample the response or change the rate");
+  return std::vector<double>(recording.channel(0), recording.channel(0) + recording.samples);
+}
+
 Signal synthesise(const ImpactList& impacts, const AcousticsConfig& config, SourceTerms* sources_out,
                   double* wall_time_s) {
   config.validate();
   std::vector<double> response;
-  if (config.method == SynthesisMethod::response) {
-    const Signal recording = read_signal(config.response_path);
-    if (recording.channels.empty() || recording.samples == 0)
-      throw std::runtime_error("response file '" + config.response_path.string() + "' holds no samples");
-    if (std::abs(recording.sample_rate_hz - config.sample_rate_hz) > 1e-6 * config.sample_rate_hz)
-      throw std::runtime_error("response file '" + config.response_path.string() + "' is sampled at " +
-                               std::to_string(recording.sample_rate_hz) + " Hz but acoustics.sample_rate_hz = " +
-                               std::to_string(config.sample_rate_hz) + " Hz: resample the response or change the rate");
-    response.assign(recording.channel(0), recording.channel(0) + recording.samples);
-  }
+  if (config.method == SynthesisMethod::response) response = load_response(config);
   const auto start = std::chrono::steady_clock::now();
   SourceTerms sources = prepare_sources(impacts, config);
   const SampleGrid grid = signal_grid(sources, config);

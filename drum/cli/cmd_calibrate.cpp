@@ -1,5 +1,6 @@
 // `millsound calibrate RECORDING --out DIR [--modes M] [--beta shared|per_mode] [...]`
 #include <cstdio>
+#include <optional>
 
 #include "commands.hpp"
 #include "millsound/acoustics/calibration.hpp"
@@ -18,8 +19,8 @@ struct CalibrateArgs {
   std::string out;
   std::size_t modes = 6;
   std::string beta = "shared";
-  double t0_s = -1.0;
-  double duration_s = -1.0;
+  std::optional<double> t0_s;        // default: the detected onset
+  std::optional<double> duration_s;  // default: to the end
   std::size_t channel = 0;
   double scale_pa = 1.0;
   double max_residual = kDefaultMaxResidual;
@@ -30,8 +31,8 @@ int calibrate_command(const CalibrateArgs& a) {
   acoustics::CalibrationOptions o;
   o.modes = a.modes;
   o.beta = acoustics::parse_beta_model(a.beta);
-  if (a.t0_s >= 0.0) o.t0_s = a.t0_s;
-  if (a.duration_s > 0.0) o.duration_s = a.duration_s;
+  if (a.t0_s) o.t0_s = *a.t0_s;
+  if (a.duration_s) o.duration_s = *a.duration_s;
   o.channel = a.channel;
   o.scale_pa = a.scale_pa;
   try {
@@ -63,17 +64,22 @@ int calibrate_command(const CalibrateArgs& a) {
 void add_calibrate(CLI::App& app, Action& action) {
   auto args = std::make_shared<CalibrateArgs>();
   auto* cmd = app.add_subcommand("calibrate", "Fit damped-sinusoid AE modes to a single-impact recording (WAV or CSV)");
-  cmd->add_option("recording", args->recording, "Recording: WAV or CSV (t_s,<value>...)")->required();
+  cmd->add_option("recording", args->recording, "Recording: WAV or CSV (t_s,<value>...)")->required()->check(existing_file());
   cmd->add_option("--out,-o", args->out, "Output directory (calibration.json, modes.toml)")->required();
   cmd->add_option("--modes", args->modes, "Number of modes m (paper: 6)")->check(whole_number_at_least(1));
   cmd->add_option("--beta", args->beta, "shared (one β, the paper) | per_mode");
-  cmd->add_option("--t0", args->t0_s, "Impact time in s from sample 0 (default: detected onset)");
-  cmd->add_option("--duration", args->duration_s, "Fitted window length in s after t0 (default: to the end)");
-  cmd->add_option("--channel", args->channel, "Channel of a multi-channel recording (0-based)");
-  cmd->add_option("--scale", args->scale_pa, "Pa per recording unit (integer PCM WAV reads as ±1)")->capture_default_str();
+  cmd->add_option("--t0", args->t0_s, "Impact time in s from sample 0 (default: detected onset)")
+      ->check(finite_number([](double v) { return v >= 0.0; }, "a time >= 0 s"));
+  cmd->add_option("--duration", args->duration_s, "Fitted window length in s after t0 (default: to the end)")
+      ->check(finite_number([](double v) { return v > 0.0; }, "a duration > 0 s"));
+  cmd->add_option("--channel", args->channel, "Channel of a multi-channel recording (0-based)")->check(whole_number_at_least(0));
+  cmd->add_option("--scale", args->scale_pa, "Pa per recording unit (integer PCM WAV reads as ±1)")
+      ->capture_default_str()
+      ->check(finite_number([](double v) { return v != 0.0; }, "a non-zero number of Pa per unit"));
   cmd->add_option("--max-residual", args->max_residual,
                   "Largest accepted residual_rel = ||y - model|| / ||y|| (above it, or when the fit does not converge: exit 3, nothing written)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finite_number([](double v) { return v > 0.0; }, "a number > 0"));
   cmd->add_flag("--quiet,-q", args->quiet, "No summary line");
   cmd->callback([&action, args] { action = [args] { return calibrate_command(*args); }; });
 }

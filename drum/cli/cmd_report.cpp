@@ -1,10 +1,13 @@
 // `millsound report DIR [--script PATH] [--python PATH] [--no-plots] [--intercept] [--sensor I] [--peaks 1,2,..]`
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <cstdlib>
 
 #include "commands.hpp"
+#include "millsound/drum/suggest.hpp"
 #include "millsound/study/analysis.hpp"
 #include "millsound/study/report.hpp"
 
@@ -32,14 +35,43 @@ int report_command(const ReportArgs& a) {
   if (fs::exists(fs::path(a.dir) / "summary.json"))
     throw UsageError(a.dir + ": holds one run's summary.json, not a sweep; `millsound report` merges the conditions of a sweep "
                      "(millsound sweep SWEEP.toml --out DIR, then millsound report DIR)");
+  std::vector<study::ConditionResult> conds;
   try {
-    if (study::load_conditions(a.dir).empty())
+    conds = study::load_conditions(a.dir);
+    if (conds.empty())
       throw UsageError(a.dir + ": no finished condition (no <condition>/summary.json with e80_J); run `millsound sweep SWEEP.toml --out " +
                        a.dir + "` first");
   } catch (const UsageError&) {
     throw;
   } catch (const std::runtime_error& e) {
     throw UsageError(e.what());
+  }
+  // --sensor, --peaks and --featured name what the conditions have
+  std::size_t sensors = conds.front().sensors.size();
+  for (const auto& c : conds) sensors = std::min(sensors, c.sensors.size());
+  if (a.sensor >= 0 && static_cast<std::size_t>(a.sensor) >= sensors) {
+    std::string have;
+    for (std::size_t s = 0; s < conds.front().sensors.size(); ++s) have += (s ? ", " : "") + std::to_string(s) + " = " + conds.front().sensors[s];
+    throw UsageError("--sensor " + std::to_string(a.sensor) + ": the conditions have " +
+                     (sensors ? std::to_string(sensors) + " sensor(s) (" + have + "); give an index from 0 to " + std::to_string(sensors - 1)
+                              : std::string("no sensors (no AE); leave --sensor out")));
+  }
+  const std::size_t sensor = a.sensor >= 0 ? static_cast<std::size_t>(a.sensor) : 0;
+  if (sensor < sensors) {
+    std::size_t peaks = std::numeric_limits<std::size_t>::max();
+    for (const auto& c : conds) peaks = std::min(peaks, sensor < c.peaks.size() ? c.peaks[sensor].size() : std::size_t{0});
+    for (std::size_t p : a.peaks)
+      if (p > peaks)
+        throw UsageError("--peaks " + std::to_string(p) + ": sensor " + conds.front().sensors[sensor] + " has peaks P1..P" + std::to_string(peaks) +
+                         "; give numbers from 1 to " + std::to_string(peaks));
+  }
+  if (!a.featured.empty()) {
+    std::vector<std::string> names;
+    std::string list;
+    for (const auto& c : conds) names.push_back(c.name), list += (list.empty() ? "" : ", ") + c.name;
+    if (std::find(names.begin(), names.end(), a.featured) == names.end())
+      throw UsageError("--featured '" + a.featured + "': no finished condition of that name" + drum::did_you_mean(a.featured, names) +
+                       "; conditions: " + list);
   }
   if (!a.no_plots && ::access(a.python.c_str(), X_OK) != 0)
     throw UsageError("--python " + a.python + ": not an executable (install python3-numpy and python3-matplotlib for Debian's "

@@ -56,7 +56,8 @@ void log_progress(const Progress& p) {
   std::fflush(stderr);
 }
 
-/// One-line progress bar on stderr: phase, simulated time, speed, ETA.
+/// One-line progress bar on stderr: the fraction done (of the fill's cap during the fill, of the run after it),
+/// phase, simulated time, speed, ETA.
 void draw_progress(const Progress& p) {
   const double frac = p.target_s > 0.0 ? std::min(1.0, p.simulated_s / p.target_s) : 0.0;
   constexpr int width = 28;
@@ -65,8 +66,8 @@ void draw_progress(const Progress& p) {
   bar.resize(width, '.');
   const double rate = p.wall_s > 0.0 ? p.simulated_s / p.wall_s : 0.0;
   const double eta = rate > 0.0 ? (p.target_s - p.simulated_s) / rate : -1.0;
-  std::fprintf(stderr, "\r[%s] %-6s %7.3f/%.3f s  %.2e particle-steps/s  ETA %s   ", bar.c_str(), p.phase.c_str(),
-               p.simulated_s, p.target_s, p.particle_steps_per_s, clock_text(eta).c_str());
+  std::fprintf(stderr, "\r[%s] %3.0f %% %-6s %7.3f/%.3f s  %.2e particle-steps/s  ETA %s   ", bar.c_str(), 100.0 * frac,
+               p.phase.c_str(), p.simulated_s, p.target_s, p.particle_steps_per_s, clock_text(eta).c_str());
   std::fflush(stderr);
 }
 

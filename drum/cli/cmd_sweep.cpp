@@ -76,7 +76,12 @@ int sweep_command(const SweepArgs& a) {
     };
   std::signal(SIGINT, on_sweep_signal);
   std::signal(SIGTERM, on_sweep_signal);
-  const study::SweepResult r = study::run_sweep(sweep, opt);
+  study::SweepResult r;
+  try {
+    r = study::run_sweep(sweep, opt);
+  } catch (const study::SweepError& e) {  // the output directory refused (another sweep's results in it): bad input
+    throw UsageError(e.what());
+  }
   if (!a.quiet)
     std::printf("%s: shard %zu/%zu: %zu of %zu conditions assigned, %zu run, %zu already finished, %zu failed, %zu interrupted, %.1f s\n",
                 opt.out_dir.string().c_str(), opt.shard.index, opt.shard.count, r.assigned, r.total, r.ran, r.skipped,

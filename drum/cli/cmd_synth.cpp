@@ -39,6 +39,9 @@ int synth_command(const SynthArgs& a) {
   } catch (const std::runtime_error& e) {
     throw UsageError(e.what());  // a damaged impacts file is bad input (exit 2), not an internal failure
   }
+  if (impacts.size() == 0)
+    throw UsageError("impacts CSV '" + a.impacts + "' has a header but no rows: no impact to synthesise (a run with impacts.enabled = "
+                     "false writes such a file; rerun it with --set impacts.enabled=true)");
   SynthesisWindow window;
   if (a.start_s) window.start_s = *a.start_s;
   if (a.end_s) window.end_s = *a.end_s;
@@ -58,15 +61,17 @@ int synth_command(const SynthArgs& a) {
 void add_synth(CLI::App& app, Action& action) {
   auto args = std::make_shared<SynthArgs>();
   auto* cmd = app.add_subcommand("synth", "Synthesise the AE signal, spectrum and peaks of an impact list (CSV)");
-  cmd->add_option("impacts", args->impacts, "Impacts CSV (millsound's impacts.csv or another DEM code's export)")->required();
+  cmd->add_option("impacts", args->impacts, "Impacts CSV (millsound's impacts.csv or another DEM code's export)")->required()->check(existing_file());
   cmd->add_option("--scene", args->scene, "Scene giving ball size, materials, modes and sensors (default: built-in defaults)");
   cmd->add_option("--method", args->method, "modal | direct | response (overrides acoustics.method)");
   cmd->add_option("--set", args->sets, "Override a scene key: section.key=value; repeatable");
   cmd->add_option("--out,-o", args->out, "Output directory (must not exist or be empty)")->required();
   cmd->add_option("--start", args->start_s,
-                  "Signal start time [s] (default: the first impact); a run's window is its summary's record_start_s");
+                  "Signal start time [s] (default: the first impact); a run's window is its summary's record_start_s")
+      ->check(finite_number([](double) { return true; }, "a finite time in s"));
   cmd->add_option("--end", args->end_s,
-                  "Signal end time [s] (default: the last impact + 0.05 s ring-out); a run's is record_start_s + record_s");
+                  "Signal end time [s] (default: the last impact + 0.05 s ring-out); a run's is record_start_s + record_s")
+      ->check(finite_number([](double) { return true; }, "a finite time in s"));
   cmd->add_flag("--quiet,-q", args->quiet, "No summary line");
   cmd->callback([&action, args] { action = [args] { return synth_command(*args); }; });
 }

@@ -68,11 +68,14 @@ void add_windows(CLI::App& app, Action& action) {
   auto args = std::make_shared<WindowsArgs>();
   auto* cmd = app.add_subcommand("windows", "Cut a finished run's recording into windows: E80, impact rate, power, KE, AE peaks per window and their spread");
   cmd->add_option("run_dir", args->run_dir, "Output directory of `millsound run` (summary.json, impacts.csv, monitors.csv)")->required();
-  cmd->add_option("--window", args->window_s, "Window length [s] (default: the run's time.record_s)");
-  cmd->add_option("--from", args->from_s, "Start of the first window, in rotation time [s] (default: the start of the record)");
-  cmd->add_option("--to", args->to_s, "End of the span, in rotation time [s] (default: the end of the record)");
+  cmd->add_option("--window", args->window_s, "Window length [s] (default: the run's time.record_s)")
+      ->check(finite_number([](double v) { return v > 0.0; }, "a duration > 0 s"));
+  cmd->add_option("--from", args->from_s, "Start of the first window, in rotation time [s] (default: the start of the record)")
+      ->check(finite_number([](double) { return true; }, "a finite time in s"));
+  cmd->add_option("--to", args->to_s, "End of the span, in rotation time [s] (default: the end of the record)")
+      ->check(finite_number([](double) { return true; }, "a finite time in s"));
   cmd->add_flag("--no-ring-in", args->no_ring_in, "Synthesise each window from its own impacts only (default: earlier impacts ring into it)");
-  cmd->add_option("--out,-o", args->out, "CSV file: one row per window, then rows mean, sd, cv, n");
+  cmd->add_option("--out,-o", args->out, "CSV file: one row per window, then rows mean, sd, cv, n")->check(output_file());
   cmd->callback([&action, args] { action = [args] { return windows_command(*args); }; });
 }
 

@@ -34,9 +34,13 @@ inline constexpr int kExitInterrupted = 4;
 /// numeric ranges: a whole number >= min; a number in [lo, hi]; an existing file, path or directory.
 CLI::Validator whole_number_at_least(long long min);
 CLI::Validator number_between(double lo, double hi);
+/// A finite number for which `ok` holds, described in `words` ("a time >= 0 s"): NaN, inf and "1e999" are refused.
+CLI::Validator finite_number(bool (*ok)(double), const std::string& words);
 CLI::Validator existing_file();
 CLI::Validator existing_path();
 CLI::Validator existing_directory();
+/// A file to write: not a directory, in a directory that exists.
+CLI::Validator output_file();
 
 /// Parses each `--set k=v` text into overrides (throws SceneError on a malformed one).
 std::vector<drum::Override> parse_overrides(const std::vector<std::string>& sets);

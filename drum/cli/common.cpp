@@ -1,4 +1,5 @@
 // Helpers shared by the subcommands.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -52,6 +53,22 @@ CLI::Validator number_between(double lo, double hi) {
       std::string(words).substr(9));
 }
 
+CLI::Validator finite_number(bool (*ok)(double), const std::string& words) {
+  return CLI::Validator(
+      [ok, words](std::string& text) -> std::string {
+        double v = 0.0;
+        std::size_t used = 0;
+        try {
+          v = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size() || !std::isfinite(v) || !ok(v)) return "expected " + words + ", got '" + text + "'";
+        return {};
+      },
+      "");  // the option's own help text says what it takes
+}
+
 namespace {
 CLI::Validator path_check(bool (*test)(const std::filesystem::path&, std::error_code&), const char* what) {
   return CLI::Validator(
@@ -75,6 +92,20 @@ CLI::Validator existing_directory() {
   return path_check([](const std::filesystem::path& p, std::error_code& ec) { return std::filesystem::is_directory(p, ec); }, "a directory");
 }
 
+CLI::Validator output_file() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        namespace fs = std::filesystem;
+        std::error_code ec;
+        if (fs::is_directory(text, ec)) return "'" + text + "' is a directory; give a file name inside it";
+        const fs::path parent = fs::path(text).parent_path().empty() ? fs::path(".") : fs::path(text).parent_path();
+        if (!fs::is_directory(parent, ec))
+          return "'" + text + "': the directory '" + parent.string() + "' does not exist (create it first, e.g. mkdir -p " + parent.string() + ")";
+        return {};
+      },
+      "");
+}
+
 std::vector<drum::Override> parse_overrides(const std::vector<std::string>& sets) {
   std::vector<drum::Override> out;
   for (const auto& s : sets) out.push_back(drum::parse_override(s));
@@ -94,7 +125,12 @@ std::string shipped_scene(const std::string& name) {
 
 std::filesystem::path find_script(const std::string& file, const std::string& given, const char* env_var, const char* source_dir) {
   namespace fs = std::filesystem;
-  if (!given.empty()) return given;
+  if (!given.empty()) {
+    std::error_code ec;
+    if (!fs::is_regular_file(given, ec))
+      throw UsageError("--script " + given + ": no such file (give the path of " + file + ", leave --script out for the installed one, or use --no-plots)");
+    return given;
+  }
   if (const char* env = std::getenv(env_var)) return env;
   std::vector<fs::path> tried;
   std::error_code ec;

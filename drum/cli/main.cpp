@@ -39,16 +39,19 @@ int main(int argc, char** argv) {
   app.option_defaults()->always_capture_default();  // every --help shows the defaults
   cli::Action action;
   for (auto reg : kCommands) reg(app, action);
-  if (argc > 1 && argv[1][0] != '-') {  // the first word names the command: an unknown one is named, with the closest
-    std::vector<std::string> names;
-    for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
-    if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
-      std::string list;
-      for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  std::vector<std::string> names;
+  for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  if (argc == 1) return error("no command given; commands: " + list + " (see millsound --help)", cli::kExitInput);
+  if (argv[1][0] != '-') {  // the first word names the command: an unknown one is named, with the closest
+    if (std::find(names.begin(), names.end(), argv[1]) == names.end())
       return error("unknown command '" + std::string(argv[1]) + "'" + drum::did_you_mean(argv[1], names) + "; commands: " + list +
                        " (see millsound --help)",
                    cli::kExitInput);
-    }
+  } else if (std::string(argv[1]) != "--help" && std::string(argv[1]) != "-h" && std::string(argv[1]) != "--version") {
+    return error("'" + std::string(argv[1]) + "' before the command: options follow it, e.g. millsound run --threads 2 (commands: " + list + ")",
+                 cli::kExitInput);
   }
   try {
     app.parse(argc, argv);
@@ -58,6 +61,25 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const CLI::ExtrasError& e) {
+    // an unknown option of the chosen command: named as typed, with the closest of that command's options
+    const CLI::App* cmd = nullptr;
+    for (const CLI::App* sub : app.get_subcommands({}))
+      if (sub->get_name() == argv[1]) cmd = sub;
+    std::vector<std::string> options;
+    if (cmd)
+      for (const CLI::Option* o : cmd->get_options())
+        for (const auto& n : o->get_lnames()) options.push_back("--" + n);
+    for (int i = 2; i < argc; ++i) {
+      const std::string word = argv[i];
+      if (word.rfind("--", 0) != 0 || std::find(options.begin(), options.end(), word.substr(0, word.find('='))) != options.end()) continue;
+      std::string all;
+      for (const auto& o : options) all += (all.empty() ? "" : ", ") + o;
+      return error(std::string(argv[1]) + ": unknown option '" + word + "'" + drum::did_you_mean(word, options) + "; options: " + all +
+                       " (see millsound " + argv[1] + " --help)",
+                   cli::kExitInput);
+    }
+    return error(std::string(e.what()) + " (see millsound " + std::string(argv[1]) + " --help)", cli::kExitInput);
   } catch (const CLI::ParseError& e) {
     return error(std::string(e.what()) + " (see millsound --help)", cli::kExitInput);
   }

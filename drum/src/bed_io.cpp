@@ -496,6 +496,9 @@ Bed read_native(std::string_view text, const std::string& file) {
 
 Bed read_bed(const std::filesystem::path& file) {
   const std::string name = file.string();
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    bad(name, 0, "is a directory, not a bed file; give a LAMMPS/LIGGGHTS data file or dump, a .vtp snapshot or a .msbed bed");
   std::ifstream in(file, std::ios::binary);
   if (!in) bad(name, 0, "cannot open the bed file (drum.initial_state); check the path — a relative path in a scene file is relative to that file");
   std::ostringstream ss;

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <optional>
 #include <sstream>
+#include <string_view>
 
 #include <tbb/global_control.h>
 #include <tbb/info.h>
@@ -22,6 +23,7 @@
 #include "millsound/drum/impacts.hpp"
 #include "millsound/drum/monitors.hpp"
 #include "millsound/drum/output.hpp"
+#include "millsound/drum/output_size.hpp"
 #include "millsound/drum/plate.hpp"
 #include "millsound/drum/summary.hpp"
 #include "wall_clock.hpp"
@@ -122,12 +124,7 @@ class Driver {
     ramp_steps_ = steps_for(s_.drum.ramp_s);
     monitor_every_ = static_cast<std::uint64_t>(s_.output.monitors_every);
     window_steps_ = std::max<std::uint64_t>(1, steps_for(s_.time.steady_window_s));
-    max_rotate_steps_ = steps_for(s_.time.max_s);
-    const auto& w = s_.output.means_window_s;
-    if (!w.empty() && s_.time.steady == drum::SteadyMode::fixed && w[1] > s_.time.steady_s + s_.time.record_s + 1e-9)
-      throw drum::SceneError((s_.source.empty() ? std::string("scene") : s_.source) + ": output.means_window_s ends at " +
-                             std::to_string(w[1]) + " s of rotation, the run turns " + std::to_string(s_.time.steady_s + s_.time.record_s) +
-                             " s (time.steady_s + time.record_s); shorten the window or turn longer");
+    max_rotate_steps_ = steps_for(s_.time.max_s);  // the scene's load checked its means window (scene.cpp)
   }
 
   nlohmann::json run_fresh(drum::StagedDirectory& out) {
@@ -274,7 +271,7 @@ class Driver {
     Progress p;
     p.phase = phase;
     p.simulated_s = engine_->time_s();
-    p.target_s = estimated_total_s();
+    p.target_s = std::string_view(phase) == "done" ? p.simulated_s : estimated_total_s();  // done: 100 %, whatever the rounding
     p.wall_s = wall0_s + now;
     double steps = 0.0, wall = 0.0;
     for (int i = 0; i < 3; ++i) steps += static_cast<double>(st_.phase_steps[i]), wall += st_.phase_wall_s[i];
@@ -412,6 +409,11 @@ int thread_count(int requested) { return requested > 0 ? requested : tbb::info::
 nlohmann::json run(const drum::Scene& scene, const RunOptions& options) {
   const int threads = thread_count(options.threads);
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+  if (scene.kind == drum::SceneKind::drum) {  // refused before a byte is written when the disk cannot hold the outputs
+    const drum::OutputEstimate size = drum::estimate_output(scene);
+    drum::check_free_space(size.total(), size.parts(), options.out_dir.empty() ? std::filesystem::path(".") : options.out_dir,
+                           (scene.source.empty() ? std::string("scene") : scene.source) + ": this run", drum::kLessOutputHint);
+  }
   drum::StagedDirectory out(options.out_dir);
   try {
     if (scene.kind != drum::SceneKind::drum) return drum::run_single_contact_scene(scene, out, threads);
@@ -428,6 +430,10 @@ nlohmann::json run(const drum::Scene& scene, const RunOptions& options) {
 
 nlohmann::json resume(const RunOptions& options) {
   const std::filesystem::path ck = options.out_dir / "checkpoint";
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(options.out_dir, ec))
+    throw drum::SceneError(options.out_dir.string() + ": is a file; --resume takes the output directory of an interrupted run (the one "
+                           "holding checkpoint/), not a scene");
   if (!std::filesystem::is_directory(ck))
     throw drum::SceneError(options.out_dir.string() + ": no checkpoint here (expected " + (ck / "state.json").string() +
                            " with engine.bin, scene.toml and manifest.json beside it); --resume takes the output directory of an interrupted run");

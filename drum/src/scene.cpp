@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -18,10 +19,13 @@
 #include <toml++/toml.h>
 
 #include "millsound/acoustics/number_text.hpp"
-#include "millsound/drum/adapters.hpp"
-#include "millsound/drum/fill.hpp"
-#include "millsound/kernels/time_step.hpp"
 #include "millsound/acoustics/config.hpp"
+#include "millsound/acoustics/synthesis.hpp"
+#include "millsound/drum/adapters.hpp"
+#include "millsound/drum/api.hpp"
+#include "millsound/drum/fill.hpp"
+#include "millsound/kernels/engine.hpp"
+#include "millsound/kernels/time_step.hpp"
 #include "millsound/drum/suggest.hpp"
 #include "millsound/kernels/laws.hpp"
 
@@ -804,6 +808,22 @@ std::int64_t fill_particle_count(const Scene& s, double solid_fraction) {
   return static_cast<std::int64_t>(std::llround(bed_solid_volume / mean_volume));
 }
 
+double run_memory_bytes(const Scene& s) {
+  if (s.kind != SceneKind::drum) return 0.0;
+  const double balls = static_cast<double>(s.drum.particle_count > 0 ? s.drum.particle_count : fill_particle_count(s));
+  // the fill inserts up to kInsertSolidFraction / kBedSolidFraction of the nominal count
+  return std::max(balls, static_cast<double>(fill_particle_count(s, kInsertSolidFraction))) * kMaxBytesPerBall;
+}
+
+double memory_limit_bytes() {
+  if (const char* forced = std::getenv("MILLSOUND_MEMORY_BYTES")) {  // for tests of the refusal (README "Limits")
+    char* end = nullptr;
+    const double v = std::strtod(forced, &end);
+    if (end != forced && *end == '\0' && v > 0.0) return v;
+  }
+  return 0.8 * static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+}
+
 Override parse_override(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
@@ -812,6 +832,68 @@ Override parse_override(const std::string& text) {
 }
 
 namespace {
+/// The scene key an engine refusal (kernels::Engine's constructor: "EngineConfig.<field> = ...") is about.
+std::string engine_key(const std::string& message, bool dt_given) {
+  static const std::pair<const char*, const char*> fields[] = {
+      {"EngineConfig.dt_s", nullptr},  {"EngineConfig.particle_material.", "particles."}, {"EngineConfig.wall_material.", "wall."},
+      {"EngineConfig.cylinder.lifters.", "drum.lifters."}, {"EngineConfig.skin_m", "time.skin_m"}, {"EngineConfig.cylinder", "drum.diameter_m"}};
+  for (const auto& [field, key] : fields) {
+    if (message.rfind(field, 0) != 0) continue;
+    if (!key) return dt_given ? "time.dt_s" : "time.dt_rayleigh_fraction";
+    const std::string k = key;
+    if (k.back() != '.') return k;
+    const std::size_t end = message.find_first_of(" =", std::string(field).size());
+    return k + message.substr(std::string(field).size(), end - std::string(field).size());
+  }
+  return "scene";
+}
+
+/// The refusals a run would otherwise meet only once it starts (issue 15: every condition of a sweep is
+/// checked before the first step of any): the DEM engine's own configuration check — its constructor, given
+/// the run's configuration and one probe ball of the smallest size (the time step against its stable limit,
+/// materials, lifter spacing) —, the recording's means window, and the acoustics module's check of what the
+/// AE synthesis at the end of the run gets (modes below the Nyquist frequency, a whole sampling rate, the
+/// response file readable and at the scene's rate).
+void check_before_run(const Scene& s, const Context& ctx, bool dt_given) {
+  if (s.kind == SceneKind::drum) {
+    kernels::ParticleInit probe;
+    probe.position_m = {0.0, 0.0, 0.5 * s.drum.length_m};  // on the drum axis: no contact
+    probe.radius_m = s.particles.size_distribution.diameters_m.empty() ? 0.0 : 0.5 * min_diameter(s);
+    try {
+      const kernels::Engine engine(engine_config(s, false), std::span<const kernels::ParticleInit>(&probe, 1));
+    } catch (const std::invalid_argument& e) {
+      const std::string key = engine_key(e.what(), dt_given);
+      std::string what = e.what();
+      if (key == "time.dt_s") what += "; lower time.dt_s, or leave it out for the stable default (time.dt_rayleigh_fraction x Rayleigh time)";
+      if (key == "time.dt_rayleigh_fraction") what += "; lower time.dt_rayleigh_fraction (default 0.2)";
+      throw SceneError(ctx.where(key) + ": " + key + ": the DEM engine refuses this scene: " + what);
+    }
+    const auto& w = s.output.means_window_s;
+    if (!w.empty() && s.time.steady == SteadyMode::fixed && w[1] > s.time.steady_s + s.time.record_s + 1e-9)
+      fail_key(ctx, "output.means_window_s", "the window ends at " + fmt_double(w[1]) + " s of rotation, the run turns " +
+                                                 fmt_double(s.time.steady_s + s.time.record_s) +
+                                                 " s (time.steady_s + time.record_s); shorten the window or turn longer");
+  }
+  if (!s.acoustics.enabled || s.acoustics.sensors.empty()) return;
+  const acoustics::AcousticsConfig cfg = acoustics_config(s);
+  try {
+    cfg.validate();
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    // "acoustics.modes[1].f_hz = ...": the key is the part before '[', '.' or ' ' after "acoustics."
+    std::string key = what.rfind("acoustics.", 0) == 0 ? what.substr(0, what.find_first_of(" [.", 10)) : "acoustics";
+    if (what.find("Nyquist") != std::string::npos && ctx.where("acoustics.sample_rate_hz") != ctx.origin) key = "acoustics.sample_rate_hz";
+    throw SceneError(ctx.where(key) + ": " + what);
+  }
+  if (s.acoustics.method == acoustics::SynthesisMethod::response) {
+    try {
+      acoustics::load_response(cfg);
+    } catch (const std::exception& e) {
+      fail_key(ctx, "acoustics.response_file", std::string(e.what()) + " (a path in the scene file is relative to the scene file)");
+    }
+  }
+}
+
 /// What a resolved scene is refused for before anything runs: a bed too small to mean anything, a ball count
 /// or an AE window that would exhaust memory, a method without its input.
 void check_feasible(const Scene& s, const Context& ctx) {
@@ -827,9 +909,8 @@ void check_feasible(const Scene& s, const Context& ctx) {
                            " ball(s) in this drum (D = " + fmt_double(s.drum.diameter_m) + " m, L = " + fmt_double(s.drum.length_m) +
                            " m); a bed needs at least " + std::to_string(kMinDrumParticles) +
                            " balls: raise drum.fill_level or drum.length_m, or set drum.particle_count");
-  // the fill inserts up to kInsertSolidFraction / kBedSolidFraction of the nominal count
-  const double inserted = std::max(static_cast<double>(balls), static_cast<double>(fill_particle_count(s, kInsertSolidFraction)));
-  const double memory = 0.8 * static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  const double inserted = run_memory_bytes(s) / kMaxBytesPerBall;
+  const double memory = memory_limit_bytes();
   if (memory > 0.0 && inserted * kMaxBytesPerBall > memory)
     fail_key(ctx, key, fmt_double(inserted) + " balls to fill need about " + fmt_double(inserted * kMaxBytesPerBall * 1e-9) +
                            " GB (" + fmt_double(kMaxBytesPerBall) + " B per ball), above the limit of 80 % of this machine's memory, " +
@@ -888,6 +969,7 @@ Scene parse_scene(const std::string& toml_text, const std::string& origin, const
   }
   resolve(s, given, ctx);
   check_feasible(s, ctx);
+  check_before_run(s, ctx, std::find(given.begin(), given.end(), "time.dt_s") != given.end());
   return s;
 }
 

@@ -57,11 +57,12 @@ struct CliResult {
   std::string out, err;
 };
 
-/// Runs `millsound ARGS` (args are passed to /bin/sh; quote paths with q()) with stdout/stderr captured.
-inline CliResult run_cli(const std::string& args, const fs::path& scratch) {
+/// Runs `millsound ARGS` (args are passed to /bin/sh; quote paths with q()) with stdout/stderr captured;
+/// `env` ("NAME=value ...") is set for that one command.
+inline CliResult run_cli(const std::string& args, const fs::path& scratch, const std::string& env = "") {
   const fs::path out = scratch / ".stdout", err = scratch / ".stderr";
-  const std::string cmd = std::string("'") + MILLSOUND_CLI + "' " + args + " >'" + out.string() + "' 2>'" +
-                          err.string() + "' </dev/null";
+  const std::string cmd = (env.empty() ? std::string() : "env " + env + " ") + "'" + MILLSOUND_CLI + "' " + args + " >'" +
+                          out.string() + "' 2>'" + err.string() + "' </dev/null";
   const int rc = std::system(cmd.c_str());
   CliResult r;
   r.exit_code = WIFEXITED(rc) ? WEXITSTATUS(rc) : 128 + (WIFSIGNALED(rc) ? WTERMSIG(rc) : 0);

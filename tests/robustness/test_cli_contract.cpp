@@ -2,6 +2,7 @@
 // through the real `millsound` executable. Each row checks the documented exit code (2 bad usage or input,
 // 3 numerical failure), fragments of the message (the bad thing as typed, the allowed values in words, the
 // closest valid name), and that nothing was written: the scratch directory holds exactly the row's inputs.
+#include <pty.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -16,7 +17,9 @@
 
 #include "millsound/acoustics/signal.hpp"
 #include "millsound/acoustics/signal_io.hpp"
+#include "millsound/drum/api.hpp"
 #include "millsound/drum/output.hpp"
+#include "millsound/drum/output_size.hpp"
 #include "millsound/drum/suggest.hpp"
 
 #include "robustness_util.hpp"
@@ -52,6 +55,7 @@ struct Case {
   int exit_code;
   std::vector<std::string> fragments;            ///< each must appear on stderr
   std::vector<std::string> absent = {};          ///< none may appear on stderr
+  std::string env = {};                          ///< environment of the command ("NAME=value")
 };
 
 std::string expand(std::string args, const fs::path& dir) {
@@ -60,6 +64,14 @@ std::string expand(std::string args, const fs::path& dir) {
 }
 
 void scene(const ScratchDir& d, const std::string& extra = "") { write_file(d / "scene.toml", tiny_drum_scene(extra)); }
+
+/// A finished two-condition sweep of the tiny drum (N30rpm, N45rpm; the sweep's default sensor `bottom`) in d/sw.
+void finished_sweep(const ScratchDir& d) {
+  scene(d);
+  write_file(d / "sw.toml", "scene = \"scene.toml\"\n[grid]\n\"drum.rpm\" = [30.0, 45.0]\n");
+  const CliResult r = run_cli("sweep " + (d / "sw.toml").string() + " -q --threads 1 --out " + (d / "sw").string(), d.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+}
 
 const std::vector<Case>& cases() {
   static const std::vector<Case> table = {
@@ -96,6 +108,118 @@ const std::vector<Case>& cases() {
        {"--resume", "drop --out"}},
       {"RunResponseWithoutFile", [](const ScratchDir& d) { scene(d, kSensor); },
        "run {D}/scene.toml -q --out {D}/out --set acoustics.method=response", 2, {"command line '--set acoustics.method=response': acoustics.method:", "acoustics.response_file"}},
+      // refused before the first step (no progress line: the run never started) what a run met only once started
+      {"RunModeAboveTheNyquistFrequency", [](const ScratchDir& d) { scene(d, kSensor); },
+       "run {D}/scene.toml --out {D}/out --set acoustics.sample_rate_hz=10000", 2,
+       {"command line '--set acoustics.sample_rate_hz=10000'", "acoustics.modes[0].f_hz = 5810", "Nyquist"}, {"millsound: fill"}},
+      {"RunResponseFileMissing", [](const ScratchDir& d) { scene(d, kSensor); },
+       "run {D}/scene.toml --out {D}/out --set acoustics.method=response --set acoustics.response_file={D}/none.wav", 2,
+       {"acoustics.response_file:", "none.wav"}, {"millsound: fill"}},
+      {"RunResponseAtAnotherRate", [](const ScratchDir& d) { scene(d, kSensor); write_wav(d / "ir.wav", false); },
+       "run {D}/scene.toml --out {D}/out --set acoustics.method=response --set acoustics.response_file={D}/ir.wav", 2,
+       {"acoustics.response_file:", "sampled at 48000", "acoustics.sample_rate_hz = 100000"}, {"millsound: fill"}},
+      {"RunTimeStepAboveTheStableLimit", [](const ScratchDir& d) { scene(d); }, "run {D}/scene.toml --out {D}/out --set time.dt_s=1e-3", 2,
+       {"command line '--set time.dt_s=1e-3': time.dt_s: the DEM engine refuses", "too large", "the limit is"}, {"millsound: fill"}},
+      {"RunTimeStepFractionAboveTheLimit", [](const ScratchDir& d) { scene(d); },
+       "run {D}/scene.toml --out {D}/out --set time.dt_rayleigh_fraction=0.5", 2,
+       {"'--set time.dt_rayleigh_fraction=0.5': time.dt_rayleigh_fraction:", "max_dt_rayleigh_fraction (0.25)"}, {"millsound: fill"}},
+      {"RunMeansWindowLongerThanTheRun", [](const ScratchDir& d) { scene(d); },
+       "run {D}/scene.toml --out {D}/out --set 'output.means_window_s=[0.0, 5.0]'", 2,
+       {"output.means_window_s:", "the run turns 0.04 s"}, {"millsound: fill"}},
+      {"RunLiftersTooCloseForTheBalls", [](const ScratchDir& d) { scene(d); },
+       "run {D}/scene.toml --out {D}/out --set drum.lifters.count=12 --set drum.lifters.height_m=0.01 --set drum.lifters.width_m=0.01", 2,
+       {"drum.lifters.count", "closer than two particle diameters"}, {"millsound: fill"}},
+      // outputs the disk cannot hold: MILLSOUND_FREE_BYTES stands in for the free space (README "Limits")
+      {"RunOutputsAboveTheFreeSpace", [](const ScratchDir& d) { scene(d); },
+       "run {D}/scene.toml --out {D}/out --set output.vtk_every=1", 2,
+       {"this run would write about", "snapshots", "0.002 GB free", "free space / 1.25", "output.vtk_every"}, {"millsound: fill"},
+       "MILLSOUND_FREE_BYTES=2e6"},
+      {"SweepOutputsAboveTheFreeSpace",
+       [](const ScratchDir& d) {
+         scene(d);
+         write_file(d / "sw.toml", "scene = \"scene.toml\"\n[set]\n\"output.vtk_every\" = 10\n[grid]\n\"drum.rpm\" = [30.0, 45.0]\n");
+       },
+       "sweep {D}/sw.toml --out {D}/out", 2, {"the 2 condition(s) to run would write about", "snapshots", "--shard"}, {"running"},
+       "MILLSOUND_FREE_BYTES=1e5"},
+      {"SweepJobsAboveTheMemoryLimit",
+       [](const ScratchDir& d) {
+         scene(d);
+         write_file(d / "sw.toml", "scene = \"scene.toml\"\n[grid]\n\"drum.rpm\" = [30.0, 45.0, 60.0]\n");
+       },
+       "sweep {D}/sw.toml --out {D}/out --jobs 2", 2,
+       {"--jobs 2 runs 2 conditions at once", "GB together", "above the limit of 80 % of this machine's memory", "lower --jobs"}, {"running"},
+       "MILLSOUND_MEMORY_BYTES=1.5e5"},
+      // issue 15, second round: more bad inputs of the same kinds, across the commands
+      {"RunSetWithoutEquals", [](const ScratchDir& d) { scene(d); }, "run {D}/scene.toml -q --out {D}/out --set drum.rpm", 2,
+       {"command line '--set drum.rpm': expected section.key=value"}},
+      {"RunEnumValueInWords", [](const ScratchDir& d) { scene(d); }, "run {D}/scene.toml -q --out {D}/out --set time.steady=automatic", 2,
+       {"'--set time.steady=automatic': time.steady: \"automatic\" is not allowed; use one of \"auto\" | \"fixed\""}},
+      {"RunHugeNumber", [](const ScratchDir& d) { scene(d); }, "run {D}/scene.toml -q --out {D}/out --set drum.rpm=1e300", 2,
+       {"drum.rpm: value 1e+300 is out of range; allowed 0 ≤ rpm ≤ 1000"}},
+      {"RunWholeNumberKeyGivenAFloat", [](const ScratchDir& d) { scene(d); }, "run {D}/scene.toml -q --out {D}/out --set drum.particle_count=1e12", 2,
+       {"drum.particle_count: expected an integer"}},
+      {"RunTwoSensorsOfOneName", [](const ScratchDir& d) { scene(d); },
+       "run {D}/scene.toml --out {D}/out --set 'acoustics.sensors=[{name=\"a\",theta_rad=0.0},{name=\"a\",theta_rad=1.0}]'", 2,
+       {"acoustics.sensors[1].name 'a' is used twice"}, {"millsound: fill"}},
+      {"RunSampleRateNotWhole", [](const ScratchDir& d) { scene(d, kSensor); }, "run {D}/scene.toml --out {D}/out --set acoustics.sample_rate_hz=44100.5", 2,
+       {"'--set acoustics.sample_rate_hz=44100.5'", "must be a whole number of Hz"}, {"millsound: fill"}},
+      {"RunWavAsScene", [](const ScratchDir& d) { write_wav(d / "x.wav", false); }, "run {D}/x.wav -q --out {D}/out", 2, {"x.wav:1:", "malformed TOML"}},
+      {"RunInitialStateIsADirectory", [](const ScratchDir& d) { scene(d); fs::create_directory(d / "bed"); },
+       "run {D}/scene.toml -q --out {D}/out --set drum.initial_state={D}/bed", 2, {"bed: is a directory, not a bed file"}, {"empty file"}},
+      {"RunResumeOfAFile", [](const ScratchDir& d) { scene(d); }, "run --resume {D}/scene.toml", 2,
+       {"scene.toml: is a file; --resume takes the output directory of an interrupted run"}},
+      {"RunUnknownOptionSuggestsTheClosest", [](const ScratchDir& d) { scene(d); }, "run {D}/scene.toml -q --out {D}/out --thread 2", 2,
+       {"run: unknown option '--thread' (did you mean `--threads`?)"}, {"were not expected"}},
+      {"NoCommandListsTheCommands", [](const ScratchDir&) {}, "", 2, {"no command given; commands: run, synth"}, {"A subcommand is required"}},
+      {"OptionBeforeTheCommand", [](const ScratchDir&) {}, "--threads 2 run", 2, {"'--threads' before the command"}, {"were not expected"}},
+      {"SynthImpactsIsADirectory", [](const ScratchDir& d) { fs::create_directory(d / "imp"); }, "synth {D}/imp --out {D}/out", 2,
+       {"imp' is not a file"}, {"empty"}},
+      {"SynthImpactsWithoutRows", [](const ScratchDir& d) { write_file(d / "impacts.csv", "t_s,theta_rad,axial_m,vn_mps,counted\n"); },
+       "synth {D}/impacts.csv --out {D}/out", 2, {"impacts.csv' has a header but no rows", "impacts.enabled"}},
+      {"SynthWavAsImpacts", [](const ScratchDir& d) { write_wav(d / "x.wav", false); }, "synth {D}/x.wav --out {D}/out", 2,
+       {"x.wav', line 1: missing required column 't_s'"}},
+      {"SynthStartNaN", [](const ScratchDir& d) { write_file(d / "impacts.csv", kImpacts); }, "synth {D}/impacts.csv --out {D}/out --start nan", 2,
+       {"--start: expected a finite time in s, got 'nan'"}},
+      {"SynthEndInfinite", [](const ScratchDir& d) { write_file(d / "impacts.csv", kImpacts); }, "synth {D}/impacts.csv --out {D}/out --end inf", 2,
+       {"--end: expected a finite time in s, got 'inf'"}, {"acoustics.end_s"}},
+      {"CalibrateNegativeT0", [](const ScratchDir& d) { write_wav(d / "tone.wav", false); }, "calibrate {D}/tone.wav --out {D}/out --t0 -1", 2,
+       {"--t0: expected a time >= 0 s, got '-1'"}},
+      {"CalibrateZeroDuration", [](const ScratchDir& d) { write_wav(d / "tone.wav", false); }, "calibrate {D}/tone.wav --out {D}/out --duration 0", 2,
+       {"--duration: expected a duration > 0 s, got '0'"}},
+      {"CalibrateNegativeChannel", [](const ScratchDir& d) { write_wav(d / "tone.wav", false); }, "calibrate {D}/tone.wav --out {D}/out --channel -1", 2,
+       {"--channel: expected a whole number >= 0, got '-1'"}},
+      {"CalibrateZeroScale", [](const ScratchDir& d) { write_wav(d / "tone.wav", false); }, "calibrate {D}/tone.wav --out {D}/out --scale 0", 2,
+       {"--scale: expected a non-zero number of Pa per unit, got '0'"}, {"read_recording"}},
+      {"CalibrateMaxResidualNaN", [](const ScratchDir& d) { write_wav(d / "tone.wav", false); }, "calibrate {D}/tone.wav --out {D}/out --max-residual nan", 2,
+       {"--max-residual: expected a number > 0, got 'nan'"}},
+      {"CalibrateDirectory", [](const ScratchDir& d) { fs::create_directory(d / "rec"); }, "calibrate {D}/rec --out {D}/out", 2,
+       {"rec' is not a file"}, {"Format not recognised"}},
+      {"SweepFileIsADirectory", [](const ScratchDir& d) { fs::create_directory(d / "sw"); }, "sweep {D}/sw --out {D}/out", 2,
+       {"sw: is a directory, not a sweep file"}, {"missing `scene"}},
+      {"SweepGridValueNaN", [](const ScratchDir& d) { scene(d); write_file(d / "sw.toml", "scene = \"scene.toml\"\n[grid]\n\"drum.rpm\" = [30.0, nan]\n"); },
+       "sweep {D}/sw.toml --out {D}/out", 2, {"sw.toml:3:", "[grid] drum.rpm = nan: not a finite number"}},
+      {"SweepOutIsAFile",
+       [](const ScratchDir& d) {
+         scene(d);
+         write_file(d / "sw.toml", "scene = \"scene.toml\"\n[grid]\n\"drum.rpm\" = [30.0]\n");
+         write_file(d / "outfile", "x");
+       },
+       "sweep {D}/sw.toml --out {D}/outfile -q", 2, {"outfile: exists and is not a directory; choose another --out"}, {"filesystem error"}},
+      {"ReportSensorOutOfRange", finished_sweep, "report {D}/sw --no-plots --sensor 9", 2,
+       {"--sensor 9: the conditions have 1 sensor(s) (0 = bottom); give an index from 0 to 0"}},
+      {"ReportPeakOutOfRange", finished_sweep, "report {D}/sw --no-plots --peaks 9", 2, {"--peaks 9: sensor bottom has peaks P1..P6"}},
+      {"ReportFeaturedSuggestsTheClosest", finished_sweep, "report {D}/sw --no-plots --featured N30rpmm", 2,
+       {"--featured 'N30rpmm': no finished condition of that name (did you mean `N30rpm`?)", "conditions: N30rpm, N45rpm"}},
+      {"ReportScriptMissing", finished_sweep, "report {D}/sw --python /bin/sh --script {D}/nope.py", 2, {"--script", "nope.py: no such file"}},
+      {"WindowsOutIsADirectory", [](const ScratchDir& d) { fs::create_directory(d / "sub"); }, "windows {D}/run --out {D}/sub", 2,
+       {"--out: '", "sub' is a directory"}},
+      {"WindowsOutInAMissingDirectory", [](const ScratchDir&) {}, "windows {D}/run --out {D}/nodir/w.csv", 2, {"nodir' does not exist"}},
+      {"BedFromADirectory", [](const ScratchDir& d) { scene(d); fs::create_directory(d / "bed"); },
+       "bed {D}/scene.toml --from {D}/bed --out {D}/x.data", 2, {"bed: is a directory, not a bed file"}, {"empty file"}},
+      {"BedFromAWav", [](const ScratchDir& d) { scene(d); write_wav(d / "x.wav", false); }, "bed {D}/scene.toml --from {D}/x.wav --out {D}/x.data", 2,
+       {"x.wav:", "is this a LAMMPS data file?"}},
+      {"BedOutIsADirectory", [](const ScratchDir& d) { scene(d); fs::create_directory(d / "sub"); },
+       "bed {D}/scene.toml --from {D}/b.data --out {D}/sub", 2, {"--out: '", "sub' is a directory"}},
       // the command itself
       {"UnknownCommandSuggestsTheClosest", [](const ScratchDir&) {}, "rn", 2, {"unknown command 'rn'", "did you mean `run`?", "commands: run, synth"},
        {"A subcommand is required"}},
@@ -110,7 +234,7 @@ const std::vector<Case>& cases() {
       {"SynthEndBeforeStart", [](const ScratchDir& d) { write_file(d / "impacts.csv", kImpacts); },
        "synth {D}/impacts.csv --start 1 --end 0.5 --out {D}/out", 2, {"--end", "must be after --start"}},
       // calibrate
-      {"CalibrateMissingFile", [](const ScratchDir&) {}, "calibrate {D}/none.wav --out {D}/out", 2, {"none.wav", "does not exist"}},
+      {"CalibrateMissingFile", [](const ScratchDir&) {}, "calibrate {D}/none.wav --out {D}/out", 2, {"none.wav", "no such file or directory"}},
       {"CalibrateEmptyFile", [](const ScratchDir& d) { write_file(d / "e.wav", ""); }, "calibrate {D}/e.wav --out {D}/out", 2, {"e.wav"}},
       {"CalibrateNotAWav", [](const ScratchDir& d) { write_file(d / "t.wav", "this is text, not audio\n"); },
        "calibrate {D}/t.wav --out {D}/out", 2, {"t.wav"}},
@@ -157,6 +281,16 @@ const std::vector<Case>& cases() {
          write_file(d / "sw.toml", "scene = \"scene.toml\"\n[grid]\n\"drum.rmp\" = [30.0, 45.0]\n");
        },
        "sweep {D}/sw.toml --out {D}/out -q", 2, {"[grid] drum.rmp = 30", "did you mean `drum.rpm`?"}},
+      {"SweepGridMakesOneTimeStepUnstable",
+       [](const ScratchDir& d) {
+         scene(d);
+         write_file(d / "sw.toml", "scene = \"scene.toml\"\n[set]\n\"time.dt_s\" = 5e-5\n[grid]\n"
+                                   "\"particles.youngs_modulus_pa\" = [1e8, 1e10]\n");
+       },
+       "sweep {D}/sw.toml --out {D}/out", 2,
+       {"1 of 2 condition(s) refused before any runs", "youngs_modulus_pa1e+10: ", "[set] time.dt_s = 5e-05: time.dt_s: the DEM engine refuses",
+        "the limit is"},
+       {"running", "FAILED"}},
       {"SweepJobsInWords", [](const ScratchDir& d) { scene(d); write_file(d / "sw.toml", "scene = \"scene.toml\"\n"); },
        "sweep {D}/sw.toml --out {D}/out --jobs 0", 2, {"--jobs", "expected a whole number >= 1, got '0'"}},
   };
@@ -172,7 +306,7 @@ TEST_P(CliContract, ExitCodeMessageAndNothingWritten) {
   ScratchDir dir;
   c.setup(dir);
   const std::vector<std::string> inputs = dir.entries();
-  const CliResult r = run_cli(expand(c.args, dir.path()), dir.path());
+  const CliResult r = run_cli(expand(c.args, dir.path()), dir.path(), c.env);
   EXPECT_EQ(r.exit_code, c.exit_code) << r.err;
   EXPECT_TRUE(contains(r.err, "millsound: error: ")) << r.err;
   for (const auto& f : c.fragments) EXPECT_TRUE(contains(r.err, f)) << "missing '" << f << "' in: " << r.err;
@@ -313,9 +447,12 @@ std::vector<std::string> staging_dirs(const fs::path& dir) {
   return v;
 }
 
-// the 0.3 m quick drum's fill (1000+ balls, tens of thousands of steps) lasts seconds even on an idle machine
-std::vector<std::string> long_fill_args(const fs::path& out) {
-  return {"run", "--threads", "1", "--out", out.string(), "--set", "output.snapshots=false"};
+// A fill that cannot end before a signal sent at its first progress line lands: the tiny drum at dt = 2e-8 s
+// fills for at least kMinFillS = 0.05 s simulated, 2.5 million steps of 70 balls (tens of seconds on any machine
+// today), while the fill checks the stop flag every 100 steps (well under a millisecond).
+std::vector<std::string> long_fill_args(const ScratchDir& dir) {
+  scene(dir);
+  return {"run", (dir / "scene.toml").string(), "--threads", "1", "--out", (dir / "out").string(), "--set", "time.dt_s=2e-8"};
 }
 
 }  // namespace
@@ -334,13 +471,13 @@ TEST(RunTerminal, ProgressLinesWithoutATerminal) {
 
 TEST(RunTerminal, SignalDuringTheFillStopsItPromptlyWithNothingWritten) {
   ScratchDir dir;
-  const pid_t pid = start_cli(long_fill_args(dir / "out"), dir / "err.txt");
+  const pid_t pid = start_cli(long_fill_args(dir), dir / "err.txt");
   ASSERT_TRUE(wait_for_text(dir / "err.txt", "millsound: fill", 120.0)) << read_file(dir / "err.txt");
   ::kill(pid, SIGINT);
   double took = 0.0;
   const int code = wait_exit(pid, 60.0, &took);
   const std::string err = read_file(dir / "err.txt");
-  if (contains(err, "millsound: settle")) GTEST_SKIP() << "the fill ended before the signal arrived (machine too fast)";
+  EXPECT_FALSE(contains(err, "millsound: settle")) << "the fill ended before the signal: lengthen long_fill_args' fill\n" << err;
   EXPECT_EQ(code, 4) << err;
   EXPECT_TRUE(contains(err, "interrupted during the fill")) << err;
   EXPECT_LT(took, 10.0) << "the signal took effect only after " << took << " s";
@@ -350,7 +487,7 @@ TEST(RunTerminal, SignalDuringTheFillStopsItPromptlyWithNothingWritten) {
 
 TEST(RunTerminal, SecondSignalStopsAtOnceAndTheNextRunRemovesTheStagingDirectory) {
   ScratchDir dir;
-  const pid_t pid = start_cli(long_fill_args(dir / "out"), dir / "err.txt");
+  const pid_t pid = start_cli(long_fill_args(dir), dir / "err.txt");
   ASSERT_TRUE(wait_for_text(dir / "err.txt", "millsound: fill", 120.0)) << read_file(dir / "err.txt");
   ::kill(pid, SIGINT);
   ::kill(pid, SIGINT);
@@ -360,8 +497,75 @@ TEST(RunTerminal, SecondSignalStopsAtOnceAndTheNextRunRemovesTheStagingDirectory
   EXPECT_FALSE(fs::exists(dir / "out")) << "nothing half-written";
   EXPECT_FALSE(fs::exists(dir / "out" / "checkpoint"));
   // whatever the second signal left (its hidden staging directory) goes with the next run into the same --out
-  scene(dir);
   const CliResult r = run_cli("run " + quoted(dir / "scene.toml") + " -q --threads 1 --out " + quoted(dir / "out"), dir.path());
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(staging_dirs(dir.path()).empty()) << "stale staging directory left";
+}
+
+// With a terminal: the bar covers the fill and ends full at 100 %. The test is the terminal (a pseudo-terminal
+// from forkpty), reading everything `run` draws until it exits.
+TEST(RunTerminal, ProgressBarInATerminalShowsTheFillAndReachesFull) {
+  ScratchDir dir;
+  scene(dir);
+  int master = -1;
+  const pid_t pid = ::forkpty(&master, nullptr, nullptr, nullptr);
+  ASSERT_GE(pid, 0) << "forkpty failed";
+  if (pid == 0) {
+    std::string exe = MILLSOUND_CLI, run = "run", sc = (dir / "scene.toml").string(), o = "--out", out = (dir / "out").string(),
+                t = "--threads", one = "1";
+    char* argv[] = {exe.data(), run.data(), sc.data(), o.data(), out.data(), t.data(), one.data(), nullptr};
+    ::execv(exe.c_str(), argv);
+    ::_exit(127);
+  }
+  std::string screen;
+  char buf[4096];
+  for (ssize_t n; (n = ::read(master, buf, sizeof buf)) > 0;) screen.append(buf, static_cast<std::size_t>(n));  // EIO once it exits
+  ::close(master);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << screen;
+  EXPECT_EQ(WEXITSTATUS(status), 0) << screen;
+  EXPECT_TRUE(contains(screen, "\r[")) << "a bar redrawn in place:\n" << screen;
+  EXPECT_TRUE(std::regex_search(screen, std::regex(R"(\r\[[#.]{28}\] +[0-9]+ % fill )"))) << "the fill has its bar:\n" << screen;
+  for (const char* phase : {" % settle ", " % rotate ", " % record "}) EXPECT_TRUE(contains(screen, phase)) << phase << "\n" << screen;
+  EXPECT_TRUE(contains(screen, "\r[" + std::string(28, '#') + "] 100 % done ")) << "the last bar is full:\n" << screen;
+  EXPECT_FALSE(contains(screen, "millsound: fill ")) << "no log lines with a terminal";
+}
+
+// The estimate is an upper bound of what a run writes (each part), and not a wild one: a run with every output
+// on (impacts, AE at one sensor, snapshots every 50 steps, both beds) against its estimate.
+TEST(OutputEstimate, BoundsWhatARunWrites) {
+  ScratchDir dir;
+  write_file(dir / "scene.toml", tiny_drum_scene(kSensor));
+  const millsound::drum::Scene s = millsound::drum::load_scene(
+      dir / "scene.toml", {{"impacts.enabled", "true"}, {"output.vtk_every", "50"}, {"output.snapshots", "true"}, {"output.beds", "\"both\""},
+                               {"drum.rpm", "60.0"}});
+  const millsound::drum::OutputEstimate e = millsound::drum::estimate_output(s);
+  millsound::RunOptions opt;
+  opt.out_dir = dir / "out";
+  opt.threads = 1;
+  millsound::run(s, opt);
+  const auto size = [&](std::initializer_list<const char*> names) {
+    double bytes = 0.0;
+    for (const char* n : names) bytes += static_cast<double>(fs::file_size(dir / "out" / n));
+    return bytes;
+  };
+  double snapshots = size({"final.vtp"});
+  for (const auto& f : fs::directory_iterator(dir / "out" / "snapshots")) snapshots += static_cast<double>(f.file_size());
+  const double impacts = size({"impacts.csv"}), monitors = size({"monitors.csv"}),
+               beds = size({"settled.data", "settled.msbed", "final.data", "final.msbed"}),
+               signal = size({"signal.wav", "signal.csv", "spectrum.csv"});
+  EXPECT_LE(impacts, e.impacts_csv);
+  EXPECT_LE(monitors, e.monitors_csv);
+  EXPECT_LE(snapshots, e.snapshots);
+  EXPECT_LE(beds, e.beds);
+  EXPECT_LE(signal, e.signal);
+  double total = 0.0;
+  for (const auto& f : fs::recursive_directory_iterator(dir / "out"))
+    if (f.is_regular_file()) total += static_cast<double>(f.file_size());
+  EXPECT_LE(total, e.total());
+  EXPECT_GE(total, 0.02 * e.total()) << "an estimate 50 times the truth would refuse runs the disk holds";
+  std::printf("[ estimate ] written %.0f B of an estimated %.0f B (impacts %.0f/%.0f, monitors %.0f/%.0f, snapshots %.0f/%.0f, "
+              "beds %.0f/%.0f, signal %.0f/%.0f)\n", total, e.total(), impacts, e.impacts_csv, monitors, e.monitors_csv, snapshots,
+              e.snapshots, beds, e.beds, signal, e.signal);
 }

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <mutex>
 #include <numbers>
 #include <sstream>
@@ -14,7 +15,10 @@
 #include <toml++/toml.h>
 
 #include "millsound/acoustics/atomic_file.hpp"
+#include "millsound/acoustics/number_text.hpp"
+#include "millsound/drum/bed_io.hpp"
 #include "millsound/drum/fill.hpp"
+#include "millsound/drum/output_size.hpp"
 #include "millsound/study/sweep.hpp"
 
 namespace millsound::study {
@@ -137,6 +141,10 @@ std::vector<GridAxis> paper_grid() {
 }
 
 Sweep load_sweep(const fs::path& file, const SceneResolver& shipped) {
+  std::error_code ec;
+  if (fs::is_directory(file, ec))
+    throw SweepError(file.string() + ": is a directory, not a sweep file; give a sweep TOML such as drum/scenes/sweeps/tiny.toml "
+                     "(to continue a sweep, run the same sweep file with the same --out)");
   toml::table root;
   try {
     root = toml::parse_file(file.string());
@@ -232,14 +240,17 @@ Sweep load_sweep(const fs::path& file, const SceneResolver& shipped) {
   if (base.kind != drum::SceneKind::drum)
     throw SweepError(file.string() + ": the base scene " + s.scene_file.string() + " has kind = \"" + drum::to_string(base.kind) +
                      "\"; a sweep varies drum conditions (kind = \"drum\")");
-  // every condition is checked before the first one runs: a bad grid value, a misspelt grid key or a bed that
-  // cannot be filled fails here (exit 2), not after the good conditions have run
+  // every condition is checked before the first one runs: a bad grid value, a misspelt grid key, a time step
+  // the engine refuses, an AE setting the synthesis refuses (load_scene checks what the run would meet once
+  // started) or a bed that cannot be filled fails here (exit 2), not after the good conditions have run
   std::string refused;
   std::size_t bad = 0;
   const std::vector<Condition> conditions = expand(s);
   for (const Condition& c : conditions) {
     try {
-      drum::check_fill(condition_scene(s, c));
+      const drum::Scene scene = condition_scene(s, c);
+      if (scene.drum.initial_state.empty()) drum::check_fill(scene);
+      else drum::load_initial_state(scene);  // the given bed is read and checked against this condition's scene
     } catch (const drum::SceneError& e) {
       if (++bad <= 5) refused += "\n  " + c.name + ": " + e.what();
     }
@@ -365,7 +376,40 @@ SweepResult run_sweep(const Sweep& sweep, const SweepOptions& options) {
   if (options.out_dir.empty()) throw SweepError("run_sweep: no output directory given (--out DIR)");
   const Runner runner = options.runner ? options.runner : default_runner();
   const std::vector<Condition> all = expand(sweep);
-  fs::create_directories(options.out_dir);
+  {  // before a byte is written: the outputs of every condition this shard still has to run against the free
+     // space, and the --jobs conditions that run at once (the largest) against the memory limit
+    drum::OutputEstimate sum;
+    std::vector<std::pair<double, std::string>> memory;  // bytes, condition
+    for (const auto& c : all) {
+      if (!in_shard(c.index, options.shard) || condition_state(options.out_dir / c.name) == ConditionState::finished) continue;
+      const drum::Scene scene = condition_scene(sweep, c);
+      sum += drum::estimate_output(scene);
+      memory.emplace_back(drum::run_memory_bytes(scene), c.name);
+    }
+    std::sort(memory.begin(), memory.end(), std::greater<>());
+    const std::size_t at_once = std::min<std::size_t>(memory.size(), static_cast<std::size_t>(std::max(1, options.jobs)));
+    double together = 0.0;
+    std::string names;
+    for (std::size_t k = 0; k < at_once; ++k) together += memory[k].first, names += (k ? ", " : "") + memory[k].second;
+    const double limit = drum::memory_limit_bytes();
+    if (at_once > 1 && limit > 0.0 && together > limit)
+      throw drum::SceneError(sweep.source.string() + ": --jobs " + std::to_string(options.jobs) + " runs " + std::to_string(at_once) +
+                             " conditions at once, and the largest (" + names + ") need about " +
+                             acoustics::number_text(together * 1e-9, 3) + " GB together (" +
+                             acoustics::number_text(drum::kMaxBytesPerBall, 4) + " B per ball), above the limit of 80 % of this machine's memory, " +
+                             acoustics::number_text(limit * 1e-9, 3) + " GB; lower --jobs");
+    const std::size_t counted = memory.size();
+    drum::check_free_space(sum.total(), sum.parts(), options.out_dir,
+                           sweep.source.string() + ": the " + std::to_string(counted) + " condition(s) to run",
+                           std::string(drum::kLessOutputHint) + " (in [set]), or split the sweep with --shard across disks");
+  }
+  {
+    std::error_code ec;
+    if (fs::exists(options.out_dir, ec) && !fs::is_directory(options.out_dir, ec))
+      throw SweepError(options.out_dir.string() + ": exists and is not a directory; choose another --out");
+    fs::create_directories(options.out_dir, ec);
+    if (ec) throw SweepError(options.out_dir.string() + ": cannot create the output directory (" + ec.message() + "); choose another --out");
+  }
 
   // sweep.json: every shard writes the same text; a different sweep in the same directory is refused
   const nlohmann::json desc = sweep_to_json(sweep);

@@ -74,6 +74,11 @@ Signal synthesise_reference(const SourceTerms& sources, std::span<const Mode> mo
 std::vector<double> modal_impulse_response(std::span<const Mode> modes, double sample_rate_hz,
                                            std::size_t samples);
 
+/// The impulse response a `response` synthesis convolves with: channel 0 of config.response_path, which must hold
+/// samples at config.sample_rate_hz. Throws std::runtime_error naming the file otherwise (a scene checks it at
+/// load time, before a run's first step, through this same function).
+std::vector<double> load_response(const AcousticsConfig& config);
+
 /// Runs the configured method end to end (prepare, grid, synthesise; loads config.response_path for
 /// `response`). wall_time_s, if given, receives the wall time of the synthesis step alone.
 Signal synthesise(const ImpactList& impacts, const AcousticsConfig& config, SourceTerms* sources_out = nullptr,

@@ -242,4 +242,12 @@ inline constexpr std::int64_t kMinDrumParticles = 10;
 /// machine's physical memory.
 inline constexpr double kMaxBytesPerBall = 1000.0;
 
+/// Memory a drum run of the scene takes at most: the balls its fill inserts (the pinned or nominal count, or the
+/// surplus at kInsertSolidFraction) × kMaxBytesPerBall. 0 for the single-contact scenes.
+double run_memory_bytes(const Scene& scene);
+
+/// The memory limit a run (or a sweep's concurrent conditions) must stay below: 80 % of physical memory, or the
+/// environment variable MILLSOUND_MEMORY_BYTES when set to a number (for tests of the refusal).
+double memory_limit_bytes();
+
 }  // namespace millsound::drum
