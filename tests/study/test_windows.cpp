@@ -120,7 +120,7 @@ TEST_F(TinyRecording, CommandLineWritesTheCsvAndRefusesBadInput) {
       {"--from 0.1", "is before the record"},
       {"--to 0.4", "is after the record"},
       {"--from 0.2 --to 0.18", "must be after --from"},
-      {"--window 0", "positive number of seconds"},
+      {"--window 0", "--window: expected a duration > 0 s"},
   };
   for (const auto& b : bad) {
     auto [rc2, text2] = shell(cli + " windows " + run_dir().string() + " " + b.args);
