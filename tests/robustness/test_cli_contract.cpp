@@ -291,6 +291,13 @@ const std::vector<Case>& cases() {
        {"1 of 2 condition(s) refused before any runs", "youngs_modulus_pa1e+10: ", "[set] time.dt_s = 5e-05: time.dt_s: the DEM engine refuses",
         "the limit is"},
        {"running", "FAILED"}},
+      {"SweepPourThatJamsBeforeAnyRun",
+       [](const ScratchDir& d) {
+         scene(d);
+         write_file(d / "sw.toml", "scene = \"scene.toml\"\n[set]\n\"drum.fill\" = \"pour\"\n[grid]\n\"drum.fill_level\" = [0.3, 0.6]\n");
+       },
+       "sweep {D}/sw.toml --out {D}/out", 2, {"1 of 2 condition(s) refused before any runs", "FL0.6: ", "do not fit this drum at random"},
+       {"running", "FAILED"}},
       {"SweepJobsInWords", [](const ScratchDir& d) { scene(d); write_file(d / "sw.toml", "scene = \"scene.toml\"\n"); },
        "sweep {D}/sw.toml --out {D}/out --jobs 0", 2, {"--jobs", "expected a whole number >= 1, got '0'"}},
   };

@@ -249,8 +249,13 @@ Sweep load_sweep(const fs::path& file, const SceneResolver& shipped) {
   for (const Condition& c : conditions) {
     try {
       const drum::Scene scene = condition_scene(s, c);
-      if (scene.drum.initial_state.empty()) drum::check_fill(scene);
-      else drum::load_initial_state(scene);  // the given bed is read and checked against this condition's scene
+      if (!scene.drum.initial_state.empty()) {
+        drum::load_initial_state(scene);  // the given bed is read and checked against this condition's scene
+      } else {
+        drum::check_fill(scene);
+        if (scene.drum.fill == drum::FillMethod::pour)  // the random insertion, which can jam, as the run will do it (seeded)
+          (void)drum::pour_sites(scene, scene.drum.particle_count > 0 ? scene.drum.particle_count : drum::fill_particle_count(scene));
+      }
     } catch (const drum::SceneError& e) {
       if (++bad <= 5) refused += "\n  " + c.name + ": " + e.what();
     }
