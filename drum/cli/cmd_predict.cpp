@@ -1,9 +1,18 @@
-// `millsound predict FIT.json SUMMARY.json|DIR [--json]`: E80 of new conditions from their AE peaks (Eq. 6).
+// `millsound predict FIT.json SUMMARY.json|DIR|RECORDING [--json]`: E80 of new conditions from their AE peaks
+// (Eq. 6), or of a recording (WAV/FLAC/AIFF or signal CSV) read window by window with the fit's own settings.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
 #include "commands.hpp"
+#include "millsound/acoustics/number_text.hpp"
+#include "millsound/acoustics/signal_io.hpp"
 #include "millsound/study/analysis.hpp"
+#include "millsound/study/predict.hpp"
 
 namespace millsound::cli {
 namespace {
@@ -12,7 +21,84 @@ struct PredictArgs {
   std::string fit;
   std::string target;
   bool json = false;
+  std::string channel;
+  double scale = 1.0;
+  std::string out;
+  bool no_plots = false;
+  std::string script;
+  std::string python = "/usr/bin/python3";
 };
+
+// A recording, not a summary: an audio file libsndfile reads, or a signal CSV (header t_s,<channel>...).
+bool is_recording(const std::filesystem::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == ".wav" || ext == ".flac" || ext == ".aiff" || ext == ".aif" || ext == ".ogg" || ext == ".csv";
+}
+
+int predict_recording_command(const PredictArgs& a, const study::Eq6Fit& fit) {
+  namespace fs = std::filesystem;
+  acoustics::Signal rec;
+  try {
+    rec = acoustics::read_signal(a.target);
+  } catch (const std::exception& e) {
+    throw UsageError(a.target + ": " + e.what());
+  }
+  study::RecordingOptions opt;
+  opt.channel = a.channel;
+  opt.scale_pa_per_unit = a.scale;
+  study::RecordingEstimate est;
+  try {
+    est = study::predict_recording(fit, rec, opt);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(a.target + " with " + a.fit + ": " + e.what());
+  }
+  fs::path script;
+  if (!a.out.empty() && !a.no_plots) {
+    if (::access(a.python.c_str(), X_OK) != 0)
+      throw UsageError("--python " + a.python + ": not an executable (install python3-numpy and python3-matplotlib for Debian's "
+                       "/usr/bin/python3, pass --python PATH, or use --no-plots)");
+    script = find_script("plot_predict.py", a.script, "MILLSOUND_PREDICT_SCRIPT", MILLSOUND_REPORT_SOURCE_DIR);
+  }
+  const double win_s = static_cast<double>(est.window_samples) / est.sample_rate_hz;
+  const auto loo = [&] { return std::isfinite(est.loo_rmse_J) ? acoustics::number_text(est.loo_rmse_J, 3) + " J" : std::string("n/a"); };
+  if (a.json) {
+    nlohmann::json j = {{"recording", a.target},
+                        {"channel", est.channel},
+                        {"channel_note", est.channel_note},
+                        {"sample_rate_hz", est.sample_rate_hz},
+                        {"window_samples", est.window_samples},
+                        {"windows", est.windows.size()},
+                        {"unused_samples", est.unused_samples},
+                        {"e80_predicted_J", est.e80_mean_J},
+                        {"e80_window_sd_J", est.e80_window_sd_J},
+                        {"loo_rmse_J", std::isfinite(est.loo_rmse_J) ? nlohmann::json(est.loo_rmse_J) : nlohmann::json()},
+                        {"windows_out_of_range", est.out_of_range}};
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf("%s: %s, %g Hz, %zu window%s of %.6g s (%zu samples)", a.target.c_str(), est.channel_note.c_str(), est.sample_rate_hz,
+                est.windows.size(), est.windows.size() == 1 ? "" : "s", win_s, est.window_samples);
+    if (est.unused_samples) std::printf(", last %.6g s not read", static_cast<double>(est.unused_samples) / est.sample_rate_hz);
+    std::printf("\nE80 predicted %.4g J +- %s (the fit's leave-one-out RMSE, the uncertainty of one window's estimate)\n", est.e80_mean_J,
+                loo().c_str());
+    if (est.windows.size() > 1)
+      std::printf("window-to-window sd %.3g J over %zu windows (standard error of the mean %.3g J)\n", est.e80_window_sd_J, est.windows.size(),
+                  est.e80_window_sd_J / std::sqrt(static_cast<double>(est.windows.size())));
+  }
+  if (est.out_of_range)
+    std::fprintf(stderr, "warning: %zu of %zu windows have a peak outside the range the fit was trained on: the estimate there is an extrapolation\n",
+                 est.out_of_range, est.windows.size());
+  if (!a.out.empty()) {
+    const fs::path dir = a.out;
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw UsageError("--out " + a.out + ": cannot create the directory (" + ec.message() + ")");
+    study::write_estimates_csv(dir / "estimates.csv", fit, est);
+    if (!script.empty()) study::plot_estimates(a.python, script, dir / "estimates.csv", dir / "estimates.png", acoustics::number_text(est.loo_rmse_J, 17));
+    if (!a.json) std::printf("wrote %s%s\n", (dir / "estimates.csv").c_str(), script.empty() ? "" : (" and " + (dir / "estimates.png").string()).c_str());
+  }
+  return 0;
+}
 
 nlohmann::json read_json_file(const std::filesystem::path& p) {
   std::ifstream in(p);
@@ -32,6 +118,10 @@ int predict_command(const PredictArgs& a) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(a.fit + ": " + e.what());
   }
+  if (fs::is_regular_file(a.target) && is_recording(a.target)) return predict_recording_command(a, fit);
+  if (!a.out.empty() || !a.channel.empty() || a.scale != 1.0)
+    throw UsageError("--out, --channel and --scale read a recording (.wav, .flac, .aiff, .ogg or a signal .csv); " + a.target +
+                     " is a summary or a directory of them");
   // every condition is read and predicted before anything is printed: a summary that is not a drum run's (a
   // plate impact, a damaged file) or lacks the fit's peaks is bad input, named with its file
   std::vector<study::ConditionResult> conds;
@@ -75,10 +165,21 @@ int predict_command(const PredictArgs& a) {
 
 void add_predict(CLI::App& app, Action& action) {
   auto args = std::make_shared<PredictArgs>();
-  auto* cmd = app.add_subcommand("predict", "Predict E80 of a condition from its AE peaks with a saved Eq. 6 fit");
+  auto* cmd = app.add_subcommand("predict", "Predict E80 from AE peaks with a saved Eq. 6 fit: of a run, a sweep, or a recording");
   cmd->add_option("fit", args->fit, "Fit file (eq6_fit.json written by `millsound report`)")->required()->check(existing_file());
-  cmd->add_option("target", args->target, "A run's summary.json, its directory, or a sweep directory")->required()->check(existing_path());
+  cmd->add_option("target", args->target,
+                  "A run's summary.json, its directory, a sweep directory, or a recording (.wav/.flac/.aiff/.ogg, or a signal .csv "
+                  "with header t_s,<channel>...) read in windows of the fit's signal length")
+      ->required()
+      ->check(existing_path());
   cmd->add_flag("--json", args->json, "Print the predictions as JSON");
+  cmd->add_option("--channel", args->channel, "Recording: the channel to read, by name or 0-based index (default: the fit's sensor)");
+  cmd->add_option("--scale", args->scale, "Recording: Pa per unit of the file (default 1: the file is in Pa, as millsound's signal.wav)")
+      ->check(number_between(1e-300, 1e300));
+  cmd->add_option("--out", args->out, "Recording: write DIR/estimates.csv (one E80 per window) and DIR/estimates.png");
+  cmd->add_flag("--no-plots", args->no_plots, "Recording: write estimates.csv without the figure");
+  cmd->add_option("--script", args->script, "Plotting script (default: <prefix>/share/millsound/report/plot_predict.py, else the source tree's)");
+  cmd->add_option("--python", args->python, "Python 3 with numpy and matplotlib (default Debian's /usr/bin/python3)");
   cmd->callback([&action, args] { action = [args] { return predict_command(*args); }; });
 }
 

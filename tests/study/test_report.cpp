@@ -3,17 +3,21 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 
+#include "millsound/acoustics/signal_io.hpp"
 #include "millsound/study/analysis.hpp"
+#include "millsound/study/predict.hpp"
 #include "millsound/study/report.hpp"
 #include "millsound/study/sweep.hpp"
 #include "study_fixtures.hpp"
 
 using namespace millsound;
 using namespace study_test;
+using millsound::testutil::error_of;
 
 namespace {
 
@@ -237,4 +241,97 @@ TEST_F(TinyRuns, CommandLineSweepResumeFailureReportPredict) {
                                   (whole_->path() / "FL0.5_N45rpm" / "summary.json").string());
   EXPECT_EQ(rc5, 0) << text5;
   EXPECT_NE(text5.find("FL0.5_N45rpm"), std::string::npos) << text5;
+}
+
+// `predict FIT RECORDING` (issue 17 pt 1): a condition's own recorded signal, read back with the settings its
+// fit recorded, gives the E80 its summary gives: exactly from signal.csv (%.17g doubles, the same spectrum and
+// peak code), to float precision from signal.wav (32-bit float samples: relative error ~6e-8 per peak, times the
+// fit's condition number ~1e2, bound 1e-5). A recording three times as long is three windows of the same estimate;
+// a shorter one, another sample rate and a fit without signal settings are refused with the reason (exit 2).
+TEST_F(TinyRuns, RecordingThroughPredictGivesItsSummarysE80) {
+  study::write_report(whole_->path(), report_opts());
+  const nlohmann::json fit_json = read_json(whole_->path() / "eq6_fit.json");
+  const study::Eq6Fit fit = study::eq6_from_json(fit_json);
+  ASSERT_TRUE(fit.signal.has_value()) << fit.signal_note;
+  EXPECT_EQ(fit.signal->sample_rate_hz, 1e5);
+  EXPECT_EQ(fit.signal->mode_frequencies_hz.size(), 6u);
+  const auto conds = study::load_conditions(whole_->path());
+  ASSERT_FALSE(conds.empty());
+  for (const auto& c : conds) {
+    const double from_summary = study::predict_e80(fit, c);
+    const acoustics::Signal csv = acoustics::read_signal(c.dir / "signal.csv");
+    const study::RecordingEstimate e = study::predict_recording(fit, csv);
+    ASSERT_EQ(e.windows.size(), 1u) << c.name;
+    EXPECT_EQ(e.unused_samples, 0u);
+    for (std::size_t i = 0; i < fit.peaks.size(); ++i) EXPECT_EQ(e.windows[0].peaks_pa[i], c.peaks[fit.sensor][fit.peaks[i] - 1].amplitude_pa) << c.name;
+    EXPECT_EQ(e.e80_mean_J, from_summary) << c.name;
+    EXPECT_TRUE(e.windows[0].in_range) << c.name << ": a fitted condition lies in its own training range";
+    const study::RecordingEstimate w = study::predict_recording(fit, acoustics::read_signal(c.dir / "signal.wav"));
+    EXPECT_NEAR(w.e80_mean_J, from_summary, 1e-5 * std::abs(from_summary)) << c.name;
+  }
+  // three copies end to end: three windows of the fit's length, the same estimate each
+  const auto& c0 = conds.front();
+  acoustics::Signal one = acoustics::read_signal(c0.dir / "signal.csv");
+  ASSERT_EQ(one.samples, fit.signal->samples_min == fit.signal->samples_max ? fit.signal->samples : one.samples);
+  acoustics::Signal three = one;
+  three.samples = 3 * fit.signal->samples + 7;
+  three.data.assign(three.samples * one.channels.size(), 0.0);
+  for (std::size_t ch = 0; ch < one.channels.size(); ++ch)
+    for (std::size_t k = 0; k < three.samples; ++k) three.data[ch * three.samples + k] = one.data[ch * one.samples + (k % one.samples)];
+  if (one.samples == fit.signal->samples) {
+    const study::RecordingEstimate e3 = study::predict_recording(fit, three);
+    ASSERT_EQ(e3.windows.size(), 3u);
+    EXPECT_EQ(e3.unused_samples, 7u);
+    for (const auto& w : e3.windows) EXPECT_EQ(w.e80_J, study::predict_e80(fit, c0));
+    EXPECT_EQ(e3.e80_window_sd_J, 0.0);
+    EXPECT_NEAR(e3.windows[1].start_s - e3.windows[0].start_s, static_cast<double>(fit.signal->samples) / 1e5, 1e-12);
+  }
+  // refusals, each naming the reason
+  acoustics::Signal short_rec = one;
+  short_rec.samples = fit.signal->samples_min - 1;
+  short_rec.data.resize(short_rec.samples * short_rec.channels.size());
+  EXPECT_THROW(study::predict_recording(fit, short_rec), std::invalid_argument);  // bad input: exit 2 in the CLI
+  EXPECT_NE(error_of([&] { study::predict_recording(fit, short_rec); }).find("depends on the record length"), std::string::npos);
+  acoustics::Signal other_rate = one;
+  other_rate.sample_rate_hz = 48000.0;
+  EXPECT_NE(error_of([&] { study::predict_recording(fit, other_rate); }).find("resample it to 100000 Hz"), std::string::npos);
+  study::RecordingOptions bad_channel;
+  bad_channel.channel = "nowhere";
+  EXPECT_NE(error_of([&] { study::predict_recording(fit, one, bad_channel); }).find("no such channel"), std::string::npos);
+  acoustics::Signal with_nan = one;
+  with_nan.data[5] = std::nan("");
+  EXPECT_NE(error_of([&] { study::predict_recording(fit, with_nan); }).find("non-finite value at sample 5"), std::string::npos);
+
+  // the command line: the WAV read, estimates.csv written; an old fit file (no signal settings) refused, exit 2
+  const std::string cli = MILLSOUND_CLI;
+  ScratchDir d("predict_rec");
+  const auto [rc, text] = shell(cli + " predict " + (whole_->path() / "eq6_fit.json").string() + " " + (c0.dir / "signal.wav").string() +
+                                " --out " + (d.path() / "est").string() + " --no-plots");
+  ASSERT_EQ(rc, 0) << text;
+  EXPECT_NE(text.find("E80 predicted"), std::string::npos) << text;
+  EXPECT_NE(text.find("leave-one-out RMSE"), std::string::npos) << text;
+  std::ifstream est(d.path() / "est" / "estimates.csv");
+  std::string header, row, extra;
+  std::getline(est, header);
+  std::getline(est, row);
+  EXPECT_EQ(header.rfind("start_s,end_s,e80_J,P1_pa", 0), 0u) << header;
+  EXPECT_FALSE(row.empty());
+  EXPECT_FALSE(std::getline(est, extra)) << "one window";
+  // the figure, where Debian's python3 has matplotlib (CI installs it)
+  if (shell("/usr/bin/python3 -c 'import matplotlib, numpy' 2>/dev/null").first == 0) {
+    const auto [rcp, textp] = shell(cli + " predict " + (whole_->path() / "eq6_fit.json").string() + " " + (c0.dir / "signal.csv").string() +
+                                    " --out " + (d.path() / "fig").string());
+    ASSERT_EQ(rcp, 0) << textp;
+    EXPECT_GT(fs::file_size(d.path() / "fig" / "estimates.png"), 10000u) << textp;
+    EXPECT_FALSE(fs::exists(d.path() / "fig" / "estimates.plot.log")) << "the log of a good plot is removed";
+  }
+  nlohmann::json old = fit_json;
+  old.erase("signal");
+  old.erase("signal_note");
+  write(d.path() / "old_fit.json", old.dump());
+  const auto [rc2, text2] = shell(cli + " predict " + (d.path() / "old_fit.json").string() + " " + (c0.dir / "signal.wav").string());
+  EXPECT_EQ(rc2, 2) << text2;
+  EXPECT_NE(text2.find("rerun `millsound report`"), std::string::npos) << text2;
+  const auto [rc3, text3] = shell(cli + " predict " + (d.path() / "old_fit.json").string() + " " + c0.dir.string() + " --channel x");
+  EXPECT_EQ(rc3, 2) << text3;
 }

@@ -6,6 +6,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "millsound/drum/api.hpp"
 #include "millsound/study/analysis.hpp"
 #include "millsound/study/sweep.hpp"
 
@@ -22,6 +23,60 @@ nlohmann::json read_json(const fs::path& file) {
   } catch (const nlohmann::json::parse_error& e) {
     throw std::runtime_error(file.string() + ": not valid JSON (" + e.what() + ")");
   }
+}
+
+// The settings a condition's peaks were measured with (its scene's acoustics, its acoustics report's sample
+// count), or nullopt with the reason.
+std::optional<SignalSettings> signal_settings_of(const ConditionResult& c, std::string& why) {
+  if (!c.run.acoustics || !c.run.acoustics->is_object() || !c.run.acoustics->contains("samples")) {
+    why = c.name + ": its summary has no acoustics report with the signal length";
+    return std::nullopt;
+  }
+  SignalSettings st;
+  try {
+    const acoustics::AcousticsConfig cfg = acoustics_config(drum::scene_from_json(c.run.scene, c.name + " (scene)"));
+    st.sample_rate_hz = cfg.sample_rate_hz;
+    st.spectrum = cfg.spectrum;
+    for (const acoustics::Mode& m : cfg.modes) st.mode_frequencies_hz.push_back(m.f_hz);
+    st.samples = st.samples_min = st.samples_max = c.run.acoustics->at("samples").get<std::size_t>();
+  } catch (const std::exception& e) {
+    why = c.name + ": its scene could not be read back (" + e.what() + ")";
+    return std::nullopt;
+  }
+  return st;
+}
+
+bool same_measurement(const SignalSettings& a, const SignalSettings& b) {
+  return a.sample_rate_hz == b.sample_rate_hz && a.spectrum.window == b.spectrum.window &&
+         a.spectrum.welch_segments == b.spectrum.welch_segments && a.spectrum.peak_band_hz == b.spectrum.peak_band_hz &&
+         a.mode_frequencies_hz == b.mode_frequencies_hz;
+}
+
+// The settings shared by every fitted condition: sample rate, spectrum options and modes equal, the signal
+// length their median (min and max kept); nullopt with the reason when a condition lacks them or differs.
+std::optional<SignalSettings> shared_signal_settings(const std::vector<ConditionResult>& conds, std::string& why) {
+  std::optional<SignalSettings> shared;
+  std::vector<std::size_t> lengths;
+  for (const ConditionResult& c : conds) {
+    const std::optional<SignalSettings>& st = c.signal;
+    if (!st) {
+      why = c.signal_note;
+      return std::nullopt;
+    }
+    if (!shared) shared = st;
+    else if (!same_measurement(*shared, *st)) {
+      why = c.name + ": its peaks were measured with other settings (sample rate, spectrum window, Welch segments, band "
+            "or modes) than " + conds.front().name + "'s";
+      return std::nullopt;
+    }
+    lengths.push_back(st->samples);
+  }
+  if (!shared) return std::nullopt;
+  std::sort(lengths.begin(), lengths.end());
+  shared->samples = lengths[lengths.size() / 2];
+  shared->samples_min = lengths.front();
+  shared->samples_max = lengths.back();
+  return shared;
 }
 
 }  // namespace
@@ -63,6 +118,7 @@ ConditionResult condition_from_summary(const nlohmann::json& s, const std::strin
     c.sensors.push_back(std::move(p.sensor));
     c.peaks.push_back(std::move(p.modes));
   }
+  c.signal = signal_settings_of(c, c.signal_note);
   return c;
 }
 
@@ -130,11 +186,16 @@ Eq6Fit fit_eq6(const std::vector<ConditionResult>& conds, std::size_t sensor, st
   }
   f.sensor_name = conds.front().sensors[sensor];
   f.result = acoustics::fit_e80(x, y, options);
+  for (Eigen::Index k = 0; k < x.cols(); ++k) {
+    f.peak_min_pa.push_back(x.col(k).minCoeff());
+    f.peak_max_pa.push_back(x.col(k).maxCoeff());
+  }
+  f.signal = shared_signal_settings(conds, f.signal_note);
   return f;
 }
 
 nlohmann::json eq6_to_json(const Eq6Fit& f) {
-  return {{"equation", "E80 = sum_i w_i P_i (+ c), paper Eq. 6; w in J/Pa, P in Pa"},
+  nlohmann::json out = {{"equation", "E80 = sum_i w_i P_i (+ c), paper Eq. 6; w in J/Pa, P in Pa"},
           {"sensor", f.sensor},
           {"sensor_name", f.sensor_name},
           {"peaks", f.peaks},
@@ -142,6 +203,22 @@ nlohmann::json eq6_to_json(const Eq6Fit& f) {
           {"conditions", f.conditions},
           {"e80_J", f.e80_J},
           {"fit", acoustics::regression_to_json(f.result)}};
+  out["peak_range_pa"] = {{"min", f.peak_min_pa}, {"max", f.peak_max_pa}};
+  if (f.signal) {
+    const SignalSettings& st = *f.signal;
+    out["signal"] = {{"sample_rate_hz", st.sample_rate_hz},
+                     {"samples", st.samples},
+                     {"samples_min", st.samples_min},
+                     {"samples_max", st.samples_max},
+                     {"spectrum_window", acoustics::to_string(st.spectrum.window)},
+                     {"welch_segments", st.spectrum.welch_segments},
+                     {"peak_band_hz", st.spectrum.peak_band_hz},
+                     {"top_k", st.spectrum.top_k},
+                     {"mode_frequencies_hz", st.mode_frequencies_hz}};
+  } else {
+    out["signal_note"] = f.signal_note;
+  }
+  return out;
 }
 
 Eq6Fit eq6_from_json(const nlohmann::json& j) {
@@ -154,6 +231,29 @@ Eq6Fit eq6_from_json(const nlohmann::json& j) {
     f.conditions = j.value("conditions", std::vector<std::string>{});
     f.e80_J = j.value("e80_J", std::vector<double>{});
     f.result = acoustics::regression_from_json(j.at("fit"));
+    if (j.contains("peak_range_pa")) {
+      f.peak_min_pa = j["peak_range_pa"].at("min").get<std::vector<double>>();
+      f.peak_max_pa = j["peak_range_pa"].at("max").get<std::vector<double>>();
+    }
+    if (j.contains("signal")) {
+      const nlohmann::json& g = j["signal"];
+      SignalSettings st;
+      st.sample_rate_hz = g.at("sample_rate_hz").get<double>();
+      st.samples = g.at("samples").get<std::size_t>();
+      st.samples_min = g.value("samples_min", st.samples);
+      st.samples_max = g.value("samples_max", st.samples);
+      st.spectrum.window = acoustics::parse_spectrum_window(g.at("spectrum_window").get<std::string>());
+      st.spectrum.welch_segments = g.at("welch_segments").get<int>();
+      st.spectrum.peak_band_hz = g.at("peak_band_hz").get<double>();
+      st.spectrum.top_k = g.value("top_k", st.spectrum.top_k);
+      st.mode_frequencies_hz = g.at("mode_frequencies_hz").get<std::vector<double>>();
+      if (!(st.sample_rate_hz > 0.0) || st.samples == 0 || st.mode_frequencies_hz.empty())
+        throw std::invalid_argument("Eq. 6 fit file: signal.sample_rate_hz, signal.samples and signal.mode_frequencies_hz must be positive / non-empty");
+      f.signal = st;
+    } else {
+      f.signal_note = j.value("signal_note", std::string("the fit file records no signal settings (written by a millsound "
+                                                         "before 2026-12-18); rerun `millsound report` on its sweep"));
+    }
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("Eq. 6 fit file: ") + e.what() +
                                 " (expected the eq6_fit.json that `millsound report` writes)");

@@ -16,6 +16,7 @@
 #include "millsound/study/analysis.hpp"
 #include "millsound/study/replicates.hpp"
 #include "millsound/study/report.hpp"
+#include "shell.hpp"
 #include "millsound/study/sweep.hpp"
 
 namespace millsound::study {
@@ -93,11 +94,7 @@ std::string csv_escape(const std::string& s) {
   return q + "\"";
 }
 
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += (c == '\'') ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
+using detail::shell_quote;
 
 /// Whether `program` runs: a path (with a '/') to an executable file, or a name found in $PATH as the shell
 /// finds it.

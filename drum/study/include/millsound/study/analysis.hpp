@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,17 @@
 #include "millsound/study/regime.hpp"
 
 namespace millsound::study {
+
+/// How a condition's AE peaks were measured: a recording read by predict_recording() is analysed with
+/// exactly these settings (the amplitude of a spectral peak depends on the window, the Welch segments, the band
+/// and the record length, README "The spread of an answer").
+struct SignalSettings {
+  double sample_rate_hz = 0.0;               ///< [Hz]
+  std::size_t samples = 0;                   ///< signal length [samples]: a condition's own; a fit's, the median of its conditions
+  std::size_t samples_min = 0, samples_max = 0;
+  acoustics::SpectrumOptions spectrum;       ///< window, Welch segments, peak band, top-k
+  std::vector<double> mode_frequencies_hz;   ///< nominal f_i of every mode: P_i = max within f_i +- band
+};
 
 /// One finished condition, read from its summary.json (as a drum::RunSummary).
 struct ConditionResult {
@@ -30,6 +42,8 @@ struct ConditionResult {
   std::vector<std::string> sensors;                  ///< sensor names, in summary order
   std::vector<std::vector<acoustics::Peak>> peaks;   ///< per sensor: the mode peaks P_1..P_m
   drum::RunSummary run;                              ///< the whole summary, typed
+  std::optional<SignalSettings> signal;              ///< how its peaks were measured (unset: signal_note says why)
+  std::string signal_note;
 };
 
 /// Reads a run summary (drum::RunSummary's from_json; throws std::runtime_error naming `origin` and the missing key).
@@ -48,6 +62,12 @@ struct Eq6Fit {
   std::vector<std::string> conditions;       ///< names of the fitted conditions, in row order
   std::vector<double> e80_J;                 ///< their E80
   acoustics::RegressionResult result;
+  std::vector<double> peak_min_pa, peak_max_pa;  ///< range of each used peak over the fitted conditions [Pa]
+  /// The settings the peaks were measured with; unset when the conditions lack them (summaries without an
+  /// acoustics block or scene) or disagree on them (then signal_note says which), and in fit files written
+  /// before they were recorded: such a fit predicts from summaries, not from recordings.
+  std::optional<SignalSettings> signal;
+  std::string signal_note;
 };
 
 /// The design matrix row of a condition: its peaks P_i (Pa) of `sensor` for the 1-based `peaks`.

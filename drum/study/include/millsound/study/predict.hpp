@@ -1,0 +1,59 @@
+#pragma once
+// E80 from a recording (paper section 4 and its last sentence: the AE signal as a monitor of the flow inside):
+// the recording cut into windows of the fit's signal length, each window's spectrum and peaks P_1..P_m taken with
+// exactly the settings the Eq. 6 fit was made with (SignalSettings), and Eq. 6 applied to each window.
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "millsound/acoustics/signal.hpp"
+#include "millsound/study/analysis.hpp"
+
+namespace millsound::study {
+
+/// One window of a recording and its estimate.
+struct WindowEstimate {
+  double start_s = 0.0, end_s = 0.0;   ///< time of its first sample and one past its last [s]
+  std::vector<double> peaks_pa;        ///< the fit's P_i in this window [Pa], in fit.peaks order
+  double e80_J = 0.0;                  ///< Eq. 6 [J]
+  bool in_range = true;                ///< every P_i within the range the fit was trained on (to 1e-5 relative)
+};
+
+/// A recording read with a fit.
+struct RecordingEstimate {
+  std::string channel;                 ///< the recording's channel that was read
+  std::string channel_note;            ///< how it was chosen
+  double sample_rate_hz = 0.0;
+  std::size_t window_samples = 0;      ///< samples per window (the fit's signal length, or the whole recording)
+  std::size_t unused_samples = 0;      ///< samples after the last whole window, not read
+  std::vector<WindowEstimate> windows;
+  double e80_mean_J = 0.0;             ///< mean of the windows' estimates [J]
+  double e80_window_sd_J = 0.0;        ///< their sample standard deviation (0 for one window) [J]
+  double loo_rmse_J = 0.0;             ///< the fit's leave-one-out RMSE: the uncertainty of one window's estimate [J]
+  std::size_t out_of_range = 0;        ///< windows with a peak outside the training range
+};
+
+/// Options of predict_recording.
+struct RecordingOptions {
+  std::string channel;                 ///< channel name or 0-based index; empty = the fit's sensor (by name, else index)
+  double scale_pa_per_unit = 1.0;      ///< the recording's unit in Pa (1: the file is in Pa, as millsound writes it)
+};
+
+/// Reads `recording` with `fit`. Throws std::invalid_argument (what is wrong and how to fix it) when the fit
+/// records no signal settings, the sample rate differs from the fit's (no resampling: an anti-alias filter would
+/// change the amplitudes the fit compares), the recording is shorter than the fit's shortest signal, or the
+/// channel cannot be chosen. A recording as long as the fitted signals (samples_min..samples_max) is one window;
+/// a longer one is cut into floor(N / samples) windows of the fit's median length.
+RecordingEstimate predict_recording(const Eq6Fit& fit, const acoustics::Signal& recording, const RecordingOptions& options = {});
+
+/// estimates.csv: one row per window, `start_s,end_s,e80_J,P<i>_pa...,in_range`, %.17g; written atomically.
+void write_estimates_csv(const std::filesystem::path& path, const Eq6Fit& fit, const RecordingEstimate& estimate);
+
+/// Draws estimates.csv (E80 per window, its one-second running mean, the fit's uncertainty band) into `png` with
+/// plot_predict.py; `loo_rmse_j` is the fit's leave-one-out RMSE as text ("nan" when it has none). Throws
+/// std::runtime_error with the script's output when it fails.
+void plot_estimates(const std::filesystem::path& python, const std::filesystem::path& script, const std::filesystem::path& csv,
+                    const std::filesystem::path& png, const std::string& loo_rmse_j);
+
+}  // namespace millsound::study
