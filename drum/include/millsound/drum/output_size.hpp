@@ -29,9 +29,11 @@ struct OutputEstimate {
   std::string parts() const;
 };
 
-/// Impact onsets per ball and second of recording the estimate assumes: twice the highest rate measured in the
-/// shipped and test scenes (summary.json onsets / particles / record_s: 5–58 at FL 0.35–0.5, 45–60 rpm).
-inline constexpr double kOnsetsPerBallSecond = 120.0;
+/// Impact onsets per ball and second of recording the estimate assumes: the highest rate measured in the shipped
+/// and test scenes (summary.json onsets / particles / record_s: 5–58 at FL 0.35–0.5, 45–60 rpm; the paper drum
+/// 23.5 at FL 0.5, 45 rpm). Twice that over-estimated a 10 s paper run 7× (1.6 GB for 237 MB written) and would
+/// refuse runs that fit; at this rate and 300 B a row (the paper run's rows average 226 B) the same run reads 0.80 GB.
+inline constexpr double kOnsetsPerBallSecond = 60.0;
 inline constexpr double kImpactRowBytes = 300.0;          ///< 11 numbers at ≤ 24 characters + id + flag + separators
 inline constexpr double kMonitorRowBytes = 240.0;         ///< 8 numbers at ≤ 24 characters + 3 counts + separators
 inline constexpr double kSnapshotBytesPerBall = 200.0;    ///< write_vtp: 12 numbers at %.9g + 3 integers per ball
