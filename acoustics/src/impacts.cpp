@@ -16,6 +16,7 @@
 
 #include "millsound/acoustics/atomic_file.hpp"
 #include "millsound/acoustics/config.hpp"
+#include "millsound/acoustics/model.hpp"
 
 namespace millsound::acoustics {
 
@@ -195,7 +196,7 @@ ImpactList read_impacts_csv(const fs::path& path, const ImpactCsvOptions& option
       impact.axial_m = cell[kAxial];
     } else {  // drum axis = lab z: theta_drum = atan2(y, x) - drum_angle(t)
       impact.theta_rad = std::atan2(cell[kY], cell[kX]) - drum_angle(impact.t_s, options.omega_rad_per_s, options.drum_angle0_rad);
-      impact.theta_rad = std::remainder(impact.theta_rad, 2.0 * std::numbers::pi);
+      impact.theta_rad = wrap_angle(impact.theta_rad);
       impact.axial_m = cell[kZ];
     }
     impact.vt_mps = cell[kVt];
@@ -209,7 +210,7 @@ ImpactList read_impacts_csv(const fs::path& path, const ImpactCsvOptions& option
       impact.vn_mps = cell[kVn];
       if (impact.vn_mps < 0) bad(kVn, "must be >= 0 (the magnitude of the normal approach speed)");
       if (index_of[kEnergy] < 0 && options.particle_mass_kg > 0.0)
-        impact.energy_J = 0.5 * options.particle_mass_kg * impact.vn_mps * impact.vn_mps;  // E = 1/2 m v_n^2
+        impact.energy_J = impact_energy(options.particle_mass_kg, impact.vn_mps);  // E = 1/2 m v_n^2
     } else {
       impact.vn_mps = std::sqrt(2.0 * impact.energy_J / options.particle_mass_kg);  // v_n = sqrt(2E/m)
     }
@@ -292,7 +293,7 @@ double drum_angle0_from_impacts(const ImpactList& impacts, double omega) {
   constexpr double kTolerance_rad = 1e-6;  // 0.3 µm of arc at R = 0.3 m: rounding, not a speed change
   for (std::size_t i = 0; i < impacts.size(); ++i) {
     if (!has_lab_point(i)) continue;
-    const double off = std::remainder(angle0_of(i) - angle0, 2.0 * std::numbers::pi);
+    const double off = wrap_angle(angle0_of(i) - angle0);
     if (std::abs(off) > kTolerance_rad) {
       char buf[640];
       std::snprintf(buf, sizeof buf,

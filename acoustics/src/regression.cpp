@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "millsound/acoustics/atomic_file.hpp"
+#include "millsound/acoustics/json_fields.hpp"
 #include "millsound/acoustics/number_text.hpp"
 
 namespace millsound::acoustics {
@@ -108,22 +109,6 @@ Eigen::VectorXd drop_row(const Eigen::VectorXd& v, Eigen::Index row) {
 double rms(const Eigen::VectorXd& v) { return std::sqrt(v.squaredNorm() / static_cast<double>(v.size())); }
 
 std::vector<double> to_std(const Eigen::VectorXd& v) { return {v.data(), v.data() + v.size()}; }
-
-const nlohmann::json& require(const nlohmann::json& j, const char* key) {
-  if (!j.is_object()) throw std::invalid_argument("regression fit JSON: expected an object, got " + std::string(j.type_name()));
-  const auto it = j.find(key);
-  if (it == j.end())
-    throw std::invalid_argument(std::string("regression fit JSON: key '") + key +
-                                "' is missing; expected a fit written by regression_to_json");
-  return *it;
-}
-
-double finite_number(const nlohmann::json& v, const std::string& where) {
-  if (!v.is_number()) throw std::invalid_argument("regression fit JSON: '" + where + "' must be a number, got " + v.dump());
-  const double x = v.get<double>();
-  if (!std::isfinite(x)) throw std::invalid_argument("regression fit JSON: '" + where + "' is not finite");
-  return x;
-}
 
 nlohmann::json optional_number(const std::optional<double>& v) {
   return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
@@ -334,53 +319,27 @@ nlohmann::json regression_to_json(const RegressionResult& fit) {
 }
 
 RegressionResult regression_from_json(const nlohmann::json& j) {
+  const JsonFields<std::invalid_argument> f(j, "regression fit JSON", "expected a fit written by regression_to_json");
   RegressionResult fit;
-  const nlohmann::json& w = require(j, "weights_j_per_pa");
-  if (!w.is_array() || w.empty())
-    throw std::invalid_argument("regression fit JSON: 'weights_j_per_pa' must be a non-empty array of numbers (J/Pa)");
-  for (std::size_t i = 0; i < w.size(); ++i)
-    fit.weights_j_per_pa.push_back(finite_number(w[i], "weights_j_per_pa[" + std::to_string(i) + "]"));
-  fit.intercept_j = finite_number(require(j, "intercept_j"), "intercept_j");
-  const auto flag = [&](const char* key, bool fallback) {
-    const auto it = j.find(key);
-    if (it == j.end()) return fallback;
-    if (!it->is_boolean()) throw std::invalid_argument(std::string("regression fit JSON: '") + key + "' must be true or false");
-    return it->get<bool>();
-  };
-  fit.intercept = flag("intercept", fit.intercept_j != 0.0);
-  fit.nonnegative = flag("nonnegative", false);
-  fit.rank_deficient = flag("rank_deficient", false);
-  const auto number = [&](const char* key) -> std::optional<double> {
-    const auto it = j.find(key);
-    if (it == j.end() || it->is_null()) return std::nullopt;
-    return finite_number(*it, key);
-  };
-  const auto count = [&](const char* key) -> std::size_t {
-    const auto it = j.find(key);
-    if (it == j.end()) return 0;
-    if (!it->is_number_unsigned()) throw std::invalid_argument(std::string("regression fit JSON: '") + key + "' must be a non-negative integer");
-    return it->get<std::size_t>();
-  };
-  const auto numbers = [&](const char* key) {
-    std::vector<double> v;
-    const auto it = j.find(key);
-    if (it == j.end()) return v;
-    if (!it->is_array()) throw std::invalid_argument(std::string("regression fit JSON: '") + key + "' must be an array of numbers");
-    for (std::size_t i = 0; i < it->size(); ++i) v.push_back(finite_number((*it)[i], std::string(key) + "[" + std::to_string(i) + "]"));
-    return v;
-  };
-  fit.r2 = number("r2");
-  fit.rmse_j = number("rmse_j").value_or(0.0);
-  fit.loo_rmse_j = number("loo_rmse_j");
-  fit.condition_number = number("condition_number").value_or(std::numeric_limits<double>::infinity());
-  fit.conditions = count("conditions");
-  fit.rank = count("rank");
-  fit.nnls_iterations = count("nnls_iterations");
-  fit.fitted_j = numbers("fitted_j");
-  fit.residuals_j = numbers("residuals_j");
-  fit.loo_predictions_j = numbers("loo_predictions_j");
-  if (const auto it = j.find("warnings"); it != j.end() && it->is_array())
-    for (const auto& s : *it)
+  const nlohmann::json& w = f.required("weights_j_per_pa");
+  if (!w.is_array() || w.empty()) f.fail("'weights_j_per_pa' must be a non-empty array of numbers (J/Pa)");
+  for (std::size_t i = 0; i < w.size(); ++i) fit.weights_j_per_pa.push_back(f.finite(w[i], "weights_j_per_pa[" + std::to_string(i) + "]"));
+  fit.intercept_j = f.required_number("intercept_j");
+  fit.intercept = f.flag("intercept", fit.intercept_j != 0.0);
+  fit.nonnegative = f.flag("nonnegative", false);
+  fit.rank_deficient = f.flag("rank_deficient", false);
+  fit.r2 = f.optional_number("r2");
+  fit.rmse_j = f.optional_number("rmse_j").value_or(0.0);
+  fit.loo_rmse_j = f.optional_number("loo_rmse_j");
+  fit.condition_number = f.optional_number("condition_number").value_or(std::numeric_limits<double>::infinity());
+  fit.conditions = f.count("conditions");
+  fit.rank = f.count("rank");
+  fit.nnls_iterations = f.count("nnls_iterations");
+  fit.fitted_j = f.numbers("fitted_j");
+  fit.residuals_j = f.numbers("residuals_j");
+  fit.loo_predictions_j = f.numbers("loo_predictions_j");
+  if (const nlohmann::json* warnings = f.find("warnings"); warnings && warnings->is_array())
+    for (const auto& s : *warnings)
       if (s.is_string()) fit.warnings.push_back(s.get<std::string>());
   return fit;
 }

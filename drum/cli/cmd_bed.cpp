@@ -29,13 +29,11 @@ int bed_command(const BedArgs& a) {
 }  // namespace
 
 void add_bed(CLI::App& app, Action& action) {
-  auto args = std::make_shared<BedArgs>();
-  auto* cmd = app.add_subcommand("bed", "Convert a bed (LAMMPS/LIGGGHTS data or dump, millsound .vtp or .msbed) into a LAMMPS data file for a scene");
+  auto [cmd, args] = add_subcommand<BedArgs>(app, action, "bed", "Convert a bed (LAMMPS/LIGGGHTS data or dump, millsound .vtp or .msbed) into a LAMMPS data file for a scene", bed_command);
   cmd->add_option("scene", args->scene, "Scene file (TOML) the bed must fit")->required();
   cmd->add_option("--from", args->from, "Bed file to read")->required();
   cmd->add_option("--out,-o", args->out, "LAMMPS data file to write")->required();
   cmd->add_option("--set", args->sets, "Override a scene key: section.key=value; repeatable");
-  cmd->callback([&action, args] { action = [args] { return bed_command(*args); }; });
 }
 
 }  // namespace millsound::cli

@@ -61,8 +61,7 @@ int calibrate_command(const CalibrateArgs& a) {
 }  // namespace
 
 void add_calibrate(CLI::App& app, Action& action) {
-  auto args = std::make_shared<CalibrateArgs>();
-  auto* cmd = app.add_subcommand("calibrate", "Fit damped-sinusoid AE modes to a single-impact recording (WAV or CSV)");
+  auto [cmd, args] = add_subcommand<CalibrateArgs>(app, action, "calibrate", "Fit damped-sinusoid AE modes to a single-impact recording (WAV or CSV)", calibrate_command);
   cmd->add_option("recording", args->recording, "Recording: WAV or CSV (t_s,<value>...)")->required();
   cmd->add_option("--out,-o", args->out, "Output directory (calibration.json, modes.toml)")->required();
   cmd->add_option("--modes", args->modes, "Number of modes m (paper: 6)")->check(whole_number_at_least(1));
@@ -75,7 +74,6 @@ void add_calibrate(CLI::App& app, Action& action) {
                   "Largest accepted residual_rel = ||y - model|| / ||y|| (above it, or when the fit does not converge: exit 3, nothing written)")
       ->capture_default_str();
   cmd->add_flag("--quiet,-q", args->quiet, "No summary line");
-  cmd->callback([&action, args] { action = [args] { return calibrate_command(*args); }; });
 }
 
 }  // namespace millsound::cli

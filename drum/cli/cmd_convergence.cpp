@@ -40,15 +40,13 @@ int convergence_command(const ConvergenceArgs& a) {
 }  // namespace
 
 void add_convergence(CLI::App& app, Action& action) {
-  auto args = std::make_shared<ConvergenceArgs>();
-  auto* cmd = app.add_subcommand("convergence", "Error against run time: vary dt, skin, AE window and FFT length; write table + plot");
+  auto [cmd, args] = add_subcommand<ConvergenceArgs>(app, action, "convergence", "Error against run time: vary dt, skin, AE window and FFT length; write table + plot", convergence_command);
   cmd->add_option("scene", args->scene, "Drum scene (TOML); default: the shipped convergence/small_drum.toml");
   cmd->add_option("--out,-o", args->out, "Output directory (must not exist or be empty); default out/<scene>_convergence");
   cmd->add_option("--set", args->sets, "Override a scene key: section.key=value; repeatable");
   cmd->add_option("--threads,-j", args->threads, "TBB worker threads per run (default 1, so wall times compare)")->check(whole_number_at_least(0));
   cmd->add_flag("--quick", args->quick, "Two or three values per knob (smoke test)");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress lines and no summary line");
-  cmd->callback([&action, args] { action = [args] { return convergence_command(*args); }; });
 }
 
 }  // namespace millsound::cli

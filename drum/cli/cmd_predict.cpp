@@ -3,7 +3,9 @@
 #include <fstream>
 
 #include "commands.hpp"
+#include "millsound/drum/summary.hpp"
 #include "millsound/study/analysis.hpp"
+#include "millsound/study/json_file.hpp"
 
 namespace millsound::cli {
 namespace {
@@ -14,21 +16,11 @@ struct PredictArgs {
   bool json = false;
 };
 
-nlohmann::json read_json_file(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  if (!in) throw UsageError(p.string() + ": cannot open");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw UsageError(p.string() + ": not valid JSON (" + e.what() + ")");
-  }
-}
-
 int predict_command(const PredictArgs& a) {
   namespace fs = std::filesystem;
   study::Eq6Fit fit;
   try {
-    fit = study::eq6_from_json(read_json_file(a.fit));
+    fit = study::eq6_from_json(study::read_json_file<UsageError>(a.fit));
   } catch (const std::invalid_argument& e) {
     throw UsageError(a.fit + ": " + e.what());
   }
@@ -39,9 +31,16 @@ int predict_command(const PredictArgs& a) {
   const fs::path t = a.target;
   try {
     const auto json_of = [](const fs::path& p) {
-      nlohmann::json j = read_json_file(p);
-      if (j.is_object() && j.contains("kind") && j["kind"] != "drum")
-        throw UsageError(p.string() + ": a " + j["kind"].dump() + " run's summary; predict takes a drum run's summary.json (with e80_J and AE peaks)");
+      nlohmann::json j = study::read_json_file<UsageError>(p);
+      if (!j.is_object()) return j;
+      drum::SceneKind kind = drum::SceneKind::drum;
+      try {
+        kind = drum::summary_kind(j);
+      } catch (const drum::SummaryError& e) {
+        throw UsageError(p.string() + ": " + e.what());
+      }
+      if (kind != drum::SceneKind::drum)
+        throw UsageError(p.string() + ": a \"" + drum::to_string(kind) + "\" run's summary; predict takes a drum run's summary.json (with e80_J and AE peaks)");
       return j;
     };
     if (fs::is_directory(t) && fs::exists(t / "summary.json")) {
@@ -74,12 +73,10 @@ int predict_command(const PredictArgs& a) {
 }  // namespace
 
 void add_predict(CLI::App& app, Action& action) {
-  auto args = std::make_shared<PredictArgs>();
-  auto* cmd = app.add_subcommand("predict", "Predict E80 of a condition from its AE peaks with a saved Eq. 6 fit");
+  auto [cmd, args] = add_subcommand<PredictArgs>(app, action, "predict", "Predict E80 of a condition from its AE peaks with a saved Eq. 6 fit", predict_command);
   cmd->add_option("fit", args->fit, "Fit file (eq6_fit.json written by `millsound report`)")->required()->check(existing_file());
   cmd->add_option("target", args->target, "A run's summary.json, its directory, or a sweep directory")->required()->check(existing_path());
   cmd->add_flag("--json", args->json, "Print the predictions as JSON");
-  cmd->callback([&action, args] { action = [args] { return predict_command(*args); }; });
 }
 
 }  // namespace millsound::cli

@@ -62,8 +62,7 @@ int report_command(const ReportArgs& a) {
 }  // namespace
 
 void add_report(CLI::App& app, Action& action) {
-  auto args = std::make_shared<ReportArgs>();
-  auto* cmd = app.add_subcommand("report", "Merge a sweep's finished conditions (any shards): figures, Eq. 6 fit, report.md");
+  auto [cmd, args] = add_subcommand<ReportArgs>(app, action, "report", "Merge a sweep's finished conditions (any shards): figures, Eq. 6 fit, report.md", report_command);
   cmd->add_option("dir", args->dir, "Sweep output directory")->required()->check(existing_directory());
   cmd->add_option("--script", args->script, "Plotting script (default: <prefix>/share/millsound/report/plot_report.py, else the source tree's drum/study/report/)");
   cmd->add_option("--python", args->python, "Python 3 interpreter with numpy and matplotlib (default Debian's /usr/bin/python3 with python3-numpy, python3-matplotlib)");
@@ -72,7 +71,6 @@ void add_report(CLI::App& app, Action& action) {
   cmd->add_option("--sensor", args->sensor, "Sensor index whose peaks are fitted (default: the sweep file's, else 0)")->check(whole_number_at_least(0));
   cmd->add_option("--peaks", args->peaks, "1-based peaks P_i used by the fit, e.g. --peaks 1,2,3 (default: all)")->delimiter(',')->check(whole_number_at_least(1));
   cmd->add_option("--featured", args->featured, "Condition shown in Figs. 2 and 4 (default: closest to FL 0.5, 45 rpm)");
-  cmd->callback([&action, args] { action = [args] { return report_command(*args); }; });
 }
 
 }  // namespace millsound::cli

@@ -5,9 +5,11 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include "commands.hpp"
 #include "millsound/drum/api.hpp"
+#include "millsound/drum/summary.hpp"
 
 namespace millsound::cli {
 namespace {
@@ -44,15 +46,15 @@ std::string clock_text(double s) {
 /// Without a terminal (a log file, nohup, a batch job): one line per phase and every kLogEvery_s of wall time.
 constexpr double kLogEvery_s = 10.0;
 void log_progress(const Progress& p) {
-  static std::string phase;
+  static std::optional<RunPhase> phase;
   static double last_wall = -1.0;
-  if (p.phase == phase && p.wall_s - last_wall < kLogEvery_s && p.phase != "done") return;
+  if (p.phase == phase && p.wall_s - last_wall < kLogEvery_s && p.phase != RunPhase::done) return;
   phase = p.phase, last_wall = p.wall_s;
   const double rate = p.wall_s > 0.0 ? p.simulated_s / p.wall_s : 0.0;
   const double eta = rate > 0.0 ? (p.target_s - p.simulated_s) / rate : -1.0;
-  std::fprintf(stderr, "millsound: %-6s t = %.3f of %s%.3f s simulated, %.3g particle-steps/s, wall %s, ETA %s\n", p.phase.c_str(),
-               p.simulated_s, p.phase == "fill" ? "at most " : "", p.target_s, p.particle_steps_per_s, clock_text(p.wall_s).c_str(),
-               p.phase == "fill" ? "after the fill" : clock_text(eta).c_str());
+  std::fprintf(stderr, "millsound: %-6s t = %.3f of %s%.3f s simulated, %.3g particle-steps/s, wall %s, ETA %s\n", to_string(p.phase),
+               p.simulated_s, p.phase == RunPhase::fill ? "at most " : "", p.target_s, p.particle_steps_per_s, clock_text(p.wall_s).c_str(),
+               p.phase == RunPhase::fill ? "after the fill" : clock_text(eta).c_str());
   std::fflush(stderr);
 }
 
@@ -65,7 +67,7 @@ void draw_progress(const Progress& p) {
   bar.resize(width, '.');
   const double rate = p.wall_s > 0.0 ? p.simulated_s / p.wall_s : 0.0;
   const double eta = rate > 0.0 ? (p.target_s - p.simulated_s) / rate : -1.0;
-  std::fprintf(stderr, "\r[%s] %-6s %7.3f/%.3f s  %.2e particle-steps/s  ETA %s   ", bar.c_str(), p.phase.c_str(),
+  std::fprintf(stderr, "\r[%s] %-6s %7.3f/%.3f s  %.2e particle-steps/s  ETA %s   ", bar.c_str(), to_string(p.phase),
                p.simulated_s, p.target_s, p.particle_steps_per_s, clock_text(eta).c_str());
   std::fflush(stderr);
 }
@@ -100,15 +102,14 @@ int run_command(const RunArgs& a) {
     throw;
   }
   if (opt.progress_bar) std::fputs("\n", stderr);
-  if (!a.quiet && summary.value("kind", std::string()) == "drum") {
+  if (!a.quiet && drum::summary_kind(summary) == drum::SceneKind::drum) {
+    const auto r = summary.get<drum::RunSummary>();
     std::printf("%s: %lld particles, FL %.3f, %.1f rpm, %lld steps (%.3f s simulated) in %.1f s wall, %.3g particle-steps/s\n",
-                opt.out_dir.string().c_str(), summary.value("particles", 0LL), summary.value("fill_level", 0.0),
-                summary.value("rpm", 0.0), summary.value("steps", 0LL), summary.value("simulated_s", 0.0),
-                summary.value("wall_s", 0.0), summary.value("particle_steps_per_s", 0.0));
-    if (summary.contains("e80_J"))
-      std::printf("impacts %lld counted (of %lld onsets), E80 %.4g J, E50 %.4g J, power %.4g W, Froude %.3g\n",
-                  summary.value("impacts", 0LL), summary.value("onsets", 0LL), summary.value("e80_J", 0.0),
-                  summary.value("e50_J", 0.0), summary.value("power_W", 0.0), summary.value("froude", 0.0));
+                opt.out_dir.string().c_str(), static_cast<long long>(r.particles), r.fill_level, r.rpm, static_cast<long long>(r.steps),
+                r.simulated_s, r.wall_s, r.particle_steps_per_s);
+    const drum::ImpactStatistics& st = r.statistics;
+    std::printf("impacts %lld counted (of %lld onsets), E80 %.4g J, E50 %.4g J, power %.4g W, Froude %.3g\n",
+                static_cast<long long>(st.impacts), static_cast<long long>(st.onsets), st.e80_J, st.e50_J, r.power_W, r.froude);
   }
   if (!a.quiet) {
     if (summary.contains("peak_force_N")) {
@@ -125,15 +126,13 @@ int run_command(const RunArgs& a) {
 }  // namespace
 
 void add_run(CLI::App& app, Action& action) {
-  auto args = std::make_shared<RunArgs>();
-  auto* cmd = app.add_subcommand("run", "Run a scene: fill, settle, rotate to steady state, record impacts (and AE)");
+  auto [cmd, args] = add_subcommand<RunArgs>(app, action, "run", "Run a scene: fill, settle, rotate to steady state, record impacts (and AE)", run_command);
   cmd->add_option("scene", args->scene, "Scene file (TOML); default: the shipped quick.toml");
   cmd->add_option("--out,-o", args->out, "Output directory (must not exist or be empty); default out/<scene name>");
   cmd->add_option("--set", args->sets, "Override a scene key: section.key=value (value parsed as TOML); repeatable");
   cmd->add_option("--threads,-j", args->threads, "TBB worker threads (default: all cores)")->check(whole_number_at_least(0));
   cmd->add_flag("--quiet,-q", args->quiet, "No progress bar and no summary line");
   cmd->add_option("--resume", args->resume, "Continue the interrupted run whose checkpoint is in DIR");
-  cmd->callback([&action, args] { action = [args] { return run_command(*args); }; });
 }
 
 }  // namespace millsound::cli

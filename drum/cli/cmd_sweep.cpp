@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <string>
 
 #include "commands.hpp"
@@ -57,7 +58,7 @@ int sweep_command(const SweepArgs& a) {
       case K::started: std::fprintf(stderr, "[%zu/%zu] %s: running (sweep %.0f s so far)\n", e.done, e.total, name, e.wall_s); break;
       case K::finished:
         std::fprintf(stderr, "[%zu/%zu] %s: done in %.1f s: %lld impacts, E80 %.4g J, power %.4g W\n", e.done, e.total, name,
-                     e.wall_s, e.summary->value("impacts", 0LL), e.summary->value("e80_J", 0.0), e.summary->value("power_W", 0.0));
+                     e.wall_s, static_cast<long long>(e.summary->statistics.impacts), e.summary->statistics.e80_J, e.summary->power_W);
         break;
       case K::failed: std::fprintf(stderr, "[%zu/%zu] %s: FAILED: %s\n", e.done, e.total, name, e.message.c_str()); break;
       case K::interrupted: std::fprintf(stderr, "[%zu/%zu] %s: interrupted, checkpointed (rerun the sweep to continue)\n", e.done, e.total, name); break;
@@ -66,12 +67,12 @@ int sweep_command(const SweepArgs& a) {
   };
   if (!quiet)  // a line per condition and phase, and every 30 s, so a log file or batch job shows the sweep moving
     opt.on_progress = [](const study::Condition& c, const Progress& p) {
-      static std::map<std::string, std::pair<std::string, double>> last;  // condition -> (phase, wall_s)
+      static std::map<std::string, std::pair<std::optional<RunPhase>, double>> last;  // condition -> (phase, wall_s)
       auto& [phase, wall] = last[c.name];
       if (p.phase == phase && p.wall_s - wall < 30.0) return;
       phase = p.phase, wall = p.wall_s;
-      std::fprintf(stderr, "  %s: %-6s t = %.3f of %s%.3f s simulated, %.3g particle-steps/s\n", c.name.c_str(), p.phase.c_str(),
-                   p.simulated_s, p.phase == "fill" ? "at most " : "", p.target_s, p.particle_steps_per_s);
+      std::fprintf(stderr, "  %s: %-6s t = %.3f of %s%.3f s simulated, %.3g particle-steps/s\n", c.name.c_str(), to_string(p.phase),
+                   p.simulated_s, p.phase == RunPhase::fill ? "at most " : "", p.target_s, p.particle_steps_per_s);
       std::fflush(stderr);
     };
   std::signal(SIGINT, on_sweep_signal);
@@ -99,15 +100,13 @@ int sweep_command(const SweepArgs& a) {
 }  // namespace
 
 void add_sweep(CLI::App& app, Action& action) {
-  auto args = std::make_shared<SweepArgs>();
-  auto* cmd = app.add_subcommand("sweep", "Run a grid of conditions (paper: FL x rpm) into DIR/<condition>/, resumable and shardable");
+  auto [cmd, args] = add_subcommand<SweepArgs>(app, action, "sweep", "Run a grid of conditions (paper: FL x rpm) into DIR/<condition>/, resumable and shardable", sweep_command);
   cmd->add_option("sweep", args->file, "Sweep file (TOML), or a shipped sweep name (paper, paper_replicates, tiny, tiny_replicates)")->required();
   cmd->add_option("--out,-o", args->out, "Output directory (default out/sweep_<name>); finished conditions in it are skipped");
   cmd->add_option("--shard", args->shard, "Run only shard i of n (round-robin over the conditions), e.g. --shard $SLURM_ARRAY_TASK_ID/4");
   cmd->add_option("--jobs,-J", args->jobs, "Conditions run concurrently (threads are split between them)")->check(whole_number_at_least(1));
   cmd->add_option("--threads,-j", args->threads, "Total TBB worker threads (default: all cores)")->check(whole_number_at_least(0));
   cmd->add_flag("--quiet,-q", args->quiet, "Print only failures");
-  cmd->callback([&action, args] { action = [args] { return sweep_command(*args); }; });
 }
 
 }  // namespace millsound::cli

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "millsound/drum/adapters.hpp"
 #include "millsound/drum/api.hpp"
 
 namespace millsound::cli {
@@ -31,7 +32,7 @@ int synth_command(const SynthArgs& a) {
                                             : drum::load_scene(a.scene, overrides);
   const acoustics::AcousticsConfig cfg = acoustics_config(scene);
   acoustics::ImpactCsvOptions csv;
-  csv.particle_mass_kg = cfg.body.density_kg_m3 * 4.0 / 3.0 * 3.14159265358979323846 * std::pow(cfg.body.radius_m, 3);
+  csv.particle_mass_kg = drum::ball_mass(scene);  // as `windows` and `convergence` read a run's impacts.csv
   csv.impact_threshold_mps = scene.impacts.min_normal_velocity_mps;
   acoustics::ImpactList impacts;
   try {
@@ -56,8 +57,7 @@ int synth_command(const SynthArgs& a) {
 }  // namespace
 
 void add_synth(CLI::App& app, Action& action) {
-  auto args = std::make_shared<SynthArgs>();
-  auto* cmd = app.add_subcommand("synth", "Synthesise the AE signal, spectrum and peaks of an impact list (CSV)");
+  auto [cmd, args] = add_subcommand<SynthArgs>(app, action, "synth", "Synthesise the AE signal, spectrum and peaks of an impact list (CSV)", synth_command);
   cmd->add_option("impacts", args->impacts, "Impacts CSV (millsound's impacts.csv or another DEM code's export)")->required();
   cmd->add_option("--scene", args->scene, "Scene giving ball size, materials, modes and sensors (default: built-in defaults)");
   cmd->add_option("--method", args->method, "modal | direct | response (overrides acoustics.method)");
@@ -68,7 +68,6 @@ void add_synth(CLI::App& app, Action& action) {
   cmd->add_option("--end", args->end_s,
                   "Signal end time [s] (default: the last impact + 0.05 s ring-out); a run's is record_start_s + record_s");
   cmd->add_flag("--quiet,-q", args->quiet, "No summary line");
-  cmd->callback([&action, args] { action = [args] { return synth_command(*args); }; });
 }
 
 }  // namespace millsound::cli

@@ -53,8 +53,7 @@ int validate_command(const ValidateArgs& a) {
 }  // namespace
 
 void add_validate(CLI::App& app, Action& action) {
-  auto args = std::make_shared<ValidateArgs>();
-  auto* cmd = app.add_subcommand("validate", "Chung & Ooi (2011) single-contact benchmarks against published and analytic values");
+  auto [cmd, args] = add_subcommand<ValidateArgs>(app, action, "validate", "Chung & Ooi (2011) single-contact benchmarks against published and analytic values", validate_command);
   cmd->add_option("--out,-o", args->out, "Output directory (must not exist or be empty); default out/validation");
   cmd->add_option("--steps-per-contact", args->steps_per_contact, "Time resolution of each contact (default 400; the stiff plane's Rayleigh bound may refine it)")
       ->check(number_between(10.0, 1e6));
@@ -62,7 +61,6 @@ void add_validate(CLI::App& app, Action& action) {
   cmd->add_option("--python", args->python, "Python 3 with matplotlib for the figures (default Debian's /usr/bin/python3 with python3-matplotlib)");
   cmd->add_option("--script", args->script, "Plotting script (default: <prefix>/share/millsound/report/plot_validation.py, else the source tree's drum/report/)");
   cmd->add_flag("--quiet,-q", args->quiet, "No table and no summary line on stdout");
-  cmd->callback([&action, args] { action = [args] { return validate_command(*args); }; });
 }
 
 }  // namespace millsound::cli

@@ -65,15 +65,13 @@ int windows_command(const WindowsArgs& a) {
 }  // namespace
 
 void add_windows(CLI::App& app, Action& action) {
-  auto args = std::make_shared<WindowsArgs>();
-  auto* cmd = app.add_subcommand("windows", "Cut a finished run's recording into windows: E80, impact rate, power, KE, AE peaks per window and their spread");
+  auto [cmd, args] = add_subcommand<WindowsArgs>(app, action, "windows", "Cut a finished run's recording into windows: E80, impact rate, power, KE, AE peaks per window and their spread", windows_command);
   cmd->add_option("run_dir", args->run_dir, "Output directory of `millsound run` (summary.json, impacts.csv, monitors.csv)")->required();
   cmd->add_option("--window", args->window_s, "Window length [s] (default: the run's time.record_s)");
   cmd->add_option("--from", args->from_s, "Start of the first window, in rotation time [s] (default: the start of the record)");
   cmd->add_option("--to", args->to_s, "End of the span, in rotation time [s] (default: the end of the record)");
   cmd->add_flag("--no-ring-in", args->no_ring_in, "Synthesise each window from its own impacts only (default: earlier impacts ring into it)");
   cmd->add_option("--out,-o", args->out, "CSV file: one row per window, then rows mean, sd, cv, n");
-  cmd->callback([&action, args] { action = [args] { return windows_command(*args); }; });
 }
 
 }  // namespace millsound::cli

@@ -3,6 +3,7 @@
 // `add_<name>(CLI::App&, Action&)`; main.cpp lists them in one table (adding a command = one line there).
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -18,6 +19,22 @@ using Action = std::function<int()>;
 
 /// Registers a subcommand on the app; stores its action in `action` (run only when it was selected).
 using Register = void (*)(CLI::App& app, Action& action);
+
+/// A registered subcommand: its CLI11 app (add the options there) and the arguments they fill.
+template <class Args>
+struct Subcommand {
+  CLI::App* cmd;
+  std::shared_ptr<Args> args;
+};
+
+/// Registers subcommand `name` whose action, once it is chosen, is command(args): the start of every add_<name>.
+template <class Args, class Command>
+Subcommand<Args> add_subcommand(CLI::App& app, Action& action, const std::string& name, const std::string& help, Command command) {
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(name, help);
+  cmd->callback([&action, args, command] { action = [args, command] { return command(*args); }; });
+  return {cmd, args};
+}
 
 /// Bad command-line usage or input (exit code 2).
 class UsageError : public std::runtime_error {

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "millsound/acoustics/number_text.hpp"
 #include "millsound/drum/adapters.hpp"
 #include "millsound/drum/bed_io.hpp"
 
@@ -12,11 +13,7 @@ namespace {
 
 constexpr double kSizeTolerance = 1e-5;  // relative: a radius or density printed with 6 significant digits (%g) still matches
 
-std::string fmt(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
+std::string fmt(double v) { return acoustics::number_text(v, 9); }
 
 std::string where(const Bed& bed, const BedBall& b) {
   return bed.source + (b.line ? ":" + std::to_string(b.line) : std::string()) + ": ball id " + std::to_string(b.id);

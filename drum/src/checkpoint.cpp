@@ -190,7 +190,7 @@ void DriverState::from_json(const nlohmann::json& j) {
   rec_samples = j.at("rec_samples");
   monitors.clear();
   for (const auto& row : j.at("monitors")) monitors.push_back(MonitorSample::from_array(row.get<std::vector<double>>()));
-  if (j.contains("origin")) origin = j.at("origin");  // checkpoints before imported beds: a fill
+  origin = j.contains("origin") ? j.at("origin").get<BedOrigin>() : BedOrigin{};  // checkpoints before imported beds: empty
 }
 
 }  // namespace millsound::drum

@@ -15,6 +15,7 @@
 
 #include "millsound/drum/impacts.hpp"
 #include "millsound/drum/monitors.hpp"
+#include "millsound/drum/summary.hpp"
 #include "millsound/drum/scene.hpp"
 #include "millsound/kernels/engine.hpp"
 
@@ -56,7 +57,7 @@ struct DriverState {
   double rec_axial = 0.0;                                 // axial share of the translational motion (3D flow)
   std::uint64_t rec_samples = 0;
   std::vector<MonitorSample> monitors;
-  nlohmann::json origin;                   // where the bed came from: the fill method, or the imported file
+  BedOrigin origin;                        // where the bed came from: the fill method, or the imported file
 
   nlohmann::json to_json() const;
   void from_json(const nlohmann::json& j);

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "millsound/acoustics/config.hpp"
+#include "millsound/acoustics/model.hpp"
 
 namespace millsound::drum {
 
@@ -14,14 +15,6 @@ ImpactRecorder::ImpactRecorder(double threshold_mps, double axial_length_m)
 
 namespace {
 std::uint64_t contact_key(kernels::ParticleId p, kernels::WallIndex w) { return (std::uint64_t{p} << 16) | w; }
-
-/// Wraps an angle into [−π, π).
-double wrap_angle(double a) {
-  constexpr double two_pi = 2.0 * std::numbers::pi;
-  a = std::fmod(a + std::numbers::pi, two_pi);
-  if (a < 0.0) a += two_pi;
-  return a - std::numbers::pi;
-}
 }  // namespace
 
 void ImpactRecorder::observe(const kernels::Engine& engine) {
@@ -40,13 +33,13 @@ void ImpactRecorder::observe(const kernels::Engine& engine) {
     im.y_m = o.contact_point_m.y;
     im.z_m = o.contact_point_m.z;
     const double drum_angle = acoustics::drum_angle(o.t_onset_s, omega, angle_now, t_now);
-    im.theta_rad = wrap_angle(std::atan2(im.y_m, im.x_m) - drum_angle);
+    im.theta_rad = acoustics::wrap_angle_half_open(std::atan2(im.y_m, im.x_m) - drum_angle);
     im.axial_m = axial_length_m_ > 0.0 ? im.z_m - axial_length_m_ * std::floor(im.z_m / axial_length_m_) : im.z_m;
     im.vn_mps = o.normal_speed_m_s;
     im.vt_mps = o.tangential_speed_m_s;
     const kernels::ParticleIndex i = engine.index_of(o.particle);
     const double mass = i == kernels::kInvalidIndex ? pv.mono_mass_kg : pv.mass(i);
-    im.energy_J = 0.5 * mass * im.vn_mps * im.vn_mps;  // E = ½ m v_n² (paper section 3.1)
+    im.energy_J = acoustics::impact_energy(mass, im.vn_mps);  // E = ½ m v_n² (paper section 3.1)
     im.counted = im.vn_mps >= threshold_mps_ ? 1 : 0;
     open_[contact_key(o.particle, o.wall)] = list_.size();
     list_.push_back(im);

@@ -48,8 +48,8 @@ std::string monitors_csv(const std::vector<MonitorSample>& samples) {
   return s;
 }
 
-nlohmann::json window_means(const std::vector<MonitorSample>& samples, double rotation_start_s, double from_s, double to_s,
-                            std::size_t particles) {
+WindowMeans window_means(const std::vector<MonitorSample>& samples, double rotation_start_s, double from_s, double to_s,
+                         std::size_t particles) {
   constexpr double kEdge = 1e-9;  // s: a sample on the window's end belongs to it despite rounding of t
   double power = 0.0, torque = 0.0, ke_t = 0.0, ke_r = 0.0, contacts = 0.0, slip = 0.0;
   std::size_t n = 0;
@@ -60,16 +60,19 @@ nlohmann::json window_means(const std::vector<MonitorSample>& samples, double ro
     contacts += m.shell_contacts, slip += m.shell_slip_speed_m_s;
     ++n;
   }
-  nlohmann::json j = {{"from_rotation_s", from_s}, {"to_rotation_s", to_s}, {"samples", n}};
-  if (n == 0) return j;
+  WindowMeans w;
+  w.from_rotation_s = from_s;
+  w.to_rotation_s = to_s;
+  w.samples = n;
+  if (n == 0) return w;
   const double k = 1.0 / static_cast<double>(n), per_ball = particles ? 1.0 / static_cast<double>(particles) : 0.0;
-  j["power_W"] = power * k;
-  j["torque_N_m"] = torque * k;
-  j["ke_translational_per_ball_J"] = ke_t * k * per_ball;
-  j["ke_rotational_per_ball_J"] = ke_r * k * per_ball;
-  j["shell_contacts"] = contacts * k;
-  j["shell_slip_speed_mps"] = slip * k;
-  return j;
+  w.power_W = power * k;
+  w.torque_N_m = torque * k;
+  w.ke_translational_per_ball_J = ke_t * k * per_ball;
+  w.ke_rotational_per_ball_J = ke_r * k * per_ball;
+  w.shell_contacts = contacts * k;
+  w.shell_slip_speed_mps = slip * k;
+  return w;
 }
 
 }  // namespace millsound::drum

@@ -33,7 +33,22 @@ Interrupted::Interrupted(const std::filesystem::path& d, double simulated_s)
                          d.string() + "; continue with: millsound run --resume " + d.string()),
       dir(d) {}
 
+const char* to_string(RunPhase phase) {
+  switch (phase) {
+    case RunPhase::fill: return "fill";
+    case RunPhase::pour: return "pour";
+    case RunPhase::settle: return "settle";
+    case RunPhase::rotate: return "rotate";
+    case RunPhase::record: return "record";
+    case RunPhase::done: return "done";
+  }
+  return "?";
+}
+
 namespace {
+
+/// The progress phase of the driver's phases kSettle..kDone.
+constexpr RunPhase kRunPhases[] = {RunPhase::settle, RunPhase::rotate, RunPhase::record, RunPhase::done};
 
 using drum::Clock;
 using drum::seconds_since;
@@ -94,7 +109,7 @@ drum::RunSummary summarise(const drum::Scene& s, const DriverState& st, const ke
   r.axial_velocity_fraction = st.rec_axial / n;  // √(Σv_z²/Σ|v|²): 0 exactly in a bed of axial planes
   r.steady_mode = s.time.steady;
   r.steady_reached_after_s = st.steady_at_s;
-  r.bed = st.origin;
+  if (!st.origin.empty()) r.bed = st.origin;
   const auto& w = s.output.means_window_s;  // rotation began steady_at_s before the recording
   r.window = drum::window_means(st.monitors, st.record_start_s - st.steady_at_s, w.empty() ? st.steady_at_s : w[0],
                                 w.empty() ? st.steady_at_s + static_cast<double>(record_steps) * dt : w[1], static_cast<std::size_t>(st.particles));
@@ -134,15 +149,14 @@ class Driver {
     const auto t0 = Clock::now();
     if (!s_.drum.initial_state.empty()) {  // a given bed instead of a fill; time.settle_s still applies
       drum::InitialState b = drum::load_initial_state(s_);
-      st_.origin = {{"method", "import"}, {"file", s_.drum.initial_state}, {"format", drum::bed_format_name(b.format)},
-                    {"velocities", b.has_velocities}, {"angular_velocities", b.has_angular_velocities},
-                    {"start_time_s", b.time_s}, {"max_overlap_ratio", b.fit.max_overlap_ratio}};
+      st_.origin.imported = drum::ImportedBed{s_.drum.initial_state, drum::bed_format_name(b.format), b.has_velocities,
+                                              b.has_angular_velocities, b.time_s, b.fit.max_overlap_ratio};
       engine_.emplace(std::move(b.engine));
       st_.particles = static_cast<std::int64_t>(b.balls);
       st_.fill_wall_s = seconds_since(t0);
       return drive(out);
     }
-    st_.origin = {{"method", drum::to_string(s_.drum.fill)}};
+    st_.origin.fill = s_.drum.fill;
     drum::FillControl control;
     control.stop = opt_.stop;
     if (opt_.on_progress)
@@ -151,7 +165,7 @@ class Driver {
         if (now - last_progress_s_ < 0.1) return;
         last_progress_s_ = now;
         Progress p;
-        p.phase = s_.drum.fill == drum::FillMethod::pour ? "pour" : "fill";
+        p.phase = s_.drum.fill == drum::FillMethod::pour ? RunPhase::pour : RunPhase::fill;
         p.simulated_s = simulated_s;
         p.target_s = max_s;  // the fill's cap; it comes to rest before it
         p.wall_s = now;
@@ -265,7 +279,7 @@ class Driver {
     throw Interrupted(out.target(), engine_->time_s());
   }
 
-  void progress(double wall0_s, Clock::time_point t0, const char* phase, bool force = false) {
+  void progress(double wall0_s, Clock::time_point t0, RunPhase phase, bool force = false) {
     if (!opt_.on_progress) return;
     const double now = seconds_since(t0);
     if (!force && phase == last_phase_ && now - last_progress_s_ < 0.1) return;  // every phase is reported at least once
@@ -330,11 +344,11 @@ class Driver {
         st_.steady_at_s = static_cast<double>(st_.phase_steps[kRotate]) * dt_;
         advance_phase();
       }
-      progress(wall_before, t0, kPhaseNames[ph]);
+      progress(wall_before, t0, kRunPhases[ph]);
       if ((opt_.stop && opt_.stop->load()) || (opt_.checkpoint_at_step && now >= opt_.checkpoint_at_step && !resumed_))
         checkpoint(out);
     }
-    progress(wall_before, t0, "done", /*force=*/true);  // the last report: simulated time = target (100 %)
+    progress(wall_before, t0, RunPhase::done, /*force=*/true);  // the last report: simulated time = target (100 %)
     return finish(out);
   }
 
@@ -344,7 +358,7 @@ class Driver {
       st_.fill_level = f.fill_level;
       st_.fill_solid_fraction = f.bulk_solid_fraction;
       st_.fill_level_envelope = f.envelope_fill_level;
-      st_.origin["axial_layering"] = drum::axial_layering(engine_->particles(), s_.drum.length_m);  // of the settled bed
+      st_.origin.axial_layering = drum::axial_layering(engine_->particles(), s_.drum.length_m);  // of the settled bed
       st_.phase = kRotate;
     } else if (st_.phase == kRotate) {
       if (s_.time.steady == drum::SteadyMode::fixed) st_.steady_at_s = static_cast<double>(st_.phase_steps[kRotate]) * dt_;
@@ -401,7 +415,7 @@ class Driver {
   std::uint64_t settle_steps_ = 0, record_steps_ = 0, ramp_steps_ = 0, monitor_every_ = 1, window_steps_ = 1,
                 max_rotate_steps_ = 0;
   double last_progress_s_ = -1.0;
-  std::string last_phase_;
+  std::optional<RunPhase> last_phase_;
   bool resumed_ = false;
 };
 

@@ -3,6 +3,8 @@
 
 #include <string_view>
 
+#include "millsound/acoustics/json_fields.hpp"
+
 namespace millsound::drum {
 namespace {
 
@@ -12,18 +14,12 @@ Enum enum_from_name(const nlohmann::json& j, const char* key, const Enum (&value
   if (j.at(key).is_string())
     for (Enum v : values)
       if (j.at(key).get<std::string>() == to_string(v)) return v;
-  throw SummaryError(std::string("summary has an unknown '") + key + "': " + j.at(key).dump());
+  throw SummaryError(std::string("summary: unknown '") + key + "': " + j.at(key).dump());
 }
 
-double required_number(const nlohmann::json& j, const char* key) {
-  if (!j.contains(key) || !j.at(key).is_number())
-    throw SummaryError(std::string("summary has no numeric '") + key + "' (is it a drum run's summary.json?)");
-  return j.at(key).get<double>();
-}
-
-std::optional<double> optional_number(const nlohmann::json& j, const char* key) {
-  if (j.contains(key) && j.at(key).is_number()) return j.at(key).get<double>();
-  return std::nullopt;
+/// The fields of a summary record (or of its bed or window), read with SummaryError messages.
+acoustics::JsonFields<SummaryError> fields(const nlohmann::json& j, const char* record = "summary") {
+  return {j, record, "is it a drum run's summary.json?"};
 }
 
 nlohmann::json distribution_json(const std::vector<EnergyQuantile>& d) {
@@ -40,6 +36,58 @@ std::vector<EnergyQuantile> distribution_from(const nlohmann::json& j, const cha
 }
 
 }  // namespace
+
+void to_json(nlohmann::json& j, const BedOrigin& b) {
+  if (b.empty()) {
+    j = nullptr;
+    return;
+  }
+  j = nlohmann::json::object();
+  if (b.imported) {
+    const ImportedBed& i = *b.imported;
+    j["method"] = "import";
+    j["file"] = i.file;
+    j["format"] = i.format;
+    j["velocities"] = i.velocities;
+    j["angular_velocities"] = i.angular_velocities;
+    j["start_time_s"] = i.start_time_s;
+    j["max_overlap_ratio"] = i.max_overlap_ratio;
+  } else if (b.fill) {
+    j["method"] = to_string(*b.fill);
+  }
+  if (b.axial_layering) j["axial_layering"] = *b.axial_layering;
+}
+
+void from_json(const nlohmann::json& j, BedOrigin& b) {
+  b = BedOrigin{};
+  if (j.is_null()) return;
+  const auto f = fields(j, "summary 'bed'");
+  if (j.contains("method") && j.at("method") == "import") {
+    b.imported = ImportedBed{j.value("file", ""), j.value("format", ""), j.value("velocities", false), j.value("angular_velocities", false),
+                             j.value("start_time_s", 0.0), j.value("max_overlap_ratio", 0.0)};
+  } else if (j.contains("method")) {
+    b.fill = enum_from_name(j, "method", {FillMethod::compact, FillMethod::pour}, FillMethod::compact);
+  }
+  b.axial_layering = f.optional_number("axial_layering");
+}
+
+void to_json(nlohmann::json& j, const WindowMeans& w) {
+  j = {{"from_rotation_s", w.from_rotation_s}, {"to_rotation_s", w.to_rotation_s}, {"samples", w.samples}};
+  if (w.samples == 0) return;
+  j["power_W"] = w.power_W;
+  j["torque_N_m"] = w.torque_N_m;
+  j["ke_translational_per_ball_J"] = w.ke_translational_per_ball_J;
+  j["ke_rotational_per_ball_J"] = w.ke_rotational_per_ball_J;
+  j["shell_contacts"] = w.shell_contacts;
+  j["shell_slip_speed_mps"] = w.shell_slip_speed_mps;
+}
+
+void from_json(const nlohmann::json& j, WindowMeans& w) {
+  fields(j, "summary 'window'");  // an object
+  w = WindowMeans{j.value("from_rotation_s", 0.0), j.value("to_rotation_s", 0.0), j.value("samples", std::uint64_t{0}),
+                  j.value("power_W", 0.0), j.value("torque_N_m", 0.0), j.value("ke_translational_per_ball_J", 0.0),
+                  j.value("ke_rotational_per_ball_J", 0.0), j.value("shell_contacts", 0.0), j.value("shell_slip_speed_mps", 0.0)};
+}
 
 void to_json(nlohmann::json& j, const RunSummary& s) {
   j = nlohmann::json::object();
@@ -83,8 +131,8 @@ void to_json(nlohmann::json& j, const RunSummary& s) {
   put("airborne_fraction", s.airborne_fraction);
   put("axial_velocity_fraction", s.axial_velocity_fraction);
   j["steady"] = {{"mode", to_string(s.steady_mode)}, {"reached_after_s", s.steady_reached_after_s}};
-  if (!s.bed.is_null()) j["bed"] = s.bed;
-  if (!s.window.is_null()) j["window"] = s.window;
+  if (s.bed && !s.bed->empty()) j["bed"] = *s.bed;
+  if (s.window) j["window"] = *s.window;
   j["record_start_s"] = s.record_start_s;
   j["record_s"] = s.record_s;
   put("record_angle0_rad", s.record_angle0_rad);
@@ -110,17 +158,18 @@ void to_json(nlohmann::json& j, const RunSummary& s) {
 
 void from_json(const nlohmann::json& j, RunSummary& s) {
   s = RunSummary{};
+  const auto f = fields(j);
   // the keys every drum summary has had, in the order the study has always checked them
-  s.rpm = required_number(j, "rpm");
-  s.fill_level = required_number(j, "fill_level");
-  s.particles = static_cast<std::int64_t>(required_number(j, "particles"));
-  s.statistics.impacts = static_cast<std::uint64_t>(required_number(j, "impacts"));
-  s.statistics.e80_J = required_number(j, "e80_J");
-  s.power_W = required_number(j, "power_W");
-  s.froude = required_number(j, "froude");
+  s.rpm = f.required_number("rpm");
+  s.fill_level = f.required_number("fill_level");
+  s.particles = static_cast<std::int64_t>(f.required_number("particles"));
+  s.statistics.impacts = static_cast<std::uint64_t>(f.required_number("impacts"));
+  s.statistics.e80_J = f.required_number("e80_J");
+  s.power_W = f.required_number("power_W");
+  s.froude = f.required_number("froude");
 
   s.name = j.value("name", "");
-  s.kind = enum_from_name(j, "kind", {SceneKind::drum, SceneKind::plate_impact, SceneKind::sphere_collision}, SceneKind::drum);
+  s.kind = summary_kind(j);
   s.fill_level_requested = j.value("fill_level_requested", s.fill_level);
   s.fill_level_compacted = j.value("fill_level_compacted", 0.0);
   s.fill_level_envelope = j.value("fill_level_envelope", 0.0);
@@ -143,15 +192,15 @@ void from_json(const nlohmann::json& j, RunSummary& s) {
   s.kinetic_energy_J = j.value("kinetic_energy_J", 0.0);
   s.critical_speed_fraction = j.value("critical_speed_fraction", 0.0);
   s.bed_angular_velocity_rad_s = j.value("bed_angular_velocity_rad_s", 0.0);
-  s.bed_rotation_ratio = optional_number(j, "bed_rotation_ratio");
-  s.shell_layer_rotation_ratio = optional_number(j, "shell_layer_rotation_ratio");
-  s.surface_angle_deg = optional_number(j, "surface_angle_deg");
-  s.corotating_fraction = optional_number(j, "corotating_fraction");
-  s.airborne_fraction = optional_number(j, "airborne_fraction");
-  s.axial_velocity_fraction = optional_number(j, "axial_velocity_fraction");
-  if (j.contains("bed")) s.bed = j.at("bed");
-  if (j.contains("window")) s.window = j.at("window");
-  s.record_angle0_rad = optional_number(j, "record_angle0_rad");
+  s.bed_rotation_ratio = f.optional_number("bed_rotation_ratio");
+  s.shell_layer_rotation_ratio = f.optional_number("shell_layer_rotation_ratio");
+  s.surface_angle_deg = f.optional_number("surface_angle_deg");
+  s.corotating_fraction = f.optional_number("corotating_fraction");
+  s.airborne_fraction = f.optional_number("airborne_fraction");
+  s.axial_velocity_fraction = f.optional_number("axial_velocity_fraction");
+  if (j.contains("bed") && !j.at("bed").is_null()) s.bed = j.at("bed").get<BedOrigin>();
+  if (j.contains("window") && !j.at("window").is_null()) s.window = j.at("window").get<WindowMeans>();
+  s.record_angle0_rad = f.optional_number("record_angle0_rad");
   if (j.contains("steady")) {
     s.steady_mode = enum_from_name(j.at("steady"), "mode", {SteadyMode::automatic, SteadyMode::fixed}, SteadyMode::automatic);
     s.steady_reached_after_s = j.at("steady").value("reached_after_s", 0.0);
@@ -179,6 +228,40 @@ void from_json(const nlohmann::json& j, RunSummary& s) {
     if (!s.acoustics) s.acoustics = nlohmann::json::object();
     (*s.acoustics)["peaks"] = j.at("peaks");
   }
+}
+
+SceneKind summary_kind(const nlohmann::json& j) {
+  return enum_from_name(j, "kind", {SceneKind::drum, SceneKind::plate_impact, SceneKind::sphere_collision}, SceneKind::drum);
+}
+
+RunSummary recording_summary_from_json(const nlohmann::json& j) {
+  if (j.contains("kind") && j.at("kind").is_string() && j.at("kind").get<std::string>() != to_string(SceneKind::drum))
+    throw SummaryError("a '" + j.at("kind").get<std::string>() + "' run; windows need a drum run's recording");
+  if (!j.contains("scene")) throw SummaryError("no 'scene' (written by an older millsound? rerun the condition)");
+  // what a recording needs beyond from_json's required keys (an older summary defaults them to 0)
+  const auto f = fields(j);
+  for (const char* key : {"particles", "dt_s", "record_start_s", "record_s"}) f.required_number(key);
+  return j.get<RunSummary>();
+}
+
+std::int64_t scene_seed(const RunSummary& s) {
+  if (s.scene.is_object() && s.scene.contains("scene") && s.scene["scene"].is_object()) return s.scene["scene"].value("seed", std::int64_t{-1});
+  return -1;
+}
+
+double scene_drum_diameter_m(const RunSummary& s) {
+  if (s.scene.is_object() && s.scene.contains("drum")) return s.scene.at("drum").value("diameter_m", 0.0);
+  return 0.0;
+}
+
+nlohmann::json scene_record_without(const RunSummary& s, const std::vector<std::string>& dotted_keys) {
+  nlohmann::json scene = s.scene.is_object() ? s.scene : nlohmann::json::object();
+  for (const std::string& k : dotted_keys) {
+    const auto dot = k.find('.');
+    const std::string table = k.substr(0, dot), key = k.substr(dot + 1);
+    if (scene.contains(table) && scene[table].is_object()) scene[table].erase(key);
+  }
+  return scene;
 }
 
 std::vector<SensorPeaks> sensor_peaks(const RunSummary& s) {

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include "acoustics_test_util.hpp"
@@ -125,6 +126,27 @@ TEST(Model, ValidateNamesTheField) {
   EXPECT_THROW(parse_synthesis_method("fast"), std::invalid_argument);
   EXPECT_EQ(parse_synthesis_method("direct"), SynthesisMethod::direct);
   EXPECT_EQ(parse_amplitude_law(to_string(AmplitudeLaw::sqrt_energy)), AmplitudeLaw::sqrt_energy);
+}
+
+// The two angle wraps of model.hpp: wrap_angle is exact (std::remainder: the angle itself on [-pi, pi]),
+// wrap_angle_half_open is the recorder's fmod(a + pi, 2 pi) - pi in [-pi, pi), whose shift by pi rounds. They
+// are the same angle to rounding and not the same bits, which is why both stay (ARCHITECTURE.md).
+TEST(Model, AngleWrapsAgreeToRoundingAndKeepTheirOwnBits) {
+  constexpr double pi = std::numbers::pi;
+  int differ = 0;
+  for (double a = -40.0; a <= 40.0; a += 0.0137) {
+    const double exact = wrap_angle(a), half_open = wrap_angle_half_open(a);
+    EXPECT_EQ(exact, std::remainder(a, 2.0 * pi)) << a;
+    EXPECT_LE(std::abs(exact), pi) << a;
+    EXPECT_GE(half_open, -pi) << a;
+    EXPECT_LT(half_open, pi) << a;
+    EXPECT_NEAR(std::remainder(half_open - exact, 2.0 * pi), 0.0, 1e-14) << a;
+    differ += half_open != exact;
+  }
+  EXPECT_EQ(wrap_angle(0.1), 0.1);  // unchanged on [-pi, pi]
+  EXPECT_NE(wrap_angle_half_open(0.1), 0.1);  // (0.1 + pi) - pi rounds
+  EXPECT_GT(differ, 0);
+  EXPECT_EQ(wrap_angle_half_open(pi), -pi);  // half open: pi maps to -pi
 }
 
 }  // namespace

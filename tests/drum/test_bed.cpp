@@ -270,7 +270,7 @@ TEST(Bed, BadBedsAreClearErrors) {
 TEST(Bed, FillsMakeTruly3DBeds) {
   // The old peer decks started from a lattice with layer spacing d along the axis: the balls stay in 4 axial
   // planes with v_z = 0 to the last bit, however long the drum turns (a 2D system in disguise). A 3D bed has
-  // little axial layering (simulation.hpp axial_layering: 1 for balls in planes, ~√(π/4N) ≈ 0.04 at random)
+  // little axial layering (bed.hpp axial_layering: 1 for balls in planes, ~√(π/4N) ≈ 0.04 at random)
   // and moves along the axis (axial_velocity_fraction √(Σv_z²/Σ|v|²)). Thresholds, with the values measured
   // on this drum (≈ 500 balls, seeds 1–5):
   //   settled bed              layering < 0.5    compact 0.11–0.26 (the lattice's remnant), pour 0.02–0.08, lattice 1.00

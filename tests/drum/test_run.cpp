@@ -17,6 +17,7 @@
 #include "millsound/drum/adapters.hpp"
 #include "millsound/drum/bed.hpp"
 #include "millsound/drum/fill.hpp"
+#include "millsound/drum/summary.hpp"
 #include "millsound/kernels/laws.hpp"
 
 namespace fs = std::filesystem;
@@ -250,7 +251,50 @@ TEST(Run, SummaryTotalsAreTheSumsOfThePhasesFillIncluded) {
             static_cast<std::uint64_t>(std::llround(0.2 / dt) + std::llround(0.05 / dt) + std::llround(0.02 / dt)));
   EXPECT_NEAR(j["fill_end_s"].get<double>() + j["record_start_s"].get<double>() + j["record_s"].get<double>(),
               j["simulated_s"].get<double>(), 1e-9);
+  // the typed summary reads back every key the run wrote, to the last bit, the bed and window records included
+  const auto typed = j.get<millsound::drum::RunSummary>();
+  ASSERT_TRUE(typed.bed.has_value());
+  EXPECT_EQ(typed.bed->fill, millsound::drum::FillMethod::compact);
+  EXPECT_FALSE(typed.bed->imported.has_value());
+  ASSERT_TRUE(typed.bed->axial_layering.has_value());
+  ASSERT_TRUE(typed.window.has_value());
+  EXPECT_GT(typed.window->samples, 0u);
+  EXPECT_EQ(typed.window->power_W, j["window"]["power_W"].get<double>());
+  EXPECT_EQ(nlohmann::json(typed), j);
   fs::remove_all(out);
+}
+
+// The summary's bed and window records, typed: each writes back the JSON the driver has always written
+// (summary.json's `bed` and `window`, checkpoint state.json's `origin`), an empty bed record is null, and a
+// record that is no drum run's is refused with a message naming it.
+TEST(Summary, BedOriginAndWindowMeansRoundTripTheirRecords) {
+  using millsound::drum::BedOrigin;
+  using millsound::drum::WindowMeans;
+  for (const char* text :
+       {R"({"method":"compact","axial_layering":0.125})", R"({"method":"pour"})", R"({"axial_layering":0.25})",
+        R"({"method":"import","file":"beds/a.data","format":"LAMMPS data file","velocities":true,"angular_velocities":false,)"
+        R"("start_time_s":0.5,"max_overlap_ratio":0.0125,"axial_layering":0.0625})"}) {
+    const nlohmann::json j = nlohmann::json::parse(text);
+    EXPECT_EQ(nlohmann::json(j.get<BedOrigin>()), j) << text;
+  }
+  const BedOrigin imported = nlohmann::json::parse(R"({"method":"import","format":"millsound bed","velocities":true})").get<BedOrigin>();
+  ASSERT_TRUE(imported.imported.has_value());
+  EXPECT_FALSE(imported.fill.has_value());
+  EXPECT_EQ(imported.imported->format, "millsound bed");
+  EXPECT_TRUE(imported.imported->velocities);
+  EXPECT_TRUE(nlohmann::json(nullptr).get<BedOrigin>().empty());
+  EXPECT_TRUE(nlohmann::json(BedOrigin{}).is_null());
+  EXPECT_NE(millsound::testutil::error_of([] { (void)nlohmann::json::parse(R"({"method":"heap"})").get<BedOrigin>(); }).find("unknown 'method'"), std::string::npos);
+  EXPECT_NE(millsound::testutil::error_of([] { (void)nlohmann::json::parse(R"([1])").get<BedOrigin>(); }).find("summary 'bed': expected an object"), std::string::npos);
+  for (const char* text : {R"({"from_rotation_s":1.0,"to_rotation_s":2.0,"samples":0})",
+                           R"({"from_rotation_s":0.5,"to_rotation_s":1.5,"samples":12,"power_W":3.25,"torque_N_m":-0.5,)"
+                           R"("ke_translational_per_ball_J":1e-05,"ke_rotational_per_ball_J":2e-06,"shell_contacts":41.5,"shell_slip_speed_mps":0.0625})"}) {
+    const nlohmann::json j = nlohmann::json::parse(text);
+    EXPECT_EQ(nlohmann::json(j.get<WindowMeans>()), j) << text;
+  }
+  // summary.json read back: a required key missing names it
+  EXPECT_NE(millsound::testutil::error_of([] { (void)nlohmann::json::parse(R"({"rpm":45})").get<millsound::drum::RunSummary>(); }).find("key 'fill_level' is missing"),
+            std::string::npos);
 }
 
 TEST(Run, ResumeGivesIdenticalImpacts) {

@@ -156,6 +156,31 @@ TEST(Sweep, ResumeSkipsFinishedConditionsAndRerunsNothing) {
   EXPECT_TRUE(fs::exists(d.path() / "sweep.json"));
 }
 
+// What a sweep hands on is typed: a finished condition's event carries its drum::RunSummary (the CLI prints
+// from it), and DIR/sweep.json reads back as a study::SweepRecord (the analysis' order, the report's table).
+TEST(Sweep, EventsAndTheSweepRecordAreTyped) {
+  ScratchDir d("typed");
+  FakeRunner fake;
+  auto opt = sweep_opts(d.path(), fake.runner());
+  std::map<std::string, double> e80;
+  opt.on_event = [&](const study::SweepEvent& e) {
+    if (e.kind != study::SweepEvent::Kind::finished) return;
+    ASSERT_NE(e.summary, nullptr);
+    e80[e.condition->name] = e.summary->statistics.e80_J;
+  };
+  study::run_sweep(tiny(), opt);
+  ASSERT_EQ(e80.size(), 4u);
+  for (const auto& [name, value] : e80) EXPECT_EQ(value, read_json(d.path() / name / "summary.json")["e80_J"].get<double>()) << name;
+  const auto record = study::read_sweep_record(d.path());
+  ASSERT_TRUE(record.has_value());
+  EXPECT_EQ(record->name, "tiny");
+  EXPECT_EQ(record->conditions, (std::vector<std::string>{"FL0.35_N45rpm", "FL0.35_N60rpm", "FL0.5_N45rpm", "FL0.5_N60rpm"}));
+  EXPECT_EQ(record->report.peaks, (std::vector<std::size_t>{1, 3}));
+  EXPECT_FALSE(study::read_sweep_record(d.path() / "FL0.5_N60rpm").has_value());  // a condition directory has none
+  write(d.path() / "sweep.json", "{\"conditions\": [");
+  EXPECT_NE(millsound::testutil::error_of([&] { (void)study::read_sweep_record(d.path()); }).find("sweep.json: not valid JSON"), std::string::npos);
+}
+
 TEST(Sweep, InterruptedConditionIsResumedFromItsCheckpoint) {
   ScratchDir d("ckpt");
   write(d.path() / "FL0.5_N45rpm" / "checkpoint" / "state.json", "{}");

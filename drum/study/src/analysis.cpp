@@ -7,24 +7,11 @@
 #include <stdexcept>
 
 #include "millsound/study/analysis.hpp"
+#include "millsound/study/json_file.hpp"
 #include "millsound/study/sweep.hpp"
 
 namespace millsound::study {
 namespace fs = std::filesystem;
-
-namespace {
-
-nlohmann::json read_json(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(file.string() + ": cannot open");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw std::runtime_error(file.string() + ": not valid JSON (" + e.what() + ")");
-  }
-}
-
-}  // namespace
 
 ConditionResult condition_from_summary(const nlohmann::json& s, const std::string& name, const fs::path& dir,
                                        const std::string& origin) {
@@ -69,11 +56,7 @@ ConditionResult condition_from_summary(const nlohmann::json& s, const std::strin
 std::vector<ConditionResult> load_conditions(const fs::path& dir) {
   if (!fs::is_directory(dir)) throw std::runtime_error(dir.string() + ": not a directory (give the --out directory of a sweep)");
   std::vector<std::string> order;
-  if (fs::exists(dir / "sweep.json")) {
-    const nlohmann::json sw = read_json(dir / "sweep.json");
-    if (sw.contains("conditions"))
-      for (const auto& c : sw["conditions"]) order.push_back(c.at("name").get<std::string>());
-  }
+  if (const auto sweep = read_sweep_record(dir)) order = sweep->conditions;
   std::vector<std::string> others;
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string n = e.path().filename().string();
@@ -86,7 +69,7 @@ std::vector<ConditionResult> load_conditions(const fs::path& dir) {
   for (const auto& n : order) {
     const fs::path d = dir / n;
     if (condition_state(d) != ConditionState::finished) continue;
-    out.push_back(condition_from_summary(read_json(d / "summary.json"), n, d, (d / "summary.json").string()));
+    out.push_back(condition_from_summary(read_json_file(d / "summary.json"), n, d, (d / "summary.json").string()));
   }
   return out;
 }

@@ -12,6 +12,7 @@
 
 #include "millsound/acoustics/number_text.hpp"
 #include "millsound/drum/impacts.hpp"
+#include "millsound/drum/summary.hpp"
 
 namespace millsound::study {
 
@@ -21,26 +22,22 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::string g4(double v) { return acoustics::number_text(v, 4, "n/a"); }  // trend labels
 
-/// What identifies a condition apart from its seed: the resolved scene without scene.seed and scene.name,
-/// plus the summary's own fill level and speed (summaries without a scene stay apart by those).
-nlohmann::json group_key(const ConditionResult& c) {
-  nlohmann::json scene = c.run.scene.is_object() ? c.run.scene : nlohmann::json::object();
-  if (scene.contains("scene") && scene["scene"].is_object()) scene["scene"].erase("seed"), scene["scene"].erase("name");
-  return {{"scene", scene}, {"fill_level_requested", c.fill_level_requested}, {"rpm", c.rpm}};
-}
+/// Which grid axis a group key leaves free: none (replicates), the speed or the fill level.
+enum class FreeAxis { none, speed, fill };
 
-/// The key with the speed (or the fill level) taken out: groups equal under it differ only in that.
-nlohmann::json without(nlohmann::json key, const char* summary_key, const char* drum_key) {
-  key.erase(summary_key);
-  if (key["scene"].contains("drum") && key["scene"]["drum"].is_object()) key["scene"]["drum"].erase(drum_key);
+/// What identifies a condition apart from its seed (and the free axis): the resolved scene without scene.seed
+/// and scene.name, plus the summary's own fill level and speed (summaries without a scene stay apart by those).
+nlohmann::json group_key(const ConditionResult& c, FreeAxis free = FreeAxis::none) {
+  std::vector<std::string> ignored = {"scene.seed", "scene.name"};
+  if (free == FreeAxis::speed) ignored.push_back("drum.rpm");
+  if (free == FreeAxis::fill) ignored.push_back("drum.fill_level");
+  nlohmann::json key = {{"scene", drum::scene_record_without(c.run, ignored)}};
+  if (free != FreeAxis::fill) key["fill_level_requested"] = c.fill_level_requested;
+  if (free != FreeAxis::speed) key["rpm"] = c.rpm;
   return key;
 }
 
-std::int64_t seed_of(const ConditionResult& c) {
-  if (c.run.scene.is_object() && c.run.scene.contains("scene") && c.run.scene["scene"].is_object())
-    return c.run.scene["scene"].value("seed", std::int64_t{-1});
-  return -1;
-}
+std::int64_t seed_of(const ConditionResult& c) { return drum::scene_seed(c.run); }
 
 /// The condition's name without its "seed<v>" part (condition_name joins the grid values with '_').
 std::string strip_seed(const std::string& name) {
@@ -123,8 +120,11 @@ ReplicateAnalysis analyse_replicates(const std::vector<ConditionResult>& conds, 
     }
   }
   ra.spread_measured = ra.max_replicates >= 2;
-  std::vector<nlohmann::json> keys;
-  for (const auto& g : gs) keys.push_back(group_key(conds[g.members.front()]));
+  std::vector<nlohmann::json> speed_keys, fill_keys;  // each group's key with the speed / the fill level left free
+  for (const auto& g : gs) {
+    speed_keys.push_back(group_key(conds[g.members.front()], FreeAxis::speed));
+    fill_keys.push_back(group_key(conds[g.members.front()], FreeAxis::fill));
+  }
 
   const auto trend = [&](const char* quantity, const std::string& what, std::size_t a, std::size_t b) {
     const auto pick = [&](const ReplicateGroup& g) -> const Spread& {
@@ -137,10 +137,9 @@ ReplicateAnalysis analyse_replicates(const std::vector<ConditionResult>& conds, 
   std::vector<bool> done(gs.size(), false);
   for (std::size_t i = 0; i < gs.size(); ++i) {
     if (done[i]) continue;
-    const nlohmann::json k = without(keys[i], "rpm", "rpm");
     std::vector<std::size_t> series;
     for (std::size_t j = i; j < gs.size(); ++j)
-      if (!done[j] && without(keys[j], "rpm", "rpm") == k) series.push_back(j), done[j] = true;
+      if (!done[j] && speed_keys[j] == speed_keys[i]) series.push_back(j), done[j] = true;
     std::sort(series.begin(), series.end(), [&](std::size_t a, std::size_t b) { return gs[a].rpm < gs[b].rpm; });
     const std::string fl = fill_label(gs[i].fill_level_requested);
     for (std::size_t s = 1; s < series.size(); ++s) {
@@ -164,7 +163,7 @@ ReplicateAnalysis analyse_replicates(const std::vector<ConditionResult>& conds, 
   for (std::size_t a = 0; a < gs.size(); ++a)
     for (std::size_t b = 0; b < gs.size(); ++b) {
       if (!(gs[a].fill_level_requested < gs[b].fill_level_requested)) continue;
-      if (without(keys[a], "fill_level_requested", "fill_level") != without(keys[b], "fill_level_requested", "fill_level")) continue;
+      if (fill_keys[a] != fill_keys[b]) continue;
       const std::string what = g4(gs[a].rpm) + " rpm: " + fill_label(gs[a].fill_level_requested) + " -> " + fill_label(gs[b].fill_level_requested);
       for (const char* q : {"e80_J", "power_W", "impacts_per_s"}) ra.fills.push_back(trend(q, what, a, b));
     }

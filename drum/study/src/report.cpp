@@ -26,11 +26,6 @@ namespace {
 std::string g17(double v) { return acoustics::number_text(v, 17); }  // CSV cells: exact
 std::string g4(double v) { return acoustics::number_text(v, 4); }    // tables
 
-nlohmann::json read_json(const fs::path& file) {
-  std::ifstream in(file);
-  return nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-}
-
 std::string read_text(const fs::path& file) {
   std::ifstream in(file);
   std::ostringstream ss;
@@ -146,12 +141,11 @@ std::optional<PngSize> png_size(const fs::path& file) {
 ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
   ReportResult rr;
   std::vector<ConditionResult> conds = load_conditions(dir);
-  const nlohmann::json sweep = fs::exists(dir / "sweep.json") ? read_json(dir / "sweep.json") : nlohmann::json();
+  const std::optional<SweepRecord> sweep = read_sweep_record(dir);  // load_conditions read it already: valid or absent
   // what the sweep expected, what failed
   std::vector<std::pair<std::string, std::string>> failures;
-  if (sweep.is_object() && sweep.contains("conditions"))
-    for (const auto& c : sweep["conditions"]) {
-      const std::string n = c.at("name").get<std::string>();
+  if (sweep)
+    for (const std::string& n : sweep->conditions) {
       const bool done = std::any_of(conds.begin(), conds.end(), [&](const ConditionResult& r) { return r.name == n; });
       if (!done) rr.missing.push_back(n);
     }
@@ -182,10 +176,10 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
   std::size_t sensor = 0;
   std::vector<std::size_t> peaks;
   std::string featured;
-  if (sweep.is_object() && sweep.contains("report")) {
-    sensor = sweep["report"].value("sensor", std::size_t{0});
-    peaks = sweep["report"].value("peaks", std::vector<std::size_t>{});
-    featured = sweep["report"].value("featured", "");
+  if (sweep) {
+    sensor = sweep->report.sensor;
+    peaks = sweep->report.peaks;
+    featured = sweep->report.featured;
   }
   if (opt.sensor) sensor = *opt.sensor;
   if (!opt.peaks.empty()) peaks = opt.peaks;
@@ -326,8 +320,7 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
   }
 
   // Figs. 2, 4a, 4b from the featured condition's files
-  double drum_radius = 0.0;
-  if (feat->run.scene.contains("drum")) drum_radius = 0.5 * feat->run.scene.at("drum").value("diameter_m", 0.0);
+  const double drum_radius = 0.5 * drum::scene_drum_diameter_m(feat->run);
   if (fs::exists(feat->dir / "final.vtp")) {
     const std::string vtp = read_text(feat->dir / "final.vtp");
     const auto pts = vtp_array(vtp, ""), rad = vtp_array(vtp, "radius"), spd = vtp_array(vtp, "speed");
@@ -391,7 +384,7 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
   double total_wall = 0.0;
   for (const auto& c : conds) total_wall += c.wall_s;
   const nlohmann::json report = {
-      {"sweep", sweep.is_object() ? sweep.value("name", "") : ""},
+      {"sweep", sweep ? sweep->name : ""},
       {"conditions", table},
       {"missing", rr.missing},
       {"failed", fails},
@@ -420,7 +413,7 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
   std::ostringstream md;
   md << "# millsound sweep report" << (report["sweep"].get<std::string>().empty() ? "" : ": " + report["sweep"].get<std::string>()) << "\n\n";
   md << conds.size() << " finished condition(s)";
-  if (!rr.missing.empty()) md << ", " << rr.missing.size() << " of the sweep's " << sweep["conditions"].size() << " without a result";
+  if (!rr.missing.empty()) md << ", " << rr.missing.size() << " of the sweep's " << sweep->conditions.size() << " without a result";
   md << ". Figures 2 and 4 show **" << feat->name << "**. Condition wall time in total: " << g4(total_wall) << " s.\n\n";
   if (!failures.empty()) {
     md << "## Failed conditions\n\n";

@@ -15,6 +15,7 @@
 
 #include "millsound/acoustics/atomic_file.hpp"
 #include "millsound/drum/fill.hpp"
+#include "millsound/study/json_file.hpp"
 #include "millsound/study/sweep.hpp"
 
 namespace millsound::study {
@@ -347,6 +348,24 @@ nlohmann::json sweep_to_json(const Sweep& sweep) {
   return j;
 }
 
+std::optional<SweepRecord> read_sweep_record(const fs::path& dir) {
+  const fs::path file = dir / "sweep.json";
+  if (!fs::exists(file)) return std::nullopt;
+  const nlohmann::json j = read_json_file(file);
+  SweepRecord r;
+  if (!j.is_object()) return r;
+  r.name = j.value("name", "");
+  if (j.contains("conditions"))
+    for (const auto& c : j.at("conditions")) r.conditions.push_back(c.at("name").get<std::string>());
+  if (j.contains("report")) {
+    const nlohmann::json& rep = j.at("report");
+    r.report.sensor = rep.value("sensor", std::size_t{0});
+    r.report.peaks = rep.value("peaks", std::vector<std::size_t>{});
+    r.report.featured = rep.value("featured", "");
+  }
+  return r;
+}
+
 nlohmann::json strip_timing(nlohmann::json j) {
   static const char* timing[] = {"wall_s", "particle_steps_per_s", "threads", "synthesis_s", "spectrum_s", "files"};
   if (j.is_object()) {
@@ -416,8 +435,7 @@ SweepResult run_sweep(const Sweep& sweep, const SweepOptions& options) {
     // finished: never recomputed, but it must be the result of this condition's scene
     std::string stale;
     try {
-      std::ifstream in(dir / "summary.json");
-      const nlohmann::json sum = nlohmann::json::parse(in);
+      const nlohmann::json sum = read_json_file(dir / "summary.json");
       if (sum.contains("scene")) {
         const nlohmann::json want = drum::scene_to_json(condition_scene(sweep, c));
         if (auto d = first_difference(sum.at("scene"), want, "scene"); !d.empty())
@@ -474,8 +492,9 @@ SweepResult run_sweep(const Sweep& sweep, const SweepOptions& options) {
           case ConditionState::stale: fs::remove_all(dir); break;
           default: break;
         }
-        nlohmann::json summary;
-        arena.execute([&] { summary = runner(req); });
+        nlohmann::json written;
+        arena.execute([&] { written = runner(req); });
+        const auto summary = written.get<drum::RunSummary>();  // a runner's result that is no drum summary fails the condition
         std::lock_guard lock(mu);
         ++result.ran;
         ++settled;

@@ -34,15 +34,8 @@ drum::RunSummary read_summary(const fs::path& dir) {
   if (!in) throw RecordingError(file.string() + ": missing; " + dir.string() + " is not a finished run (an interrupted one has only checkpoint/)");
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
   if (j.is_discarded() || !j.is_object()) throw RecordingError(file.string() + ": not valid JSON");
-  if (j.contains("kind") && j.at("kind").is_string() && j.at("kind").get<std::string>() != drum::to_string(drum::SceneKind::drum))
-    throw RecordingError(file.string() + ": a '" + j.at("kind").get<std::string>() + "' run; windows need a drum run's recording");
-  if (!j.contains("scene")) throw RecordingError(file.string() + ": no 'scene' (written by an older millsound? rerun the condition)");
-  // what a recording needs beyond from_json's required keys (an older summary defaults them to 0)
-  for (const char* key : {"particles", "dt_s", "record_start_s", "record_s"})
-    if (!j.contains(key) || !j.at(key).is_number())
-      throw RecordingError(file.string() + ": no numeric '" + key + "' (is it a drum run's summary.json?)");
   try {
-    return j.get<drum::RunSummary>();
+    return drum::recording_summary_from_json(j);
   } catch (const drum::SummaryError& e) {
     throw RecordingError(file.string() + ": " + e.what());
   }

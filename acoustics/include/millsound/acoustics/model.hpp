@@ -80,11 +80,24 @@ inline double amplitude_scale(AmplitudeLaw law, const AmplitudeReference& ref, d
   return 0.0;
 }
 
-/// Wraps an angle difference to [-pi, pi].
+/// Wraps an angle difference to [-pi, pi], exactly: angle - 2 pi k (std::remainder rounds nothing). The AE
+/// path's wrap (shell distances, drum-frame angles of a CSV's lab-frame impacts).
 inline double wrap_angle(double angle_rad) {
   // remainder() returns its argument unchanged on [-pi, pi]; skip the slow call there (same result)
   if (std::abs(angle_rad) <= std::numbers::pi) return angle_rad;
   return std::remainder(angle_rad, 2.0 * std::numbers::pi);
+}
+
+/// Wraps an angle to [-pi, pi) as fmod(angle + pi, 2 pi) - pi (pi itself only where angle + pi lies within
+/// rounding below a multiple of 2 pi): the mill's impact recorder's wrap of the drum-frame angle (impacts.csv
+/// theta_rad). Not wrap_angle: the shift by pi rounds, so the two differ in the last bits even
+/// on [-pi, pi]; the recorder keeps this one so that every impacts.csv, and the AE synthesised from it, stays
+/// bitwise what it has been (ARCHITECTURE.md, one home for each fact).
+inline double wrap_angle_half_open(double angle_rad) {
+  constexpr double two_pi = 2.0 * std::numbers::pi;
+  double a = std::fmod(angle_rad + std::numbers::pi, two_pi);
+  if (a < 0.0) a += two_pi;
+  return a - std::numbers::pi;
 }
 
 /// Geodesic distance on the unrolled shell between two points (angle difference, axial difference) [m];

@@ -22,8 +22,14 @@
 namespace millsound {
 
 /// Progress of a run, reported about ten times per second of wall time.
+/// The stage of a run a progress report is from: the fill (drum.fill = compact) or the pour (= pour), the
+/// settling, the rotation to steady state, the recording, and the last report when it is done.
+enum class RunPhase { fill, pour, settle, rotate, record, done };
+/// "fill", "pour", "settle", "rotate", "record", "done" (what the progress lines print).
+const char* to_string(RunPhase phase);
+
 struct Progress {
-  std::string phase;            ///< fill | settle | rotate | record
+  RunPhase phase = RunPhase::fill;
   double simulated_s = 0.0;     ///< simulated time so far
   double target_s = 0.0;        ///< estimated simulated time at the end (grows for auto steady state)
   double wall_s = 0.0;

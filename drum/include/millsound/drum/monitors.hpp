@@ -7,8 +7,7 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "millsound/drum/summary.hpp"
 #include "millsound/kernels/engine.hpp"
 
 namespace millsound::drum {
@@ -44,7 +43,7 @@ std::string monitors_csv(const std::vector<MonitorSample>& samples);
 
 /// Means over the samples whose rotation time t − rotation_start_s lies in (from_s, to_s] (summary.json
 /// `window`): power, torque, translational and rotational KE per ball, shell contacts and slip speed.
-nlohmann::json window_means(const std::vector<MonitorSample>& samples, double rotation_start_s, double from_s, double to_s,
+WindowMeans window_means(const std::vector<MonitorSample>& samples, double rotation_start_s, double from_s, double to_s,
                             std::size_t particles);
 
 }  // namespace millsound::drum

@@ -51,6 +51,44 @@ struct SensorPeaks {
   std::vector<acoustics::Peak> modes;
 };
 
+/// A bed read from a file instead of a fill (drum.initial_state; summary.json bed.method = "import").
+struct ImportedBed {
+  std::string file;                  ///< drum.initial_state, as resolved
+  std::string format;                ///< bed_io.hpp bed_format_name, e.g. "LAMMPS data file"
+  bool velocities = false;           ///< the file gave the balls' velocities
+  bool angular_velocities = false;   ///< ... and their angular velocities
+  double start_time_s = 0.0;         ///< the engine clock the run starts at (a .msbed continues its own)
+  double max_overlap_ratio = 0.0;    ///< largest overlap / radius of the bed as read (bed_io.hpp BedFit)
+};
+
+/// Where the run's bed came from (summary.json `bed`, checkpoint state.json `origin`): the fill (drum.fill) or
+/// an imported file, and the settled bed's axial layering (bed.hpp axial_layering). A record written before
+/// either is known (a checkpoint from before imported beds) is empty and reads and writes as null.
+struct BedOrigin {
+  std::optional<FillMethod> fill;          ///< method = to_string(fill); unset for an imported bed
+  std::optional<ImportedBed> imported;     ///< method = "import"
+  std::optional<double> axial_layering;    ///< of the settled bed; unset until settling ends
+  bool empty() const { return !fill && !imported && !axial_layering; }
+};
+/// {method, [file, format, velocities, angular_velocities, start_time_s, max_overlap_ratio], [axial_layering]}; null when empty.
+void to_json(nlohmann::json& j, const BedOrigin& b);
+/// Reads to_json's record (null = empty); throws SummaryError on an unknown method or a record that is no object.
+void from_json(const nlohmann::json& j, BedOrigin& b);
+
+/// Monitor means over a window of rotation time (summary.json `window`; monitors.hpp window_means): the
+/// samples whose rotation time lies in (from_rotation_s, to_rotation_s]. The means are 0, and not written,
+/// when the window holds no sample.
+struct WindowMeans {
+  double from_rotation_s = 0.0, to_rotation_s = 0.0;
+  std::uint64_t samples = 0;
+  double power_W = 0.0, torque_N_m = 0.0;
+  double ke_translational_per_ball_J = 0.0, ke_rotational_per_ball_J = 0.0;
+  double shell_contacts = 0.0;         ///< balls touching the shell, mean
+  double shell_slip_speed_mps = 0.0;   ///< their mean speed relative to the shell surface
+};
+void to_json(nlohmann::json& j, const WindowMeans& w);
+void from_json(const nlohmann::json& j, WindowMeans& w);
+
 /// summary.json of a drum run. Recording-window means are over the monitor samples of the window; times of
 /// impacts.csv and monitors.csv start at 0 when the fill ends.
 struct RunSummary {
@@ -77,11 +115,10 @@ struct RunSummary {
   std::optional<double> axial_velocity_fraction;  ///< √(Σv_z²/Σ|v|²) over the recording: 0 in a bed of axial planes
   SteadyMode steady_mode = SteadyMode::automatic;
   double steady_reached_after_s = 0.0;
-  /// Where the bed came from (summary.json `bed`): {method: the fill, or "import" with file, format, ...} and the
-  /// settled bed's axial_layering (bed.hpp). A provenance record the study passes through; null in older summaries.
-  nlohmann::json bed;
-  /// Monitor means over output.means_window_s of rotation time (monitors.hpp window_means); null in older summaries.
-  nlohmann::json window;
+  /// Where the bed came from; unset in older summaries (and for an empty record).
+  std::optional<BedOrigin> bed;
+  /// Monitor means over output.means_window_s of rotation time (monitors.hpp window_means); unset in older summaries.
+  std::optional<WindowMeans> window;
   double record_start_s = 0.0, record_s = 0.0;
   /// Drum angle at t = 0 the AE used (acoustics::drum_angle0); absent in summaries written before it.
   std::optional<double> record_angle0_rad;
@@ -104,6 +141,23 @@ void to_json(nlohmann::json& j, const RunSummary& s);
 /// it): fill_level_requested defaults to fill_level, onsets to impacts, e80_all_J to e80_J, impacts_per_s to
 /// impacts / record_s, the flow measures and acoustics stay unset, the rest 0 or empty.
 void from_json(const nlohmann::json& j, RunSummary& s);
+
+/// The scene kind a summary.json names (`kind`; drum when absent, as in summaries written before it). Throws
+/// SummaryError when `kind` names no scene kind.
+SceneKind summary_kind(const nlohmann::json& summary);
+
+/// from_json for a summary whose recording is read back (impacts.csv, monitors.csv: `millsound windows`): a
+/// drum run's, with its scene, particles, dt_s, record_start_s and record_s. Throws SummaryError saying which
+/// is missing.
+RunSummary recording_summary_from_json(const nlohmann::json& summary);
+
+/// scene.seed of the summary's resolved scene (RunSummary::scene); -1 when the summary has no scene.
+std::int64_t scene_seed(const RunSummary& summary);
+/// drum.diameter_m of the summary's resolved scene; 0 when the summary has no scene.
+double scene_drum_diameter_m(const RunSummary& summary);
+/// The summary's resolved scene record without the given "table.key" entries (e.g. "scene.seed", "drum.rpm";
+/// absent ones skipped): compared for equality, what two runs share apart from those keys. An object always.
+nlohmann::json scene_record_without(const RunSummary& summary, const std::vector<std::string>& dotted_keys);
 
 /// The AE peaks per sensor in the summary's acoustics block (from_json moves an old summary's top-level `peaks`
 /// there); sensors without a name are s0, s1, ...; empty when the run made no sound.

@@ -23,6 +23,7 @@
 
 #include "millsound/drum/api.hpp"
 #include "millsound/drum/scene.hpp"
+#include "millsound/drum/summary.hpp"
 
 namespace millsound::study {
 
@@ -129,7 +130,7 @@ struct SweepEvent {
   std::size_t done = 0, total = 0;   ///< conditions of this shard settled so far / in this shard
   double wall_s = 0.0;               ///< wall time of this condition (finished/failed) or of the sweep so far
   std::string message;               ///< failed: the error
-  const nlohmann::json* summary = nullptr;  ///< finished: its summary
+  const drum::RunSummary* summary = nullptr;  ///< finished: its summary, typed
 };
 
 struct SweepOptions {
@@ -167,6 +168,17 @@ SweepResult run_sweep(const Sweep& sweep, const SweepOptions& options);
 
 /// The expanded sweep as JSON (what DIR/sweep.json holds).
 nlohmann::json sweep_to_json(const Sweep& sweep);
+
+/// What DIR/sweep.json tells the analysis and the report: the sweep's name, its conditions in grid order and
+/// its [report] table (sweep_to_json's record, read back).
+struct SweepRecord {
+  std::string name;
+  std::vector<std::string> conditions;
+  ReportSpec report;
+};
+/// DIR/sweep.json read back; nullopt when DIR has none (a directory of runs made without `sweep`). Throws
+/// std::runtime_error naming the file when it is not valid JSON or a condition has no name.
+std::optional<SweepRecord> read_sweep_record(const std::filesystem::path& dir);
 
 /// Summary keys that measure the machine rather than the physics (wall times, rates, thread count);
 /// removed by strip_timing() so summaries of the same condition compare equal.
