@@ -14,16 +14,9 @@
 namespace millsound::cli {
 namespace {
 
-std::atomic<bool> g_stop{false};
 /// First SIGINT/SIGTERM: checkpoint at the end of the current chunk (exit 4). A second one stops at once: no
 /// checkpoint, only the hidden staging directory is left, which the next run into the same directory removes.
-extern "C" void on_signal(int) {
-  if (g_stop.exchange(true)) {
-    static const char msg[] = "\nmillsound: second signal: stopped at once, nothing written (no checkpoint)\n";
-    [[maybe_unused]] const auto n = ::write(STDERR_FILENO, msg, sizeof msg - 1);
-    ::_exit(kExitInterrupted);
-  }
-}
+constexpr char kSecondSignal[] = "\nmillsound: second signal: stopped at once, nothing written (no checkpoint)\n";
 
 struct RunArgs {
   std::string scene;
@@ -75,12 +68,11 @@ void draw_progress(const Progress& p) {
 int run_command(const RunArgs& a) {
   RunOptions opt;
   opt.threads = a.threads;
-  opt.stop = &g_stop;
+  opt.stop = &stop_flag();
   opt.progress_bar = !a.quiet && ::isatty(STDERR_FILENO);
   if (opt.progress_bar) opt.on_progress = draw_progress;
   else if (!a.quiet) opt.on_progress = log_progress;
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  install_stop_signals(kSecondSignal);
   nlohmann::json summary;
   try {
     if (!a.resume.empty()) {

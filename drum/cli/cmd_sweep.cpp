@@ -15,15 +15,8 @@
 namespace millsound::cli {
 namespace {
 
-std::atomic<bool> g_sweep_stop{false};
 /// First signal: the running conditions checkpoint (exit 4); a second one stops at once, nothing written.
-extern "C" void on_sweep_signal(int) {
-  if (g_sweep_stop.exchange(true)) {
-    static const char msg[] = "\nmillsound: second signal: stopped at once (the running conditions are not checkpointed)\n";
-    [[maybe_unused]] const auto n = ::write(STDERR_FILENO, msg, sizeof msg - 1);
-    ::_exit(kExitInterrupted);
-  }
-}
+constexpr char kSecondSignal[] = "\nmillsound: second signal: stopped at once (the running conditions are not checkpointed)\n";
 
 struct SweepArgs {
   std::string file;
@@ -47,7 +40,7 @@ int sweep_command(const SweepArgs& a) {
   opt.out_dir = a.out.empty() ? std::filesystem::path("out") / ("sweep_" + sweep.name) : std::filesystem::path(a.out);
   opt.jobs = a.jobs;
   opt.threads = a.threads;
-  opt.stop = &g_sweep_stop;
+  opt.stop = &stop_flag();
   const bool quiet = a.quiet;
   opt.on_event = [quiet](const study::SweepEvent& e) {
     using K = study::SweepEvent::Kind;
@@ -75,8 +68,7 @@ int sweep_command(const SweepArgs& a) {
                    p.simulated_s, p.phase == RunPhase::fill ? "at most " : "", p.target_s, p.particle_steps_per_s);
       std::fflush(stderr);
     };
-  std::signal(SIGINT, on_sweep_signal);
-  std::signal(SIGTERM, on_sweep_signal);
+  install_stop_signals(kSecondSignal);
   const study::SweepResult r = study::run_sweep(sweep, opt);
   if (!a.quiet)
     std::printf("%s: shard %zu/%zu: %zu of %zu conditions assigned, %zu run, %zu already finished, %zu failed, %zu interrupted, %.1f s\n",
@@ -90,7 +82,7 @@ int sweep_command(const SweepArgs& a) {
     const bool numerical = std::all_of(r.failed.begin(), r.failed.end(), [](const study::FailedCondition& f) { return f.numerical; });
     return numerical ? kExitNumerical : 1;
   }
-  if (r.interrupted > 0 || g_sweep_stop.load()) {
+  if (r.interrupted > 0 || stop_flag().load()) {
     std::fprintf(stderr, "millsound: sweep interrupted; run the same command again to continue\n");
     return kExitInterrupted;
   }

@@ -1,6 +1,7 @@
 #pragma once
 // Subcommand registry of the `millsound` tool. Each subcommand lives in its own cmd_<name>.cpp and exposes one
 // `add_<name>(CLI::App&, Action&)`; main.cpp lists them in one table (adding a command = one line there).
+#include <atomic>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -54,6 +55,13 @@ CLI::Validator number_between(double lo, double hi);
 CLI::Validator existing_file();
 CLI::Validator existing_path();
 CLI::Validator existing_directory();
+
+/// The stop flag of a long command (RunOptions::stop, SweepOptions::stop): set by the first SIGINT/SIGTERM once
+/// install_stop_signals ran, so the command checkpoints and exits 4.
+std::atomic<bool>& stop_flag();
+/// SIGINT/SIGTERM handlers: the first sets stop_flag(); a second writes `second_signal_message` (a string that
+/// lives as long as the program) to stderr and exits 4 at once.
+void install_stop_signals(const char* second_signal_message);
 
 /// Parses each `--set k=v` text into overrides (throws SceneError on a malformed one).
 std::vector<drum::Override> parse_overrides(const std::vector<std::string>& sets);

@@ -1,5 +1,9 @@
 // Helpers shared by the subcommands.
+#include <unistd.h>
+
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
 
@@ -109,6 +113,27 @@ std::filesystem::path find_script(const std::string& file, const std::string& gi
   throw UsageError("cannot find the plotting script " + file + " (looked in " + list +
                    "; `cmake --install` puts it in <prefix>/share/millsound/report/); pass --script PATH, set " +
                    env_var + ", or use --no-plots");
+}
+
+namespace {
+std::atomic<bool> g_stop{false};
+const char* g_second_signal = "";
+std::size_t g_second_signal_bytes = 0;
+extern "C" void on_stop_signal(int) {
+  if (g_stop.exchange(true)) {  // the second signal: only async-signal-safe calls
+    [[maybe_unused]] const auto n = ::write(STDERR_FILENO, g_second_signal, g_second_signal_bytes);
+    ::_exit(kExitInterrupted);
+  }
+}
+}  // namespace
+
+std::atomic<bool>& stop_flag() { return g_stop; }
+
+void install_stop_signals(const char* second_signal_message) {
+  g_second_signal = second_signal_message;
+  g_second_signal_bytes = std::strlen(second_signal_message);
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
 }
 
 }  // namespace millsound::cli
