@@ -1,8 +1,10 @@
 #pragma once
 // Subcommand registry of the `millsound` tool. Each subcommand lives in its own cmd_<name>.cpp and exposes one
 // `add_<name>(CLI::App&, Action&)`; main.cpp lists them in one table (adding a command = one line there).
+#include <atomic>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -18,6 +20,22 @@ using Action = std::function<int()>;
 
 /// Registers a subcommand on the app; stores its action in `action` (run only when it was selected).
 using Register = void (*)(CLI::App& app, Action& action);
+
+/// A registered subcommand: its CLI11 app (add the options there) and the arguments they fill.
+template <class Args>
+struct Subcommand {
+  CLI::App* cmd;
+  std::shared_ptr<Args> args;
+};
+
+/// Registers subcommand `name` whose action, once it is chosen, is command(args): the start of every add_<name>.
+template <class Args, class Command>
+Subcommand<Args> add_subcommand(CLI::App& app, Action& action, const std::string& name, const std::string& help, Command command) {
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(name, help);
+  cmd->callback([&action, args, command] { action = [args, command] { return command(*args); }; });
+  return {cmd, args};
+}
 
 /// Bad command-line usage or input (exit code 2).
 class UsageError : public std::runtime_error {
@@ -41,6 +59,13 @@ CLI::Validator existing_path();
 CLI::Validator existing_directory();
 /// A file to write: not a directory, in a directory that exists.
 CLI::Validator output_file();
+
+/// The stop flag of a long command (RunOptions::stop, SweepOptions::stop): set by the first SIGINT/SIGTERM once
+/// install_stop_signals ran, so the command checkpoints and exits 4.
+std::atomic<bool>& stop_flag();
+/// SIGINT/SIGTERM handlers: the first sets stop_flag(); a second writes `second_signal_message` (a string that
+/// lives as long as the program) to stderr and exits 4 at once.
+void install_stop_signals(const char* second_signal_message);
 
 /// Parses each `--set k=v` text into overrides (throws SceneError on a malformed one).
 std::vector<drum::Override> parse_overrides(const std::vector<std::string>& sets);
