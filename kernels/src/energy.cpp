@@ -2,7 +2,9 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
+#include "millsound/kernels/contact.hpp"
 #include "millsound/kernels/energy.hpp"
 #include "millsound/kernels/laws.hpp"
 #include "millsound/kernels/time_step.hpp"
@@ -33,7 +35,11 @@ double mechanical_energy(const Engine& engine) {
     potential -= m * dot(c.gravity_m_s2, p.position(idx));  // U_g = −m g·x
   }
   // pair contacts: every touching pair is in the Verlet list (cutoff r_i + r_j + skin)
-  const double pair_modulus = effective_modulus(c.particle_material, c.particle_material);
+  // E* of each pair of particle materials (one material: the one pair)
+  const int materials = 1 + static_cast<int>(c.extra_particle_materials.size());
+  std::vector<double> pair_modulus;
+  for (int a = 0; a < materials; ++a)
+    for (int b = 0; b < materials; ++b) pair_modulus.push_back(effective_modulus(particle_material(c, a), particle_material(c, b)));
   const double box[3] = {c.domain.hi.x - c.domain.lo.x, c.domain.hi.y - c.domain.lo.y, c.domain.hi.z - c.domain.lo.z};
   for (const auto& [a, b] : engine.neighbour_pairs()) {
     const auto i = engine.index_of(a), j = engine.index_of(b);
@@ -42,12 +48,13 @@ double mechanical_energy(const Engine& engine) {
       if (c.domain.periodic[k]) d[k] -= box[k] * std::round(d[k] / box[k]);  // minimum image
     const double dist = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     const double ri = p.radius(i), rj = p.radius(j);
-    elastic += hertz_elastic_energy(pair_modulus, effective_radius(ri, rj), ri + rj - dist);
+    const double modulus = pair_modulus[static_cast<std::size_t>(p.material(i) * materials + p.material(j))];
+    elastic += hertz_elastic_energy(modulus, effective_radius(ri, rj), ri + rj - dist);
   }
-  const double wall_modulus = effective_modulus(c.particle_material, c.wall_material);
   for (std::size_t i = 0; i < p.size(); ++i) {
     const auto idx = static_cast<ParticleIndex>(i);
     const double r = p.radius(idx);
+    const double wall_modulus = effective_modulus(particle_material(c, p.material(idx)), c.wall_material);
     if (c.cylinder) {
       const double radial = std::hypot(p.x[i] - c.cylinder->centre_x_m, p.y[i] - c.cylinder->centre_y_m);
       elastic += hertz_elastic_energy(wall_modulus, r, radial + r - c.cylinder->radius_m);

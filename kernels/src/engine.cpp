@@ -45,6 +45,10 @@ bool needs_damping(const Material& m) {
   return m.normal_damping_coefficient ? *m.normal_damping_coefficient > 0.0 : m.restitution < 1.0;
 }
 
+bool needs_damping(const PairContact& p) {
+  return p.normal_damping_coefficient ? *p.normal_damping_coefficient > 0.0 : p.restitution < 1.0;
+}
+
 Features required_features(const EngineConfig& c) {
   Features f;
   f.rolling_friction = c.particle_material.rolling_friction > 0.0 || c.wall_material.rolling_friction > 0.0;
@@ -53,7 +57,65 @@ Features required_features(const EngineConfig& c) {
   f.polydisperse = c.polydisperse;
   f.wall_events = c.record_wall_events;
   f.lifters = c.cylinder && c.cylinder->lifters.count > 0;
+  f.materials = !c.extra_particle_materials.empty();
+  for (const Material& m : c.extra_particle_materials) {  // a pair of one of them, and its wall contacts
+    f.rolling_friction = f.rolling_friction || m.rolling_friction > 0.0;
+    f.tangential_history = f.tangential_history || m.friction > 0.0;
+    f.damping = f.damping || needs_damping(m);
+  }
+  if (f.materials)
+    for (const PairContact& p : c.pair_contacts) {
+      f.rolling_friction = f.rolling_friction || p.rolling_friction > 0.0;
+      f.tangential_history = f.tangential_history || p.friction > 0.0;
+      f.damping = f.damping || needs_damping(p);
+    }
   return f;
+}
+
+/// The per-particle materials of a config (extra_particle_materials, pair_contacts), checked; fills the pair and
+/// wall laws of every material pair (engine_state.hpp). Messages name the field and the fix.
+void resolve_materials(EngineState& s) {
+  const EngineConfig& c = s.config;
+  const int count = 1 + static_cast<int>(c.extra_particle_materials.size());
+  if (count == 1) {
+    if (!c.pair_contacts.empty())
+      bad_config("pair_contacts.size()", static_cast<double>(c.pair_contacts.size()),
+                 "pair contacts need two particle materials; add extra_particle_materials or remove pair_contacts");
+    return;
+  }
+  if (count > 256) bad_config("extra_particle_materials.size()", count - 1.0, "at most 255 (material indices are 8-bit)");
+  if (!c.polydisperse)
+    throw std::invalid_argument("EngineConfig.extra_particle_materials: several particle materials need per-ball masses; set "
+                                "EngineConfig.polydisperse = true");
+  for (std::size_t k = 0; k < c.extra_particle_materials.size(); ++k)
+    validate_material(c.extra_particle_materials[k], "extra_particle_materials[" + std::to_string(k) + "]");
+  for (std::size_t k = 0; k < c.pair_contacts.size(); ++k) {
+    const PairContact& p = c.pair_contacts[k];
+    const std::string name = "pair_contacts[" + std::to_string(k) + "]";
+    for (int m : {p.material_a, p.material_b})
+      if (m < 0 || m >= count) bad_config(name + ".material", m, "must name a particle material 0 .. " + std::to_string(count - 1));
+    if (p.material_a == p.material_b)
+      bad_config(name + ".material_b", p.material_b, "must differ from material_a: a pair of one material uses that material's own");
+    for (std::size_t q = 0; q < k; ++q) {
+      const PairContact& o = c.pair_contacts[q];
+      if (std::min(o.material_a, o.material_b) == std::min(p.material_a, p.material_b) &&
+          std::max(o.material_a, o.material_b) == std::max(p.material_a, p.material_b))
+        bad_config(name + ".material_b", p.material_b, "this pair already has an entry (pair_contacts[" + std::to_string(q) + "]); give one");
+    }
+    Material m;  // the contact properties checked as a material's
+    m.restitution = p.restitution;
+    m.friction = p.friction;
+    m.rolling_friction = p.rolling_friction;
+    m.normal_damping_coefficient = p.normal_damping_coefficient;
+    validate_material(m, name);
+  }
+  s.material_count = count;
+  s.pair_laws.resize(static_cast<std::size_t>(count * count));
+  s.wall_laws.resize(static_cast<std::size_t>(count));
+  for (int a = 0; a < count; ++a) {
+    for (int b = 0; b < count; ++b) s.pair_laws[static_cast<std::size_t>(a * count + b)] = particle_pair_law(c, a, b);
+    s.wall_laws[static_cast<std::size_t>(a)] = make_contact_law(particle_material(c, a), c.wall_material, c.wall_material);
+  }
 }
 
 void check_dt(const EngineState& s, double min_radius) {
@@ -66,9 +128,15 @@ void check_dt(const EngineState& s, double min_radius) {
                                 " s of the smallest particle (R = " + fmt(min_radius) + " m) = " + fmt(limit) +
                                 " s; use e.g. dt_s = " + fmt(0.2 * rayleigh) + " s (0.2 T_R)");
   if (c.max_impact_speed_m_s > 0.0) {
-    const double m = sphere_mass(min_radius, c.particle_material.density_kg_m3);
-    const double t_pair = hertz_contact_duration(s.pair_law.effective_modulus_pa, 0.5 * min_radius, 0.5 * m, c.max_impact_speed_m_s);
-    const double t_wall = hertz_contact_duration(s.wall_law.effective_modulus_pa, min_radius, m, c.max_impact_speed_m_s);
+    // the shortest contact: the stiffest pairing at the lightest ball (several materials: of any of them)
+    double density = c.particle_material.density_kg_m3;
+    double pair_modulus = s.pair_law.effective_modulus_pa, wall_modulus = s.wall_law.effective_modulus_pa;
+    for (const Material& x : c.extra_particle_materials) density = std::min(density, x.density_kg_m3);
+    for (const ContactLaw& l : s.pair_laws) pair_modulus = std::max(pair_modulus, l.effective_modulus_pa);
+    for (const ContactLaw& l : s.wall_laws) wall_modulus = std::max(wall_modulus, l.effective_modulus_pa);
+    const double m = sphere_mass(min_radius, density);
+    const double t_pair = hertz_contact_duration(pair_modulus, 0.5 * min_radius, 0.5 * m, c.max_impact_speed_m_s);
+    const double t_wall = hertz_contact_duration(wall_modulus, min_radius, m, c.max_impact_speed_m_s);
     const double t_contact = std::min(t_pair, t_wall);
     if (t_contact / s.dt < c.min_steps_per_contact)
       throw std::invalid_argument("EngineConfig.dt_s = " + fmt(s.dt) + " s is too large: a Hertz contact at max_impact_speed_m_s = " +
@@ -128,10 +196,10 @@ Engine::Engine(const EngineConfig& config, std::span<const ParticleInit> initial
     const Features& r = s.features;
     if ((r.rolling_friction && !f.rolling_friction) || (r.tangential_history && !f.tangential_history) ||
         (r.damping && !f.damping) || r.polydisperse != f.polydisperse || r.wall_events != f.wall_events ||
-        (r.lifters && !f.lifters))
+        (r.lifters && !f.lifters) || r.materials != f.materials)
       throw std::invalid_argument("EngineConfig.force_features = {" + kernels::variant_name(f) +
                                   "} leaves out a term the scene needs {" + kernels::variant_name(r) +
-                                  "}; force only a superset (polydisperse and events must match the config)");
+                                  "}; force only a superset (polydisperse, events and materials must match the config)");
     if (f.lifters && !(c.cylinder && c.cylinder->lifters.count > 0))
       throw std::invalid_argument("EngineConfig.force_features.lifters = true needs cylinder->lifters.count > 0");
     s.features = f;
@@ -142,6 +210,7 @@ Engine::Engine(const EngineConfig& config, std::span<const ParticleInit> initial
 
   s.pair_law = make_contact_law(c.particle_material, c.particle_material, c.particle_material);
   s.wall_law = make_contact_law(c.particle_material, c.wall_material, c.wall_material);
+  resolve_materials(s);
   s.mono_radius = c.particle_radius_m;
   s.mono_mass = sphere_mass(s.mono_radius, c.particle_material.density_kg_m3);
   s.mono_inv_mass = 1.0 / s.mono_mass;
@@ -285,6 +354,7 @@ ParticleView Engine::particles() const {
   v.id = p.id;
   v.radius_array = p.radius;
   v.mass_array = p.mass;
+  v.material_array = p.material;
   v.mono_radius_m = state_->mono_radius;
   v.mono_mass_kg = state_->mono_mass;
   return v;
@@ -305,6 +375,10 @@ std::vector<ParticleId> Engine::add_particles(std::span<const ParticleInit> part
       finite = finite && std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z);
     if (!finite)
       throw std::invalid_argument("add_particles: particle " + std::to_string(k) + " has a non-finite position/velocity");
+    if (in.material < 0 || in.material >= s.material_count)
+      throw std::invalid_argument("add_particles: particle " + std::to_string(k) + " has material " + std::to_string(in.material) +
+                                  ", but the engine has " + std::to_string(s.material_count) +
+                                  " particle material(s) (0 = particle_material, k >= 1 = extra_particle_materials[k - 1])");
     radii.push_back(resolve_radius(s, in));
     min_radius = std::min(min_radius, radii.back());
   }
@@ -323,7 +397,8 @@ std::vector<ParticleId> Engine::add_particles(std::span<const ParticleInit> part
     s.p.vx[i] = in.velocity_m_s.x; s.p.vy[i] = in.velocity_m_s.y; s.p.vz[i] = in.velocity_m_s.z;
     s.p.wx[i] = in.angular_velocity_rad_s.x; s.p.wy[i] = in.angular_velocity_rad_s.y; s.p.wz[i] = in.angular_velocity_rad_s.z;
     if (s.features.polydisperse) {
-      const double m = sphere_mass(radii[k], s.config.particle_material.density_kg_m3);
+      const double m = sphere_mass(radii[k], particle_material(s.config, in.material).density_kg_m3);
+      if (s.features.materials) s.p.material[i] = static_cast<std::uint8_t>(in.material);
       s.p.radius[i] = radii[k];
       s.p.mass[i] = m;
       s.p.inv_mass[i] = 1.0 / m;
@@ -426,6 +501,7 @@ void visit_state(A& a, S& s) {
                   &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia})
     a(*v);
   a(p.id);
+  if (s.features.materials) a(p.material);  // only then: one-material checkpoints keep their format
   a(s.wall_flags);
   for (auto& w : s.slots) { a(w.history); a(w.t_onset); a(w.peak_force); a(w.wall); }
   a(s.grid.slab_start);
@@ -483,6 +559,7 @@ double Engine::bytes_per_particle() const {
                   &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia})
     add(*v);
   add(p.id);
+  add(p.material);
   add(s.wall_flags);
   for (const WallSlot& w : s.slots) { add(w.history); add(w.t_onset); add(w.peak_force); add(w.wall); }
   add(s.nl.row_start); add(s.nl.partner); add(s.nl.history); add(s.nl.touching);

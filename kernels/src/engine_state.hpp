@@ -5,6 +5,7 @@
 // PARTICLES (structure of arrays, length N, storage order = cell order after each rebuild):
 //   x,y,z [m]  vx,vy,vz [m/s]  wx,wy,wz [rad/s]  fx,fy,fz [N]  tx,ty,tz [N m]  id
 //   Polydisperse only: radius, mass, inv_mass, inv_inertia. Mono-sized scenes keep them as scalars.
+//   Per-particle materials only: material (uint8 index; the pair law is pair_laws[a * material_count + b]).
 //
 // CELL GRID: cubic-ish cells of edge >= cutoff = 2 r_max + skin over the domain box, n[a] cells per axis.
 //   The slab axis s (the axis with most cells; a non-periodic one on a tie) is the major index:
@@ -52,6 +53,7 @@ struct ParticleArrays {
   std::vector<double> x, y, z, vx, vy, vz, wx, wy, wz, fx, fy, fz, tx, ty, tz;
   std::vector<ParticleId> id;
   std::vector<double> radius, mass, inv_mass, inv_inertia;  // polydisperse only
+  std::vector<std::uint8_t> material;  // per-particle materials only: the ball's material index
   std::size_t size() const { return id.size(); }
 };
 
@@ -136,6 +138,10 @@ struct EngineState {
   double mono_radius = 0.0, mono_mass = 0.0, mono_inv_mass = 0.0, mono_inv_inertia = 0.0;
   double max_radius = 0.0;
   ContactLaw pair_law, wall_law;
+  // per-particle materials only (else empty): the law of materials (a, b) at a * material_count + b, and the
+  // wall law of material a
+  int material_count = 1;
+  std::vector<ContactLaw> pair_laws, wall_laws;
   std::vector<PlaneWall> planes;  // unit normals
   LifterGeometry lifters;
   int slot_cylinder = -1, slot_plane0 = -1, slot_lifters = -1, slot_count = 0;

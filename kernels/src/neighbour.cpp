@@ -146,6 +146,7 @@ void resize_particle_arrays(EngineState& s, std::size_t n) {
   p.id.resize(n, 0);
   if (s.features.polydisperse)
     for (auto* v : {&p.radius, &p.mass, &p.inv_mass, &p.inv_inertia}) v->resize(n, 0.0);
+  if (s.features.materials) p.material.resize(n, 0);
   s.wall_flags.resize(n, 0);
   for (std::size_t k = 0; k < s.slots.size(); ++k) {
     WallSlot& w = s.slots[k];
@@ -165,6 +166,7 @@ void reorder_particles(EngineState& s, const std::vector<ParticleIndex>& order) 
                   &p.tz, &p.radius, &p.mass, &p.inv_mass, &p.inv_inertia})
     jobs.push_back([v, &order] { permute(*v, order, 1); });
   jobs.push_back([&] { permute(p.id, order, 1); });
+  jobs.push_back([&] { permute(p.material, order, 1); });
   jobs.push_back([&] { permute(s.wall_flags, order, 1); });
   for (WallSlot& w : s.slots) {
     jobs.push_back([&w, &order] { permute(w.history, order, 3); });

@@ -34,7 +34,21 @@ struct PairBatch {
   double fx[kSize], fy[kSize], fz[kSize];
   double tix[kSize], tiy[kSize], tiz[kSize], tjx[kSize], tjy[kSize], tjz[kSize];
   double ratio[kSize];
+  std::uint32_t law[kSize];  // per-particle materials only: the pair's law, EngineState::pair_laws[law]
 };
+
+/// The contact law of batch entry m: the engine's one pair law, or (per-particle materials) that of its pair of
+/// materials.
+template <class V>
+MILLSOUND_HOT_INLINE const typename V::Law::Params& batch_pair_law(const EngineState& s, const PairBatch& b, int m,
+                                                                   const typename V::Law::Params& law) {
+  if constexpr (V::materials) {
+    return s.pair_laws[b.law[m]];
+  } else {
+    (void)s, (void)b, (void)m;
+    return law;
+  }
+}
 
 /// Loops (2) and (3) of the pair pass on the `count` contacts of batch b.
 template <class V>
@@ -63,6 +77,8 @@ MILLSOUND_HOT_CLONES void flush_pair_batch(EngineState& s, PairBatch& b, int cou
       b.reff[m] = effective_radius(ri, rj);
       b.meff[m] = effective_mass(mass[i], mass[j]);
     }
+    if constexpr (V::materials)
+      b.law[m] = static_cast<std::uint32_t>(p.material[i]) * static_cast<std::uint32_t>(s.material_count) + p.material[j];
     b.vx[m] = pvx[i] - pvx[j];
     b.vy[m] = pvy[i] - pvy[j];
     b.vz[m] = pvz[i] - pvz[j];
@@ -102,7 +118,7 @@ MILLSOUND_IVDEP
     if constexpr (V::rolling_friction) g.relative_angular_rad_s = {b.ax[m], b.ay[m], b.az[m]};
     Vec3 h;
     if constexpr (V::tangential_history) h = {b.hx[m], b.hy[m], b.hz[m]};
-    const ContactResult c = evaluate_contact<V>(law, g, h, dt);
+    const ContactResult c = evaluate_contact<V>(batch_pair_law<V>(s, b, m, law), g, h, dt);
     if constexpr (V::tangential_history) {
       b.hx[m] = h.x;
       b.hy[m] = h.y;

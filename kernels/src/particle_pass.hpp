@@ -109,6 +109,18 @@ inline void wall_contact(EngineState& s, const typename V::Law::Params& law, int
   }
 }
 
+/// The wall law of particle i: the engine's one wall law, or (per-particle materials) that of i's material.
+template <class V>
+MILLSOUND_HOT_INLINE const typename V::Law::Params& wall_law_of(const EngineState& s, ParticleIndex i,
+                                                                const typename V::Law::Params& law) {
+  if constexpr (V::materials) {
+    return s.wall_laws[s.p.material[i]];
+  } else {
+    (void)s, (void)i;
+    return law;
+  }
+}
+
 /// The particle pass of slab `slab`, in blocks of kParticleBlock particles: (1) wall contacts of the particles
 /// near a wall (wall_geometry.hpp, then the contact law), (2) gravity and velocity Verlet (integrator.hpp).
 template <class V, PassMode Mode>
@@ -126,7 +138,7 @@ MILLSOUND_HOT_CLONES void particle_slab(EngineState& s, int slab, ParticleResult
   shell.omega_rad_s = {0.0, 0.0, s.omega};
   const double rc = shell.radius_m, cx = shell.centre_x_m, cy = shell.centre_y_m;
   const double escape = s.config.escape_margin_radii;
-  const typename V::Law::Params law = s.wall_law;
+  const typename V::Law::Params one_law = s.wall_law;
   const WallIndex plane_wall0 = static_cast<WallIndex>(cylinder ? 1 : 0);
   const WallIndex lifter_wall0 = static_cast<WallIndex>(plane_wall0 + s.planes.size());
   // (1) walls: only particles touching (or near) a wall do work; their wall forces go into p.f / p.t
@@ -160,6 +172,7 @@ MILLSOUND_HOT_CLONES void particle_slab(EngineState& s, int slab, ParticleResult
     q.mass = V::polydisperse ? p.mass[i] : s.mono_mass;
     q.inv_mass = V::polydisperse ? p.inv_mass[i] : s.mono_inv_mass;
     q.inv_inertia = V::polydisperse ? p.inv_inertia[i] : s.mono_inv_inertia;
+    const typename V::Law::Params& law = wall_law_of<V>(s, i, one_law);
     if (near_cylinder) {
       const bool near = r_sq > (rc - q.radius) * (rc - q.radius);
       const double r = std::sqrt(r_sq);

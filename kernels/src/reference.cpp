@@ -12,8 +12,11 @@ namespace millsound::kernels {
 
 ReferenceEngine::ReferenceEngine(const EngineConfig& config, std::span<const ParticleInit> initial)
     : config_(config) {
-  pair_law_ = make_contact_law(config.particle_material, config.particle_material, config.particle_material);
-  wall_law_ = make_contact_law(config.particle_material, config.wall_material, config.wall_material);
+  material_count_ = 1 + static_cast<int>(config.extra_particle_materials.size());
+  for (int a = 0; a < material_count_; ++a) {
+    for (int b = 0; b < material_count_; ++b) pair_laws_.push_back(particle_pair_law(config, a, b));
+    wall_laws_.push_back(make_contact_law(particle_material(config, a), config.wall_material, config.wall_material));
+  }
   double min_radius = config.particle_radius_m;
   ParticleId id = 0;
   for (const ParticleInit& in : initial) {
@@ -23,7 +26,8 @@ ReferenceEngine::ReferenceEngine(const EngineConfig& config, std::span<const Par
     p.v = in.velocity_m_s;
     p.w = in.angular_velocity_rad_s;
     p.radius = in.radius_m > 0.0 ? in.radius_m : config.particle_radius_m;
-    p.mass = sphere_mass(p.radius, config.particle_material.density_kg_m3);
+    p.material = in.material;
+    p.mass = sphere_mass(p.radius, particle_material(config, in.material).density_kg_m3);
     p.inertia = sphere_inertia(p.mass, p.radius);
     min_radius = std::min(min_radius, p.radius);
     particles_.push_back(p);
@@ -74,7 +78,8 @@ void ReferenceEngine::compute_forces(std::map<PairKey, Vec3>& pair_history, std:
       g.relative_angular_rad_s = i.w - j.w;
       const auto old = pair_history.find(key);
       Vec3 h = old == pair_history.end() ? Vec3{} : old->second;
-      const ContactResult c = hertz_mindlin_contact<true, true, true>(pair_law_, g, h, dt_);
+      const ContactLaw& law = pair_laws_[static_cast<std::size_t>(i.material * material_count_ + j.material)];
+      const ContactResult c = hertz_mindlin_contact<true, true, true>(law, g, h, dt_);
       next_pairs[key] = h;
       i.f += c.force_i_n;
       j.f -= c.force_i_n;
@@ -100,7 +105,7 @@ void ReferenceEngine::compute_forces(std::map<PairKey, Vec3>& pair_history, std:
     g.lever_angular_m_s = p.w * p.radius;
     g.relative_angular_rad_s = p.w - wall_omega;
     Vec3& h = wall_history[key];
-    const ContactResult c = hertz_mindlin_contact<true, true, true>(wall_law_, g, h, dt_);
+    const ContactResult c = hertz_mindlin_contact<true, true, true>(wall_laws_[static_cast<std::size_t>(p.material)], g, h, dt_);
     p.f += c.force_i_n;
     p.t += c.torque_i_n_m;
   };

@@ -10,7 +10,7 @@ namespace millsound::kernels {
 /// A kernel variant: the contact-law evaluator (contact.hpp, HertzMindlin) and the compile-time features of
 /// one instantiation.
 template <class ContactLawEvaluator, bool Rolling, bool Tangential, bool Damping, bool Poly, bool Events,
-          bool WithLifters>
+          bool WithLifters, bool Materials = false>
 struct Variant {
   using Law = ContactLawEvaluator;
   static constexpr bool rolling_friction = Rolling;
@@ -19,6 +19,8 @@ struct Variant {
   static constexpr bool polydisperse = Poly;
   static constexpr bool wall_events = Events;
   static constexpr bool lifters = WithLifters;
+  static constexpr bool materials = Materials;  // per-particle material index: a law per material pair (always Poly)
+  static_assert(!Materials || Poly, "per-particle materials need the per-particle mass arrays");
 };
 
 /// The contact of variant V: V::Law with V's terms.

@@ -8,7 +8,7 @@ namespace millsound::kernels {
 template <int Bits>
 VariantEntry make_variant_entry() {
   using V = Variant<HertzMindlin, (Bits & 1) != 0, (Bits & 2) != 0, (Bits & 4) != 0, (Bits & 8) != 0, (Bits & 16) != 0,
-                    (Bits & 32) != 0>;
+                    (Bits & 32) != 0, (Bits & kMaterialsBit) != 0>;
   return {&run_steps<V>, &setup_forces<V>};
 }
 

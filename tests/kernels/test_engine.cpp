@@ -218,6 +218,102 @@ TEST(Engine, PolydisperseFastKernelsEqualReference) {
   EXPECT_LT(worst, 1e-9);  // same reasoning as above
 }
 
+TEST(Engine, SeveralMaterialsFastKernelsEqualReference) {
+  // A turning drum with lifters, polydisperse, three particle materials (steel; a softer, lighter one; a stiffer,
+  // denser one) and each pair of two its own e, mu, mu_r (LIGGGHTS' per-type-pair values): the per-particle-
+  // material variant against the reference, which takes every contact's law from its pair (particle_pair_law).
+  // Same tolerances and reasoning as the one-material comparison. One law for all pairs (the old engine) or the
+  // wrong material's density for a ball moves the balls by far more (the contacts' stiffness differs by 2-5x).
+  EngineConfig c = busy_drum_config();
+  c.skin_m = 3e-4;
+  c.polydisperse = true;
+  Material soft = c.particle_material, hard = c.particle_material;
+  soft.youngs_modulus_pa = 0.3 * c.particle_material.youngs_modulus_pa;
+  soft.density_kg_m3 = 2500.0;
+  soft.restitution = 0.6;
+  hard.youngs_modulus_pa = 2.0 * c.particle_material.youngs_modulus_pa;
+  hard.poisson_ratio = 0.2;
+  hard.density_kg_m3 = 15000.0;
+  hard.friction = 0.5;
+  c.extra_particle_materials = {soft, hard};
+  c.pair_contacts = {{0, 1, 0.7, 0.2, 1e-5, {}}, {2, 0, 0.8, 0.4, 0.0, {}}, {1, 2, 0.5, 0.1, 2e-6, {}}};
+  auto init = drum_lattice(c, 500, 5);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.995, 1.0);  // the lattice's balls still touch within ~0.1 ms
+  for (std::size_t k = 0; k < init.size(); ++k) {
+    init[k].radius_m = c.particle_radius_m * u(rng);
+    init[k].material = static_cast<int>(k % 3);
+  }
+  Engine fast(c, init);
+  ReferenceEngine ref(c, init);
+  EXPECT_TRUE(fast.features().materials);
+  EXPECT_NE(fast.variant_name().find("+materials"), std::string::npos);
+  std::size_t pair_contacts = 0;
+  for (int k = 0; k < 8; ++k) {
+    for (int q = 0; q < 50; ++q) {
+      fast.step(1);
+      pair_contacts += fast.monitors().pair_contacts;
+    }
+    ref.step(50);
+  }
+  const ParticleView v = fast.particles();
+  double worst_x = 0.0, worst_v = 0.0;
+  const double len = c.domain.hi.z - c.domain.lo.z;
+  for (const ReferenceEngine::Particle& q : ref.particles()) {
+    const ParticleIndex i = fast.index_of(q.id);
+    EXPECT_EQ(v.material(i), q.material);
+    EXPECT_EQ(v.mass(i), q.mass);
+    const double dz = std::remainder(v.z[i] - q.x.z, len);
+    worst_x = std::max({worst_x, std::fabs(v.x[i] - q.x.x), std::fabs(v.y[i] - q.x.y), std::fabs(dz)});
+    worst_v = std::max({worst_v, std::fabs(v.vx[i] - q.v.x), std::fabs(v.vy[i] - q.v.y), std::fabs(v.vz[i] - q.v.z),
+                        std::fabs(v.wx[i] - q.w.x) * c.particle_radius_m});
+  }
+  EXPECT_GT(pair_contacts, 10000u);
+  EXPECT_GT(fast.neighbour_rebuild_count(), 1u);
+  EXPECT_LT(worst_x, 1e-9);
+  EXPECT_LT(worst_v, 1e-6);
+  // the checkpoint carries the materials: a restored engine continues bitwise as the original
+  std::stringstream saved;
+  fast.save(saved);
+  Engine back(c, init);
+  back.load(saved);
+  fast.step(100);
+  back.step(100);
+  EXPECT_EQ(snapshot(fast), snapshot(back));
+}
+
+TEST(Engine, SeveralMaterialsNeedTheirPairsAndPerBallMasses) {
+  EngineConfig c = drum_config();
+  Material soft = c.particle_material;
+  soft.youngs_modulus_pa *= 0.5;
+  c.extra_particle_materials = {soft};
+  const std::vector<ParticleInit> one = {{{0.0, -0.2, 0.02}, {}, {}, 0.0, 1}};
+  auto message = [&](const EngineConfig& cfg, const std::vector<ParticleInit>& p) {
+    try {
+      Engine e(cfg, p);
+    } catch (const std::invalid_argument& err) {
+      return std::string(err.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message(c, one).find("polydisperse = true"), std::string::npos);  // per-ball masses
+  c.polydisperse = true;
+  EXPECT_NE(message(c, one).find("pair_contacts: no entry for particle materials 0 and 1"), std::string::npos);
+  c.pair_contacts = {{0, 1, 0.9, 0.3, 0.0, {}}};
+  EXPECT_EQ(message(c, one), "");
+  std::vector<ParticleInit> bad = one;
+  bad[0].material = 2;
+  EXPECT_NE(message(c, bad).find("has material 2"), std::string::npos);
+  c.pair_contacts.push_back({1, 0, 0.5, 0.3, 0.0, {}});
+  EXPECT_NE(message(c, one).find("already has an entry"), std::string::npos);
+  EngineConfig mono = drum_config();
+  EXPECT_NE(message(mono, one).find("has material 1"), std::string::npos);  // one material: index 0 only
+  // no extra materials: the one-material variant, whatever the rest (drum scenes pay nothing)
+  std::vector<ParticleInit> zero = one;
+  zero[0].material = 0;
+  EXPECT_FALSE(Engine(mono, zero).features().materials);
+}
+
 TEST(Engine, EachVariantEqualsFullModelWhereItsTermIsZero) {
   // With the left-out term's coefficient zero the full model adds exact zeros (mu_r = 0: torque -= 0;
   // e = 1: beta = 0, gamma = 0; mu = 0: F_t scaled by 0), so the states must be bitwise equal.

@@ -48,13 +48,34 @@ struct Features {
   bool polydisperse = false;       // per-particle radius/mass/inertia arrays (off: scalars)
   bool wall_events = false;        // record wall-contact onsets/ends
   bool lifters = false;            // lifter-bar contacts
+  bool materials = false;          // per-particle material index (several particle materials; needs polydisperse)
   constexpr bool operator==(const Features&) const = default;
+};
+
+/// Contact properties of a pair of two different particle materials a != b: LIGGGHTS' per-type-pair matrices
+/// (fix property/global coefficientRestitution / coefficientFriction / coefficientRollingFriction
+/// peratomtypepair, LIGGGHTS 3.x manual, gran model hertz): each pair of types has its own restitution and
+/// friction, given, not mixed from the two materials. E*, G* (laws.hpp) come from the two materials.
+struct PairContact {
+  int material_a = 0;
+  int material_b = 1;
+  double restitution = 0.9;                           // e of the pair, as Material::restitution
+  double friction = 0.3;                              // mu of the pair
+  double rolling_friction = 0.0;                      // mu_r of the pair
+  std::optional<double> normal_damping_coefficient;   // raw gamma_n of the pair, as Material's
 };
 
 /// Everything the engine needs; validated at Engine construction (messages name the field and the fix).
 struct EngineConfig {
-  Material particle_material;
+  Material particle_material;  // particle material 0 (the only one of a drum scene)
   Material wall_material;
+  /// More particle materials: material k >= 1 is extra_particle_materials[k - 1] (ParticleInit::material picks
+  /// a ball's). Non-empty selects the per-particle-material kernel variant (needs polydisperse = true: each
+  /// ball's mass from its material's density); empty (every drum scene) costs nothing.
+  std::vector<Material> extra_particle_materials;
+  /// The restitution, friction and rolling friction of each pair of two different particle materials (one
+  /// entry per pair, either order). A pair of one material uses that material's own, as particle_material's.
+  std::vector<PairContact> pair_contacts;
   double particle_radius_m = 6.35e-3;  // the radius of a mono-sized scene; in a polydisperse one the default
                                        // radius for ParticleInit::radius_m == 0
   bool polydisperse = false;           // per-particle radii allowed (compile-time variant)
@@ -87,6 +108,7 @@ struct ParticleInit {
   Vec3 velocity_m_s;
   Vec3 angular_velocity_rad_s;
   double radius_m = 0.0;
+  int material = 0;  // particle material (0 = particle_material; k >= 1: extra_particle_materials[k - 1])
 };
 
 }  // namespace millsound::kernels

@@ -2,6 +2,8 @@
 // One Hertz-Mindlin contact evaluation (paper Eqs. 4-5, LIGGGHTS hertz + tangential_history + cdt rolling),
 // shared by the fast kernels and the reference implementation so both run the very same law.
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "millsound/kernels/config.hpp"
 #include "millsound/kernels/laws.hpp"
@@ -35,6 +37,34 @@ inline ContactLaw make_contact_law(const Material& a, const Material& b, const M
   law.friction = contact_material.friction;
   law.rolling_friction = contact_material.rolling_friction;
   return law;
+}
+
+/// Particle material k of a config: 0 = particle_material, k >= 1 = extra_particle_materials[k - 1].
+inline const Material& particle_material(const EngineConfig& c, int k) {
+  return k == 0 ? c.particle_material : c.extra_particle_materials.at(static_cast<std::size_t>(k - 1));
+}
+
+/// The law of a pair of particle materials a and b: E*, G* of the two materials; restitution, mu, mu_r and a raw
+/// damping of the pair: material a's own when a == b (as a one-material engine's pair law), else the pair's
+/// PairContact entry (LIGGGHTS' per-type-pair matrices, config.hpp). Throws std::invalid_argument for a pair of
+/// two materials without an entry.
+inline ContactLaw particle_pair_law(const EngineConfig& c, int a, int b) {
+  const Material& ma = particle_material(c, a);
+  const Material& mb = particle_material(c, b);
+  if (a == b) return make_contact_law(ma, mb, ma);
+  for (const PairContact& p : c.pair_contacts)
+    if ((p.material_a == a && p.material_b == b) || (p.material_a == b && p.material_b == a)) {
+      Material contact = ma;  // only the contact properties below enter make_contact_law from it
+      contact.restitution = p.restitution;
+      contact.friction = p.friction;
+      contact.rolling_friction = p.rolling_friction;
+      contact.normal_damping_coefficient = p.normal_damping_coefficient;
+      return make_contact_law(ma, mb, contact);
+    }
+  throw std::invalid_argument("EngineConfig.pair_contacts: no entry for particle materials " + std::to_string(a) + " and " +
+                              std::to_string(b) + "; give their pair's restitution and friction (PairContact{" +
+                              std::to_string(a) + ", " + std::to_string(b) + ", e, mu, mu_r}): a pair of two "
+                              "materials has its own, as in LIGGGHTS' peratomtypepair matrices");
 }
 
 /// Geometry and kinematics of a contact between i and j (or i and a wall), n pointing from j to i.

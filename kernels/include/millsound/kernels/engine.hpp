@@ -11,6 +11,7 @@
 // Positions along periodic axes are wrapped into [lo, hi) at each rebuild and may lie up to skin/2 outside
 // between rebuilds.
 #include <cstddef>
+#include <cstdint>
 #include <iosfwd>
 #include <memory>
 #include <span>
@@ -44,11 +45,13 @@ struct ParticleView {
   std::span<const ParticleId> id;
   std::span<const double> radius_array;  // per particle, m (polydisperse only; empty when mono-sized)
   std::span<const double> mass_array;    // per particle, kg (polydisperse only)
+  std::span<const std::uint8_t> material_array;  // per particle, material index (several materials only)
   double mono_radius_m = 0.0;
   double mono_mass_kg = 0.0;
   std::size_t size() const { return id.size(); }
   double radius(ParticleIndex i) const { return radius_array.empty() ? mono_radius_m : radius_array[i]; }
   double mass(ParticleIndex i) const { return mass_array.empty() ? mono_mass_kg : mass_array[i]; }
+  int material(ParticleIndex i) const { return material_array.empty() ? 0 : material_array[i]; }
   Vec3 position(ParticleIndex i) const { return {x[i], y[i], z[i]}; }
   Vec3 velocity(ParticleIndex i) const { return {vx[i], vy[i], vz[i]}; }
   Vec3 angular_velocity(ParticleIndex i) const { return {wx[i], wy[i], wz[i]}; }

@@ -1,6 +1,7 @@
 #pragma once
 // The plain, obviously-correct reference implementation of the engine's physics: array-of-structs particles,
-// all O(N^2) pairs with minimum image, serial, every term always on, histories in std::map keyed by ids.
+// all O(N^2) pairs with minimum image, serial, every term always on, histories in std::map keyed by ids; every
+// ball carries its material index (one-material configs: 0), and each contact takes the law of its pair.
 // Same contact law function, same velocity Verlet order and wall geometry as Engine. Tests compare the fast
 // kernels against it; it is far too slow for production.
 #include <map>
@@ -20,6 +21,7 @@ class ReferenceEngine {
     ParticleId id;
     Vec3 x, v, w, f, t;
     double radius, mass, inertia;
+    int material;  // index into the particle materials (config.hpp ParticleInit::material)
   };
 
   /// Same config semantics as Engine (dt from dt_s or dt_rayleigh_fraction; guards and refusal not applied).
@@ -37,7 +39,9 @@ class ReferenceEngine {
   void compute_forces(std::map<PairKey, Vec3>& pair_history, std::map<WallKey, Vec3>& wall_history);
 
   EngineConfig config_;
-  ContactLaw pair_law_, wall_law_;
+  std::vector<ContactLaw> pair_laws_;  // particle materials a, b at a * material_count + b (particle_pair_law)
+  std::vector<ContactLaw> wall_laws_;  // particle material a against the walls
+  int material_count_ = 1;
   std::vector<Particle> particles_;
   std::vector<PlaneWall> planes_;
   std::map<PairKey, Vec3> pair_history_;

@@ -11,11 +11,13 @@
 namespace millsound::kernels {
 
 /// Rayleigh time of the stiffest contact a ball of radius r makes: the smaller of the Rayleigh times
-/// (laws.hpp rayleigh_time) of the particle material and of the wall material (each with its own density),
+/// (laws.hpp rayleigh_time) of the particle material(s) and of the wall material (each with its own density),
 /// so a soft ball on a stiff wall is bounded by the wall.
 inline double contact_rayleigh_time(const EngineConfig& config, double smallest_radius_m) {
-  return std::min(rayleigh_time(smallest_radius_m, config.particle_material),
-                  rayleigh_time(smallest_radius_m, config.wall_material));
+  double t = std::min(rayleigh_time(smallest_radius_m, config.particle_material),
+                      rayleigh_time(smallest_radius_m, config.wall_material));
+  for (const Material& m : config.extra_particle_materials) t = std::min(t, rayleigh_time(smallest_radius_m, m));
+  return t;
 }
 
 /// The default time step: dt_rayleigh_fraction × contact_rayleigh_time of the smallest ball.
