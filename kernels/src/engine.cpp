@@ -128,16 +128,22 @@ void check_dt(const EngineState& s, double min_radius) {
                                 " s of the smallest particle (R = " + fmt(min_radius) + " m) = " + fmt(limit) +
                                 " s; use e.g. dt_s = " + fmt(0.2 * rayleigh) + " s (0.2 T_R)");
   if (c.max_impact_speed_m_s > 0.0) {
-    // the shortest contact: the stiffest pairing at the lightest ball (several materials: of any of them)
-    double density = c.particle_material.density_kg_m3;
-    double pair_modulus = s.pair_law.effective_modulus_pa, wall_modulus = s.wall_law.effective_modulus_pa;
-    for (const Material& x : c.extra_particle_materials) density = std::min(density, x.density_kg_m3);
-    for (const ContactLaw& l : s.pair_laws) pair_modulus = std::max(pair_modulus, l.effective_modulus_pa);
-    for (const ContactLaw& l : s.wall_laws) wall_modulus = std::max(wall_modulus, l.effective_modulus_pa);
-    const double m = sphere_mass(min_radius, density);
-    const double t_pair = hertz_contact_duration(pair_modulus, 0.5 * min_radius, 0.5 * m, c.max_impact_speed_m_s);
-    const double t_wall = hertz_contact_duration(wall_modulus, min_radius, m, c.max_impact_speed_m_s);
-    const double t_contact = std::min(t_pair, t_wall);
+    const double m = sphere_mass(min_radius, c.particle_material.density_kg_m3);
+    const double t_pair = hertz_contact_duration(s.pair_law.effective_modulus_pa, 0.5 * min_radius, 0.5 * m, c.max_impact_speed_m_s);
+    const double t_wall = hertz_contact_duration(s.wall_law.effective_modulus_pa, min_radius, m, c.max_impact_speed_m_s);
+    double t_contact = std::min(t_pair, t_wall);
+    // several materials: the shortest contact of any pair of them (each ball of the smallest radius and its own
+    // material's density) and of any of them on the walls
+    for (int a = 0; a < s.material_count && s.material_count > 1; ++a) {
+      const double ma = sphere_mass(min_radius, particle_material(c, a).density_kg_m3);
+      t_contact = std::min(t_contact, hertz_contact_duration(s.wall_laws[static_cast<std::size_t>(a)].effective_modulus_pa, min_radius,
+                                                             ma, c.max_impact_speed_m_s));
+      for (int b = 0; b < s.material_count; ++b) {
+        const double mb = sphere_mass(min_radius, particle_material(c, b).density_kg_m3);
+        t_contact = std::min(t_contact, hertz_contact_duration(s.pair_laws[static_cast<std::size_t>(a * s.material_count + b)].effective_modulus_pa,
+                                                               0.5 * min_radius, effective_mass(ma, mb), c.max_impact_speed_m_s));
+      }
+    }
     if (t_contact / s.dt < c.min_steps_per_contact)
       throw std::invalid_argument("EngineConfig.dt_s = " + fmt(s.dt) + " s is too large: a Hertz contact at max_impact_speed_m_s = " +
                                   fmt(c.max_impact_speed_m_s) + " m/s lasts " + fmt(t_contact) + " s = " +
