@@ -40,7 +40,7 @@ int validate_command(const ValidateArgs& a) {
     std::printf("\n%zu contacts, %zu checks in %.1f s: %s, %zu known differences reported; %s/validation.md%s\n", report.contacts,
                 report.checks.size(), report.wall_s,
                 report.passed() ? "all gated checks within tolerance" : (std::to_string(report.failed()) + " gated checks OUTSIDE tolerance").c_str(),
-                report.differences(), out.dir.string().c_str(), out.script.empty() ? "" : ", figures test4.png test5.png test6.png");
+                report.differences(), out.dir.string().c_str(), out.script.empty() ? "" : ", figures test4.png test5.png test6.png test8.png");
   }
   if (!report.passed()) {
     std::fprintf(stderr, "millsound: error: %zu of %zu validation checks are outside their tolerance; see %s/checks.csv (pass = 0)\n",

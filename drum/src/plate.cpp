@@ -47,6 +47,10 @@ SingleContactSpec single_contact_spec(const Scene& s) {
   } else {
     c.two_spheres = true;
     c.radius_2_m = 0.5 * s.collision.diameter_2_m;
+    const Material m2 = collision_material_2(s);
+    if (m2.youngs_modulus_pa != c.material.youngs_modulus_pa || m2.poisson_ratio != c.material.poisson_ratio ||
+        m2.density_kg_m3 != c.material.density_kg_m3)
+      c.material_2 = m2;  // two materials (else the one-material engine, as before)
     c.sphere_1 = {vec(s.collision.velocity_1_mps), vec(s.collision.spin_1_rad_s)};
     c.sphere_2 = {vec(s.collision.velocity_2_mps), vec(s.collision.spin_2_rad_s)};
     c.gap_m = s.collision.gap_m;

@@ -544,7 +544,10 @@ const std::vector<std::unique_ptr<Section>>& schema() {
         {"after_s", &PlateSpec::after_s, "s", nonneg(10.0), {}, "plate_impact: simulated time after the contact ends"},
     }));
     v.push_back(std::make_unique<Group<CollisionSpec>>("collision", [](Scene& s) -> CollisionSpec& { return s.collision; }, std::vector<Field<CollisionSpec>>{
-        {"diameter_2_m", &CollisionSpec::diameter_2_m, "m", positive(1.0), {}, "sphere_collision: diameter of sphere 2 (same material as sphere 1: the engine has one particle material)", "= particles.diameter_m"},
+        {"diameter_2_m", &CollisionSpec::diameter_2_m, "m", positive(1.0), {}, "sphere_collision: diameter of sphere 2", "= particles.diameter_m"},
+        {"youngs_modulus_2_pa", &CollisionSpec::youngs_modulus_2_pa, "Pa", positive(), {}, "sphere_collision: Young's modulus of sphere 2. With it, poisson_ratio_2 or density_2_kg_m3 other than the particles' the two balls are two materials: E*, G* and m* of the pair from both, its restitution, friction and rolling friction the particles' (the pair's own, as LIGGGHTS' per-type-pair values; Chung & Ooi test 8)", "= particles.youngs_modulus_pa"},
+        {"poisson_ratio_2", &CollisionSpec::poisson_ratio_2, "", {kernels::kMinPoissonRatio, kernels::kMaxPoissonRatio, false, true}, {}, "sphere_collision: Poisson ratio of sphere 2", "= particles.poisson_ratio"},
+        {"density_2_kg_m3", &CollisionSpec::density_2_kg_m3, "kg/m³", positive(1e7), {}, "sphere_collision: density of sphere 2 (Chung & Ooi test 8: 1000× sphere 1's)", "= particles.density_kg_m3"},
         {"velocity_1_mps", &CollisionSpec::velocity_1_mps, "m/s", closed(-1e3, 1e3), {}, "sphere_collision: velocity of sphere 1 at first contact; sphere 2 is below it, the contact normal is +y from 2 to 1, so v_1,y − v_2,y < 0 approaches", "[0, −1, 0]"},
         {"velocity_2_mps", &CollisionSpec::velocity_2_mps, "m/s", closed(-1e3, 1e3), {}, "sphere_collision: velocity of sphere 2 at first contact (Chung & Ooi test 1: ±10 m/s on the two spheres)", "[0, 0, 0]"},
         {"spin_1_rad_s", &CollisionSpec::spin_1_rad_s, "rad/s", closed(-1e7, 1e7), {}, "sphere_collision: angular velocity of sphere 1 at first contact", "[0, 0, 0]"},
@@ -689,6 +692,9 @@ void resolve(Scene& s, const std::vector<std::string>& given, const Context& ori
   require_vector("collision.spin_1_rad_s", s.collision.spin_1_rad_s);
   require_vector("collision.spin_2_rad_s", s.collision.spin_2_rad_s);
   if (!has("collision.diameter_2_m")) s.collision.diameter_2_m = s.particles.diameter_m;
+  if (!has("collision.youngs_modulus_2_pa")) s.collision.youngs_modulus_2_pa = p.youngs_modulus_pa;
+  if (!has("collision.poisson_ratio_2")) s.collision.poisson_ratio_2 = p.poisson_ratio;
+  if (!has("collision.density_2_kg_m3")) s.collision.density_2_kg_m3 = p.density_kg_m3;
   if (s.kind == SceneKind::sphere_collision) {
     if (s.collision.velocity_1_mps[1] - s.collision.velocity_2_mps[1] >= 0.0)
       fail_key(origin, "collision.velocity_1_mps", "the spheres do not approach: v_1,y − v_2,y = " +
@@ -720,8 +726,11 @@ void resolve(Scene& s, const std::vector<std::string>& given, const Context& ori
   if (s.time.steady == SteadyMode::automatic && s.time.max_s < s.drum.ramp_s + 2.0 * s.time.steady_window_s)
     fail_key(origin, "time.max_s", "max_s = " + fmt_double(s.time.max_s) + " s leaves no room for the auto steady-state test; need max_s ≥ drum.ramp_s + 2·time.steady_window_s = " +
                                        fmt_double(s.drum.ramp_s + 2.0 * s.time.steady_window_s) + " s");
-  if (!has("time.dt_s"))  // the engine's stable step of this scene: smallest ball, ball and wall materials
-    s.time.dt_s = kernels::stable_dt(engine_config(s, false), 0.5 * min_diameter(s));
+  if (!has("time.dt_s")) {  // the engine's stable step of this scene: smallest ball, ball and wall materials
+    kernels::EngineConfig c = engine_config(s, false);
+    if (s.kind == SceneKind::sphere_collision) c.extra_particle_materials = {collision_material_2(s)};  // sphere 2's
+    s.time.dt_s = kernels::stable_dt(c, 0.5 * min_diameter(s));
+  }
   if (s.acoustics.modes.empty()) s.acoustics.modes = table1_modes(s.acoustics.beta_per_s);
   for (auto& m : s.acoustics.modes)
     if (m.beta_per_s == 0.0) m.beta_per_s = s.acoustics.beta_per_s;
@@ -775,6 +784,14 @@ const char* to_string(BedOutput beds) {
     case BedOutput::both: return "both";
   }
   return "?";
+}
+
+Material collision_material_2(const Scene& s) {
+  Material m = s.particles.material;
+  m.youngs_modulus_pa = s.collision.youngs_modulus_2_pa;
+  m.poisson_ratio = s.collision.poisson_ratio_2;
+  m.density_kg_m3 = s.collision.density_2_kg_m3;
+  return m;
 }
 
 double max_diameter(const Scene& s) {

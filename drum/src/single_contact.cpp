@@ -47,25 +47,34 @@ SingleContactResult run_single_contact(const SingleContactSpec& spec) {
   const double v_n = -kernels::dot(v_rel, kNormal);
   require(v_n > 0.0, "incident normal speed", v_n, "must be > 0: sphere 1 must move towards the plane / sphere 2 (velocity y < 0)");
 
+  if (spec.material_2 && !pair)
+    throw std::invalid_argument("single contact: material_2 is sphere 2's, and this contact has no sphere 2 (two_spheres = false)");
   SingleContactResult out;
+  const kernels::Material& material_2 = spec.material_2 ? *spec.material_2 : spec.material;
+  const kernels::Material& other = pair ? material_2 : spec.plane_material;  // what sphere 1 touches
   const double m1 = kernels::sphere_mass(r1, spec.material.density_kg_m3);
-  const double m2 = kernels::sphere_mass(r2, spec.material.density_kg_m3);
-  out.effective_modulus_pa = kernels::effective_modulus(spec.material, pair ? spec.material : spec.plane_material);
+  const double m2 = kernels::sphere_mass(r2, material_2.density_kg_m3);
+  out.effective_modulus_pa = kernels::effective_modulus(spec.material, other);
   out.effective_radius_m = pair ? kernels::effective_radius(r1, r2) : r1;
   out.effective_mass_kg = pair ? kernels::effective_mass(m1, m2) : m1;
   out.hertz_peak_force_n = kernels::hertz_peak_force(out.effective_modulus_pa, out.effective_radius_m, out.effective_mass_kg, v_n);
   out.hertz_duration_s = kernels::hertz_contact_duration(out.effective_modulus_pa, out.effective_radius_m, out.effective_mass_kg, v_n);
   out.hertz_max_overlap_m = kernels::hertz_max_overlap(out.effective_modulus_pa, out.effective_radius_m, out.effective_mass_kg, v_n);
   const kernels::Material& contact = pair ? spec.material : spec.plane_material;  // restitution, mu of the contact
-  out.law = kernels::normal_impact(kernels::make_contact_law(spec.material, pair ? spec.material : spec.plane_material, contact),
-                                   out.effective_radius_m, out.effective_mass_kg, v_n);
+  out.law = kernels::normal_impact(kernels::make_contact_law(spec.material, other, contact), out.effective_radius_m,
+                                   out.effective_mass_kg, v_n);
 
   // Engine: dt from the Hertz duration, at most the engine's stable step (kernels::stable_dt: 0.2 x the Rayleigh
-  // time of either material; a plane 1000x stiffer than the ball: 32x shorter); a box around the contact that
+  // time of any material; a plane 1000x stiffer than the ball: 32x shorter); a box around the contact that
   // the spheres cannot leave before they part
   kernels::EngineConfig c;
   c.particle_material = spec.material;
   c.wall_material = spec.plane_material;
+  if (spec.material_2) {  // sphere 2 is material 1; the pair's e, mu, mu_r (and raw damping) are sphere 1's
+    c.extra_particle_materials = {*spec.material_2};
+    c.pair_contacts = {{0, 1, spec.material.restitution, spec.material.friction, spec.material.rolling_friction,
+                        spec.material.normal_damping_coefficient}};
+  }
   const double dt = spec.dt_s > 0.0 ? spec.dt_s : std::min(out.hertz_duration_s / spec.steps_per_contact, kernels::stable_dt(c, std::min(r1, r2)));
   require(spec.gap_m >= 0.0 && std::isfinite(spec.gap_m), "gap_m", spec.gap_m, "must be >= 0");
   require(spec.after_s >= 0.0 && std::isfinite(spec.after_s), "after_s", spec.after_s, "must be >= 0");
@@ -93,7 +102,7 @@ SingleContactResult run_single_contact(const SingleContactSpec& spec) {
   const double span_s = flight + 60.0 * out.hertz_duration_s + spec.after_s;
   const double travel = (max_speed + 1.0) * span_s + 0.5 * kernels::norm(spec.gravity_m_s2) * span_s * span_s;
   const double half = 2.0 * (r1 + r2) + gap + travel;
-  c.polydisperse = pair && r2 != r1;
+  c.polydisperse = pair && (r2 != r1 || spec.material_2);  // per-ball radii and masses
   c.particle_radius_m = r1;
   c.gravity_m_s2 = spec.gravity_m_s2;
   c.dt_s = dt;
@@ -106,6 +115,7 @@ SingleContactResult run_single_contact(const SingleContactSpec& spec) {
   kernels::ParticleInit init[2] = {fly_back(spec.sphere_1, {0.0, r1, 0.0}), fly_back(spec.sphere_2, {0.0, -r2, 0.0})};
   init[0].radius_m = c.polydisperse ? r1 : 0.0;
   init[1].radius_m = c.polydisperse ? r2 : 0.0;
+  init[1].material = spec.material_2 ? 1 : 0;
   kernels::Engine engine(c, std::span<const kernels::ParticleInit>(init, pair ? 2 : 1));
   out.dt_s = engine.dt_s();
 

@@ -6,7 +6,7 @@ Interpreter: Debian's /usr/bin/python3 with the apt package python3-matplotlib
 
 Usage: plot_validation.py CURVES_CSV FIG_DIR
   Writes FIG_DIR/test4.png (tangential restitution, rebound angle of the contact point and final spin against
-  the incident angle), test5.png and test6.png (the normalised forms). Every number comes from the C++ side;
+  the incident angle), test5.png, test6.png and test8.png (the normalised forms). Every number comes from the C++ side;
   this script only draws: millsound as lines with markers, the published curves (Chung & Ooi 2011, digitised)
   dashed, rigid-body sliding theory dotted, Kharaz et al.'s experiment as black dots.
 """
@@ -41,6 +41,10 @@ FIGURES = {
         ("spin_normalised", r"$v_t/(\mu v_n)$", r"$R\omega'/(\mu v_n)$"),
     ]),
     6: ("test6.png", "Test 6: constant normal speed 0.2 m/s, varying spin", [
+        ("beta", r"$3.5\mu(1+e)v_n/v_{ct}$", r"$\beta = -v'_{ct}/v_{ct}$"),
+        ("rebound_contact_tangent", r"$v_{ct}/v_n$", r"$v'_{ct}/v'_n$"),
+    ]),
+    8: ("test8.png", "Test 8: sphere R = 0.1 m on a sphere R = 0.5 m (1000x E and density), 0.2 m/s, varying spin", [
         ("beta", r"$3.5\mu(1+e)v_n/v_{ct}$", r"$\beta = -v'_{ct}/v_{ct}$"),
         ("rebound_contact_tangent", r"$v_{ct}/v_n$", r"$v'_{ct}/v'_n$"),
     ]),

@@ -375,6 +375,23 @@ TEST(Run, SphereCollisionSceneIsHertz) {
   fs::remove_all(out);
 }
 
+TEST(Run, SphereCollisionOfTwoMaterials) {
+  // the shipped Chung & Ooi test 8 scene: sphere 2 (R = 0.5 m) with 1000x sphere 1's E and density; the summary's
+  // E* and m* are those of the two materials (1/E* = sum (1 - nu^2)/E, m* = m1 m2 / (m1 + m2)), and the contact
+  // keeps the pair's restitution e = 0.5 (0.5 %: the damping's half-step velocity, kRestitution in validate)
+  const Scene s = millsound::drum::load_scene(std::string(MILLSOUND_SOURCE_DIR) + "/drum/scenes/chung_ooi_test8.toml");
+  const fs::path out = fresh_dir("collision8");
+  const auto j = millsound::run(s, opts(out, 1));
+  const auto& h = j["contact"]["hertz"];
+  const double w = (1.0 - 0.33 * 0.33) / 7.0e10;
+  EXPECT_NEAR(h["effective_modulus_pa"].get<double>() * (w + w / 1000.0), 1.0, 1e-12);
+  const double m1 = millsound::kernels::sphere_mass(0.1, 2700.0), m2 = millsound::kernels::sphere_mass(0.5, 2.7e6);
+  EXPECT_NEAR(h["effective_mass_kg"].get<double>() / (m1 * m2 / (m1 + m2)), 1.0, 1e-12);
+  EXPECT_NEAR(j["restitution"].get<double>(), 0.5, 2.5e-3);
+  EXPECT_NEAR(j["contact"]["contact_tangential_speed_mps"].get<double>(), 0.2, 1e-9);
+  fs::remove_all(out);
+}
+
 TEST(Run, ReferenceImpactGivesTable1AtTheImpactSensor) {
   // Paper 2.2: the shipped plate scene IS the calibration impact (12.7 mm steel ball at 1.2 m/s, e = 0.9), so
   // the signal at the sensor on the impact point must be Table 1 itself: scale 1 (within 1 %, issue 14) and the

@@ -114,7 +114,7 @@ TEST(Scene, ResolvedTomlRoundTrips) {
 }
 
 TEST(Scene, ShippedScenesParse) {
-  for (const char* name : {"paper", "quick", "plate_impact", "chung_ooi_test1", "chung_ooi_test4"}) {
+  for (const char* name : {"paper", "quick", "plate_impact", "chung_ooi_test1", "chung_ooi_test4", "chung_ooi_test8"}) {
     const std::string path = std::string(MILLSOUND_SOURCE_DIR) + "/drum/scenes/" + name + ".toml";
     EXPECT_NO_THROW(millsound::drum::load_scene(path)) << path;
   }

@@ -69,6 +69,48 @@ TEST(SingleContact, UnequalSpheresUseEffectiveRadiusAndMass) {
   EXPECT_NEAR(r.normal_restitution, 1.0, 1e-6);
 }
 
+TEST(SingleContact, TwoMaterialsUseBothModuliAndDensities) {
+  // R1 = 4 mm steel onto a resting R2 = 12 mm aluminium ball (E = 7e10, nu = 0.33, rho = 2700): E* from both
+  // materials (laws.hpp), m* from both densities; Hertz at 1.5 m/s within 1e-4 (Verlet at 400 steps/contact is
+  // < 1e-5 off). One material for both (material_2 left out: both steel) is ~34 % off in peak force, and fails.
+  SingleContactSpec s;
+  s.two_spheres = true;
+  s.material = steel(1.0, 0.0);
+  s.plane_material = s.material;
+  millsound::kernels::Material al = s.material;
+  al.youngs_modulus_pa = 7.0e10;
+  al.poisson_ratio = 0.33;
+  al.density_kg_m3 = 2700.0;
+  s.material_2 = al;
+  s.radius_m = 0.004;
+  s.radius_2_m = 0.012;
+  s.sphere_1.velocity_m_s = {0.0, -1.5, 0.0};
+  const auto r = run_single_contact(s);
+  const double m1 = millsound::kernels::sphere_mass(0.004, 7800.0), m2 = millsound::kernels::sphere_mass(0.012, 2700.0);
+  const double e_star = 1.0 / ((1.0 - 0.09) / 2.0e11 + (1.0 - 0.33 * 0.33) / 7.0e10);  // written out: 1/E* = sum (1 - nu^2)/E
+  const double m_star = m1 * m2 / (m1 + m2);
+  EXPECT_NEAR(r.effective_modulus_pa / e_star, 1.0, 1e-14);
+  EXPECT_NEAR(r.effective_mass_kg / m_star, 1.0, 1e-14);
+  const double hertz = millsound::kernels::hertz_peak_force(e_star, 0.003, m_star, 1.5);
+  EXPECT_NEAR(r.peak_normal_force_n / hertz, 1.0, 1e-4);
+  EXPECT_NEAR(r.contact_duration_s / millsound::kernels::hertz_contact_duration(e_star, 0.003, m_star, 1.5), 1.0, 1e-4);
+  EXPECT_NEAR(r.max_overlap_m / millsound::kernels::hertz_max_overlap(e_star, 0.003, m_star, 1.5), 1.0, 1e-4);
+  EXPECT_NEAR(m1 * -1.5, m1 * r.final_1.velocity_m_s.y + m2 * r.final_2.velocity_m_s.y, 1e-9 * m1 * 1.5);  // momentum
+  EXPECT_NEAR(r.normal_restitution, 1.0, 1e-6);
+  s.material_2.reset();  // the old behaviour: one material for both spheres
+  const auto one = run_single_contact(s);
+  EXPECT_GT(std::fabs(one.peak_normal_force_n / hertz - 1.0), 0.05);
+  // the pair's friction is the pair's own (sphere 1's record; the aluminium's is 0): a sliding impact, v_t = 1.5 v_n >
+  // 3.5 mu (1 + e) v_n = 0.7 v_n. Rigid-body sliding of two solid spheres: the contact point slows by 3.5 mu (1 + e)
+  // v_n whatever the masses; 1 % of v_t (the contact normal turns by ~v_t t_c / (R1 + R2) = 0.3 % rad meanwhile)
+  s.material_2 = al;
+  s.material = steel(1.0, 0.1);
+  s.sphere_1.velocity_m_s = {1.5, -1.0, 0.0};
+  const auto slide = run_single_contact(s);
+  EXPECT_NEAR(slide.rebound_contact_tangential_speed_m_s, 1.5 - 3.5 * 0.1 * 2.0 * 1.0, 1e-2 * 1.5);
+  EXPECT_GT(std::fabs(slide.rebound_contact_tangential_speed_m_s - 1.5), 0.5);  // friction acted (mu of the pair, not 0)
+}
+
 TEST(SingleContact, ObliqueSlidingImpactIsRigidBodyTheory) {
   // 60 deg from the normal, mu = 0.1, e = 1: tan 60 = 1.73 > 3.5 mu (1 + e) = 0.7, so the contact slides
   // throughout and the Coulomb impulse mu m (1 + e) v_n gives v'_t, the spin and the rebound angles exactly

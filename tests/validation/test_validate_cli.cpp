@@ -63,5 +63,5 @@ TEST(Validate, DrawsTheFiguresWithDebianPython) {
   ScratchDir dir("validate_plots");
   const Result r = cli(dir, "validate --quiet --out " + (dir / "v").string());
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* f : {"test4.png", "test5.png", "test6.png"}) EXPECT_GT(fs::file_size(dir / "v" / f), 10000u) << f;
+  for (const char* f : {"test4.png", "test5.png", "test6.png", "test8.png"}) EXPECT_GT(fs::file_size(dir / "v" / f), 10000u) << f;
 }

@@ -1,4 +1,4 @@
-// Chung & Ooi (2011) benchmarks 1-7 on the production engine, checked against the published figures (digitised)
+// Chung & Ooi (2011) benchmarks 1-8 on the production engine, checked against the published figures (digitised)
 // and the analytic solutions (Hertz; rigid-body sliding, Maw et al. 1976's gross-slip limit). See chung_ooi.hpp.
 #include "millsound/validation/chung_ooi.hpp"
 
@@ -24,6 +24,9 @@
 #include "millsound/drum/output.hpp"
 #include "millsound/drum/single_contact.hpp"
 #include "millsound/drum/version.hpp"
+#include "millsound/kernels/contact.hpp"
+#include "millsound/kernels/laws.hpp"
+#include "millsound/kernels/normal_impact.hpp"
 
 namespace millsound::validation {
 namespace {
@@ -85,6 +88,13 @@ const char* const kDampedSlidingNote =
     "separation) the sliding rescale leaves a spring that pushes along the slip, so the friction impulse is below the "
     "Coulomb mu J_n the rigid-body theory assumes: measured 0.975 mu J_n at 85 deg, 0.901 at 70, 0.876 at 65 (1.065 "
     "without tangential damping, = mu int |F_n| dt; a re-implementation of the law gives the same numbers)";
+
+// Test 8: the normal contact of two materials and sizes against the kernels' normal law for the pair's E*, R*,
+// m* (computed here from Table 1, not by the driver). The engine's velocity Verlet evaluates the viscous damping
+// with the half-step velocity (kRestitution), first order in dt: measured 6.8e-4 (peak force), 6.7e-4 (duration),
+// 8.7e-4 (max overlap) at 400 steps per contact, the same at every spin. A pair law of one material for both
+// spheres (sphere 2 as soft and light as sphere 1: E* halves) is ~24 % off in peak force and fails.
+constexpr Tolerance kPairNormalLaw{2e-3, true, "the kernels' normal law (RK4, 20000 steps/contact) vs Verlet at 400 steps/contact, damping at the half-step velocity: O(dt), measured <= 8.7e-4; one material for both spheres is ~24 % off"};
 
 // Test 7: no slip at the contact, so nothing changes the spins; only rounding remains.
 constexpr Tolerance kNoSlip{1e-9, true, "no slip at the contact: no tangential force at all, rounding only"};
@@ -347,6 +357,47 @@ void test5(Suite& s) {
   }
 }
 
+/// Tests 6 and 8 (a spinning sphere whose centre has no tangential velocity): the two figures' points of one run
+/// (beta = -v'_ct / v_ct against 3.5 mu (1 + e) v_n / v_ct; v'_ct / v'_n against v_ct / v_n), its restitution, and
+/// rigid-body sliding beside them where it holds (valid from v_ct / v_n >= 3.5 mu (1 + e); reported).
+struct SpinImpactFigures {
+  int test;
+  std::string name, theory;
+  double e, mu;
+  std::vector<Point> beta, rebound;
+
+  void add(Suite& s, const SingleContactResult& r, double radius) {
+    const double x1 = 3.5 * mu * (1.0 + e) * r.normal_speed_m_s / r.contact_tangential_speed_m_s;
+    const double y1 = -r.rebound_contact_tangential_speed_m_s / r.contact_tangential_speed_m_s;
+    const double x2 = r.contact_tangential_speed_m_s / r.normal_speed_m_s;
+    const double y2 = r.rebound_contact_tangential_speed_m_s / r.rebound_normal_speed_m_s;
+    beta.push_back({x1, y1});
+    rebound.push_back({x2, y2});
+    s.check(test, name, "normal_restitution", "v_ct / v_n", x2, r.normal_restitution, e, kAnalytic, "the input restitution", kRestitution);
+    s.curve(test, name, "beta", kSeriesMeasured, x1, y1);
+    s.curve(test, name, "rebound_contact_tangent", kSeriesMeasured, x2, y2);
+    const Sliding t = rigid_sliding(r, radius, e, mu);
+    if (!t.valid) return;
+    const double t1 = -t.contact_tangential_speed / r.contact_tangential_speed_m_s, t2 = t.contact_tangential_speed / t.normal_speed;
+    s.curve(test, name, "beta", kSeriesTheory, x1, t1);
+    s.curve(test, name, "rebound_contact_tangent", kSeriesTheory, x2, t2);
+    s.check(test, name, "beta", "3.5 mu (1 + e) v_n / v_ct", x1, y1, t1, kAnalytic, theory, kSlidingRelative, kDampedSlidingNote);
+    s.check(test, name, "rebound_contact_tangent", "v_ct / v_n", x2, y2, t2, kAnalytic, theory, kSlidingRelative, kDampedSlidingNote);
+  }
+
+  /// The published curves of both figures, and their points checked against the runs (reported: sliding x1 <= 1
+  /// has the damped friction impulse, sticking x1 > 1 the microslip regime; see the notes).
+  void against(Suite& s, std::span<const Point> published_beta, std::span<const Point> published_rebound, const std::string& fig) {
+    s.curve(test, name, "beta", kSeriesPublished, published_beta);
+    s.curve(test, name, "rebound_contact_tangent", kSeriesPublished, published_rebound);
+    const auto regime1 = [](double x1) { return x1 <= 1.0 ? kDampedSlidingNote : kStickNote; };
+    const auto regime2 = [this](double x2) { return x2 >= 3.5 * mu * (1.0 + e) ? kDampedSlidingNote : kStickNote; };
+    s.against_figure(test, name, "beta", "3.5 mu (1 + e) v_n / v_ct", published_beta, beta, 0.05, true, fig, kFigureBeta, regime1);
+    s.against_figure(test, name, "rebound_contact_tangent", "v_ct / v_n", published_rebound, rebound, 0.05, true, fig, kFigureNormalised,
+                     regime2);
+  }
+};
+
 // Test 6: impact on a rigid plane at v_n = 0.2 m/s of a sphere spinning so that its contact point slips at v_ct,
 // centre without tangential velocity (R = 0.1 m, Al alloy and nylon, mu = 0.4, e = 0.5), incident angle
 // atan(v_ct / v_n) = 5..85 deg: beta = -v'_ct / v_ct against 3.5 mu (1 + e) v_n / v_ct, and v'_ct / v'_n against v_ct / v_n.
@@ -360,36 +411,13 @@ void test6(Suite& s) {
   };
   for (const Series& ser : {Series{&published::kAlAlloy, published::kTest6BetaAlAlloy, published::kTest6ReboundAlAlloy},
                             Series{&published::kNylon, published::kTest6BetaNylon, published::kTest6ReboundNylon}}) {
-    const std::string name = ser.m->name;
-    std::vector<Point> beta, rebound;
+    SpinImpactFigures f{6, ser.m->name, theory, e, mu, {}, {}};
     for (int deg = 5; deg <= 85; deg += 5) {
       const double vct = vn * std::tan(radians(deg));
       // spin w_z about +z moves the contact point (at -R n) along +x at w_z R
-      const SingleContactResult r = s.run(on_plane(*ser.m, radius, e, mu, {0.0, -vn, 0.0}, {0.0, 0.0, vct / radius}));
-      const double x1 = 3.5 * mu * (1.0 + e) * r.normal_speed_m_s / r.contact_tangential_speed_m_s;
-      const double y1 = -r.rebound_contact_tangential_speed_m_s / r.contact_tangential_speed_m_s;
-      const double x2 = r.contact_tangential_speed_m_s / r.normal_speed_m_s;
-      const double y2 = r.rebound_contact_tangential_speed_m_s / r.rebound_normal_speed_m_s;
-      beta.push_back({x1, y1});
-      rebound.push_back({x2, y2});
-      s.check(6, name, "normal_restitution", "v_ct / v_n", x2, r.normal_restitution, e, kAnalytic, "the input restitution", kRestitution);
-      s.curve(6, name, "beta", kSeriesMeasured, x1, y1);
-      s.curve(6, name, "rebound_contact_tangent", kSeriesMeasured, x2, y2);
-      const Sliding t = rigid_sliding(r, radius, e, mu);
-      if (!t.valid) continue;
-      const double t1 = -t.contact_tangential_speed / r.contact_tangential_speed_m_s, t2 = t.contact_tangential_speed / t.normal_speed;
-      s.curve(6, name, "beta", kSeriesTheory, x1, t1);
-      s.curve(6, name, "rebound_contact_tangent", kSeriesTheory, x2, t2);
-      s.check(6, name, "beta", "3.5 mu (1 + e) v_n / v_ct", x1, y1, t1, kAnalytic, theory, kSlidingRelative, kDampedSlidingNote);
-      s.check(6, name, "rebound_contact_tangent", "v_ct / v_n", x2, y2, t2, kAnalytic, theory, kSlidingRelative, kDampedSlidingNote);
+      f.add(s, s.run(on_plane(*ser.m, radius, e, mu, {0.0, -vn, 0.0}, {0.0, 0.0, vct / radius})), radius);
     }
-    s.curve(6, name, "beta", kSeriesPublished, ser.beta);
-    s.curve(6, name, "rebound_contact_tangent", kSeriesPublished, ser.rebound);
-    // sliding (x1 <= 1): the damped friction impulse; sticking (x1 > 1): the microslip regime; neither is gated
-    const auto regime1 = [](double x1) { return x1 <= 1.0 ? kDampedSlidingNote : kStickNote; };
-    const auto regime2 = [&](double x2) { return x2 >= 3.5 * mu * (1.0 + e) ? kDampedSlidingNote : kStickNote; };
-    s.against_figure(6, name, "beta", "3.5 mu (1 + e) v_n / v_ct", ser.beta, beta, 0.05, true, fig, kFigureBeta, regime1);
-    s.against_figure(6, name, "rebound_contact_tangent", "v_ct / v_n", ser.rebound, rebound, 0.05, true, fig, kFigureNormalised, regime2);
+    f.against(s, ser.beta, ser.rebound, fig);
   }
 }
 
@@ -406,6 +434,55 @@ void test7(Suite& s) {
       s.check(7, m->name, "final_tangential_speed_m_s", "initial spin (rad/s)", w, r.final_1.velocity_m_s.x, 0.0, kAnalytic, theory, kNoSlipVelocity);
       s.check(7, m->name, "normal_restitution", "initial spin (rad/s)", w, r.normal_restitution, e, kAnalytic, "the input restitution", kRestitution);
     }
+  }
+}
+
+// Test 8: a sphere (R = 0.1 m; aluminium alloy, nylon) at v_n = 0.2 m/s, spinning so that its contact point slips
+// at v_ct (centre without tangential velocity), on a sphere of R = 0.5 m at rest of the first one's material with E
+// and rho 1000x (case A as the peer codes set it up: two materials, two sizes); e = 0.5, mu = 0.4 for the pair,
+// incident angle atan(v_ct / v_n) = 5..85 deg. The test 6 axes, and the normal contact of the pair against the
+// kernels' normal law for the two materials' E*, R*, m*.
+void test8(Suite& s) {
+  const double vn = 0.2, e = 0.5, mu = 0.4, r1 = published::kTest8Radius1_m, r2 = published::kTest8Radius2_m;
+  const double k = published::kTest8StiffnessDensityFactor;
+  const std::string fig = "Chung & Ooi 2011 test 8 figures, case A (digitised by Kratos, benchmark8_graph1-4.dat)";
+  const std::string theory = "rigid-body sliding of two solid spheres (the contact point slows by 3.5 mu (1 + e) v_n, whatever "
+                             "the masses), valid from v_ct / v_n >= 3.5 mu (1 + e)";
+  struct Series {
+    const TableMaterial* m;
+    std::span<const Point> beta, rebound;
+  };
+  for (const Series& ser : {Series{&published::kAlAlloy, published::kTest8BetaAlAlloy, published::kTest8ReboundAlAlloy},
+                            Series{&published::kNylon, published::kTest8BetaNylon, published::kTest8ReboundNylon}}) {
+    const std::string name = ser.m->name;
+    const kernels::Material small = material(*ser.m, e, mu);  // sphere 1, and the pair's e, mu
+    kernels::Material large = small;                          // sphere 2
+    large.youngs_modulus_pa *= k;
+    large.density_kg_m3 *= k;
+    // the pair's normal law from the two Table 1 materials and sizes (laws.hpp), integrated finely
+    const double m1 = kernels::sphere_mass(r1, small.density_kg_m3), m2 = kernels::sphere_mass(r2, large.density_kg_m3);
+    const kernels::NormalImpact law = kernels::normal_impact(kernels::make_contact_law(small, large, small),
+                                                             kernels::effective_radius(r1, r2), kernels::effective_mass(m1, m2), vn);
+    const std::string law_source = "kernels' normal law (Hertz + damping, RK4) for E*, R*, m* of " + name + " R = 0.1 m on " +
+                                   std::to_string(static_cast<int>(k)) + "x E and rho, R = 0.5 m";
+    SpinImpactFigures f{8, name, theory, e, mu, {}, {}};
+    for (int deg = 5; deg <= 85; deg += 5) {
+      SingleContactSpec spec;
+      spec.two_spheres = true;
+      spec.material = small;
+      if (!s.options.one_material_pairs) spec.material_2 = large;
+      spec.plane_material = small;
+      spec.radius_m = r1;
+      spec.radius_2_m = r2;
+      spec.sphere_1 = {{0.0, -vn, 0.0}, {0.0, 0.0, vn * std::tan(radians(deg)) / r1}};  // the contact point slips along +x
+      const SingleContactResult r = s.run(spec);
+      const double x = r.contact_tangential_speed_m_s / r.normal_speed_m_s;
+      s.check(8, name, "peak_force_N", "v_ct / v_n", x, r.peak_normal_force_n, law.peak_force_n, kAnalytic, law_source, kPairNormalLaw);
+      s.check(8, name, "contact_duration_s", "v_ct / v_n", x, r.contact_duration_s, law.duration_s, kAnalytic, law_source, kPairNormalLaw);
+      s.check(8, name, "max_overlap_m", "v_ct / v_n", x, r.max_overlap_m, law.max_overlap_m, kAnalytic, law_source, kPairNormalLaw);
+      f.add(s, r, r1);
+    }
+    f.against(s, ser.beta, ser.rebound, fig);
   }
 }
 
@@ -464,9 +541,10 @@ ValidationReport run_chung_ooi(const ValidationOptions& options) {
   test5(s);
   test6(s);
   test7(s);
+  test8(s);
   s.report.not_covered.push_back(
-      {8, "two differently sized spheres of two materials (the larger one 1000x denser and stiffer in the peer codes' "
-          "setup): the engine has one particle material, so a sphere pair cannot have two"});
+      {8, "case B (its figures differ from case A in the aluminium alloy's stick regime only): its second sphere is not "
+          "set up by a peer code we can read (Kratos and PySPH run case A), so it is not run; case A is"});
   s.report.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s.report;
 }
@@ -581,7 +659,7 @@ std::vector<fs::path> write_validation(const ValidationReport& report, const Val
     if (status != 0)
       throw std::runtime_error("plotting failed (" + out.python.string() + " " + out.script.string() + ", exit status " +
                                std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : status) + "): " + read_log(log));
-    for (const char* f : {"test4.png", "test5.png", "test6.png"}) {
+    for (const char* f : {"test4.png", "test5.png", "test6.png", "test8.png"}) {
       if (!fs::is_regular_file(dir.path() / f))
         throw std::runtime_error(std::string(f) + ": the plotting script did not write this figure (its output: " + read_log(log) + ")");
       files.push_back(out.dir / f);

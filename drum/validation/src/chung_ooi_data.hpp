@@ -5,7 +5,8 @@
 // We do not have the paper itself. Its Table 1 materials and test parameters are given as the peer codes ship
 // them for these benchmarks (Yade examples/ChungOoiBenchmarks Test1-4.py; Kratos DEMApplication
 // test_examples/basic_benchmarks benchmark*DEM.mdpa and tests/DEM3D_chung_ooi_tests Materials*.json; PySPH
-// dem examples for tests 5, 7, 8); where two codes give a value they agree. The curves of tests 4-6 are the
+// dem examples for tests 5, 7, 8; Kratos benchmark8DEM.mdpa for test 8's second sphere); where two codes give a
+// value they agree. The curves of tests 4-6 are the
 // paper's figures as digitised by Kratos (test_examples/basic_benchmarks/paper_data/benchmark{4,5,6}_graph*.dat,
 // rounded here to 4 significant digits; the digitising scatters by about 1 % of each axis span: the incident
 // angles read 4.9-5.2 for the 5 deg points), and test 1's force-time curve likewise (tests/DEM3D_chung_ooi_tests/
@@ -107,5 +108,30 @@ inline constexpr std::array<Point, 17> kTest6ReboundNylon{{
     {0.08477, 0.02159}, {0.1798, 0.04855}, {0.2613, 0.0487}, {0.3632, 0.08906}, {0.465, 0.06248}, {0.5736, 0.03591},
     {0.6958, -0.03079}, {0.8383, -0.1242}, {0.9944, -0.231}, {1.191, -0.3244}, {1.422, -0.3775}, {1.734, -0.3769},
     {2.142, 0.0523}, {2.747, 1.272}, {3.733, 3.255}, {5.671, 7.127}, {6.106, 7.998}}};
+
+// Test 8 (a sphere of R = 0.1 m at v_n = 0.2 m/s, spinning so that its contact point slips at v_ct, on a sphere of
+// R = 0.5 m at rest; e = 0.5, mu = 0.4), case A as the peer codes set it up: sphere 2 of sphere 1's material with
+// E and rho 1000x (Kratos basic_benchmarks benchmark8DEM.mdpa, aluminium alloy; PySPH test 8 likewise for nylon),
+// the same axes as test 6. Digitised by Kratos (test_examples/basic_benchmarks/paper_data/benchmark8_graph1-4.dat,
+// index 0 "Two spheres impact (case A)"; graph1/2 aluminium alloy, graph3/4 nylon). The figures' case B differs
+// from case A only in the stick regime of the aluminium alloy; neither peer code sets it up, so it is not run.
+inline constexpr double kTest8Radius1_m = 0.1, kTest8Radius2_m = 0.5;
+inline constexpr double kTest8StiffnessDensityFactor = 1000.0;  // sphere 2: E and rho x this
+inline constexpr std::array<Point, 17> kTest8BetaAlAlloy{{
+    {0.1872, -0.8152}, {0.3583, -0.6262}, {0.5508, -0.4394}, {0.7647, -0.2378}, {0.9786, -0.01732}, {1.214, 0.09606},
+    {1.492, 0.1108}, {1.770, 0.08976}, {2.091, 0.05827}, {2.519, 0.005774}, {2.989, -0.04882}, {3.631, -0.1034},
+    {4.508, -0.1391}, {5.770, -0.1622}, {7.845, -0.2042}, {11.91, -0.2483}, {23.97, -0.3176}}};
+inline constexpr std::array<Point, 17> kTest8ReboundAlAlloy{{
+    {0.07677, 0.01364}, {0.1663, 0.04638}, {0.2628, 0.07913}, {0.3661, 0.1119}, {0.4557, 0.1119}, {0.5728, 0.1119},
+    {0.6900, 0.06276}, {0.8415, -0.0191}, {1.0, -0.101}, {1.186, -0.2974}, {1.427, -0.3956}, {1.730, -0.412},
+    {2.144, 0.0955}, {2.75, 1.307}, {3.721, 3.271}, {5.664, 7.151}, {7.104, 10.0}}};
+inline constexpr std::array<Point, 17> kTest8BetaNylon{{
+    {0.1696, -0.8152}, {0.3504, -0.6303}, {0.5536, -0.4345}, {0.7568, -0.2364}, {0.9602, -0.01854}, {1.207, 0.1025},
+    {1.474, 0.1245}, {1.764, 0.1222}, {2.098, 0.1024}, {2.498, 0.06272}, {2.987, 0.009849}, {3.632, -0.05185},
+    {4.500, -0.1158}, {5.769, -0.1511}, {7.841, -0.1117}, {11.89, -0.1078}, {24.01, -0.1091}}};
+inline constexpr std::array<Point, 16> kTest8ReboundNylon{{
+    {0.08197, 0.02841}, {0.1752, 0.04545}, {0.2684, 0.07955}, {0.3617, 0.1307}, {0.4621, 0.1136}, {0.5768, 0.04545},
+    {0.6916, -0.005682}, {0.8350, -0.09091}, {1.0, -0.2102}, {1.186, -0.2955}, {1.423, -0.3466}, {1.732, -0.3466},
+    {2.140, 0.09659}, {2.75, 1.290}, {5.669, 7.136}, {7.089, 10.0}}};
 
 }  // namespace millsound::validation::published

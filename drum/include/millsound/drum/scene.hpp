@@ -151,9 +151,14 @@ struct PlateSpec {
 };
 
 /// Two balls colliding (scene kind sphere_collision): sphere 2 below sphere 1, the contact normal +y from 2 to 1,
-/// touching at the origin; velocities and spins are those at first contact. One material (particles).
+/// touching at the origin; velocities and spins are those at first contact. Sphere 2's elastic constants and
+/// density may differ from the particles' (collision_material_2); the pair's restitution and friction are the
+/// particles'.
 struct CollisionSpec {
   double diameter_2_m = 0.0;         ///< sphere 2; resolved to particles.diameter_m when not given
+  double youngs_modulus_2_pa = 0.0;  ///< sphere 2; resolved to particles.youngs_modulus_pa when not given
+  double poisson_ratio_2 = 0.0;      ///< sphere 2; resolved to particles.poisson_ratio when not given
+  double density_2_kg_m3 = 0.0;      ///< sphere 2; resolved to particles.density_kg_m3 when not given
   std::vector<double> velocity_1_mps = {0.0, -1.0, 0.0};
   std::vector<double> velocity_2_mps = {0.0, 0.0, 0.0};
   std::vector<double> spin_1_rad_s = {0.0, 0.0, 0.0};
@@ -209,6 +214,10 @@ std::string scene_to_toml(const Scene& scene);
 
 /// Markdown table of every scene key (name, unit, default, allowed values, meaning): drum/SCENE_KEYS.md.
 std::string scene_keys_markdown();
+
+/// Sphere 2's material of a sphere_collision: the particles' with collision.youngs_modulus_2_pa, poisson_ratio_2
+/// and density_2_kg_m3 (its restitution, friction and rolling friction, the pair's, stay the particles').
+Material collision_material_2(const Scene& scene);
 
 /// The largest and the smallest ball diameter of a scene (the size distribution's, else particles.diameter_m;
 /// a sphere_collision's second ball, collision.diameter_2_m, counts too).

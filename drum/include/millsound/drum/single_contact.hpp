@@ -4,10 +4,11 @@
 //
 // Frame: the contact normal n is +y (from the plane, or from sphere 2 below, towards sphere 1 above); the
 // contact point is at the origin at first touch; incident tangential motion is along t = +x, so the spin axis
-// of a ball rolling forwards is -z (t x n = +z: a positive z spin is back-spin). Both spheres have one
-// material (the engine has one particle material), sizes may differ.
+// of a ball rolling forwards is -z (t x n = +z: a positive z spin is back-spin). Sizes may differ, and so may
+// the materials (material_2: the engine's per-particle-material variant).
 #include <cstdint>
 #include <functional>
+#include <optional>
 
 #include "millsound/kernels/config.hpp"
 #include "millsound/kernels/engine.hpp"
@@ -25,6 +26,10 @@ struct SphereMotion {
 struct SingleContactSpec {
   bool two_spheres = false;         ///< false: sphere 1 against the plane y = 0
   kernels::Material material;       ///< the sphere(s): E, nu, density; restitution, mu, mu_r of a sphere pair
+  /// Sphere 2's material (two_spheres): its E, nu, density; empty = `material`. The pair's restitution, mu and
+  /// mu_r stay `material`'s: the engine gets them as the pair's own (kernels::PairContact, LIGGGHTS'
+  /// per-type-pair convention), so E*, G*, m* come from the two materials and e, mu from the pair.
+  std::optional<kernels::Material> material_2;
   kernels::Material plane_material; ///< the plane: E, nu and the wall contact's restitution, mu, mu_r
   double radius_m = 0.01;           ///< sphere 1
   double radius_2_m = 0.0;          ///< sphere 2 (two_spheres); 0 = radius_m

@@ -34,7 +34,7 @@ struct ValidationCheck {
   bool pass() const { return !gated || within(); }
 };
 
-/// A point of a plotted curve (test 4-6 figures): measured, published, theory or experiment.
+/// A point of a plotted curve (test 4-6 and 8 figures): measured, published, theory or experiment.
 struct ValidationCurvePoint {
   int test = 0;
   std::string material;   ///< "" for a series not tied to one material (experiment)
@@ -63,9 +63,12 @@ struct ValidationReport {
 
 struct ValidationOptions {
   double steps_per_contact = 400.0;  ///< time resolution of every contact (SingleContactSpec::steps_per_contact)
+  /// Ablation: test 8's sphere pairs run with one material for both spheres (sphere 2 as sphere 1, what the
+  /// engine could do before per-particle materials); its pair-law checks must then fail.
+  bool one_material_pairs = false;
 };
 
-/// Runs Chung & Ooi tests 1-7 (test 8 needs two particle materials; see not_covered).
+/// Runs Chung & Ooi tests 1-8 (test 8 case A: two materials and sizes; case B is listed in not_covered).
 ValidationReport run_chung_ooi(const ValidationOptions& options = {});
 
 /// One line per (test, material, quantity, reference): points, worst deviation, tolerance, pass (Markdown).
@@ -79,7 +82,7 @@ struct ValidationOutput {
 };
 
 /// Writes checks.csv (every checked number), curves.csv (the figures' data), validation.md (the table),
-/// summary.json and, with a script, the figures (test4.png, test5.png, test6.png) into out.dir, atomically: a
+/// summary.json and, with a script, the figures (test4.png, test5.png, test6.png, test8.png) into out.dir, atomically: a
 /// missing interpreter or script is std::invalid_argument before anything is written, a failing script
 /// (std::runtime_error) leaves no directory.
 /// Returns the files written.
