@@ -45,6 +45,35 @@ double pair_elastic_energy(const Engine& e) {
   return u;
 }
 
+/// 400 steps of both engines (the fast one step by step, counting its contacts) and their worst difference in
+/// position (periodic z) and velocity (spin as R w) afterwards.
+struct AgainstReference {
+  double worst_x = 0.0, worst_v = 0.0;
+  std::size_t pair_contacts = 0, wall_contacts = 0;
+};
+AgainstReference step_against_reference(Engine& fast, ReferenceEngine& ref) {
+  const EngineConfig& c = fast.config();
+  AgainstReference out;
+  for (int k = 0; k < 8; ++k) {
+    for (int q = 0; q < 50; ++q) {
+      fast.step(1);
+      out.pair_contacts += fast.monitors().pair_contacts;
+      out.wall_contacts += fast.monitors().wall_contacts;
+    }
+    ref.step(50);
+  }
+  const ParticleView v = fast.particles();
+  const double len = c.domain.hi.z - c.domain.lo.z;
+  for (const ReferenceEngine::Particle& q : ref.particles()) {
+    const ParticleIndex i = fast.index_of(q.id);
+    const double dz = std::remainder(v.z[i] - q.x.z, len);
+    out.worst_x = std::max({out.worst_x, std::fabs(v.x[i] - q.x.x), std::fabs(v.y[i] - q.x.y), std::fabs(dz)});
+    out.worst_v = std::max({out.worst_v, std::fabs(v.vx[i] - q.v.x), std::fabs(v.vy[i] - q.v.y), std::fabs(v.vz[i] - q.v.z),
+                            std::fabs(v.wx[i] - q.w.x) * c.particle_radius_m});
+  }
+  return out;
+}
+
 /// Settled-ish drum scene: lattice, a few hundred steps, with all features (lifters, events) on.
 EngineConfig busy_drum_config() {
   EngineConfig c = drum_config(4.71);  // 45 rpm
@@ -144,30 +173,12 @@ TEST(Engine, FastKernelsEqualReferenceImplementation) {
   const auto init = drum_lattice(c, 500, 5);
   Engine fast(c, init);
   ReferenceEngine ref(c, init);
-  std::size_t pair_contacts = 0, wall_contacts = 0;
-  for (int k = 0; k < 8; ++k) {
-    for (int q = 0; q < 50; ++q) {
-      fast.step(1);
-      pair_contacts += fast.monitors().pair_contacts;
-      wall_contacts += fast.monitors().wall_contacts;
-    }
-    ref.step(50);
-  }
-  const ParticleView v = fast.particles();
-  double worst_x = 0.0, worst_v = 0.0;
-  const double len = c.domain.hi.z - c.domain.lo.z;
-  for (const ReferenceEngine::Particle& q : ref.particles()) {
-    const ParticleIndex i = fast.index_of(q.id);
-    const double dz = std::remainder(v.z[i] - q.x.z, len);
-    worst_x = std::max({worst_x, std::fabs(v.x[i] - q.x.x), std::fabs(v.y[i] - q.x.y), std::fabs(dz)});
-    worst_v = std::max({worst_v, std::fabs(v.vx[i] - q.v.x), std::fabs(v.vy[i] - q.v.y), std::fabs(v.vz[i] - q.v.z),
-                        std::fabs(v.wx[i] - q.w.x) * c.particle_radius_m});
-  }
-  EXPECT_GT(pair_contacts, 10000u);
-  EXPECT_GT(wall_contacts, 1000u);
+  const AgainstReference d = step_against_reference(fast, ref);
+  EXPECT_GT(d.pair_contacts, 10000u);
+  EXPECT_GT(d.wall_contacts, 1000u);
   EXPECT_GT(fast.neighbour_rebuild_count(), 1u);
-  EXPECT_LT(worst_x, 1e-9);
-  EXPECT_LT(worst_v, 1e-6);
+  EXPECT_LT(d.worst_x, 1e-9);
+  EXPECT_LT(d.worst_v, 1e-6);
 }
 
 TEST(Engine, BallComesToRestOnLifterBar) {
@@ -248,30 +259,16 @@ TEST(Engine, SeveralMaterialsFastKernelsEqualReference) {
   ReferenceEngine ref(c, init);
   EXPECT_TRUE(fast.features().materials);
   EXPECT_NE(fast.variant_name().find("+materials"), std::string::npos);
-  std::size_t pair_contacts = 0;
-  for (int k = 0; k < 8; ++k) {
-    for (int q = 0; q < 50; ++q) {
-      fast.step(1);
-      pair_contacts += fast.monitors().pair_contacts;
-    }
-    ref.step(50);
-  }
+  const AgainstReference d = step_against_reference(fast, ref);
   const ParticleView v = fast.particles();
-  double worst_x = 0.0, worst_v = 0.0;
-  const double len = c.domain.hi.z - c.domain.lo.z;
   for (const ReferenceEngine::Particle& q : ref.particles()) {
-    const ParticleIndex i = fast.index_of(q.id);
-    EXPECT_EQ(v.material(i), q.material);
-    EXPECT_EQ(v.mass(i), q.mass);
-    const double dz = std::remainder(v.z[i] - q.x.z, len);
-    worst_x = std::max({worst_x, std::fabs(v.x[i] - q.x.x), std::fabs(v.y[i] - q.x.y), std::fabs(dz)});
-    worst_v = std::max({worst_v, std::fabs(v.vx[i] - q.v.x), std::fabs(v.vy[i] - q.v.y), std::fabs(v.vz[i] - q.v.z),
-                        std::fabs(v.wx[i] - q.w.x) * c.particle_radius_m});
+    EXPECT_EQ(v.material(fast.index_of(q.id)), q.material);
+    EXPECT_EQ(v.mass(fast.index_of(q.id)), q.mass);
   }
-  EXPECT_GT(pair_contacts, 10000u);
+  EXPECT_GT(d.pair_contacts, 10000u);
   EXPECT_GT(fast.neighbour_rebuild_count(), 1u);
-  EXPECT_LT(worst_x, 1e-9);
-  EXPECT_LT(worst_v, 1e-6);
+  EXPECT_LT(d.worst_x, 1e-9);
+  EXPECT_LT(d.worst_v, 1e-6);
   // the checkpoint carries the materials: a restored engine continues bitwise as the original
   std::stringstream saved;
   fast.save(saved);
