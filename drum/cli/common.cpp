@@ -39,19 +39,29 @@ CLI::Validator whole_number_at_least(long long min) {
       ">= " + std::to_string(min));
 }
 
+namespace {
+
+// The whole text read as one number (std::stod consumed all of it).
+bool read_number(const std::string& text, double& v) {
+  std::size_t used = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return used != 0 && used == text.size();
+}
+
+}  // namespace
+
 CLI::Validator number_between(double lo, double hi) {
   char words[96];
   std::snprintf(words, sizeof words, "a number from %g to %g", lo, hi);
   return CLI::Validator(
       [lo, hi, w = std::string(words)](std::string& text) -> std::string {
         double v = 0.0;
-        std::size_t used = 0;
-        try {
-          v = std::stod(text, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used == 0 || used != text.size() || !(v >= lo && v <= hi)) return "expected " + w + ", got '" + text + "'";
+        const bool number = read_number(text, v);
+        if (!number || !(v >= lo && v <= hi)) return "expected " + w + ", got '" + text + "'";
         return {};
       },
       std::string(words).substr(9));
@@ -61,13 +71,8 @@ CLI::Validator finite_number(bool (*ok)(double), const std::string& words) {
   return CLI::Validator(
       [ok, words](std::string& text) -> std::string {
         double v = 0.0;
-        std::size_t used = 0;
-        try {
-          v = std::stod(text, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used == 0 || used != text.size() || !std::isfinite(v) || !ok(v)) return "expected " + words + ", got '" + text + "'";
+        const bool number = read_number(text, v);
+        if (!number || !std::isfinite(v) || !ok(v)) return "expected " + words + ", got '" + text + "'";
         return {};
       },
       "");  // the option's own help text says what it takes
