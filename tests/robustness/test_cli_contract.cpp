@@ -210,6 +210,14 @@ const std::vector<Case>& cases() {
       {"ReportPeakOutOfRange", finished_sweep, "report {D}/sw --no-plots --peaks 9", 2, {"--peaks 9: sensor bottom has peaks P1..P6"}},
       {"ReportFeaturedSuggestsTheClosest", finished_sweep, "report {D}/sw --no-plots --featured N30rpmm", 2,
        {"--featured 'N30rpmm': no finished condition of that name (did you mean `N30rpm`?)", "conditions: N30rpm, N45rpm"}},
+      {"ReportDamagedSummary",
+       [](const ScratchDir& d) {
+         finished_sweep(d);
+         write_file(d / "sw" / "N45rpm" / "summary.json", "{\"e80_J\": 1.0, \"trunc");
+       },
+       "report {D}/sw --no-plots", 2, {"N45rpm/summary.json: damaged or not a finished drum run's summary", "rerun the sweep"}},
+      {"PredictSummaryAsFit", finished_sweep, "predict {D}/sw/N30rpm/summary.json {D}/sw", 2,
+       {"summary.json", "not an Eq. 6 fit file", "it is a run's summary.json", "eq6_fit.json that `millsound report DIR` writes"}},
       {"ReportScriptMissing", finished_sweep, "report {D}/sw --python /bin/sh --script {D}/nope.py", 2, {"--script", "nope.py: no such file"}},
       {"WindowsOutIsADirectory", [](const ScratchDir& d) { fs::create_directory(d / "sub"); }, "windows {D}/run --out {D}/sub", 2,
        {"--out: '", "sub' is a directory"}},

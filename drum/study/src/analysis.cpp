@@ -128,7 +128,14 @@ std::vector<ConditionResult> load_conditions(const fs::path& dir) {
   std::vector<ConditionResult> out;
   for (const auto& n : order) {
     const fs::path d = dir / n;
-    if (condition_state(d) != ConditionState::finished) continue;
+    if (condition_state(d) != ConditionState::finished) {
+      // a summary is written last and atomically: one that does not read as a finished run's was damaged
+      if (fs::is_regular_file(d / "summary.json"))
+        throw std::runtime_error((d / "summary.json").string() +
+                                 ": damaged or not a finished drum run's summary (not valid JSON, or no e80_J); restore it, or "
+                                 "delete " + d.string() + " and rerun the sweep to redo that condition");
+      continue;
+    }
     out.push_back(condition_from_summary(read_json_file(d / "summary.json"), n, d, (d / "summary.json").string()));
   }
   return out;
@@ -209,6 +216,10 @@ nlohmann::json eq6_to_json(const Eq6Fit& f) {
 }
 
 Eq6Fit eq6_from_json(const nlohmann::json& j) {
+  if (!j.is_object() || !j.contains("fit") || !j.contains("peaks"))
+    throw std::invalid_argument(std::string("not an Eq. 6 fit file (no \"fit\" and \"peaks\" keys") +
+                                (j.is_object() && j.contains("e80_J") ? "; it is a run's summary.json" : "") +
+                                "): give the eq6_fit.json that `millsound report DIR` writes");
   Eq6Fit f;
   try {
     f.sensor = j.at("sensor").get<std::size_t>();

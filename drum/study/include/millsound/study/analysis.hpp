@@ -51,6 +51,7 @@ ConditionResult condition_from_summary(const nlohmann::json& summary, const std:
                                        const std::filesystem::path& dir, const std::string& origin);
 
 /// Every finished condition under a sweep directory, in the order of DIR/sweep.json (others after, by name).
+/// Throws std::runtime_error naming the file when a condition's summary.json exists but is damaged (not a finished run's).
 std::vector<ConditionResult> load_conditions(const std::filesystem::path& dir);
 
 /// Eq. 6 fitted to a set of conditions: which sensor and peaks, and the regression.
