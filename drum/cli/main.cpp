@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <sstream>
 
 #include "commands.hpp"
 #include "millsound/drum/api.hpp"
@@ -79,6 +80,24 @@ int main(int argc, char** argv) {
                        " (see millsound " + argv[1] + " --help)",
                    cli::kExitInput);
     }
+    // a word the command takes no place for (a second scene, an argument to `keys`): named as typed, with the usage
+    std::string usage;
+    if (cmd) {
+      for (const CLI::Option* o : cmd->get_options())
+        if (o->get_positional()) usage += " " + o->get_name();
+    }
+    std::string extra;  // CLI11 lists them after "not expected: ", separated by spaces
+    const std::string what = e.what();
+    const std::size_t at = what.find("expected: ");
+    if (at != std::string::npos) {
+      std::istringstream words(what.substr(at + 10));
+      for (std::string w; words >> w;) extra += (extra.empty() ? "'" : ", '") + w + "'";
+    }
+    if (!extra.empty())
+      return error(std::string(argv[1]) + ": unexpected argument " + extra + ": `millsound " + argv[1] + "` takes " +
+                       (usage.empty() ? std::string("no arguments besides its options") : "the arguments" + usage + " and its options") +
+                       " (see millsound " + argv[1] + " --help)",
+                   cli::kExitInput);
     return error(std::string(e.what()) + " (see millsound " + std::string(argv[1]) + " --help)", cli::kExitInput);
   } catch (const CLI::ParseError& e) {
     return error(std::string(e.what()) + " (see millsound --help)", cli::kExitInput);
