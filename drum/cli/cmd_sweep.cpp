@@ -1,4 +1,4 @@
-// `millsound sweep SWEEP.toml --out DIR [--shard i/n] [--jobs J] [--threads N] [--quiet]`
+// `millsound sweep SWEEP.toml --out DIR [--shard i/n] [--jobs J] [--threads N] [--protocol independent|chain] [--quiet]`
 #include <unistd.h>
 
 #include <algorithm>
@@ -24,6 +24,7 @@ struct SweepArgs {
   std::string shard = "1/1";
   int jobs = 1;
   int threads = 0;
+  std::string protocol;  // "" = the sweep file's
   bool quiet = false;
 };
 
@@ -32,7 +33,10 @@ int sweep_command(const SweepArgs& a) {
   study::Sweep sweep;
   study::SweepOptions opt;
   try {
-    sweep = study::load_sweep(file, [](const std::string& name) { return std::filesystem::path(shipped_scene(name)); });
+    std::optional<study::Protocol> protocol;  // --protocol: the conditions are checked as they will run
+    if (a.protocol == "chain") protocol = study::Protocol::chain;
+    else if (a.protocol == "independent") protocol = study::Protocol::independent;
+    sweep = study::load_sweep(file, [](const std::string& name) { return std::filesystem::path(shipped_scene(name)); }, protocol);
     opt.shard = study::parse_shard(a.shard);
   } catch (const study::SweepError& e) {
     throw UsageError(e.what());
@@ -98,11 +102,15 @@ int sweep_command(const SweepArgs& a) {
 
 void add_sweep(CLI::App& app, Action& action) {
   auto [cmd, args] = add_subcommand<SweepArgs>(app, action, "sweep", "Run a grid of conditions (paper: FL x rpm) into DIR/<condition>/, resumable and shardable", sweep_command);
-  cmd->add_option("sweep", args->file, "Sweep file (TOML), or a shipped sweep name (paper, paper_replicates, tiny, tiny_replicates)")->required();
+  cmd->add_option("sweep", args->file, "Sweep file (TOML), or a shipped sweep name (paper, paper_replicates, tiny, tiny_replicates, tiny_chain)")->required();
   cmd->add_option("--out,-o", args->out, "Output directory (default out/sweep_<name>); finished conditions in it are skipped");
-  cmd->add_option("--shard", args->shard, "Run only shard i of n (round-robin over the conditions), e.g. --shard $SLURM_ARRAY_TASK_ID/4");
+  cmd->add_option("--shard", args->shard, "Run only shard i of n (round-robin over the conditions; whole chains under the chain protocol), e.g. --shard $SLURM_ARRAY_TASK_ID/4");
   cmd->add_option("--jobs,-J", args->jobs, "Conditions run concurrently (threads are split between them)")->check(whole_number_at_least(1));
   cmd->add_option("--threads,-j", args->threads, "Total TBB worker threads (default: all cores)")->check(whole_number_at_least(0));
+  cmd->add_option("--protocol", args->protocol,
+                  "How the conditions start, overriding the sweep file's `protocol`: independent (each from its own bed at rest, "
+                  "the [set] time.* keys: the paper's fixed 4 s) or chain (each from the previous speed's final state, [chain])")
+      ->check(CLI::IsMember({"independent", "chain"}));
   cmd->add_flag("--quiet,-q", args->quiet, "Print only failures");
 }
 

@@ -142,7 +142,7 @@ class Driver {
     max_rotate_steps_ = steps_for(s_.time.max_s);  // the scene's load checked its means window (scene.cpp)
   }
 
-  nlohmann::json run_fresh(drum::StagedDirectory& out) {
+  nlohmann::json run_fresh(drum::StagedDirectory* out) {  // out: null for settle_only()
     const auto t0 = Clock::now();
     if (!s_.drum.initial_state.empty()) {  // a given bed instead of a fill; time.settle_s still applies
       drum::InitialState b = drum::load_initial_state(s_);
@@ -181,6 +181,23 @@ class Driver {
     return drive(out);
   }
 
+  /// Fills and settles, then stops at the end of the settle phase (settle()); nothing is written.
+  SettledBed settle_only() {
+    settle_only_ = true;
+    run_fresh(nullptr);  // drive() returns at the end of the settle before it needs an output directory
+    return std::move(*settled_);
+  }
+
+  /// Continues from a settled bed (run(scene, options, bed)): the state drive() had at the end of the settle.
+  nlohmann::json run_settled(drum::StagedDirectory& out, const SettledBed& bed, bool charge_settle_wall) {
+    st_.from_json(bed.driver_state);
+    if (!charge_settle_wall) st_.fill_wall_s = 0.0, st_.phase_wall_s[kSettle] = 0.0;  // charged to the run that made the bed
+    engine_.emplace(drum::engine_config(s_, false));
+    std::istringstream in(bed.engine_state);
+    engine_->load(in);
+    return drive(&out);
+  }
+
   /// Continues from a checkpoint verified by read_checkpoint (files = its contents).
   nlohmann::json run_resumed(drum::StagedDirectory& out, const std::filesystem::path& ckpt,
                              const std::map<std::string, std::string>& files) {
@@ -193,7 +210,7 @@ class Driver {
     if (std::filesystem::exists(snaps)) std::filesystem::copy(snaps, out.path() / "snapshots", std::filesystem::copy_options::recursive);
     for (const char* bed : {"settled.data", "settled.msbed"})  // written before the interruption
       if (std::filesystem::exists(ckpt.parent_path() / bed)) std::filesystem::copy_file(ckpt.parent_path() / bed, out.path() / bed);
-    return drive(out);
+    return drive(&out);
   }
 
  private:
@@ -285,7 +302,9 @@ class Driver {
     Progress p;
     p.phase = phase;
     p.simulated_s = engine_->time_s();
-    p.target_s = phase == RunPhase::done ? p.simulated_s : estimated_total_s();  // done: 100 %, whatever the rounding
+    // done: 100 %, whatever the rounding; a .msbed bed continues its own clock
+    const double start_s = st_.origin.imported ? st_.origin.imported->start_time_s : 0.0;
+    p.target_s = phase == RunPhase::done ? p.simulated_s : start_s + estimated_total_s();
     p.wall_s = wall0_s + now;
     double steps = 0.0, wall = 0.0;
     for (int i = 0; i < 3; ++i) steps += static_cast<double>(st_.phase_steps[i]), wall += st_.phase_wall_s[i];
@@ -295,12 +314,12 @@ class Driver {
 
   /// Steps the engine in chunks that end on monitor, snapshot and phase boundaries (absolute step numbers, so
   /// a resumed run takes exactly the same chunks), checking the stop flag between chunks.
-  nlohmann::json drive(drum::StagedDirectory& out) {
+  nlohmann::json drive(drum::StagedDirectory* out) {  // null only in settle_only(), which returns before it is used
     const auto t0 = Clock::now();
     double wall_before = 0.0;
     for (double w : st_.phase_wall_s) wall_before += w;
     const std::uint64_t vtk_every = static_cast<std::uint64_t>(s_.output.vtk_every);
-    if (vtk_every) std::filesystem::create_directories(out.path() / "snapshots");
+    if (vtk_every) std::filesystem::create_directories(out->path() / "snapshots");
     while (st_.phase != kDone) {
       const int ph = st_.phase;
       const std::uint64_t phase_len = ph == kSettle ? settle_steps_
@@ -311,7 +330,13 @@ class Driver {
           throw NumericalFailure("no steady state after " + std::to_string(s_.time.max_s) +
                                  " s of rotation (KE and power window means still change by more than time.steady_tolerance = " +
                                  std::to_string(s_.time.steady_tolerance) + " between windows); raise time.max_s or time.steady_tolerance, or use time.steady = \"fixed\"");
-        if (ph == kSettle) drum::write_run_beds(out.path(), "settled", *engine_, s_);
+        if (ph == kSettle && settle_only_) {  // settle(): the state every run from this bed continues
+          std::ostringstream bin(std::ios::binary);
+          engine_->save(bin);
+          settled_ = SettledBed{settle_key(s_), bin.str(), st_.to_json()};
+          return {};
+        }
+        if (ph == kSettle) drum::write_run_beds(out->path(), "settled", *engine_, s_);
         advance_phase();
         continue;
       }
@@ -335,18 +360,21 @@ class Driver {
       if (vtk_every && now % vtk_every == 0) {
         char name[64];
         std::snprintf(name, sizeof name, "step_%010llu.vtp", static_cast<unsigned long long>(now));
-        drum::write_vtp(out.path() / "snapshots" / name, engine_->particles(), engine_->time_s());
+        drum::write_vtp(out->path() / "snapshots" / name, engine_->particles(), engine_->time_s());
       }
       if (ph == kRotate && s_.time.steady == drum::SteadyMode::automatic && now % monitor_every_ == 0 && steady_window_closed()) {
         st_.steady_at_s = static_cast<double>(st_.phase_steps[kRotate]) * dt_;
         advance_phase();
       }
       progress(wall_before, t0, kRunPhases[ph]);
-      if ((opt_.stop && opt_.stop->load()) || (opt_.checkpoint_at_step && now >= opt_.checkpoint_at_step && !resumed_))
-        checkpoint(out);
+      if (settle_only_ && opt_.stop && opt_.stop->load())
+        throw drum::FillStopped("stopped while settling the shared bed at t = " + std::to_string(engine_->time_s()) +
+                                " s; nothing to resume, the next run settles it afresh");
+      if (!settle_only_ && ((opt_.stop && opt_.stop->load()) || (opt_.checkpoint_at_step && now >= opt_.checkpoint_at_step && !resumed_)))
+        checkpoint(*out);
     }
     progress(wall_before, t0, RunPhase::done, /*force=*/true);  // the last report: simulated time = target (100 %)
-    return finish(out);
+    return finish(*out);
   }
 
   void advance_phase() {
@@ -414,32 +442,105 @@ class Driver {
   double last_progress_s_ = -1.0;
   std::optional<RunPhase> last_phase_;
   bool resumed_ = false;
+  bool settle_only_ = false;             // settle(): stop at the end of the settle phase
+  std::optional<SettledBed> settled_;    // what settle_only() hands back
 };
 
 int thread_count(int requested) { return requested > 0 ? requested : tbb::info::default_concurrency(); }
 
 }  // namespace
 
-nlohmann::json run(const drum::Scene& scene, const RunOptions& options) {
+namespace {
+
+/// What both run() overloads do around the driver: the thread limit, the disk check before a byte is written
+/// (refused when the disk cannot hold the outputs), the staged output directory, and the mill's errors for the
+/// engine's (its config validation: the scene asked for something the engine refuses; a guard outside the
+/// driver's steps, api.hpp).
+template <class Drive>
+nlohmann::json run_staged(const drum::Scene& scene, const RunOptions& options, Drive&& drive) {
   const int threads = thread_count(options.threads);
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
-  if (scene.kind == drum::SceneKind::drum) {  // refused before a byte is written when the disk cannot hold the outputs
+  const std::string origin = scene.source.empty() ? std::string("scene") : scene.source;
+  if (scene.kind == drum::SceneKind::drum) {
     const drum::OutputEstimate size = drum::estimate_output(scene);
     drum::check_free_space(size.total(), size.parts(), options.out_dir.empty() ? std::filesystem::path(".") : options.out_dir,
-                           (scene.source.empty() ? std::string("scene") : scene.source) + ": this run", drum::kLessOutputHint);
+                           origin + ": this run", drum::kLessOutputHint);
   }
   drum::StagedDirectory out(options.out_dir);
   try {
+    return drive(out, threads);
+  } catch (const std::invalid_argument& e) {
+    throw drum::SceneError(origin + ": " + e.what());
+  } catch (const kernels::NumericalError& e) {
+    throw NumericalFailure(e.what());
+  }
+}
+
+}  // namespace
+
+nlohmann::json run(const drum::Scene& scene, const RunOptions& options) {
+  return run_staged(scene, options, [&](drum::StagedDirectory& out, int threads) {
     if (scene.kind != drum::SceneKind::drum) return drum::run_single_contact_scene(scene, out, threads);
     Driver d(scene, options);
     d.threads_ = threads;
-    return d.run_fresh(out);
-  } catch (const std::invalid_argument& e) {
-    // the engine's config validation: the scene asked for something the engine refuses
-    throw drum::SceneError((scene.source.empty() ? std::string("scene") : scene.source) + ": " + e.what());
-  } catch (const kernels::NumericalError& e) {  // a guard outside the driver's steps: the mill's error (api.hpp)
+    return d.run_fresh(&out);
+  });
+}
+
+const std::vector<std::string>& settle_independent_keys() {
+  static const std::vector<std::string> keys = {
+      "scene.name",          "drum.rpm",       "drum.ramp_s",   "time.steady", "time.steady_s",  "time.record_s",
+      "time.steady_window_s", "time.steady_tolerance", "time.max_s", "impacts",  "acoustics",      "output.beds",
+      "output.snapshots",    "output.means_window_s"};
+  return keys;
+}
+
+nlohmann::json settle_key(const drum::Scene& scene) {
+  nlohmann::json j = drum::scene_to_json(scene);
+  for (const std::string& k : settle_independent_keys()) {
+    const auto dot = k.find('.');
+    if (dot == std::string::npos) j.erase(k);
+    else if (j.contains(k.substr(0, dot)) && j[k.substr(0, dot)].is_object()) j[k.substr(0, dot)].erase(k.substr(dot + 1));
+  }
+  return j;
+}
+
+SettledBed settle(const drum::Scene& scene, const RunOptions& options) {
+  if (scene.kind != drum::SceneKind::drum) throw std::invalid_argument("settle: only a drum scene fills and settles a bed");
+  if (!scene.drum.initial_state.empty() || scene.output.vtk_every > 0)
+    throw std::invalid_argument("settle: a scene with drum.initial_state or output.vtk_every > 0 fills or settles with files; run it alone");
+  const int threads = thread_count(options.threads);
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+  try {
+    Driver d(scene, options);
+    d.threads_ = threads;
+    return d.settle_only();
+  } catch (const kernels::NumericalError& e) {
     throw NumericalFailure(e.what());
   }
+}
+
+nlohmann::json run(const drum::Scene& scene, const RunOptions& options, const SettledBed& bed, bool charge_settle_wall) {
+  const nlohmann::json key = settle_key(scene);
+  if (key != bed.scene_key) {
+    std::string where = "(top level)";
+    for (const auto& [section, v] : key.items()) {
+      if (!bed.scene_key.contains(section)) { where = section; break; }
+      if (v == bed.scene_key.at(section)) continue;
+      where = section;
+      if (v.is_object())
+        for (const auto& [k, x] : v.items())
+          if (!bed.scene_key.at(section).contains(k) || bed.scene_key.at(section).at(k) != x) { where = section + "." + k; break; }
+      break;
+    }
+    throw std::invalid_argument("run from a settled bed: the bed was settled for a scene that differs at " + where +
+                                ", which acts before the rotation; settle this scene's own bed");
+  }
+  return run_staged(scene, options, [&](drum::StagedDirectory& out, int threads) {
+    Driver d(scene, options);
+    d.threads_ = threads;
+    return d.run_settled(out, bed, charge_settle_wall);
+  });
 }
 
 nlohmann::json resume(const RunOptions& options) {

@@ -1158,6 +1158,22 @@ std::string scene_keys_markdown() {
         "is `counted` when its normal approach speed v_n ≥ `impacts.min_normal_velocity_mps`. A ball resting or\n"
         "rolling on the wall keeps its contact and makes no onset; its micro re-contacts have v_n far below the\n"
         "threshold. summary.json reports E80/E50 over all onsets and over counted impacts.\n\n"
+        "**Sweep files** (`millsound sweep`, drum/scenes/sweeps/*.toml) hold, besides scene keys: `scene` (scene file\n"
+        "relative to the sweep file, or a shipped scene name), `name`, `[set]` (scene keys for every condition), `[grid]`\n"
+        "(axes `\"key\" = [values]` or `{ from, to, step }`; conditions are their product, the last axis fastest),\n"
+        "`[report]` (`sensor`, `peaks`, `featured`) and how the conditions start their rotation:\n"
+        "`protocol = \"independent\"` (default) runs every condition from its own bed at rest as its `[set]` time.* keys\n"
+        "say (the paper's fixed 4 s: `time.steady = \"fixed\"`, `time.steady_s = 4`); with `share_fill = true` (default)\n"
+        "the conditions whose scenes differ only in keys that act after the settle (drum.rpm, drum.ramp_s, the time.*\n"
+        "keys of rotation and recording, impacts, acoustics, scene.name) share one fill and settle in memory, bitwise the\n"
+        "bed and outputs each would have made alone. `protocol = \"chain\"` runs, along `[chain] axis` (default\n"
+        "`\"drum.rpm\"`), each condition from the previous one's final state: the chain's first condition fills and\n"
+        "settles, then turns `[chain] first_spin_up_s` (default 4 s, the paper's) before its record; every later one starts from the\n"
+        "previous condition's final.msbed (`drum.initial_state`, `time.settle_s = 0`, `drum.ramp_s = 0`) and turns\n"
+        "`[chain] spin_up_s` (default 0.5 s) at its own value before its record (`time.steady = \"fixed\"`). The axis must\n"
+        "act after the settle (drum.rpm, time.record_s, impacts.*, acoustics.*; not drum.fill_level). A job runs a whole\n"
+        "chain; `--shard` splits whole chains; `millsound sweep --protocol independent|chain` overrides the file.\n"
+        "Each condition's summary.json `scene` is the scene it ran: `millsound run` of it reproduces the condition bitwise.\n\n"
         "| key | unit | default | allowed | meaning |\n|---|---|---|---|---|\n";
   for (const auto& sec : schema()) sec->doc(os);
   return os.str();

@@ -310,6 +310,40 @@ const std::vector<Case>& cases() {
        },
        "sweep {D}/sw.toml --out {D}/out", 2, {"1 of 2 condition(s) refused before any runs", "FL0.6: ", "do not fit this drum at random"},
        {"running", "FAILED"}},
+      // the chain protocol: a later condition starts from a file its predecessor writes, and is checked without it
+      {"SweepChainEveryConditionCheckedBeforeAnyRun",
+       [](const ScratchDir& d) {
+         scene(d);
+         write_file(d / "sw.toml", "scene = \"scene.toml\"\nprotocol = \"chain\"\n[set]\n\"time.dt_s\" = 5e-5\n[grid]\n"
+                                   "\"drum.rpm\" = [30.0, 45.0, 60.0]\n\"particles.youngs_modulus_pa\" = [1e10]\n");
+       },
+       "sweep {D}/sw.toml --out {D}/out", 2,
+       {"3 of 3 condition(s) refused before any runs", "N60rpm_youngs_modulus_pa1e+10: ", "time.dt_s: the DEM engine refuses"},
+       {"running", "FAILED", "cannot open the bed file"}},
+      {"SweepChainLaterConditionRefusedBeforeAnyRun",
+       [](const ScratchDir& d) {
+         scene(d);
+         write_file(d / "sw.toml", "scene = \"scene.toml\"\nprotocol = \"chain\"\n[set]\n\"output.means_window_s\" = [0.0, 0.04]\n"
+                                   "[chain]\nfirst_spin_up_s = 0.04\nspin_up_s = 0.01\n[grid]\n\"drum.rpm\" = [30.0, 45.0]\n");
+       },
+       "sweep {D}/sw.toml --out {D}/out", 2,
+       {"1 of 2 condition(s) refused before any runs", "N45rpm: ", "output.means_window_s", "the run turns 0.03 s"},
+       {"running", "N30rpm: "}},
+      {"SweepProtocolOverrideCheckedBeforeAnyRun",
+       [](const ScratchDir& d) {
+         scene(d);
+         write_file(d / "sw.toml", "scene = \"scene.toml\"\n[set]\n\"output.means_window_s\" = [0.0, 0.04]\n"
+                                   "[chain]\nfirst_spin_up_s = 0.02\nspin_up_s = 0.01\n[grid]\n\"drum.rpm\" = [30.0, 45.0]\n");
+       },
+       "sweep {D}/sw.toml --out {D}/out --protocol chain", 2,
+       {"1 of 2 condition(s) refused before any runs", "N45rpm: ", "output.means_window_s"}, {"running"}},
+      {"SweepChainAlongAKeyThatChangesTheBed",
+       [](const ScratchDir& d) {
+         scene(d);
+         write_file(d / "sw.toml", "scene = \"scene.toml\"\nprotocol = \"chain\"\n[chain]\naxis = \"drum.fill_level\"\n"
+                                   "[grid]\n\"drum.fill_level\" = [0.3, 0.35]\n");
+       },
+       "sweep {D}/sw.toml --out {D}/out", 2, {"[chain] axis = \"drum.fill_level\" acts before the rotation", "drum.rpm"}},
       {"SweepJobsInWords", [](const ScratchDir& d) { scene(d); write_file(d / "sw.toml", "scene = \"scene.toml\"\n"); },
        "sweep {D}/sw.toml --out {D}/out --jobs 0", 2, {"--jobs", "expected a whole number >= 1, got '0'"}},
   };

@@ -35,6 +35,17 @@ inline void write(const fs::path& p, const std::string& text) {
   std::ofstream(p) << text;
 }
 
+/// What load_sweep says of a sweep file with this text, written to `file` ("no error" when it loads).
+inline std::string load_sweep_error(const fs::path& file, const std::string& text) {
+  write(file, text);
+  try {
+    millsound::study::load_sweep(file);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
 /// Writes a synthetic finished condition: peaks P_i = base * (i + 1) * (1 + 0.1 * k_i(rpm, fl)) chosen by
 /// the caller, E80 given, and small signal/spectrum/snapshot files.
 inline void write_synthetic_condition(const fs::path& dir, double fill_level, double rpm, double e80,

@@ -104,15 +104,7 @@ TEST(Sweep, RangesNestedKeysAndBaseOverrides) {
 TEST(Sweep, BadSweepFilesNameTheProblem) {
   ScratchDir d("bad");
   write(d.path() / "s.toml", "[drum]\ndiameter_m = 0.15\n");
-  const auto msg = [&](const std::string& text) {
-    write(d.path() / "w.toml", text);
-    try {
-      study::load_sweep(d.path() / "w.toml");
-    } catch (const std::exception& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  const auto msg = [&](const std::string& text) { return load_sweep_error(d.path() / "w.toml", text); };
   EXPECT_NE(msg("scene = \"s.toml\"\ngrd = 1\n").find("unknown key 'grd'"), std::string::npos);
   EXPECT_NE(msg("scene = \"nope.toml\"\n").find("nope.toml"), std::string::npos);
   EXPECT_NE(msg("scene = \"s.toml\"\n[grid]\n\"drum.rpm\" = 5\n").find("drum.rpm"), std::string::npos);
@@ -235,7 +227,7 @@ TEST(Sweep, AnOutDirOfAnotherSweepIsRefused) {
 }
 
 TEST(Sweep, StripTimingRemovesOnlyMachineDependentKeys) {
-  const nlohmann::json s = {{"wall_s", 1.0}, {"e80_J", 2.0}, {"phases", {{{"name", "fill"}, {"wall_s", 3.0}, {"steps", 4}}}},
+  const nlohmann::json s = {{"wall_s", 1.0}, {"e80_J", 2.0}, {"bytes_per_particle", 320.0}, {"phases", {{{"name", "fill"}, {"wall_s", 3.0}, {"steps", 4}}}},
                             {"acoustics", {{"synthesis_s", 0.1}, {"files", {"a"}}, {"samples", 5}}}};
   const nlohmann::json want = {{"e80_J", 2.0}, {"phases", {{{"name", "fill"}, {"steps", 4}}}}, {"acoustics", {{"samples", 5}}}};
   EXPECT_EQ(study::strip_timing(s), want);

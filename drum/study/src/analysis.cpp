@@ -115,8 +115,8 @@ ConditionResult condition_from_summary(const nlohmann::json& s, const std::strin
 
 std::vector<ConditionResult> load_conditions(const fs::path& dir) {
   if (!fs::is_directory(dir)) throw std::runtime_error(dir.string() + ": not a directory (give the --out directory of a sweep)");
-  std::vector<std::string> order;
-  if (const auto sweep = read_sweep_record(dir)) order = sweep->conditions;
+  std::vector<std::string> order, protocol_keys;
+  if (const auto sweep = read_sweep_record(dir)) order = sweep->conditions, protocol_keys = sweep->protocol.keys;
   std::vector<std::string> others;
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string n = e.path().filename().string();
@@ -137,6 +137,7 @@ std::vector<ConditionResult> load_conditions(const fs::path& dir) {
       continue;
     }
     out.push_back(condition_from_summary(read_json_file(d / "summary.json"), n, d, (d / "summary.json").string()));
+    out.back().protocol_keys = protocol_keys;
   }
   return out;
 }

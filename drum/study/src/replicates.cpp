@@ -25,10 +25,12 @@ std::string g4(double v) { return acoustics::number_text(v, 4, "n/a"); }  // tre
 /// Which grid axis a group key leaves free: none (replicates), the speed or the fill level.
 enum class FreeAxis { none, speed, fill };
 
-/// What identifies a condition apart from its seed (and the free axis): the resolved scene without scene.seed
-/// and scene.name, plus the summary's own fill level and speed (summaries without a scene stay apart by those).
+/// What identifies a condition apart from its seed (and the free axis): the resolved scene without scene.seed,
+/// scene.name and the keys the sweep's protocol set to start it (protocol_keys: a chain's bed and spin-up), plus
+/// the summary's own fill level and speed (summaries without a scene stay apart by those).
 nlohmann::json group_key(const ConditionResult& c, FreeAxis free = FreeAxis::none) {
   std::vector<std::string> ignored = {"scene.seed", "scene.name"};
+  ignored.insert(ignored.end(), c.protocol_keys.begin(), c.protocol_keys.end());
   if (free == FreeAxis::speed) ignored.push_back("drum.rpm");
   if (free == FreeAxis::fill) ignored.push_back("drum.fill_level");
   nlohmann::json key = {{"scene", drum::scene_record_without(c.run, ignored)}};

@@ -382,6 +382,7 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
   for (const auto& c : conds) total_wall += c.wall_s;
   const nlohmann::json report = {
       {"sweep", sweep ? sweep->name : ""},
+      {"protocol", sweep ? sweep->protocol : ProtocolRecord{}},  // how the conditions started (sweep.json)
       {"conditions", table},
       {"missing", rr.missing},
       {"failed", fails},
@@ -412,6 +413,13 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
   md << conds.size() << " finished condition(s)";
   if (!rr.missing.empty()) md << ", " << rr.missing.size() << " of the sweep's " << sweep->conditions.size() << " without a result";
   md << ". Figures 2 and 4 show **" << feat->name << "**. Condition wall time in total: " << g4(total_wall) << " s.\n\n";
+  if (sweep && sweep->protocol.mode == Protocol::chain) {
+    const ChainSpec& p = sweep->protocol.chain;
+    md << "Protocol: **chain** along `" << p.axis << "`: the first value of each chain from its settled bed at rest, "
+       << g4(p.first_spin_up_s) << " s of rotation before its record; each next one from the previous condition's "
+       << "final state, " << g4(p.spin_up_s) << " s at its own value before its record (`protocol = \"independent\"`: "
+       << "every condition from rest, as the sweep's time.* keys say).\n\n";
+  }
   if (!failures.empty()) {
     md << "## Failed conditions\n\n";
     for (const auto& [n, m] : failures) md << "- `" << n << "`: " << m << (m.empty() || m.back() != '\n' ? "\n" : "");

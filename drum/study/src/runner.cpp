@@ -1,4 +1,5 @@
-// The production runner of a sweep condition: millsound::run, or millsound::resume for a checkpoint.
+// The production runner of a sweep condition: millsound::run (from a shared settled bed when given), or
+// millsound::resume for a checkpoint.
 #include "millsound/study/sweep.hpp"
 
 namespace millsound::study {
@@ -10,7 +11,8 @@ Runner default_runner() {
     opt.threads = req.threads;
     opt.stop = req.stop;
     opt.on_progress = req.on_progress;
-    return req.resume ? millsound::resume(opt) : millsound::run(*req.scene, opt);
+    if (req.resume) return millsound::resume(opt);
+    return req.bed ? millsound::run(*req.scene, opt, *req.bed, req.charge_settle_wall) : millsound::run(*req.scene, opt);
   };
 }
 

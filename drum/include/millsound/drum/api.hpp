@@ -12,6 +12,7 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -66,6 +67,37 @@ nlohmann::json run(const drum::Scene& scene, const RunOptions& options);
 /// Continues the interrupted run whose checkpoint is in options.out_dir; the result is identical to an
 /// uninterrupted run of the same scene.
 nlohmann::json resume(const RunOptions& options);
+
+/// A drum run stopped at the end of its settle phase (the fill, then time.settle_s in the still drum): the bed
+/// the rotation starts from, shared by runs whose scenes differ only in keys that act after the settle
+/// (settle_independent_keys()), e.g. the speeds of one fill level in a sweep. Opaque: the engine state and the
+/// driver's state as millsound::run had them, so a run from it is bitwise the run that filled its own bed.
+struct SettledBed {
+  nlohmann::json scene_key;    ///< scene_to_json of the scene that made it, without the settle-independent keys
+  std::string engine_state;    ///< kernels::Engine::save at the end of the settle
+  nlohmann::json driver_state; ///< the run driver's state then (fill statistics, settle monitors, wall times)
+};
+
+/// Scene keys ("section.key") that act only after the settle phase: drum.rpm, drum.ramp_s, time.steady,
+/// time.steady_s, time.record_s, time.steady_window_s, time.steady_tolerance, time.max_s, scene.name and the
+/// impacts, acoustics and output.beds / snapshots / means_window_s settings. Two scenes equal but for these fill and
+/// settle the same bed bitwise.
+const std::vector<std::string>& settle_independent_keys();
+
+/// The scene as settle() and run(scene, options, bed) compare it: scene_to_json without settle_independent_keys().
+nlohmann::json settle_key(const drum::Scene& scene);
+
+/// Fills and settles a drum scene (as millsound::run does) and stops at the end of the settle; writes nothing.
+/// options.stop: throws drum::FillStopped (nothing to resume; settle again). A scene with output.vtk_every > 0 or
+/// drum.initial_state is refused (std::invalid_argument): its settle writes files or imports them.
+SettledBed settle(const drum::Scene& scene, const RunOptions& options);
+
+/// millsound::run from a settled bed: the same outputs, bitwise (wall times apart), as run(scene, options),
+/// with the same refusals (drum::SceneError: outputs the disk cannot hold). The bed's fill and settle wall times
+/// are reported as this run's when charge_settle_wall, else as 0 (a sweep charges them to the condition that
+/// made a shared bed and zero to the others). Throws std::invalid_argument when the bed was settled for a scene
+/// that differs in a key other than settle_independent_keys() (naming that key).
+nlohmann::json run(const drum::Scene& scene, const RunOptions& options, const SettledBed& bed, bool charge_settle_wall = true);
 
 /// The acoustics module's configuration for a scene (modes, sensors, geometry, materials, method).
 acoustics::AcousticsConfig acoustics_config(const drum::Scene& scene, double omega_rad_s = 0.0,

@@ -44,6 +44,9 @@ struct ConditionResult {
   drum::RunSummary run;                              ///< the whole summary, typed
   std::optional<SignalSettings> signal;              ///< how its peaks were measured (unset: signal_note says why)
   std::string signal_note;
+  /// scene keys ("section.key") the sweep's protocol set to start this condition (sweep.json protocol.keys:
+  /// chain_protocol_keys() for a chain), not part of what the condition is; empty for an independent sweep
+  std::vector<std::string> protocol_keys;
 };
 
 /// Reads a run summary (drum::RunSummary's from_json; throws std::runtime_error naming `origin` and the missing key).
