@@ -345,7 +345,7 @@ TEST(Chain, TheJobsMemoryCheckCountsOneChainPerJob) {
   EXPECT_TRUE(fake.ran.empty());
 }
 
-TEST(Chain, APartlyDoneChainResumesFromItsLastFinishedConditionAndALostBedIsRefused) {
+TEST(Chain, APartlyDoneChainResumesFromItsLastFinishedConditionOrCheckpointAndALostBedIsRefused) {
   const study::Sweep sweep = load("tiny_chain.toml");
   ScratchDir d("chain_resume");
   const auto once = sweep_opts(d.path(), {}, 1, 2, 1, 1);  // shard 1/2: the FL 0.35 chain, 45 then 60 rpm
@@ -381,6 +381,24 @@ TEST(Chain, APartlyDoneChainResumesFromItsLastFinishedConditionAndALostBedIsRefu
   ASSERT_TRUE(r.failed.empty()) << r.failed[0].message;
   EXPECT_EQ(r.ran, 2u);
   EXPECT_TRUE(testutil::read_file(second / "impacts.csv") == impacts);
+  // interrupted while the second one turns: it resumes from its checkpoint, which holds its whole state, so it
+  // needs the first one's final.msbed no more, and ends as the uninterrupted run
+  fs::remove_all(second);
+  std::atomic<bool> stop{false};
+  auto stopping = once;
+  stopping.stop = &stop;
+  stopping.on_progress = [&](const study::Condition& c, const Progress& p) {
+    if (c.name == "FL0.35_N60rpm" && p.phase == RunPhase::rotate) stop = true;
+  };
+  r = study::run_sweep(sweep, stopping);
+  EXPECT_EQ(r.interrupted, 1u);
+  ASSERT_EQ(study::condition_state(second), study::ConditionState::interrupted);
+  fs::remove(first / "final.msbed");
+  r = study::run_sweep(sweep, once);
+  ASSERT_TRUE(r.failed.empty()) << r.failed[0].message;
+  EXPECT_EQ(r.ran, 1u);
+  EXPECT_TRUE(testutil::read_file(second / "impacts.csv") == impacts);
+  EXPECT_TRUE(testutil::read_file(second / "monitors.csv") == monitors);
 }
 
 TEST(Chain, AFailedConditionStopsOnlyTheConditionsThatStartFromIt) {
