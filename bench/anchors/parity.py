@@ -16,7 +16,8 @@ dumps every ball-shell contact onset over the same last NIMP steps; this script 
   KE_t, KE_r translational, rotational kinetic energy per ball; same window
   contacts   balls touching the shell (overlap > 0 / wall force != 0); same window
   slip       mean over those balls of |v - Omega z x R r_hat| (per sample, then the window mean)
-  onsets/s   new ball-shell contacts per second over the recording window (the last NIMP steps)
+  onsets/s   new ball-shell contacts per second over the recording window (the last NIMP steps); also counted
+             impacts/s (v_n >= 0.1 m/s) and a table of onsets/s by normal speed at onset (where the codes part)
   E80        80th percentile (linear interpolation) of 1/2 m v_n^2 over the onsets with v_n >= 0.1 m/s
 """
 import csv
@@ -104,9 +105,14 @@ def peer_onsets(path, first_step, steps):
     return vn
 
 
+VN_BINS = [0.0, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0, float("inf")]   # m/s: onsets per second by normal speed at onset
+
+
 def impact_numbers(vn, seconds):
     counted = [0.5 * MASS * v * v for v in vn if v >= VN_MIN]
-    return {"onsets_per_s": len(vn) / seconds, "impacts_per_s": len(counted) / seconds, "e80_J": quantile(counted, 0.8)}
+    by_vn = [sum(1 for v in vn if lo <= v < hi) / seconds for lo, hi in zip(VN_BINS, VN_BINS[1:])]
+    return {"onsets_per_s": len(vn) / seconds, "impacts_per_s": len(counted) / seconds, "e80_J": quantile(counted, 0.8),
+            "onsets_per_s_by_vn": by_vn}
 
 
 def millsound_series(d):
@@ -145,7 +151,7 @@ def peer(d, balls):
 
 QUANTITIES = [("power_W", "power W", "%.1f"), ("ke_t", "KE_t/ball J", "%.3e"), ("ke_r", "KE_r/ball J", "%.3e"),
               ("contacts", "shell contacts", "%.1f"), ("slip", "slip m/s", "%.4f"), ("onsets_per_s", "onsets/s", "%.4g"),
-              ("e80_J", "E80 J", "%.3e")]
+              ("impacts_per_s", "impacts/s (v_n >= 0.1 m/s)", "%.4g"), ("e80_J", "E80 J", "%.3e")]
 
 
 def transient(work, until_s, bin_s=0.01):
@@ -206,6 +212,8 @@ def main():
             ms[key] = sum(v) / len(v)
             ms[key + "_min"], ms[key + "_max"] = min(v), max(v)
         ms["runs"] = len(runs)
+        ms["onsets_per_s_by_vn_min"] = [min(r["onsets_per_s_by_vn"][b] for r in runs) for b in range(len(VN_BINS) - 1)]
+        ms["onsets_per_s_by_vn_max"] = [max(r["onsets_per_s_by_vn"][b] for r in runs) for b in range(len(VN_BINS) - 1)]
         results[fl] = {"millsound": ms,
                        "LIGGGHTS": peer(os.path.join(d, "liggghts"), ms["balls"]),
                        "LAMMPS": peer(os.path.join(d, "lammps"), ms["balls"])}
@@ -229,6 +237,17 @@ def main():
             print("| %s | %s | %.1f %% | %s | %s | %+.1f %% | %+.1f %% |" % (name, f % m, spread, f % g, f % l,
                                                                         100.0 * (m / (0.5 * (g + l)) - 1.0), 100.0 * (g / l - 1.0)) +
                   (" %s |" % (f % r["LAMMPS, no re-init"][key]) if extra else ""))
+    for fl, r in results.items():   # where the onset counts part: by normal speed at onset, every code
+        print("\n%s: onsets per second by normal speed at onset v_n (m/s), over the recording window:" % fl)
+        bins = ["%g-%g" % (lo, hi) for lo, hi in zip(VN_BINS, VN_BINS[1:])]
+        print("| code | " + " | ".join(bins) + " |")
+        print("| --- |" + " --- |" * len(bins))
+        for name, v in r.items():
+            if name == "millsound":   # each run from the bed: the spread of a chaotic trajectory
+                print("| millsound (%d runs: min-max) | " % v["runs"] + " | ".join(
+                    "%.0f-%.0f" % (lo, hi) for lo, hi in zip(v["onsets_per_s_by_vn_min"], v["onsets_per_s_by_vn_max"])) + " |")
+            else:
+                print("| %s | " % name + " | ".join("%.0f" % x for x in v["onsets_per_s_by_vn"]) + " |")
     for fl, r in results.items():
         for name, v in r.items():
             if "contacts_geometric" in v:
