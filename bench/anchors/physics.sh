@@ -16,9 +16,9 @@
 # LIGGGHTS's drum is a mesh of MESH_FACETS (default 3600) flat facets with their vertices on the circle: the shared
 # decks' 360 facets lie up to 12 um inside it, ten times the overlap of the bed with the cylinder it settled in,
 # and kick the bed (README "Parity with the peers").
-# At FL 0.5 LAMMPS runs twice: as the deck reads (the relaxed bed written out, a full re-initialisation before the
-# rotation, as the shared decks restart from their restart files) and straight on (REINIT 0, WORKDIR/FL050/
-# lammps_noreinit; NOREINIT=0 skips it), the measurement behind README "Parity with the peers".
+# LAMMPS runs relaxation, rotation and recording as one `run` command: every further init() of this LAMMPS
+# version's fix wall/gran/region re-converts its Tsuji damping input and changes the wall's restitution
+# (0.90 after one run, 0.104 after four: lammps/wall_bounce.sh, README "Parity with the peers").
 #
 # Needs: a Release build of millsound, Debian's liggghts, lammps and openmpi-bin (apt-get install -y liggghts lammps
 # openmpi-bin), python3 (standard library only: /usr/bin/python3 or any python3). Not part of CI: about 22 minutes
@@ -92,14 +92,14 @@ liggghts_from_bed() {
     echo "$fl LIGGGHTS: $(( $(stamp) - t )) s"
   fi
 }
-# 4. LAMMPS (analytic rotating cylinder) from the bed; DIR lammps (REINIT 1) or lammps_noreinit (REINIT 0)
+# 4. LAMMPS (analytic rotating cylinder) from the bed, one `run` command (lammps/in.physics: why)
 lammps_from_bed() {
-  local fl=$1 dir=$2 reinit=$3 d="$work/$1" t
+  local fl=$1 dir=$2 d="$work/$1" t
   if [ ! -f "$d/$dir/done" ]; then
     t=$(stamp)
     rm -rf "$d/$dir" && mkdir -p "$d/$dir"
     cp "$here"/lammps/in.* "$d/$dir/"
-    (cd "$d/$dir" && OMP_NUM_THREADS=1 mpi lmp -in in.physics -var DATA "$d/bed/settled.data" -var OUT out -var REINIT "$reinit" \
+    (cd "$d/$dir" && OMP_NUM_THREADS=1 mpi lmp -in in.physics -var DATA "$d/bed/settled.data" -var OUT out \
        $(steps) $(grid) -log log.lammps -screen none)
     touch "$d/$dir/done"
     echo "$fl LAMMPS ($dir): $(( $(stamp) - t )) s"
@@ -109,8 +109,7 @@ codes_of() {
   local fl=$1 k
   for k in $(seq 0 "$nspread"); do echo "millsound_from_bed $fl $k"; done
   echo "liggghts_from_bed $fl"
-  echo "lammps_from_bed $fl lammps 1"
-  if [ "$fl" = FL050 ] && [ "${NOREINIT:-1}" = 1 ]; then echo "lammps_from_bed $fl lammps_noreinit 0"; fi
+  echo "lammps_from_bed $fl lammps"
 }
 
 if [ "$side" = 1 ]; then
