@@ -52,6 +52,8 @@ steps() { echo "-var NROT $(num "int(round($rot_s / 5e-6))") -var NIMP $(num "in
 renice -n "${NICE:-5}" $$ >/dev/null   # every code below runs at nice 5 (NICE=0: at the priority of other jobs)
 mkdir -p "$work"
 t_start=$(stamp)
+# the LAMMPS deck's wall must be the scene's (e = 0.9): this LAMMPS version re-converts its damping at every init()
+"$here/lammps/wall_bounce.sh" || { echo "physics.sh: lammps/wall_bounce.sh failed: fix the deck before comparing" >&2; exit 1; }
 
 # 1. millsound's bed: fill (compaction), settle 0.3 s, written as a LAMMPS data file
 bed_of() {

@@ -50,3 +50,23 @@ print("WEIN %s: impact at %.4f m/s, rebound apex %.4g m, wall restitution e = %.
       % (sys.argv[2], math.sqrt(2 * 9.81 * 0.02), apex, math.sqrt(max(apex, 0.0) / 0.02)))
 PY
 done
+[ "$#" = 1 ] && [ "$1" = 0.8621 ] || exit 0
+# The parity deck itself: the same drop inside in.physics (RPM 0: its relaxation, rotation and recording as
+# physics.sh runs them), e from the one ball's KE series (every 10 steps); exit 1 unless e = 0.90 +- 0.02.
+# The old in.physics (four `run`s: the drop fell in the third) gives e = 1.003 here.
+cp "$here/in.physics" "$work/"
+(cd "$work" && lmp -in in.physics -var DATA one.data -var OUT p -var RPM 0 -var NRELAX 10 -var NROT 30000 -var NIMP 100 \
+   -var NEVERY 10 -log none -screen none)
+"$py" - "$work/p_series.txt" <<'PY'
+import math, sys
+rows = [[float(x) for x in l.split()] for l in open(sys.argv[1]) if l.strip() and not l.startswith("#")]
+ke = [(int(r[0]), r[2], r[4]) for r in rows]          # step, KE_t of the ball (J), shell contacts
+first = next(i for i, r in enumerate(ke) if r[2] >= 1)
+v_in2 = max(r[1] for r in ke[:first])                  # KE just before the impact
+left = next(i for i in range(first, len(ke)) if ke[i][2] < 1)
+v_out2 = max(r[1] for r in ke[left:left + 50])         # KE just after it leaves the wall
+e_deck = math.sqrt(v_out2 / v_in2)
+print("in.physics (the parity deck as physics.sh runs it): wall restitution e = %.4f" % e_deck)
+if abs(e_deck - 0.90) > 0.02:
+    sys.exit("the LAMMPS parity deck's wall is not at the scene's e = 0.90: its numbers would not be the scene's")
+PY
