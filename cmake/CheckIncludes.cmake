@@ -1,7 +1,9 @@
 # cmake -DSOURCE_DIR=<tree> -DSTAMP=<file> -P CheckIncludes.cmake: the module boundaries of the include graph.
-# Each rule (folder@forbidden include regex@why): a folder, the headers it must not include, and why. A violation fails the build naming the file,
-# the line and the rule. (Link boundaries are the targets' own: acoustics does not link kernels, the mill does
-# not link the study.)
+# Two kinds of rule; a violation fails the build naming the file, the line or the chain of includes, and the rule.
+# (Link boundaries are the targets' own: acoustics does not link kernels, the mill does not link the study.)
+#
+# Direct rules (folder@forbidden include regex@why): what the folder's own files must not include.
+cmake_minimum_required(VERSION 3.25)  # script mode: IN_LIST, list(POP_FRONT)
 set(rules
   "kernels@millsound/(acoustics|drum|study|validation)/@the engine knows nothing of sound, drums or studies"
   "acoustics@millsound/(kernels|drum|study|validation)/@acoustics needs only an impact list"
@@ -9,6 +11,19 @@ set(rules
   "drum/include@millsound/(study|validation)/@the mill does not know the study or the validation suite"
   "drum/study@millsound/kernels/@the study sees only the mill's public API (drum/include), no kernels header"
   "drum/cli@millsound/kernels/@the CLI is a thin layer over the mill's and the study's API (the mill's errors, not the engine's)")
+# Transitive rules (folder@why): what the folder's files reach through every header they include, followed
+# through the source tree. The mill's public headers (drum/include), the study and the CLI reach no kernels header
+# but the kernels' two plain value types the mill's API re-exports: Material (material.hpp: drum::Material, the one
+# contact material of the engine and the scene) and Vec3 (types.hpp: single contacts' velocities, bed files' balls).
+# The engine side of the mill (EngineConfig, Engine, ParticleView, the laws) lives in its private drum/src/*.hpp.
+set(kernels_value_headers "millsound/kernels/material.hpp" "millsound/kernels/types.hpp")
+set(transitive_rules
+  "drum/include@the mill's public API speaks of the mill's types, not the engine's: move the engine side into a drum/src header"
+  "drum/study@the study sees only the mill's public API, not the engine behind it"
+  "drum/cli@the CLI is a thin layer over the mill's and the study's API, not the engine behind it")
+# where "millsound/..." includes resolve (the targets' public include directories)
+set(include_roots kernels/include acoustics/include drum/include drum/study/include drum/validation/include)
+
 set(failures "")
 foreach(rule IN LISTS rules)
   string(REPLACE "@" ";" parts "${rule}")
@@ -24,6 +39,101 @@ foreach(rule IN LISTS rules)
     endforeach()
   endforeach()
 endforeach()
+
+# The files of the tree `file` includes (absolute paths; system headers left out), cached per file.
+function(tree_includes file out)
+  string(MAKE_C_IDENTIFIER "${file}" key)
+  get_property(known GLOBAL PROPERTY "includes_known_${key}")
+  if(known)
+    get_property(result GLOBAL PROPERTY "includes_${key}")
+    set(${out} "${result}" PARENT_SCOPE)
+    return()
+  endif()
+  get_filename_component(dir "${file}" DIRECTORY)
+  file(STRINGS "${file}" lines REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"][^>\"]+[>\"]")
+  set(result "")
+  foreach(l IN LISTS lines)
+    if(NOT l MATCHES "^[ \t]*#[ \t]*include[ \t]*([<\"])([^>\"]+)[>\"]")
+      continue()
+    endif()
+    set(quote "${CMAKE_MATCH_1}")
+    set(inc "${CMAKE_MATCH_2}")
+    set(found "")
+    if(inc MATCHES "^millsound/")
+      foreach(root IN LISTS include_roots)
+        if(EXISTS "${SOURCE_DIR}/${root}/${inc}")
+          set(found "${SOURCE_DIR}/${root}/${inc}")
+          break()
+        endif()
+      endforeach()
+    elseif(quote STREQUAL "\"" AND EXISTS "${dir}/${inc}" AND NOT IS_DIRECTORY "${dir}/${inc}")
+      get_filename_component(found "${dir}/${inc}" ABSOLUTE)
+    endif()
+    if(found)
+      list(APPEND result "${found}")
+    endif()
+  endforeach()
+  set_property(GLOBAL PROPERTY "includes_known_${key}" TRUE)
+  set_property(GLOBAL PROPERTY "includes_${key}" "${result}")
+  set(${out} "${result}" PARENT_SCOPE)
+endfunction()
+
+# The kernels headers outside kernels_value_headers that `file` reaches, each with its chain of includes.
+function(forbidden_kernels_reach file out)
+  set(queue "${file}")
+  set(seen "${file}")
+  set(reached "")
+  while(queue)
+    list(POP_FRONT queue current)
+    string(MAKE_C_IDENTIFIER "${current}" ckey)
+    tree_includes("${current}" next)
+    foreach(n IN LISTS next)
+      if(n IN_LIST seen)
+        continue()
+      endif()
+      list(APPEND seen "${n}")
+      string(MAKE_C_IDENTIFIER "${n}" nkey)
+      set(parent_${nkey} "${current}")
+      string(REGEX MATCH "millsound/kernels/[^/]+$" kernels_header "${n}")
+      if(kernels_header AND NOT kernels_header IN_LIST kernels_value_headers)
+        set(chain "")
+        set(at "${n}")
+        while(at)
+          file(RELATIVE_PATH rel "${SOURCE_DIR}" "${at}")
+          if(chain)
+            set(chain "${rel} -> ${chain}")
+          else()
+            set(chain "${rel}")
+          endif()
+          string(MAKE_C_IDENTIFIER "${at}" akey)
+          if(DEFINED parent_${akey})
+            set(at "${parent_${akey}}")
+          else()
+            set(at "")
+          endif()
+        endwhile()
+        list(APPEND reached "${chain}")
+      else()
+        list(APPEND queue "${n}")  # a kernels value header is followed too: what it includes counts
+      endif()
+    endforeach()
+  endwhile()
+  set(${out} "${reached}" PARENT_SCOPE)
+endfunction()
+
+foreach(rule IN LISTS transitive_rules)
+  string(REPLACE "@" ";" parts "${rule}")
+  list(GET parts 0 dir)
+  list(GET parts 1 reason)
+  file(GLOB_RECURSE files "${SOURCE_DIR}/${dir}/*.cpp" "${SOURCE_DIR}/${dir}/*.hpp")
+  foreach(f IN LISTS files)
+    forbidden_kernels_reach("${f}" chains)
+    foreach(chain IN LISTS chains)
+      string(APPEND failures "  ${chain}\n    (${dir}/ reaches no kernels header but material.hpp and types.hpp: ${reason})\n")
+    endforeach()
+  endforeach()
+endforeach()
+
 if(failures)
   message(FATAL_ERROR "module boundary broken:\n${failures}")
 endif()

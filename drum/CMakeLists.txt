@@ -2,6 +2,14 @@
 # recording and the scene -> kernels / scene -> acoustics adapters. Composes kernels/ and acoustics/.
 millsound_module(drum PUBLIC millsound::kernels millsound::acoustics nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus)
 
+# The mill's private headers (drum/src/*.hpp, its engine side: adapters, fill, bed measures and bed engine, impact
+# recorder, single-contact scenes, checkpoint), for the white-box tests and benchmarks only, which include them as
+# "drum/src/<name>.hpp". Neither installed nor exported: the mill's public API (drum/include) speaks no kernels type
+# but the two value types it re-exports (cmake/CheckIncludes.cmake).
+add_library(millsound_drum_internals INTERFACE)
+target_include_directories(millsound_drum_internals INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(millsound_drum_internals INTERFACE millsound::drum millsound::kernels)
+
 # Where the study's report scripts are installed (the CLI finds them relative to its own executable).
 set(MILLSOUND_REPORT_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/millsound/report)
 

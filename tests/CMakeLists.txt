@@ -14,6 +14,11 @@ function(millsound_add_test name)
   target_compile_definitions(${name} PRIVATE MILLSOUND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${MILLSOUND_TEST_PROPERTIES})
 endfunction()
+# The include-boundary check itself (cmake/CheckIncludes.cmake) on a planted tree: a study file that reaches an
+# engine header only through a mill header fails it, named with its chain (main 75ddeff's check passed it).
+add_test(NAME module_boundaries.transitive
+  COMMAND ${CMAKE_COMMAND} -DCHECK=${PROJECT_SOURCE_DIR}/cmake/CheckIncludes.cmake -DWORK=${CMAKE_CURRENT_BINARY_DIR}/boundaries_planted
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/boundaries/planted.cmake)
 foreach(module kernels acoustics drum study validation robustness package)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})

@@ -103,31 +103,41 @@ std::string calibration_modes_toml(const CalibrationResult& result, const std::s
   return s;
 }
 
-nlohmann::json calibrate_recording_to_directory(const fs::path& recording, const CalibrationOptions& options,
-                                                const fs::path& out_dir) {
+nlohmann::json calibration_file_json(const CalibrationRun& run) {
+  nlohmann::json j = calibration_to_json(run.fit);
+  j["fit"]["t0_recording_s"] = run.t0_recording_s;
+  j["source"] = {{"path", run.recording.string()}, {"channel", run.channel}, {"channel_name", run.channel_name},
+                 {"channels", run.channels}, {"scale_pa", run.scale_pa}, {"start_s", run.start_s}};
+  return j;
+}
+
+CalibrationRun calibrate_recording_to_directory(const fs::path& recording, const CalibrationOptions& options, const fs::path& out_dir) {
   const Recording rec = read_recording(recording, options);
-  CalibrationResult result;
+  CalibrationRun run;
   try {
-    result = calibrate(rec.samples, rec.sample_rate_hz, options);
+    run.fit = calibrate(rec.samples, rec.sample_rate_hz, options);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument("recording '" + recording.string() + "', channel " + std::to_string(options.channel) +
                                 ": " + e.what());
   }
-  nlohmann::json j = calibration_to_json(result);
-  j["fit"]["t0_recording_s"] = rec.start_s + result.t0_s;  // t0 on the file's own clock (CSV t_s)
-  j["source"] = {{"path", recording.string()}, {"channel", options.channel}, {"channel_name", rec.channel_name},
-                 {"channels", rec.channels}, {"scale_pa", options.scale_pa}, {"start_s", rec.start_s}};
+  run.t0_recording_s = rec.start_s + run.fit.t0_s;
+  run.recording = recording;
+  run.channel = options.channel;
+  run.channel_name = rec.channel_name;
+  run.channels = rec.channels;
+  run.scale_pa = options.scale_pa;
+  run.start_s = rec.start_s;
 
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) throw std::runtime_error("cannot create output directory '" + out_dir.string() + "': " + ec.message());
-  const fs::path json_path = out_dir / "calibration.json", toml_path = out_dir / "modes.toml";
+  run.calibration_json = out_dir / "calibration.json";
+  run.modes_toml = out_dir / "modes.toml";
   StagedFiles staged;  // both files appear together or not at all
-  write_text(staged.stage(json_path), json_path, j.dump(2) + "\n");
-  write_text(staged.stage(toml_path), toml_path, calibration_modes_toml(result, recording.string()));
+  write_text(staged.stage(run.calibration_json), run.calibration_json, calibration_file_json(run).dump(2) + "\n");
+  write_text(staged.stage(run.modes_toml), run.modes_toml, calibration_modes_toml(run.fit, recording.string()));
   staged.commit();
-  j["files"] = {{"calibration_json", json_path.string()}, {"modes_toml", toml_path.string()}};
-  return j;
+  return run;
 }
 
 }  // namespace millsound::acoustics

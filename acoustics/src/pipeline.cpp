@@ -2,11 +2,15 @@
 #include "millsound/acoustics/pipeline.hpp"
 
 #include <chrono>
+#include <cstdint>
 #include <cmath>
+#include <limits>
+#include <string_view>
 #include <sstream>
 #include <stdexcept>
 
 #include "millsound/acoustics/atomic_file.hpp"
+#include "millsound/acoustics/json_fields.hpp"
 #include "millsound/acoustics/signal_io.hpp"
 
 namespace millsound::acoustics {
@@ -35,42 +39,144 @@ AcousticsResult analyse_impacts(const ImpactList& impacts, const AcousticsConfig
   return result;
 }
 
-nlohmann::json summarise(const AcousticsResult& result, const AcousticsConfig& config) {
-  auto peak_json = [](const Peak& p) { return nlohmann::json{{"f_hz", p.f_hz}, {"amplitude_pa", p.amplitude_pa}}; };
-  nlohmann::json peaks = nlohmann::json::array();
-  for (const ChannelPeaks& channel : result.peaks) {
-    nlohmann::json modes = nlohmann::json::array(), top = nlohmann::json::array();
-    for (const Peak& p : channel.modes) modes.push_back(peak_json(p));
-    for (const Peak& p : channel.top) top.push_back(peak_json(p));
-    peaks.push_back({{"sensor", channel.sensor}, {"modes", modes}, {"top", top}});
-  }
-  nlohmann::json summary = {
-      {"method", to_string(config.method)},
-      {"impacts", result.sources.impacts_used},
-      {"impacts_in_list", result.sources.impacts_in_list},
-      {"pairs_skipped_far", result.sources.pairs_skipped_far},
-      {"samples", result.signal.samples},
-      {"sample_rate_hz", result.signal.sample_rate_hz},
-      {"start_s", result.signal.start_s},
-      {"duration_s", static_cast<double>(result.signal.samples) / result.signal.sample_rate_hz},
-      {"sensors", result.signal.channels.size()},
-      {"sensor_names", result.signal.channels},
-      {"amplitude_law", to_string(config.amplitude_law)},
-      {"spectrum_window", to_string(config.spectrum.window)},
-      {"welch_segments", config.spectrum.welch_segments},
-      {"spectrum_df_hz", result.spectrum.df_hz},
-      {"synthesis_s", result.synthesis_s},
-      {"spectrum_s", result.spectrum_s},
-      {"peaks", peaks},
-  };
-  if (config.method == SynthesisMethod::direct)
-    summary["direct_window_s"] = std::isfinite(config.direct_window_s) ? nlohmann::json(config.direct_window_s) : nlohmann::json("inf");
-  if (config.method == SynthesisMethod::response) summary["response_path"] = config.response_path.string();
-  return summary;
+namespace {
+
+nlohmann::json peaks_json(const std::vector<Peak>& peaks) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const Peak& p : peaks) out.push_back({{"f_hz", p.f_hz}, {"amplitude_pa", p.amplitude_pa}});
+  return out;
 }
 
-nlohmann::json synthesise_to_directory(const ImpactList& impacts, const AcousticsConfig& config,
-                                       const std::filesystem::path& out_dir) {
+std::vector<Peak> peaks_from(const JsonFields<std::invalid_argument>& f, const char* key) {
+  const nlohmann::json& a = f.required(key);
+  if (!a.is_array()) f.fail(std::string("'") + key + "' must be an array of {f_hz, amplitude_pa}");
+  std::vector<Peak> out;
+  for (const nlohmann::json& p : a) {
+    const JsonFields<std::invalid_argument> pf(p, "synthesis summary peak", "expected {f_hz, amplitude_pa}");
+    out.push_back({pf.required_number("f_hz"), pf.required_number("amplitude_pa")});
+  }
+  return out;
+}
+
+/// An enum written by its to_string name, read back by its parse function (which names the accepted values).
+template <class Enum>
+Enum enum_from(const JsonFields<std::invalid_argument>& f, const char* key, Enum (*parse)(std::string_view)) {
+  const nlohmann::json& v = f.required(key);
+  if (!v.is_string()) f.fail(std::string("'") + key + "' must be a name, got " + v.dump());
+  try {
+    return parse(v.get<std::string>());
+  } catch (const std::invalid_argument& e) {
+    f.fail(std::string("'") + key + "': " + e.what());
+  }
+}
+
+/// A field's array of names (sensor names, file names).
+std::vector<std::string> names_of(const JsonFields<std::invalid_argument>& f, const nlohmann::json& v, const char* key) {
+  std::vector<std::string> out;
+  if (!v.is_array()) f.fail(std::string("'") + key + "' must be an array of names");
+  for (const nlohmann::json& n : v) {
+    if (!n.is_string()) f.fail(std::string("'") + key + "' must be an array of names");
+    out.push_back(n.get<std::string>());
+  }
+  return out;
+}
+
+std::size_t count_of(const JsonFields<std::invalid_argument>& f, const char* key) {
+  const nlohmann::json& v = f.required(key);  // unsigned as read from a file, maybe signed as built in memory
+  if (!v.is_number_integer() || v.get<std::int64_t>() < 0) f.fail(std::string("'") + key + "' must be a non-negative integer");
+  return v.get<std::size_t>();
+}
+
+}  // namespace
+
+void to_json(nlohmann::json& j, const SynthesisSummary& s) {
+  nlohmann::json peaks = nlohmann::json::array();
+  for (const ChannelPeaks& channel : s.peaks)
+    peaks.push_back({{"sensor", channel.sensor}, {"modes", peaks_json(channel.modes)}, {"top", peaks_json(channel.top)}});
+  j = {
+      {"method", to_string(s.method)},
+      {"impacts", s.impacts},
+      {"impacts_in_list", s.impacts_in_list},
+      {"pairs_skipped_far", s.pairs_skipped_far},
+      {"samples", s.samples},
+      {"sample_rate_hz", s.sample_rate_hz},
+      {"start_s", s.start_s},
+      {"duration_s", s.duration_s},
+      {"sensors", s.sensor_names.size()},
+      {"sensor_names", s.sensor_names},
+      {"amplitude_law", to_string(s.amplitude_law)},
+      {"spectrum_window", to_string(s.spectrum_window)},
+      {"welch_segments", s.welch_segments},
+      {"spectrum_df_hz", s.spectrum_df_hz},
+      {"synthesis_s", s.synthesis_s},
+      {"spectrum_s", s.spectrum_s},
+      {"peaks", peaks},
+  };
+  if (s.direct_window_s) j["direct_window_s"] = std::isfinite(*s.direct_window_s) ? nlohmann::json(*s.direct_window_s) : nlohmann::json("inf");
+  if (s.response_path) j["response_path"] = *s.response_path;
+  if (!s.files.empty()) j["files"] = s.files;
+}
+
+void from_json(const nlohmann::json& j, SynthesisSummary& s) {
+  s = SynthesisSummary{};
+  const JsonFields<std::invalid_argument> f(j, "synthesis summary", "expected the acoustics summary of a synthesis (synthesise_to_directory)");
+  s.method = enum_from(f, "method", parse_synthesis_method);
+  s.impacts = count_of(f, "impacts");
+  s.impacts_in_list = count_of(f, "impacts_in_list");
+  s.pairs_skipped_far = count_of(f, "pairs_skipped_far");
+  s.samples = count_of(f, "samples");
+  s.sample_rate_hz = f.required_number("sample_rate_hz");
+  s.start_s = f.required_number("start_s");
+  s.duration_s = f.required_number("duration_s");
+  s.sensor_names = names_of(f, f.required("sensor_names"), "sensor_names");
+  s.amplitude_law = enum_from(f, "amplitude_law", parse_amplitude_law);
+  s.spectrum_window = enum_from(f, "spectrum_window", parse_spectrum_window);
+  s.welch_segments = static_cast<int>(count_of(f, "welch_segments"));
+  s.spectrum_df_hz = f.required_number("spectrum_df_hz");
+  s.synthesis_s = f.required_number("synthesis_s");
+  s.spectrum_s = f.required_number("spectrum_s");
+  const nlohmann::json& peaks = f.required("peaks");
+  if (!peaks.is_array()) f.fail("'peaks' must be an array, one record per sensor");
+  for (const nlohmann::json& ch : peaks) {
+    const JsonFields<std::invalid_argument> cf(ch, "synthesis summary peaks", "expected {sensor, modes, top}");
+    const nlohmann::json& sensor = cf.required("sensor");
+    if (!sensor.is_string()) cf.fail("'sensor' must be a name");
+    s.peaks.push_back({sensor.get<std::string>(), peaks_from(cf, "modes"), peaks_from(cf, "top")});
+  }
+  if (const nlohmann::json* w = f.find("direct_window_s"))
+    s.direct_window_s = w->is_string() && w->get<std::string>() == "inf" ? std::numeric_limits<double>::infinity() : f.finite(*w, "direct_window_s");
+  if (const nlohmann::json* r = f.find("response_path")) {
+    if (!r->is_string()) f.fail("'response_path' must be a path");
+    s.response_path = r->get<std::string>();
+  }
+  if (const nlohmann::json* files = f.find("files")) s.files = names_of(f, *files, "files");
+}
+
+SynthesisSummary summarise(const AcousticsResult& result, const AcousticsConfig& config) {
+  SynthesisSummary s;
+  s.method = config.method;
+  s.impacts = result.sources.impacts_used;
+  s.impacts_in_list = result.sources.impacts_in_list;
+  s.pairs_skipped_far = result.sources.pairs_skipped_far;
+  s.samples = result.signal.samples;
+  s.sample_rate_hz = result.signal.sample_rate_hz;
+  s.start_s = result.signal.start_s;
+  s.duration_s = static_cast<double>(result.signal.samples) / result.signal.sample_rate_hz;
+  s.sensor_names = result.signal.channels;
+  s.amplitude_law = config.amplitude_law;
+  s.spectrum_window = config.spectrum.window;
+  s.welch_segments = config.spectrum.welch_segments;
+  s.spectrum_df_hz = result.spectrum.df_hz;
+  s.synthesis_s = result.synthesis_s;
+  s.spectrum_s = result.spectrum_s;
+  s.peaks = result.peaks;
+  if (config.method == SynthesisMethod::direct) s.direct_window_s = config.direct_window_s;
+  if (config.method == SynthesisMethod::response) s.response_path = config.response_path.string();
+  return s;
+}
+
+SynthesisSummary synthesise_to_directory(const ImpactList& impacts, const AcousticsConfig& config,
+                                         const std::filesystem::path& out_dir) {
   const AcousticsResult result = analyse_impacts(impacts, config);
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
@@ -92,8 +198,8 @@ nlohmann::json synthesise_to_directory(const ImpactList& impacts, const Acoustic
   write_signal_csv(files.stage(out_dir / "signal.csv"), result.signal);
   write_spectrum_csv(files.stage(out_dir / "spectrum.csv"), result.spectrum);
   files.commit();
-  nlohmann::json summary = summarise(result, config);
-  summary["files"] = {"signal.wav", "signal.csv", "spectrum.csv"};
+  SynthesisSummary summary = summarise(result, config);
+  summary.files = {"signal.wav", "signal.csv", "spectrum.csv"};
   return summary;
 }
 

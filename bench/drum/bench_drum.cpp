@@ -13,11 +13,12 @@
 
 #include <tbb/global_control.h>
 
+#include "drum/src/adapters.hpp"
+#include "drum/src/bed.hpp"
+#include "drum/src/fill.hpp"
+#include "drum/src/impact_recorder.hpp"
 #include "millsound/drum/impacts.hpp"
 #include "millsound/drum/scene.hpp"
-#include "millsound/drum/adapters.hpp"
-#include "millsound/drum/bed.hpp"
-#include "millsound/drum/fill.hpp"
 
 namespace {
 

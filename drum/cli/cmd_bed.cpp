@@ -16,13 +16,10 @@ struct BedArgs {
 
 int bed_command(const BedArgs& a) {
   const drum::Scene scene = drum::load_scene(a.scene, parse_overrides(a.sets));
-  const drum::Bed bed = drum::read_bed(a.from);
-  const drum::InitialState start = drum::start_from_bed(bed, scene);  // the checks and the engine a run starts from
-  drum::Bed out = drum::bed_from_engine(start.engine, false);          // ids 1..N in id order
-  drum::write_lammps_data(a.out, out, scene, "scene " + scene.name + ", bed from " + a.from);
+  const drum::BedConversion c = drum::convert_bed(a.from, scene, a.out, "scene " + scene.name + ", bed from " + a.from);
   std::printf("%s: %zu balls from the %s %s (velocities %s, angular velocities %s), largest overlap %.3g %% of a radius\n",
-              a.out.c_str(), out.balls.size(), drum::bed_format_name(bed.format), a.from.c_str(), bed.has_velocities ? "yes" : "no (0)",
-              bed.has_angular_velocities ? "yes" : "no (0)", 100.0 * start.fit.max_overlap_ratio);
+              a.out.c_str(), c.balls, drum::bed_format_name(c.format), a.from.c_str(), c.has_velocities ? "yes" : "no (0)",
+              c.has_angular_velocities ? "yes" : "no (0)", 100.0 * c.fit.max_overlap_ratio);
   return 0;
 }
 

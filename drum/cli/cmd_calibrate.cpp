@@ -41,10 +41,10 @@ int calibrate_command(const CalibrateArgs& a) {
     throw UsageError(e.what());
   }
   drum::StagedDirectory dir(a.out);
-  const nlohmann::json result = acoustics::calibrate_recording_to_directory(a.recording, o, dir.path());
+  const acoustics::CalibrationResult fit = acoustics::calibrate_recording_to_directory(a.recording, o, dir.path()).fit;
   // the fit's verdict before anything is kept (the staging directory goes with `dir`)
-  const double residual = result.value("residual_rel", 1.0);
-  const bool converged = result["fit"].value("converged", false);
+  const double residual = fit.residual_rel;
+  const bool converged = fit.converged;
   if (!converged || !(residual <= a.max_residual))
     throw NumericalFailure(a.recording + ": the " + std::to_string(a.modes) + "-mode fit " +
                            (converged ? "converged" : "did not converge (Levenberg-Marquardt hit its iteration cap)") +
@@ -54,8 +54,7 @@ int calibrate_command(const CalibrateArgs& a) {
                            "--duration, or accept the fit with a larger --max-residual; nothing written");
   dir.commit();
   if (!a.quiet)
-    std::printf("%s: %zu modes fitted, residual %.3g (calibration.json, modes.toml)\n", a.out.c_str(),
-                result.contains("modes") ? result["modes"].size() : std::size_t{0}, result.value("residual_rel", 0.0));
+    std::printf("%s: %zu modes fitted, residual %.3g (calibration.json, modes.toml)\n", a.out.c_str(), fit.modes.size(), fit.residual_rel);
   return 0;
 }
 

@@ -1,7 +1,5 @@
 // `millsound predict FIT.json SUMMARY.json|DIR|RECORDING [--json]`: E80 of new conditions from their AE peaks
 // (Eq. 6), or of a recording (WAV/FLAC/AIFF or signal CSV) read window by window with the fit's own settings.
-#include <unistd.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -57,9 +55,7 @@ int predict_recording_command(const PredictArgs& a, const study::Eq6Fit& fit) {
   }
   fs::path script;
   if (!a.out.empty() && !a.no_plots) {
-    if (::access(a.python.c_str(), X_OK) != 0)
-      throw UsageError("--python " + a.python + ": not an executable (install python3-numpy and python3-matplotlib for Debian's "
-                       "/usr/bin/python3, pass --python PATH, or use --no-plots)");
+    check_python(a.python);
     script = find_script("plot_predict.py", a.script, "MILLSOUND_PREDICT_SCRIPT", MILLSOUND_REPORT_SOURCE_DIR);
   }
   const double win_s = static_cast<double>(est.window_samples) / est.sample_rate_hz;

@@ -1,6 +1,4 @@
 // `millsound report DIR [--script PATH] [--python PATH] [--no-plots] [--intercept] [--sensor I] [--peaks 1,2,..]`
-#include <unistd.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <limits>
@@ -73,9 +71,7 @@ int report_command(const ReportArgs& a) {
       throw UsageError("--featured '" + a.featured + "': no finished condition of that name" + drum::did_you_mean(a.featured, names) +
                        "; conditions: " + list);
   }
-  if (!a.no_plots && ::access(a.python.c_str(), X_OK) != 0)
-    throw UsageError("--python " + a.python + ": not an executable (install python3-numpy and python3-matplotlib for Debian's "
-                     "/usr/bin/python3, pass --python PATH, or use --no-plots)");
+  if (!a.no_plots) check_python(a.python);
   study::ReportOptions opt;
   opt.python = a.python;
   if (!a.no_plots) opt.script = find_script("plot_report.py", a.script, "MILLSOUND_REPORT_SCRIPT", MILLSOUND_REPORT_SOURCE_DIR);

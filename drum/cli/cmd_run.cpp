@@ -75,6 +75,7 @@ int run_command(const RunArgs& a) {
   else if (!a.quiet) opt.on_progress = log_progress;
   install_stop_signals(kSecondSignal);
   nlohmann::json summary;
+  std::optional<drum::Scene> scene;  // a new run's (a resumed run's scene is in its checkpoint)
   try {
     if (!a.resume.empty()) {
       if (!a.scene.empty() || !a.sets.empty())
@@ -86,16 +87,17 @@ int run_command(const RunArgs& a) {
       summary = resume(opt);
     } else {
       const std::string file = a.scene.empty() ? shipped_scene("quick") : a.scene;
-      const drum::Scene scene = drum::load_scene(file, parse_overrides(a.sets));
-      opt.out_dir = a.out.empty() ? std::filesystem::path("out") / scene.name : std::filesystem::path(a.out);
-      summary = run(scene, opt);
+      scene = drum::load_scene(file, parse_overrides(a.sets));
+      opt.out_dir = a.out.empty() ? std::filesystem::path("out") / scene->name : std::filesystem::path(a.out);
+      summary = run(*scene, opt);
     }
   } catch (...) {
     if (opt.progress_bar) std::fputs("\n", stderr);
     throw;
   }
   if (opt.progress_bar) std::fputs("\n", stderr);
-  if (!a.quiet && drum::summary_kind(summary) == drum::SceneKind::drum) {
+  if (a.quiet) return 0;
+  if (drum::summary_kind(summary) == drum::SceneKind::drum) {
     const auto r = summary.get<drum::RunSummary>();
     std::printf("%s: %lld particles, FL %.3f, %.1f rpm, %lld steps (%.3f s simulated) in %.1f s wall, %.3g particle-steps/s\n",
                 opt.out_dir.string().c_str(), static_cast<long long>(r.particles), r.fill_level, r.rpm, static_cast<long long>(r.steps),
@@ -103,15 +105,10 @@ int run_command(const RunArgs& a) {
     const drum::ImpactStatistics& st = r.statistics;
     std::printf("impacts %lld counted (of %lld onsets), E80 %.4g J, E50 %.4g J, power %.4g W, Froude %.3g\n",
                 static_cast<long long>(st.impacts), static_cast<long long>(st.onsets), st.e80_J, st.e50_J, r.power_W, r.froude);
-  }
-  if (!a.quiet) {
-    if (summary.contains("peak_force_N")) {
-      const nlohmann::json hertz = summary.value("hertz", nlohmann::json::object());
-      std::printf("peak force %.5g N (Hertz %.5g N), contact %.5g s (Hertz %.5g s), restitution %.4f (scene %.4g)\n",
-                  summary.value("peak_force_N", 0.0), hertz.value("peak_force_N", 0.0), summary.value("contact_duration_s", 0.0),
-                  hertz.value("contact_duration_s", 0.0), summary.value("restitution", 0.0),
-                  summary.value("/scene/particles/restitution"_json_pointer, 0.0));
-    }
+  } else if (scene) {  // a single-contact scene (plate_impact, sphere_collision): never checkpointed, so a new run's
+    const drum::SingleContactResult c = summary.get<drum::SingleContactSummary>().contact;
+    std::printf("peak force %.5g N (Hertz %.5g N), contact %.5g s (Hertz %.5g s), restitution %.4f (scene %.4g)\n", c.peak_normal_force_n,
+                c.hertz_peak_force_n, c.contact_duration_s, c.hertz_duration_s, c.normal_restitution, scene->particles.material.restitution);
   }
   return 0;
 }

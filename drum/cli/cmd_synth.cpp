@@ -5,7 +5,6 @@
 #include <string>
 
 #include "commands.hpp"
-#include "millsound/drum/adapters.hpp"
 #include "millsound/drum/api.hpp"
 
 namespace millsound::cli {
@@ -48,12 +47,12 @@ int synth_command(const SynthArgs& a) {
   if (a.end_s) window.end_s = *a.end_s;
   if (a.start_s && a.end_s && !(*a.end_s > *a.start_s))
     throw UsageError("--end (" + std::to_string(*a.end_s) + " s) must be after --start (" + std::to_string(*a.start_s) + " s)");
-  const nlohmann::json summary = synthesise(impacts, scene, a.out, window);
+  const acoustics::SynthesisSummary summary = synthesise(impacts, scene, a.out, window);
   if (!a.quiet)
-    std::printf("%s: %s synthesis of %lld impacts (of %zu rows in %s%s) at %zu sensor(s), %lld samples in %.3f s\n", a.out.c_str(),
-                summary.value("method", std::string("?")).c_str(), summary.value("impacts", 0LL), impacts.size(), a.impacts.c_str(),
-                scene.acoustics.counted_only ? "; counted impacts only, acoustics.counted_only" : "", cfg.sensors.size(),
-                summary.value("samples", 0LL), summary.value("synthesis_s", 0.0));
+    std::printf("%s: %s synthesis of %zu impacts (of %zu rows in %s%s) at %zu sensor(s), %zu samples in %.3f s\n", a.out.c_str(),
+                acoustics::to_string(summary.method), summary.impacts, impacts.size(), a.impacts.c_str(),
+                scene.acoustics.counted_only ? "; counted impacts only, acoustics.counted_only" : "", cfg.sensors.size(), summary.samples,
+                summary.synthesis_s);
   return 0;
 }
 

@@ -75,6 +75,10 @@ std::vector<drum::Override> parse_overrides(const std::vector<std::string>& sets
 /// tree this binary was built from (the build-tree binary). Throws UsageError listing where it looked.
 std::filesystem::path find_script(const std::string& file, const std::string& given, const char* env_var, const char* source_dir);
 
+/// --python PATH of a command that draws figures (report, predict --out): throws UsageError unless it names an
+/// executable file.
+void check_python(const std::string& python);
+
 /// Default scene path: drum/scenes/<name>.toml next to the source tree, the install share dir, or the binary.
 std::string shipped_scene(const std::string& name);
 

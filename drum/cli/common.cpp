@@ -132,6 +132,12 @@ std::string shipped_scene(const std::string& name) {
                    std::string(MILLSOUND_INSTALL_SCENES_DIR) + "); pass a scene file explicitly");
 }
 
+void check_python(const std::string& python) {
+  if (::access(python.c_str(), X_OK) != 0)
+    throw UsageError("--python " + python + ": not an executable (install python3-numpy and python3-matplotlib for Debian's "
+                     "/usr/bin/python3, pass --python PATH, or use --no-plots)");
+}
+
 std::filesystem::path find_script(const std::string& file, const std::string& given, const char* env_var, const char* source_dir) {
   namespace fs = std::filesystem;
   if (!given.empty()) {

@@ -6,7 +6,6 @@
 
 #include "commands.hpp"
 #include "millsound/drum/api.hpp"
-#include "millsound/drum/fill.hpp"
 #include "millsound/drum/suggest.hpp"
 #include "millsound/drum/version.hpp"
 

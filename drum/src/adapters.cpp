@@ -1,15 +1,15 @@
 // The mill's adapters: a scene as the DEM engine's configuration (scene -> kernels), as the acoustics module's
 // configuration and impact frame (scene -> acoustics), and the synthesis of an impact list with a scene.
-#include "millsound/drum/adapters.hpp"
+#include "adapters.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 
+#include "bed.hpp"
 #include "millsound/acoustics/pipeline.hpp"
 #include "millsound/drum/api.hpp"
-#include "millsound/drum/bed.hpp"
 #include "millsound/drum/output.hpp"
 #include "millsound/kernels/contact.hpp"
 #include "millsound/kernels/laws.hpp"
@@ -124,8 +124,8 @@ acoustics::AcousticsConfig acoustics_config(const drum::Scene& s, double omega_r
   return c;
 }
 
-nlohmann::json synthesise(const acoustics::ImpactList& impacts, const drum::Scene& scene, const std::filesystem::path& out_dir,
-                          const SynthesisWindow& window) {
+acoustics::SynthesisSummary synthesise(const acoustics::ImpactList& impacts, const drum::Scene& scene, const std::filesystem::path& out_dir,
+                                       const SynthesisWindow& window) {
   acoustics::AcousticsConfig cfg = acoustics_config(scene);
   if (cfg.sensors.empty())
     throw drum::SceneError((scene.source.empty() ? std::string("scene") : scene.source) +
@@ -142,13 +142,13 @@ nlohmann::json synthesise(const acoustics::ImpactList& impacts, const drum::Scen
   cfg.start_s = window.start_s;
   cfg.end_s = window.end_s;
   drum::StagedDirectory dir(out_dir);
-  const nlohmann::json summary = acoustics::synthesise_to_directory(
+  const acoustics::SynthesisSummary summary = acoustics::synthesise_to_directory(
       scene.kind == drum::SceneKind::plate_impact ? drum::plate_to_acoustics(impacts) : impacts, cfg, dir.path());
   nlohmann::json out = summary;
   out["scene"] = drum::scene_to_json(scene);
   drum::write_text_file(dir.path() / "summary.json", out.dump(2) + "\n");
   dir.commit();
-  return out;
+  return summary;
 }
 
 }  // namespace millsound

@@ -1,4 +1,7 @@
-// Measurements of a bed in the drum (fill level, solid fraction, rotation, free surface, flight) and its VTK snapshot.
+// Measurements of a bed in the drum (fill level, solid fraction, rotation, free surface, flight, the balls on the
+// shell) and its VTK snapshot (bed.hpp); the drum's Froude number and Ω from rpm (scene.hpp).
+#include "bed.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -10,7 +13,6 @@
 #include <vector>
 
 #include "millsound/drum/output.hpp"
-#include "millsound/drum/bed.hpp"
 #include "millsound/kernels/laws.hpp"
 
 namespace millsound::drum {
@@ -229,6 +231,21 @@ double axial_velocity_fraction(const kernels::ParticleView& p) {
 double froude_number(double omega, double radius, double g) { return omega * omega * radius / g; }
 
 double omega_from_rpm(double rpm) { return 2.0 * std::numbers::pi * rpm / 60.0; }
+
+ShellContacts shell_contacts(const kernels::ParticleView& p, double drum_radius_m, double omega) {
+  ShellContacts c;
+  double sum = 0.0;  // fixed-order sum (deterministic)
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double r = std::sqrt(p.x[i] * p.x[i] + p.y[i] * p.y[i]);
+    if (!(r + p.radius(static_cast<kernels::ParticleIndex>(i)) - drum_radius_m > 0.0)) continue;
+    // the shell moves at Ω ẑ × (R r̂) at the contact point
+    const double ux = p.vx[i] + omega * drum_radius_m * p.y[i] / r, uy = p.vy[i] - omega * drum_radius_m * p.x[i] / r;
+    sum += std::sqrt(ux * ux + uy * uy + p.vz[i] * p.vz[i]);
+    ++c.count;
+  }
+  c.mean_slip_speed_m_s = c.count ? sum / static_cast<double>(c.count) : 0.0;
+  return c;
+}
 
 void write_vtp(const std::filesystem::path& file, const kernels::ParticleView& p, double time_s) {
   std::string s;

@@ -1,11 +1,13 @@
-// Does a bed fit its scene, and the production engine that starts from it (drum.initial_state).
+// Does a bed fit its scene, the production engine that starts from it (drum.initial_state), and `millsound bed`'s
+// conversion through that engine.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
+#include "adapters.hpp"
+#include "bed_engine.hpp"
 #include "millsound/acoustics/number_text.hpp"
-#include "millsound/drum/adapters.hpp"
 #include "millsound/drum/bed_io.hpp"
 
 namespace millsound::drum {
@@ -175,6 +177,14 @@ InitialState start_from_bed(const Bed& bed, const Scene& s) {
   kernels::Engine engine = engine_from_bed(bed, s);
   fit.max_overlap_ratio = std::max(fit.max_overlap_ratio, engine.monitors().max_overlap_ratio);
   return {std::move(engine), bed.format, bed.balls.size(), bed.has_velocities, bed.has_angular_velocities, 0.0, fit};
+}
+
+BedConversion convert_bed(const std::filesystem::path& from, const Scene& scene, const std::filesystem::path& to, const std::string& title) {
+  const Bed bed = read_bed(from);
+  const InitialState start = start_from_bed(bed, scene);  // the checks and the engine a run starts from
+  const Bed out = bed_from_engine(start.engine, false);   // ids 1..N in id order
+  write_lammps_data(to, out, scene, title);
+  return {bed.format, out.balls.size(), bed.has_velocities, bed.has_angular_velocities, start.fit};
 }
 
 }  // namespace millsound::drum

@@ -13,8 +13,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "adapters.hpp"
+#include "bed_engine.hpp"
 #include "checkpoint.hpp"
-#include "millsound/drum/adapters.hpp"
 #include "millsound/drum/bed_io.hpp"
 #include "millsound/drum/output.hpp"
 #include "millsound/drum/version.hpp"

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "millsound/drum/adapters.hpp"
+#include "adapters.hpp"
 #include "millsound/drum/output.hpp"
 #include "millsound/drum/scene.hpp"
 

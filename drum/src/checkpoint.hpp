@@ -13,10 +13,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "millsound/drum/impacts.hpp"
+#include "impact_recorder.hpp"
 #include "millsound/drum/monitors.hpp"
-#include "millsound/drum/summary.hpp"
 #include "millsound/drum/scene.hpp"
+#include "millsound/drum/summary.hpp"
 #include "millsound/kernels/engine.hpp"
 
 namespace millsound::drum {

@@ -1,6 +1,6 @@
 // The fill: a seeded loose lattice of a surplus of balls, poured into a packed bed under gravity, measured,
 // and cut down to the requested filling level (SCENE_KEYS.md "Filling level").
-#include "millsound/drum/fill.hpp"
+#include "fill.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,9 +8,10 @@
 #include <numbers>
 #include <random>
 
-#include "millsound/drum/adapters.hpp"
+#include "adapters.hpp"
+#include "bed.hpp"
+#include "bed_engine.hpp"
 #include "millsound/drum/api.hpp"
-#include "millsound/drum/bed.hpp"
 #include "millsound/kernels/engine.hpp"
 #include "millsound/kernels/laws.hpp"
 
@@ -243,3 +244,17 @@ FilledBed fill_drum(const Scene& s, const FillControl& control) {
 }
 
 }  // namespace millsound::drum
+
+namespace millsound {
+
+void check_start(const drum::Scene& scene) {
+  if (!scene.drum.initial_state.empty()) {
+    (void)drum::load_initial_state(scene);  // the given bed is read and checked against the scene, in its engine
+    return;
+  }
+  drum::check_fill(scene);
+  if (scene.drum.fill == drum::FillMethod::pour)  // the random insertion, which can jam, as the run will do it (seeded)
+    (void)drum::pour_sites(scene, scene.drum.particle_count > 0 ? scene.drum.particle_count : drum::fill_particle_count(scene));
+}
+
+}  // namespace millsound

@@ -4,10 +4,10 @@
 #include <cmath>
 #include <random>
 
-#include "millsound/drum/adapters.hpp"
+#include "adapters.hpp"
+#include "bed.hpp"
+#include "fill.hpp"
 #include "millsound/drum/api.hpp"
-#include "millsound/drum/bed.hpp"
-#include "millsound/drum/fill.hpp"
 #include "millsound/kernels/laws.hpp"
 
 namespace millsound::drum {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "impact_recorder.hpp"
 #include "millsound/acoustics/config.hpp"
 #include "millsound/acoustics/model.hpp"
 

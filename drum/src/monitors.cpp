@@ -20,21 +20,6 @@ MonitorSample MonitorSample::from_array(const std::vector<double>& r) {
   return m;
 }
 
-ShellContacts shell_contacts(const kernels::ParticleView& p, double drum_radius_m, double omega) {
-  ShellContacts c;
-  double sum = 0.0;  // fixed-order sum (deterministic)
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const double r = std::sqrt(p.x[i] * p.x[i] + p.y[i] * p.y[i]);
-    if (!(r + p.radius(static_cast<kernels::ParticleIndex>(i)) - drum_radius_m > 0.0)) continue;
-    // the shell moves at Ω ẑ × (R r̂) at the contact point
-    const double ux = p.vx[i] + omega * drum_radius_m * p.y[i] / r, uy = p.vy[i] - omega * drum_radius_m * p.x[i] / r;
-    sum += std::sqrt(ux * ux + uy * uy + p.vz[i] * p.vz[i]);
-    ++c.count;
-  }
-  c.mean_slip_speed_m_s = c.count ? sum / static_cast<double>(c.count) : 0.0;
-  return c;
-}
-
 std::string monitors_csv(const std::vector<MonitorSample>& samples) {
   std::string s = "t_s,kinetic_energy_J,torque_N_m,power_W,impacts,onsets,omega_rad_s,ke_translational_J,ke_rotational_J,"
                   "shell_contacts,shell_slip_speed_mps\n";

@@ -9,8 +9,9 @@
 #include <utility>
 #include <vector>
 
+#include "env_number.hpp"
+#include "fill.hpp"
 #include "millsound/acoustics/number_text.hpp"
-#include "millsound/drum/fill.hpp"
 
 namespace millsound::drum {
 namespace fs = std::filesystem;
@@ -57,11 +58,7 @@ OutputEstimate estimate_output(const Scene& s) {
 }
 
 double free_bytes(const fs::path& dir) {
-  if (const char* forced = std::getenv("MILLSOUND_FREE_BYTES")) {
-    char* end = nullptr;
-    const double v = std::strtod(forced, &end);
-    if (end != forced && *end == '\0' && v >= 0.0) return v;
-  }
+  if (const auto forced = env_number("MILLSOUND_FREE_BYTES"); forced && *forced >= 0.0) return *forced;  // tests of the refusal
   std::error_code ec;
   fs::path p = fs::absolute(dir, ec);
   while (!p.empty() && !fs::exists(p, ec) && p != p.parent_path()) p = p.parent_path();

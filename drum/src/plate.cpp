@@ -1,5 +1,6 @@
 // The single-contact scenes (paper section 2.2's plate impact at any speed, incident angle and spin; two balls
-// colliding) on run_single_contact(), and the dt convergence of the Hertz impact behind `millsound convergence`.
+// colliding) on run_single_contact(), summarised as a SingleContactSummary (single_contact_scene.hpp), and the
+// dt convergence of the Hertz impact behind `millsound convergence` (plate.hpp).
 #include "millsound/drum/plate.hpp"
 
 #include <algorithm>
@@ -9,12 +10,15 @@
 #include <span>
 #include <stdexcept>
 
+#include "adapters.hpp"
+#include "impact_recorder.hpp"
 #include "millsound/acoustics/pipeline.hpp"
-#include "millsound/drum/adapters.hpp"
 #include "millsound/drum/api.hpp"
 #include "millsound/drum/impacts.hpp"
+#include "millsound/drum/summary.hpp"
 #include "millsound/kernels/engine.hpp"
 #include "millsound/kernels/laws.hpp"
+#include "single_contact_scene.hpp"
 #include "wall_clock.hpp"
 
 namespace millsound::drum {
@@ -24,8 +28,6 @@ using kernels::Vec3;
 namespace {
 
 Vec3 vec(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
-nlohmann::json json_vec(const Vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); }
-nlohmann::json json_number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }  // NaN -> null
 
 }  // namespace
 
@@ -59,74 +61,36 @@ SingleContactSpec single_contact_spec(const Scene& s) {
   return c;
 }
 
-nlohmann::json single_contact_json(const SingleContactResult& r) {
-  return {{"normal_speed_mps", r.normal_speed_m_s},
-          {"tangential_speed_mps", r.tangential_speed_m_s},
-          {"contact_tangential_speed_mps", r.contact_tangential_speed_m_s},
-          {"peak_force_N", r.peak_normal_force_n},
-          {"contact_duration_s", r.contact_duration_s},
-          {"max_overlap_m", r.max_overlap_m},
-          {"normal_restitution", r.normal_restitution},
-          {"tangential_restitution", json_number(r.tangential_restitution)},
-          {"rebound_normal_speed_mps", r.rebound_normal_speed_m_s},
-          {"rebound_tangential_speed_mps", r.rebound_tangential_speed_m_s},
-          {"rebound_contact_tangential_speed_mps", r.rebound_contact_tangential_speed_m_s},
-          {"rebound_angle_centre_deg", r.rebound_angle_centre_deg},
-          {"rebound_angle_contact_deg", r.rebound_angle_contact_deg},
-          {"final_velocity_1_mps", json_vec(r.final_1.velocity_m_s)},
-          {"final_spin_1_rad_s", json_vec(r.final_1.angular_velocity_rad_s)},
-          {"final_velocity_2_mps", json_vec(r.final_2.velocity_m_s)},
-          {"final_spin_2_rad_s", json_vec(r.final_2.angular_velocity_rad_s)},
-          {"touch_time_s", r.touch_time_s},
-          {"hertz", {{"peak_force_N", r.hertz_peak_force_n}, {"contact_duration_s", r.hertz_duration_s}, {"max_overlap_m", r.hertz_max_overlap_m},
-                     {"effective_modulus_pa", r.effective_modulus_pa}, {"effective_radius_m", r.effective_radius_m}, {"effective_mass_kg", r.effective_mass_kg}}},
-          {"law", {{"peak_force_N", r.law.peak_force_n}, {"contact_duration_s", r.law.duration_s}, {"max_overlap_m", r.law.max_overlap_m},
-                   {"restitution", r.law.restitution}}}};
-}
-
 /// The single-contact scenes: paper section 2.2's plate impact (any speed, incident angle and spin; AE at the
 /// sensors), and two balls colliding.
 nlohmann::json run_single_contact_scene(const Scene& s, StagedDirectory& out, int threads) {
   const auto t0 = Clock::now();
   const bool plate = s.kind == SceneKind::plate_impact;
-  SingleContactSpec spec = single_contact_spec(s);
+  const SingleContactSpec spec = single_contact_spec(s);
   ImpactRecorder rec(s.impacts.min_normal_velocity_mps, 0.0);
-  if (plate) {  // the impact is the measurement: always record it
-    spec.record_wall_events = true;
-    spec.observe = [&rec](const kernels::Engine& e) { rec.observe(e); };
-  }
-  const SingleContactResult r = run_single_contact(spec);
+  SingleContactSummary sum;
+  // the plate's impact is the measurement: always record it
+  sum.contact = plate ? run_single_contact(spec, [&rec](const kernels::Engine& e) { rec.observe(e); }) : run_single_contact(spec);
+  const SingleContactResult& r = sum.contact;
   const double wall = seconds_since(t0);
   const auto& l = rec.impacts();
-  const int balls = plate ? 1 : 2;
-  nlohmann::json j;
-  j["name"] = s.name;
-  j["kind"] = to_string(s.kind);
-  j["particles"] = balls;
-  j["dt_s"] = r.dt_s;
-  j["steps"] = r.steps;
-  j["simulated_s"] = r.simulated_s;
-  j["wall_s"] = wall;
-  j["particle_steps_per_s"] = wall > 0.0 ? static_cast<double>(r.steps * balls) / wall : 0.0;
-  j["threads"] = threads;
-  j["impacts"] = l.size();
-  j["impact_speed_mps"] = r.normal_speed_m_s;
-  j["peak_force_N"] = r.peak_normal_force_n;
-  j["contact_duration_s"] = r.contact_duration_s;
-  j["restitution"] = r.normal_restitution;
-  j["energy_J"] = l.size() ? l.energy_J[0] : 0.5 * r.effective_mass_kg * r.normal_speed_m_s * r.normal_speed_m_s;
-  j["hertz"] = {{"peak_force_N", r.hertz_peak_force_n}, {"contact_duration_s", r.hertz_duration_s}, {"effective_modulus_pa", r.effective_modulus_pa}};
-  j["steps_per_contact"] = r.hertz_duration_s / r.dt_s;
-  j["contact"] = single_contact_json(r);
-  j["phases"] = nlohmann::json::array({{{"name", "impact"}, {"steps", r.steps}, {"wall_s", wall}, {"simulated_s", r.simulated_s}, {"particle_steps_per_s", j["particle_steps_per_s"]}}});
-  j["scene"] = scene_to_json(s);
+  sum.name = s.name;
+  sum.kind = s.kind;
+  sum.particles = plate ? 1 : 2;
+  sum.wall_s = wall;
+  sum.particle_steps_per_s = wall > 0.0 ? static_cast<double>(r.steps * sum.particles) / wall : 0.0;
+  sum.threads = threads;
+  sum.impacts = l.size();
+  sum.energy_J = l.size() ? l.energy_J[0] : 0.5 * r.effective_mass_kg * r.normal_speed_m_s * r.normal_speed_m_s;
+  sum.scene = scene_to_json(s);
   if (plate) {
     acoustics::write_impacts_csv(out.path() / "impacts.csv", l);
     if (s.acoustics.enabled && !s.acoustics.sensors.empty()) {
       acoustics::AcousticsConfig cfg = millsound::acoustics_config(s);
-      j["acoustics"] = acoustics::synthesise_to_directory(plate_to_acoustics(l), cfg, out.path());
+      sum.acoustics = acoustics::synthesise_to_directory(plate_to_acoustics(l), cfg, out.path());
     }
   }
+  const nlohmann::json j = sum;
   write_text_file(out.path() / "summary.json", j.dump(2) + "\n");
   out.commit();
   return j;

@@ -13,19 +13,21 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
+#include "adapters.hpp"
+#include "bed.hpp"
+#include "bed_engine.hpp"
 #include "checkpoint.hpp"
+#include "fill.hpp"
+#include "impact_recorder.hpp"
 #include "millsound/acoustics/pipeline.hpp"
-#include "millsound/drum/adapters.hpp"
 #include "millsound/drum/api.hpp"
-#include "millsound/drum/bed.hpp"
 #include "millsound/drum/bed_io.hpp"
-#include "millsound/drum/fill.hpp"
 #include "millsound/drum/impacts.hpp"
 #include "millsound/drum/monitors.hpp"
 #include "millsound/drum/output.hpp"
 #include "millsound/drum/output_size.hpp"
-#include "millsound/drum/plate.hpp"
 #include "millsound/drum/summary.hpp"
+#include "single_contact_scene.hpp"
 #include "wall_clock.hpp"
 
 namespace millsound {

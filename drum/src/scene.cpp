@@ -18,16 +18,17 @@
 
 #include <toml++/toml.h>
 
-#include "millsound/acoustics/number_text.hpp"
+#include "adapters.hpp"
+#include "env_number.hpp"
+#include "fill.hpp"
 #include "millsound/acoustics/config.hpp"
+#include "millsound/acoustics/number_text.hpp"
 #include "millsound/acoustics/synthesis.hpp"
-#include "millsound/drum/adapters.hpp"
 #include "millsound/drum/api.hpp"
-#include "millsound/drum/fill.hpp"
-#include "millsound/kernels/engine.hpp"
-#include "millsound/kernels/time_step.hpp"
 #include "millsound/drum/suggest.hpp"
+#include "millsound/kernels/engine.hpp"
 #include "millsound/kernels/laws.hpp"
+#include "millsound/kernels/time_step.hpp"
 
 namespace millsound::drum {
 namespace {
@@ -833,11 +834,7 @@ double run_memory_bytes(const Scene& s) {
 }
 
 double memory_limit_bytes() {
-  if (const char* forced = std::getenv("MILLSOUND_MEMORY_BYTES")) {  // for tests of the refusal (README "Limits")
-    char* end = nullptr;
-    const double v = std::strtod(forced, &end);
-    if (end != forced && *end == '\0' && v > 0.0) return v;
-  }
+  if (const auto forced = env_number("MILLSOUND_MEMORY_BYTES"); forced && *forced > 0.0) return *forced;  // tests of the refusal
   return 0.8 * static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
 }
 

@@ -13,7 +13,9 @@
 #include "millsound/kernels/contact.hpp"
 #include "millsound/kernels/engine.hpp"
 #include "millsound/kernels/laws.hpp"
+#include "millsound/kernels/normal_impact.hpp"
 #include "millsound/kernels/time_step.hpp"
+#include "single_contact_scene.hpp"
 
 namespace millsound::drum {
 namespace {
@@ -36,9 +38,8 @@ void require(bool ok, const std::string& field, double value, const std::string&
   if (!ok) throw std::invalid_argument("single contact: " + field + " = " + std::to_string(value) + " " + fix);
 }
 
-}  // namespace
-
-SingleContactResult run_single_contact(const SingleContactSpec& spec) {
+/// The contact, with the engine's wall-contact events on and `observe` called after every step when given.
+SingleContactResult contact_run(const SingleContactSpec& spec, const EngineObserver* observe) {
   const bool pair = spec.two_spheres;
   const double r1 = spec.radius_m, r2 = spec.radius_2_m > 0.0 ? spec.radius_2_m : spec.radius_m;
   require(r1 > 0.0 && std::isfinite(r1), "radius_m", r1, "must be > 0");
@@ -61,8 +62,12 @@ SingleContactResult run_single_contact(const SingleContactSpec& spec) {
   out.hertz_duration_s = kernels::hertz_contact_duration(out.effective_modulus_pa, out.effective_radius_m, out.effective_mass_kg, v_n);
   out.hertz_max_overlap_m = kernels::hertz_max_overlap(out.effective_modulus_pa, out.effective_radius_m, out.effective_mass_kg, v_n);
   const kernels::Material& contact = pair ? spec.material : spec.plane_material;  // restitution, mu of the contact
-  out.law = kernels::normal_impact(kernels::make_contact_law(spec.material, other, contact), out.effective_radius_m,
-                                   out.effective_mass_kg, v_n);
+  const kernels::NormalImpact law = kernels::normal_impact(kernels::make_contact_law(spec.material, other, contact), out.effective_radius_m,
+                                                           out.effective_mass_kg, v_n);
+  out.law_peak_force_n = law.peak_force_n;
+  out.law_duration_s = law.duration_s;
+  out.law_max_overlap_m = law.max_overlap_m;
+  out.law_restitution = law.restitution;
 
   // Engine: dt from the Hertz duration, at most the engine's stable step (kernels::stable_dt: 0.2 x the Rayleigh
   // time of any material; a plane 1000x stiffer than the ball: 32x shorter); a box around the contact that
@@ -108,7 +113,7 @@ SingleContactResult run_single_contact(const SingleContactSpec& spec) {
   c.dt_s = dt;
   c.max_impact_speed_m_s = v_n;
   c.skin_m = 0.1 * std::min(r1, r2);
-  c.record_wall_events = spec.record_wall_events;
+  c.record_wall_events = observe != nullptr;
   c.domain.lo = {-half, -half, -half};
   c.domain.hi = {half, half, half};
   if (!pair) c.planes.push_back(kernels::PlaneWall{{0.0, 0.0, 0.0}, kNormal, {0.0, 0.0, 0.0}});
@@ -166,7 +171,7 @@ SingleContactResult run_single_contact(const SingleContactSpec& spec) {
                              std::to_string(max_steps) + " steps of " + std::to_string(dt) + " s)");
     const double t_prev = engine.time_s();
     step();
-    if (spec.observe) spec.observe(engine);
+    if (observe) (*observe)(engine);
     const State now = read();
     if (!touched && now.overlap > 0.0) {
       touched = true;
@@ -200,7 +205,7 @@ SingleContactResult run_single_contact(const SingleContactSpec& spec) {
     const auto after = static_cast<std::uint64_t>(std::llround(spec.after_s / dt));
     for (std::uint64_t k = 0; k < after; ++k) {
       step();
-      if (spec.observe) spec.observe(engine);
+      if (observe) (*observe)(engine);
     }
     out.steps += after;
   }
@@ -212,5 +217,11 @@ SingleContactResult run_single_contact(const SingleContactSpec& spec) {
   out.rebound_angle_contact_deg = degrees(std::atan2(out.rebound_contact_tangential_speed_m_s, out.rebound_normal_speed_m_s));
   return out;
 }
+
+}  // namespace
+
+SingleContactResult run_single_contact(const SingleContactSpec& spec) { return contact_run(spec, nullptr); }
+
+SingleContactResult run_single_contact(const SingleContactSpec& spec, const EngineObserver& observe) { return contact_run(spec, &observe); }
 
 }  // namespace millsound::drum

@@ -1,6 +1,9 @@
-// summary.json of a drum run <-> drum::RunSummary (summary.hpp).
+// summary.json <-> the typed summaries (summary.hpp): drum::RunSummary of a drum run, drum::SingleContactSummary of a
+// plate_impact or sphere_collision run.
 #include "millsound/drum/summary.hpp"
 
+#include <cmath>
+#include <limits>
 #include <string_view>
 
 #include "millsound/acoustics/json_fields.hpp"
@@ -26,6 +29,27 @@ nlohmann::json distribution_json(const std::vector<EnergyQuantile>& d) {
   nlohmann::json out = nlohmann::json::array();
   for (const EnergyQuantile& q : d) out.push_back({{"energy_J", q.energy_J}, {"fraction", q.fraction}});
   return out;
+}
+
+nlohmann::json phase_json(const PhaseSummary& p) {
+  return {{"name", p.name}, {"steps", p.steps}, {"wall_s", p.wall_s}, {"simulated_s", p.simulated_s}, {"particle_steps_per_s", p.particle_steps_per_s}};
+}
+
+nlohmann::json json_number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }  // NaN -> null
+nlohmann::json json_vec(const kernels::Vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); }
+
+/// A number of a record that may be null (a NaN as written, JSON has none): NaN then.
+double number_or_nan(const acoustics::JsonFields<SummaryError>& f, const char* key) {
+  const nlohmann::json& v = f.required(key);
+  if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();
+  if (!v.is_number()) f.fail(std::string("'") + key + "' must be a number, got " + v.dump());
+  return v.get<double>();  // a record built in memory may hold a NaN as a number
+}
+
+kernels::Vec3 vec_from(const acoustics::JsonFields<SummaryError>& f, const char* key) {
+  const nlohmann::json& v = f.required(key);
+  if (!v.is_array() || v.size() != 3) f.fail(std::string("'") + key + "' must be an array of 3 numbers");
+  return {f.finite(v[0], key), f.finite(v[1], key), f.finite(v[2], key)};
 }
 
 std::vector<EnergyQuantile> distribution_from(const nlohmann::json& j, const char* key) {
@@ -111,9 +135,7 @@ void to_json(nlohmann::json& j, const RunSummary& s) {
   j["fill_end_s"] = s.fill_end_s;
   j["threads"] = s.threads;
   nlohmann::json phases = nlohmann::json::array();
-  for (const PhaseSummary& p : s.phases)
-    phases.push_back({{"name", p.name}, {"steps", p.steps}, {"wall_s", p.wall_s}, {"simulated_s", p.simulated_s},
-                      {"particle_steps_per_s", p.particle_steps_per_s}});
+  for (const PhaseSummary& p : s.phases) phases.push_back(phase_json(p));
   j["phases"] = phases;
   j["power_W"] = s.power_W;
   j["torque_N_m"] = s.torque_N_m;
@@ -228,6 +250,112 @@ void from_json(const nlohmann::json& j, RunSummary& s) {
     if (!s.acoustics) s.acoustics = nlohmann::json::object();
     (*s.acoustics)["peaks"] = j.at("peaks");
   }
+}
+
+void to_json(nlohmann::json& j, const SingleContactResult& r) {
+  j = {{"normal_speed_mps", r.normal_speed_m_s},
+       {"tangential_speed_mps", r.tangential_speed_m_s},
+       {"contact_tangential_speed_mps", r.contact_tangential_speed_m_s},
+       {"peak_force_N", r.peak_normal_force_n},
+       {"contact_duration_s", r.contact_duration_s},
+       {"max_overlap_m", r.max_overlap_m},
+       {"normal_restitution", r.normal_restitution},
+       {"tangential_restitution", json_number(r.tangential_restitution)},
+       {"rebound_normal_speed_mps", r.rebound_normal_speed_m_s},
+       {"rebound_tangential_speed_mps", r.rebound_tangential_speed_m_s},
+       {"rebound_contact_tangential_speed_mps", r.rebound_contact_tangential_speed_m_s},
+       {"rebound_angle_centre_deg", r.rebound_angle_centre_deg},
+       {"rebound_angle_contact_deg", r.rebound_angle_contact_deg},
+       {"final_velocity_1_mps", json_vec(r.final_1.velocity_m_s)},
+       {"final_spin_1_rad_s", json_vec(r.final_1.angular_velocity_rad_s)},
+       {"final_velocity_2_mps", json_vec(r.final_2.velocity_m_s)},
+       {"final_spin_2_rad_s", json_vec(r.final_2.angular_velocity_rad_s)},
+       {"touch_time_s", r.touch_time_s},
+       {"hertz", {{"peak_force_N", r.hertz_peak_force_n}, {"contact_duration_s", r.hertz_duration_s}, {"max_overlap_m", r.hertz_max_overlap_m},
+                  {"effective_modulus_pa", r.effective_modulus_pa}, {"effective_radius_m", r.effective_radius_m}, {"effective_mass_kg", r.effective_mass_kg}}},
+       {"law", {{"peak_force_N", r.law_peak_force_n}, {"contact_duration_s", r.law_duration_s}, {"max_overlap_m", r.law_max_overlap_m},
+                {"restitution", r.law_restitution}}}};
+}
+
+void from_json(const nlohmann::json& j, SingleContactResult& r) {
+  r = SingleContactResult{};
+  const auto f = fields(j, "summary 'contact'");
+  r.normal_speed_m_s = number_or_nan(f, "normal_speed_mps");
+  r.tangential_speed_m_s = number_or_nan(f, "tangential_speed_mps");
+  r.contact_tangential_speed_m_s = number_or_nan(f, "contact_tangential_speed_mps");
+  r.peak_normal_force_n = number_or_nan(f, "peak_force_N");
+  r.contact_duration_s = number_or_nan(f, "contact_duration_s");
+  r.max_overlap_m = number_or_nan(f, "max_overlap_m");
+  r.normal_restitution = number_or_nan(f, "normal_restitution");
+  r.tangential_restitution = number_or_nan(f, "tangential_restitution");
+  r.rebound_normal_speed_m_s = number_or_nan(f, "rebound_normal_speed_mps");
+  r.rebound_tangential_speed_m_s = number_or_nan(f, "rebound_tangential_speed_mps");
+  r.rebound_contact_tangential_speed_m_s = number_or_nan(f, "rebound_contact_tangential_speed_mps");
+  r.rebound_angle_centre_deg = number_or_nan(f, "rebound_angle_centre_deg");
+  r.rebound_angle_contact_deg = number_or_nan(f, "rebound_angle_contact_deg");
+  r.final_1 = {vec_from(f, "final_velocity_1_mps"), vec_from(f, "final_spin_1_rad_s")};
+  r.final_2 = {vec_from(f, "final_velocity_2_mps"), vec_from(f, "final_spin_2_rad_s")};
+  r.touch_time_s = number_or_nan(f, "touch_time_s");
+  const auto hertz = fields(f.required("hertz"), "summary 'contact.hertz'");
+  r.hertz_peak_force_n = number_or_nan(hertz, "peak_force_N");
+  r.hertz_duration_s = number_or_nan(hertz, "contact_duration_s");
+  r.hertz_max_overlap_m = number_or_nan(hertz, "max_overlap_m");
+  r.effective_modulus_pa = number_or_nan(hertz, "effective_modulus_pa");
+  r.effective_radius_m = number_or_nan(hertz, "effective_radius_m");
+  r.effective_mass_kg = number_or_nan(hertz, "effective_mass_kg");
+  const auto law = fields(f.required("law"), "summary 'contact.law'");
+  r.law_peak_force_n = number_or_nan(law, "peak_force_N");
+  r.law_duration_s = number_or_nan(law, "contact_duration_s");
+  r.law_max_overlap_m = number_or_nan(law, "max_overlap_m");
+  r.law_restitution = number_or_nan(law, "restitution");
+}
+
+void to_json(nlohmann::json& j, const SingleContactSummary& s) {
+  const SingleContactResult& c = s.contact;
+  j = nlohmann::json::object();
+  j["name"] = s.name;
+  j["kind"] = to_string(s.kind);
+  j["particles"] = s.particles;
+  j["dt_s"] = c.dt_s;
+  j["steps"] = c.steps;
+  j["simulated_s"] = c.simulated_s;
+  j["wall_s"] = s.wall_s;
+  j["particle_steps_per_s"] = s.particle_steps_per_s;
+  j["threads"] = s.threads;
+  j["impacts"] = s.impacts;
+  j["impact_speed_mps"] = c.normal_speed_m_s;
+  j["peak_force_N"] = c.peak_normal_force_n;
+  j["contact_duration_s"] = c.contact_duration_s;
+  j["restitution"] = c.normal_restitution;
+  j["energy_J"] = s.energy_J;
+  j["hertz"] = {{"peak_force_N", c.hertz_peak_force_n}, {"contact_duration_s", c.hertz_duration_s}, {"effective_modulus_pa", c.effective_modulus_pa}};
+  j["steps_per_contact"] = c.hertz_duration_s / c.dt_s;
+  j["contact"] = c;
+  j["phases"] = nlohmann::json::array({phase_json({"impact", c.steps, s.wall_s, c.simulated_s, s.particle_steps_per_s})});
+  j["scene"] = s.scene;
+  if (s.acoustics) j["acoustics"] = *s.acoustics;
+}
+
+void from_json(const nlohmann::json& j, SingleContactSummary& s) {
+  s = SingleContactSummary{};
+  const acoustics::JsonFields<SummaryError> f{j, "summary", "is it a plate_impact or sphere_collision run's summary.json?"};
+  s.kind = summary_kind(j);
+  if (s.kind == SceneKind::drum) f.fail("a drum run's summary (kind \"drum\"); read it as a RunSummary");
+  s.contact = f.required("contact").get<SingleContactResult>();
+  s.contact.dt_s = f.required_number("dt_s");
+  const nlohmann::json& steps = f.required("steps");
+  if (!steps.is_number_unsigned()) f.fail("'steps' must be a non-negative integer");
+  s.contact.steps = steps.get<std::uint64_t>();
+  s.contact.simulated_s = f.required_number("simulated_s");
+  s.name = j.value("name", "");
+  s.particles = j.value("particles", s.kind == SceneKind::sphere_collision ? 2 : 1);
+  s.wall_s = j.value("wall_s", 0.0);
+  s.particle_steps_per_s = j.value("particle_steps_per_s", 0.0);
+  s.threads = j.value("threads", 0);
+  s.impacts = j.value("impacts", std::uint64_t{0});
+  s.energy_J = j.value("energy_J", 0.0);
+  s.scene = j.value("scene", nlohmann::json::object());
+  if (j.contains("acoustics")) s.acoustics = j.at("acoustics");
 }
 
 SceneKind summary_kind(const nlohmann::json& j) {

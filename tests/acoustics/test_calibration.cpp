@@ -269,15 +269,20 @@ TEST(CalibrationFiles, CsvRecordingToDirectoryWritesJsonAndSceneToml) {
   const std::vector<double> y = synthetic_recording(100 + 2000, 0.001, 0.0, 0);
   write_csv(dir.path() / "impact.csv", y, 0.25);
   const stdfs::path out = dir.path() / "out";
-  const nlohmann::json summary = ma::calibrate_recording_to_directory(dir.path() / "impact.csv", {}, out);
+  const ma::CalibrationRun run = ma::calibrate_recording_to_directory(dir.path() / "impact.csv", {}, out);
 
   std::ifstream json_file(out / "calibration.json");
   const nlohmann::json j = nlohmann::json::parse(json_file);
   ASSERT_EQ(j["modes"].size(), 6u);
-  EXPECT_EQ(j["modes"], summary["modes"]);
-  EXPECT_LT(j["residual_rel"].get<double>(), 1e-6);  // CSV at %.17g: exact data, the fit is exact
+  EXPECT_EQ(j, ma::calibration_file_json(run));  // the file is the typed record's
+  ASSERT_EQ(run.fit.modes.size(), 6u);
+  EXPECT_EQ(j["modes"][2]["f_hz"].get<double>(), run.fit.modes[2].f_hz);
+  EXPECT_LT(run.fit.residual_rel, 1e-6);  // CSV at %.17g: exact data, the fit is exact
   EXPECT_NEAR(j["fit"]["t0_recording_s"].get<double>(), 0.251, 1e-9);
-  EXPECT_EQ(summary["files"]["modes_toml"].get<std::string>(), (out / "modes.toml").string());
+  EXPECT_EQ(run.t0_recording_s, j["fit"]["t0_recording_s"].get<double>());
+  EXPECT_NEAR(run.start_s, 0.25, 1e-12);
+  EXPECT_EQ(run.modes_toml, out / "modes.toml");
+  EXPECT_EQ(run.calibration_json, out / "calibration.json");
   for (const TrueMode& t : table1) {
     const auto it = std::min_element(j["modes"].begin(), j["modes"].end(), [&](const auto& a, const auto& b) {
       return std::abs(a["f_hz"].template get<double>() - t.f_hz) < std::abs(b["f_hz"].template get<double>() - t.f_hz);

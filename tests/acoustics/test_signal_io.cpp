@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <string>
 
 #include "acoustics_test_util.hpp"
@@ -77,23 +78,45 @@ TEST(SignalIo, SynthesiseToDirectoryWritesFilesAndSummary) {
   ImpactList impacts;
   impacts.push_back(testing::reference_impact(0.0));
   impacts.push_back(testing::reference_impact(0.01));
-  const nlohmann::json summary = synthesise_to_directory(impacts, config, dir.path() / "out");
+  const SynthesisSummary summary = synthesise_to_directory(impacts, config, dir.path() / "out");
   for (const char* name : {"signal.wav", "signal.csv", "spectrum.csv"}) EXPECT_TRUE(std::filesystem::exists(dir.path() / "out" / name)) << name;
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path() / "out"), std::filesystem::directory_iterator()), 3);
-  EXPECT_EQ(summary["method"], "modal");
-  EXPECT_EQ(summary["impacts"], 2);
-  EXPECT_EQ(summary["samples"], 5001);
-  EXPECT_EQ(summary["sensors"], 2);
-  EXPECT_GE(summary["synthesis_s"].get<double>(), 0.0);
-  ASSERT_EQ(summary["peaks"].size(), 2u);
-  EXPECT_EQ(summary["peaks"][1]["sensor"], "s50");
-  ASSERT_EQ(summary["peaks"][0]["modes"].size(), 6u);
+  EXPECT_EQ(summary.method, SynthesisMethod::modal);
+  EXPECT_EQ(summary.impacts, 2u);
+  EXPECT_EQ(summary.samples, 5001u);
+  EXPECT_EQ(summary.sensor_names, (std::vector<std::string>{"s0", "s50"}));
+  EXPECT_EQ(summary.files, (std::vector<std::string>{"signal.wav", "signal.csv", "spectrum.csv"}));
+  EXPECT_GE(summary.synthesis_s, 0.0);
+  ASSERT_EQ(summary.peaks.size(), 2u);
+  EXPECT_EQ(summary.peaks[1].sensor, "s50");
+  ASSERT_EQ(summary.peaks[0].modes.size(), 6u);
   // The sensor 50 mm away reads half the pressure at every peak (1e-9: identical spectra up to rounding).
-  for (int i = 0; i < 6; ++i)
-    EXPECT_NEAR(summary["peaks"][1]["modes"][i]["amplitude_pa"].get<double>(),
-                0.5 * summary["peaks"][0]["modes"][i]["amplitude_pa"].get<double>(), 1e-9);
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(summary.peaks[1].modes[i].amplitude_pa, 0.5 * summary.peaks[0].modes[i].amplitude_pa, 1e-9);
   const Signal csv = read_signal(dir.path() / "out" / "signal.csv");
   EXPECT_EQ(csv.channels, (std::vector<std::string>{"s0", "s50"}));
+
+  // The record reads back to the same summary, and what it writes (a run's summary.json `acoustics`) keeps its keys.
+  const nlohmann::json j = summary;
+  EXPECT_EQ(j["method"], "modal");
+  EXPECT_EQ(j["sensors"], 2);
+  EXPECT_EQ(j["peaks"][1]["sensor"], "s50");
+  EXPECT_FALSE(j.contains("direct_window_s"));
+  const SynthesisSummary back = nlohmann::json::parse(j.dump()).get<SynthesisSummary>();
+  EXPECT_EQ(nlohmann::json(back), j);
+  EXPECT_EQ(back.peaks[1].modes[3].amplitude_pa, summary.peaks[1].modes[3].amplitude_pa);
+  // a direct synthesis without a truncation window writes "inf", which reads back as infinity
+  SynthesisSummary direct = summary;
+  direct.method = SynthesisMethod::direct;
+  direct.direct_window_s = std::numeric_limits<double>::infinity();
+  const nlohmann::json jd = direct;
+  EXPECT_EQ(jd["direct_window_s"], "inf");
+  EXPECT_EQ(jd.get<SynthesisSummary>().direct_window_s, std::numeric_limits<double>::infinity());
+  nlohmann::json bad = j;
+  bad.erase("samples");
+  EXPECT_THROW(bad.get<SynthesisSummary>(), std::invalid_argument);
+  bad = j;
+  bad["method"] = "fourier";
+  EXPECT_THROW(bad.get<SynthesisSummary>(), std::invalid_argument);
 }
 
 TEST(SignalIo, FailedSynthesisLeavesNothingBehind) {
@@ -114,17 +137,18 @@ TEST(SignalIo, FailedSynthesisLeavesNothingBehind) {
   write_signal_csv(dir.path() / "response.csv", h);
   config.response_path = dir.path() / "response.csv";
   config.end_s = 0.01;
-  const nlohmann::json summary = synthesise_to_directory(impacts, config, dir.path() / "out");
-  EXPECT_EQ(summary["method"], "response");
+  const SynthesisSummary summary = synthesise_to_directory(impacts, config, dir.path() / "out");
+  EXPECT_EQ(summary.method, SynthesisMethod::response);
+  EXPECT_EQ(summary.response_path, config.response_path.string());
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "out" / "signal.wav"));
 }
 
 TEST(SignalIo, NoImpactsGiveASilentSignal) {
   testing::TempDir dir("silent");
   AcousticsConfig config = testing::one_sensor_config();
-  const nlohmann::json summary = synthesise_to_directory(ImpactList{}, config, dir.path());
-  EXPECT_EQ(summary["impacts"], 0);
-  EXPECT_EQ(summary["samples"], 5001);  // tail_s = 0.05 s at 100 kHz from t = 0
+  const SynthesisSummary summary = synthesise_to_directory(ImpactList{}, config, dir.path());
+  EXPECT_EQ(summary.impacts, 0u);
+  EXPECT_EQ(summary.samples, 5001u);  // tail_s = 0.05 s at 100 kHz from t = 0
   const Signal csv = read_signal(dir.path() / "signal.csv");
   for (double v : csv.data) EXPECT_EQ(v, 0.0);
 }

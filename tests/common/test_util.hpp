@@ -37,12 +37,13 @@ class ScratchDir {
   std::filesystem::path path_;
 };
 
-/// The what() of the std::exception f() throws, or "" when it returns normally.
-template <class F>
+/// The what() of the exception of type E (any std::exception by default) f() throws, or "" when it returns
+/// normally; another exception passes through.
+template <class E = std::exception, class F>
 std::string error_of(F&& f) {
   try {
     f();
-  } catch (const std::exception& e) {
+  } catch (const E& e) {
     return e.what();
   }
   return "";

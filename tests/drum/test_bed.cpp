@@ -4,16 +4,18 @@
 #include <gtest/gtest.h>
 
 #include "../common/test_util.hpp"
+#include "small_drum.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <numbers>
 
+#include "drum/src/bed.hpp"
+#include "drum/src/bed_engine.hpp"
+#include "drum/src/fill.hpp"
 #include "millsound/drum/api.hpp"
-#include "millsound/drum/bed.hpp"
 #include "millsound/drum/bed_io.hpp"
-#include "millsound/drum/fill.hpp"
 
 namespace fs = std::filesystem;
 using millsound::drum::Bed;
@@ -23,21 +25,10 @@ using millsound::testutil::contains;
 using millsound::testutil::error_of;
 using millsound::testutil::read_file;
 using millsound::testutil::ScratchDir;
+using millsound::testutil::run_options;
+using millsound::testutil::small_drum;
 
 namespace {
-
-/// The test drum of test_run.cpp: D = 0.25 m, 12.7 mm balls softened to E = 1.5e8 Pa (dt 10× the Table 2 step).
-std::string small_drum(double fill_level, const std::string& drum = "", const std::string& time = "", const std::string& rest = "") {
-  return "[particles]\nyoungs_modulus_pa = 1.5e8\n[drum]\ndiameter_m = 0.25\nfill_level = " + std::to_string(fill_level) + "\n" +
-         drum + "[time]\n" + time + rest;
-}
-
-millsound::RunOptions opts(const fs::path& out) {
-  millsound::RunOptions o;
-  o.out_dir = out;
-  o.threads = 2;
-  return o;
-}
 
 void write(const fs::path& p, const std::string& text) {
   std::ofstream(p, std::ios::binary) << text;
@@ -71,10 +62,10 @@ TEST(Bed, NativeRoundTripContinuesBitwise) {
   const std::string scene = small_drum(0.35, "rpm = 45\nramp_s = 0.02\n", "steady = \"fixed\"\nsteady_s = 0.05\nrecord_s = 0.05\n",
                                        "[impacts]\nmin_normal_velocity_mps = 0.05\n[output]\nbeds = \"both\"\nmonitors_every = 50\n");
   const Scene a = parse_scene(scene, "rt.toml", {{"time.settle_s", "0.05"}});
-  const auto ja = millsound::run(a, opts(dir / "a"));
+  const auto ja = millsound::run(a, run_options(dir / "a"));
   ASSERT_TRUE(fs::exists(dir / "a" / "settled.msbed"));
   const Scene b = parse_scene(scene, "rt.toml", {{"time.settle_s", "0"}, {"drum.initial_state", (dir / "a" / "settled.msbed").string()}});
-  const auto jb = millsound::run(b, opts(dir / "b"));
+  const auto jb = millsound::run(b, run_options(dir / "b"));
   EXPECT_EQ(jb["bed"]["method"], "import");
   EXPECT_EQ(jb["bed"]["format"], "millsound bed");
   EXPECT_EQ(jb["bed"]["start_time_s"].get<double>(), ja["phases"][1]["simulated_s"].get<double>());  // B continues A's clock
@@ -93,7 +84,7 @@ TEST(Bed, NativeRoundTripContinuesBitwise) {
   // the test tells a continuation from a restart: run C from A's settled.data (the same positions, velocities and
   // spins to the last bit, but no contact springs, as any LAMMPS data file) does not continue A
   const Scene c = parse_scene(scene, "rt.toml", {{"time.settle_s", "0"}, {"drum.initial_state", (dir / "a" / "settled.data").string()}});
-  millsound::run(c, opts(dir / "c"));
+  millsound::run(c, run_options(dir / "c"));
   EXPECT_NE(read_file(dir / "a" / "impacts.csv"), read_file(dir / "c" / "impacts.csv"));
   EXPECT_NE(read_file(dir / "a" / "final.data"), read_file(dir / "c" / "final.data"));
 }
@@ -104,7 +95,7 @@ TEST(Bed, DataFileReadsBackToTheSameDoubles) {
   ScratchDir dir("bed_data");
   const Scene s = parse_scene(small_drum(0.35, "", "settle_s = 0.03\nsteady = \"fixed\"\nsteady_s = 0\nrecord_s = 0\n",
                                          "[impacts]\nenabled = false\n[output]\nbeds = \"both\"\n"), "data.toml");
-  millsound::run(s, opts(dir / "run"));
+  millsound::run(s, run_options(dir / "run"));
   const Bed native = millsound::drum::read_bed(dir / "run" / "settled.msbed");
   const millsound::kernels::Engine engine = millsound::drum::engine_from_bed(native, s);
   const Bed exact = millsound::drum::bed_from_engine(engine, false);
@@ -163,7 +154,7 @@ TEST(Bed, ReadsDumpsAndSnapshots) {
   // a millsound snapshot (final.vtp) of a run: positions, velocities, angular velocities to 9 digits
   const Scene s = parse_scene(small_drum(0.35, "rpm = 45\nramp_s = 0\n", "settle_s = 0.02\nsteady = \"fixed\"\nsteady_s = 0.02\nrecord_s = 0\n",
                                          "[impacts]\nenabled = false\n[output]\nbeds = \"data\"\n"), "vtp.toml");
-  millsound::run(s, opts(dir / "run"));
+  millsound::run(s, run_options(dir / "run"));
   const Bed vtp = millsound::drum::read_bed(dir / "run" / "final.vtp");
   const Bed data = millsound::drum::read_bed(dir / "run" / "final.data");
   EXPECT_EQ(vtp.format, millsound::drum::BedFormat::vtp);
@@ -249,7 +240,7 @@ TEST(Bed, BadBedsAreClearErrors) {
   // a native bed under another time step / drum: refused, naming the key and the way out (convert to data)
   const Scene s = parse_scene(small_drum(0.35, "", "settle_s = 0.01\nsteady = \"fixed\"\nsteady_s = 0\nrecord_s = 0\n",
                                          "[impacts]\nenabled = false\n[output]\nbeds = \"native\"\n"), "native.toml");
-  millsound::run(s, opts(dir / "run"));
+  millsound::run(s, run_options(dir / "run"));
   const fs::path msbed = dir / "run" / "settled.msbed";
   EXPECT_EQ(start_error(msbed), "");
   const Scene other = parse_scene(small_drum(0.35), "o.toml", {{"drum.initial_state", msbed.string()}, {"time.dt_s", "1e-5"}});
@@ -263,7 +254,7 @@ TEST(Bed, BadBedsAreClearErrors) {
   EXPECT_TRUE(contains(e, "truncated or damaged")) << e;
   // through run(): the error, and nothing written
   const Scene bad = parse_scene(small_drum(0.35), "bad.toml", {{"drum.initial_state", (dir / "overlap.data").string()}});
-  EXPECT_TRUE(contains(error_of([&] { millsound::run(bad, opts(dir / "bad_out")); }), "overlap by"));
+  EXPECT_TRUE(contains(error_of([&] { millsound::run(bad, run_options(dir / "bad_out")); }), "overlap by"));
   EXPECT_FALSE(fs::exists(dir / "bad_out"));
 }
 
@@ -298,7 +289,7 @@ TEST(Bed, FillsMakeTruly3DBeds) {
                         {"pour", {{"drum.fill", "pour"}}},
                         {"lattice", {{"drum.initial_state", (dir / "lattice.data").string()}}}};
   for (const Case& c : cases) {
-    const auto j = millsound::run(parse_scene(scene, "3d.toml", c.set), opts(dir / c.name));
+    const auto j = millsound::run(parse_scene(scene, "3d.toml", c.set), run_options(dir / c.name));
     const double settled = j["bed"]["axial_layering"].get<double>(), axial = j["axial_velocity_fraction"].get<double>();
     const Bed final_bed = millsound::drum::read_bed(dir / c.name / "final.data");
     const millsound::kernels::Engine e = millsound::drum::engine_from_bed(final_bed, parse_scene(scene, "3d.toml"));

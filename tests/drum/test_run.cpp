@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "../common/test_util.hpp"
+#include "small_drum.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,12 +12,13 @@
 #include <numbers>
 #include <sstream>
 
+#include "drum/src/adapters.hpp"
+#include "drum/src/bed.hpp"
+#include "drum/src/fill.hpp"
+#include "drum/src/impact_recorder.hpp"
 #include "millsound/acoustics/signal_io.hpp"
 #include "millsound/drum/api.hpp"
 #include "millsound/drum/impacts.hpp"
-#include "millsound/drum/adapters.hpp"
-#include "millsound/drum/bed.hpp"
-#include "millsound/drum/fill.hpp"
 #include "millsound/drum/summary.hpp"
 #include "millsound/kernels/laws.hpp"
 
@@ -34,19 +36,13 @@ fs::path fresh_dir(const std::string& name) {
 
 std::string read(const fs::path& p) { return millsound::testutil::read_file(p); }
 
-/// A small drum (D = 0.25 m) of 12.7 mm balls softened to E = 1.5e8 Pa, so dt = 0.2 T_R is 10× the
-/// Table 2 step (T_R ∝ 1/√E) and a test runs in well under a second. Extra keys go into [drum] / [time] / rest.
+/// test_run's drums settle for 0.2 s (small_drum.hpp's drum, with settle_s first in [time]).
 std::string small_drum(double fill_level, const std::string& drum = "", const std::string& time = "", const std::string& rest = "") {
-  return "[particles]\nyoungs_modulus_pa = 1.5e8\n[drum]\ndiameter_m = 0.25\nfill_level = " + std::to_string(fill_level) +
-         "\n" + drum + "[time]\nsettle_s = 0.2\n" + time + rest;
+  return millsound::testutil::small_drum(fill_level, drum, "settle_s = 0.2\n" + time, rest);
 }
 
 millsound::RunOptions opts(const fs::path& out, int threads, std::uint64_t checkpoint_at = 0) {
-  millsound::RunOptions o;
-  o.out_dir = out;
-  o.threads = threads;
-  o.checkpoint_at_step = checkpoint_at;
-  return o;
+  return millsound::testutil::run_options(out, threads, checkpoint_at);
 }
 
 }  // namespace
@@ -371,6 +367,25 @@ TEST(Run, PlateImpactMatchesHertz) {
   j = millsound::run(s, opts(out, 1));
   EXPECT_NEAR(j["restitution"].get<double>(), 0.9, 0.018);
   EXPECT_TRUE(fs::exists(out / "signal.wav"));
+  // the typed summary reads back every key the run wrote, in memory and from the file, its AE block included
+  const auto typed = j.get<millsound::drum::SingleContactSummary>();
+  EXPECT_EQ(typed.kind, millsound::drum::SceneKind::plate_impact);
+  EXPECT_EQ(typed.impacts, 1u);
+  EXPECT_EQ(typed.contact.normal_restitution, j["restitution"].get<double>());
+  EXPECT_EQ(typed.contact.hertz_peak_force_n, j["hertz"]["peak_force_N"].get<double>());
+  ASSERT_TRUE(typed.acoustics.has_value());
+  EXPECT_EQ(typed.acoustics->get<millsound::acoustics::SynthesisSummary>().impacts, 1u);
+  EXPECT_EQ(nlohmann::json(typed), j);
+  const nlohmann::json file = nlohmann::json::parse(read(out / "summary.json"));
+  EXPECT_EQ(nlohmann::json(file.get<millsound::drum::SingleContactSummary>()).dump(2), file.dump(2));
+  // a drum run's summary is no single contact's, and a contact record without its Hertz part is refused by name
+  EXPECT_NE(millsound::testutil::error_of([] { (void)nlohmann::json::parse(R"({"kind":"drum"})").get<millsound::drum::SingleContactSummary>(); })
+                .find("a drum run's summary"),
+            std::string::npos);
+  nlohmann::json no_hertz = file;
+  no_hertz["contact"].erase("hertz");
+  EXPECT_NE(millsound::testutil::error_of([&] { (void)no_hertz.get<millsound::drum::SingleContactSummary>(); }).find("key 'hertz' is missing"),
+            std::string::npos);
   fs::remove_all(out);
 }
 
@@ -416,6 +431,13 @@ TEST(Run, SphereCollisionSceneIsHertz) {
   EXPECT_NEAR(j["contact_duration_s"].get<double>() / h["contact_duration_s"].get<double>(), 1.0, 1e-4);
   EXPECT_NEAR(j["restitution"].get<double>(), 1.0, 1e-6);
   EXPECT_FALSE(fs::exists(out / "impacts.csv"));  // no wall: no impacts, no sound
+  // typed: head-on, so the tangential restitution is NaN (null in the file) and reads back as NaN
+  const auto typed = nlohmann::json::parse(read(out / "summary.json")).get<millsound::drum::SingleContactSummary>();
+  EXPECT_EQ(typed.kind, millsound::drum::SceneKind::sphere_collision);
+  EXPECT_EQ(typed.particles, 2);
+  EXPECT_TRUE(std::isnan(typed.contact.tangential_restitution));
+  EXPECT_FALSE(typed.acoustics.has_value());
+  EXPECT_EQ(nlohmann::json(typed), j);
   fs::remove_all(out);
 }
 
@@ -541,7 +563,7 @@ TEST(Run, SynthOfTheRunsImpactsGivesBackTheRunsSignalAtLabAndShellSensors) {
   window.start_s = j["record_start_s"].get<double>();
   window.end_s = window.start_s + j["record_s"].get<double>();
   const auto k = millsound::synthesise(impacts, s, again, window);
-  EXPECT_EQ(k["samples"], j["acoustics"]["samples"]);
+  EXPECT_EQ(k.samples, j["acoustics"]["samples"].get<std::size_t>());
   auto columns = [](const fs::path& csv_file) {
     std::istringstream in(read(csv_file));
     std::string line;

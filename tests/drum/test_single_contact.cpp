@@ -8,7 +8,8 @@
 #include <stdexcept>
 
 #include "../common/test_util.hpp"
-#include "millsound/drum/impacts.hpp"
+#include "drum/src/impact_recorder.hpp"
+#include "drum/src/single_contact_scene.hpp"
 #include "millsound/drum/single_contact.hpp"
 #include "millsound/kernels/laws.hpp"
 
@@ -45,7 +46,7 @@ TEST(SingleContact, ElasticSphereOnPlaneIsHertz) {
   EXPECT_NEAR(r.max_overlap_m / millsound::kernels::hertz_max_overlap(e_star, 0.005, m, 2.0), 1.0, 1e-4);
   EXPECT_NEAR(r.normal_speed_m_s, 2.0, 1e-9);  // no gravity: the speed at touch is the given one
   EXPECT_NEAR(r.normal_restitution, 1.0, 1e-6);
-  EXPECT_NEAR(r.law.peak_force_n / r.hertz_peak_force_n, 1.0, 1e-6);  // the finely integrated law: elastic = Hertz
+  EXPECT_NEAR(r.law_peak_force_n / r.hertz_peak_force_n, 1.0, 1e-6);  // the finely integrated law: elastic = Hertz
 }
 
 TEST(SingleContact, UnequalSpheresUseEffectiveRadiusAndMass) {
@@ -176,10 +177,8 @@ TEST(SingleContact, FliesTheGapUnderGravityToTheGivenTouchVelocity) {
   s.gravity_m_s2 = {0.0, -9.81, 0.0};
   s.gap_m = 1e-4;
   s.sphere_1.velocity_m_s = {0.3, -1.2, 0.0};
-  s.record_wall_events = true;
   millsound::drum::ImpactRecorder recorder(0.1, 0.0);
-  s.observe = [&](const millsound::kernels::Engine& e) { recorder.observe(e); };
-  const auto r = run_single_contact(s);
+  const auto r = run_single_contact(s, [&](const millsound::kernels::Engine& e) { recorder.observe(e); });
   EXPECT_NEAR(r.normal_speed_m_s, 1.2, 1.2e-5);
   EXPECT_NEAR(r.tangential_speed_m_s, 0.3, 1e-12);  // gravity is normal: the tangential speed is the given one
   EXPECT_NEAR(r.touch_time_s, (1.2 - std::sqrt(1.2 * 1.2 - 2.0 * 9.81 * 1e-4)) / 9.81, 1e-3 * r.touch_time_s);

@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "millsound/drum/adapters.hpp"
+#include "drum/src/adapters.hpp"
 #include "millsound/drum/scene.hpp"
 #include "millsound/kernels/engine.hpp"
 #include "millsound/kernels/laws.hpp"

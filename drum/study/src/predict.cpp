@@ -1,21 +1,16 @@
 // E80 from a recording with a saved Eq. 6 fit: the recording's windows read with the fit's own signal settings.
 #include "millsound/study/predict.hpp"
 
-#include <sys/wait.h>
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <cstdlib>
-#include <fstream>
-#include <iterator>
 #include <sstream>
 #include <stdexcept>
 
 #include "millsound/acoustics/atomic_file.hpp"
 #include "millsound/acoustics/number_text.hpp"
 #include "millsound/acoustics/spectrum.hpp"
-#include "shell.hpp"
+#include "millsound/drum/script.hpp"
 
 namespace millsound::study {
 namespace {
@@ -146,21 +141,19 @@ void write_estimates_csv(const std::filesystem::path& path, const Eq6Fit& fit, c
 
 void plot_estimates(const std::filesystem::path& python, const std::filesystem::path& script, const std::filesystem::path& csv,
                     const std::filesystem::path& png, const std::string& loo_rmse_j) {
-  using detail::shell_quote;
   std::filesystem::path log = png;
   log.replace_extension(".plot.log");
-  const std::string cmd = shell_quote(python.string()) + " " + shell_quote(script.string()) + " " + shell_quote(csv.string()) + " " +
-                          shell_quote(png.string()) + " " + shell_quote(loo_rmse_j) + " > " + shell_quote(log.string()) + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::string why((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::error_code ec;
-  std::filesystem::remove(log, ec);
-  while (!why.empty() && why.back() == '\n') why.pop_back();
-  if (status != 0)
-    throw std::runtime_error("plotting failed (" + python.string() + " " + script.string() + ", exit status " +
-                             std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : status) + "): " + why + " -- " + csv.string() +
-                             " is written");
+  const auto remove_log = [&log] {
+    std::error_code ec;
+    std::filesystem::remove(log, ec);
+  };
+  try {
+    drum::run_python_script(python, script, {csv.string(), png.string(), loo_rmse_j}, log, " -- " + csv.string() + " is written");
+  } catch (...) {
+    remove_log();
+    throw;
+  }
+  remove_log();
 }
 
 }  // namespace millsound::study

@@ -1,8 +1,5 @@
 // `millsound report DIR`: merges finished conditions, writes the figure data, fits Eq. 6, plots, writes
 // report.md / report.json / eq6_fit.json.
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,11 +9,11 @@
 
 #include "millsound/acoustics/atomic_file.hpp"
 #include "millsound/acoustics/number_text.hpp"
-#include "millsound/drum/bed.hpp"
+#include "millsound/drum/script.hpp"
+#include "millsound/drum/summary.hpp"
 #include "millsound/study/analysis.hpp"
 #include "millsound/study/replicates.hpp"
 #include "millsound/study/report.hpp"
-#include "shell.hpp"
 #include "millsound/study/sweep.hpp"
 
 namespace millsound::study {
@@ -89,24 +86,6 @@ std::string csv_escape(const std::string& s) {
   return q + "\"";
 }
 
-using detail::shell_quote;
-
-/// Whether `program` runs: a path (with a '/') to an executable file, or a name found in $PATH as the shell
-/// finds it.
-bool is_executable(const fs::path& program) {
-  const auto runs = [](const fs::path& p) {
-    std::error_code ec;
-    return fs::is_regular_file(p, ec) && ::access(p.c_str(), X_OK) == 0;
-  };
-  if (program.string().find('/') != std::string::npos) return runs(program);
-  const char* path = std::getenv("PATH");
-  std::stringstream dirs(path ? path : "");
-  std::string d;
-  while (std::getline(dirs, d, ':'))
-    if (runs(fs::path(d.empty() ? "." : d) / program)) return true;
-  return false;
-}
-
 struct FitVariant {
   std::string id, title;
   acoustics::FitOptions options;
@@ -160,7 +139,7 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
                              (failures.empty() ? std::string() : " (" + std::to_string(failures.size()) + " failed, see *.error.txt)"));
   rr.conditions = conds.size();
   // the figures need Python: say so before anything is written
-  if (!opt.script.empty() && !is_executable(opt.python))
+  if (!opt.script.empty() && !drum::program_runs(opt.python))
     throw std::runtime_error(opt.python.string() +
                              ": Python interpreter not found or not executable. The report's figures are drawn by " +
                              opt.script.filename().string() +
@@ -490,16 +469,8 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
     std::error_code ec;
     fs::copy_file(opt.script, rep / opt.script.filename(), fs::copy_options::overwrite_existing, ec);  // re-plot by hand
     const fs::path log = rep / "plot.log";
-    const std::string cmd = shell_quote(opt.python.string()) + " " + shell_quote(opt.script.string()) + " " +
-                            shell_quote(data.string()) + " " + shell_quote(rep.string()) + " > " + shell_quote(log.string()) + " 2>&1";
-    const int status = std::system(cmd.c_str());
-    if (status != 0) {
-      std::string why = read_text(log);
-      while (!why.empty() && why.back() == '\n') why.pop_back();
-      throw std::runtime_error("plotting failed (" + opt.python.string() + " " + opt.script.string() + ", exit status " +
-                               std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : status) + "): " + why +
-                               " -- the data files are in " + data.string() + " and report.md is written");
-    }
+    drum::run_python_script(opt.python, opt.script, {data.string(), rep.string()}, log,
+                            " -- the data files are in " + data.string() + " and report.md is written");
     for (const auto& f : figures) {
       const fs::path png = rep / (f["id"].get<std::string>() + ".png");
       const auto size = png_size(png);

@@ -16,8 +16,6 @@
 
 #include "millsound/acoustics/atomic_file.hpp"
 #include "millsound/acoustics/number_text.hpp"
-#include "millsound/drum/bed_io.hpp"
-#include "millsound/drum/fill.hpp"
 #include "millsound/drum/output_size.hpp"
 #include "millsound/study/json_file.hpp"
 #include "millsound/study/sweep.hpp"
@@ -249,14 +247,7 @@ Sweep load_sweep(const fs::path& file, const SceneResolver& shipped) {
   const std::vector<Condition> conditions = expand(s);
   for (const Condition& c : conditions) {
     try {
-      const drum::Scene scene = condition_scene(s, c);
-      if (!scene.drum.initial_state.empty()) {
-        drum::load_initial_state(scene);  // the given bed is read and checked against this condition's scene
-      } else {
-        drum::check_fill(scene);
-        if (scene.drum.fill == drum::FillMethod::pour)  // the random insertion, which can jam, as the run will do it (seeded)
-          (void)drum::pour_sites(scene, scene.drum.particle_count > 0 ? scene.drum.particle_count : drum::fill_particle_count(scene));
-      }
+      check_start(condition_scene(s, c));  // the given bed read and checked, or the fill (and a pour's insertion) tried
     } catch (const drum::SceneError& e) {
       if (++bad <= 5) refused += "\n  " + c.name + ": " + e.what();
     }

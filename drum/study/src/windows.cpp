@@ -11,9 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "millsound/acoustics/pipeline.hpp"
-#include "millsound/drum/adapters.hpp"
 #include "millsound/drum/api.hpp"
-#include "millsound/drum/bed.hpp"
 #include "millsound/drum/impacts.hpp"
 #include "millsound/drum/summary.hpp"
 #include "millsound/acoustics/number_text.hpp"

@@ -2,15 +2,11 @@
 // and the analytic solutions (Hertz; rigid-body sliding, Maw et al. 1976's gross-slip limit). See chung_ooi.hpp.
 #include "millsound/validation/chung_ooi.hpp"
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <map>
 #include <numbers>
 #include <span>
@@ -22,6 +18,7 @@
 
 #include "chung_ooi_data.hpp"
 #include "millsound/drum/output.hpp"
+#include "millsound/drum/script.hpp"
 #include "millsound/drum/single_contact.hpp"
 #include "millsound/drum/version.hpp"
 #include "millsound/kernels/contact.hpp"
@@ -31,6 +28,7 @@
 namespace millsound::validation {
 namespace {
 
+using drum::read_log;
 using drum::run_single_contact;
 using drum::SingleContactResult;
 using drum::SingleContactSpec;
@@ -499,19 +497,6 @@ std::string number(double v) {
   return b;
 }
 
-std::string read_log(const fs::path& file) {
-  std::ifstream in(file);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  while (!text.empty() && text.back() == '\n') text.pop_back();
-  return text;
-}
-
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 }  // namespace
 
 double ValidationCheck::deviation() const {
@@ -599,11 +584,8 @@ std::string validation_markdown(const ValidationReport& report) {
 
 std::vector<fs::path> write_validation(const ValidationReport& report, const ValidationOutput& out) {
   if (!out.script.empty()) {  // before anything is written
-    const std::string py = out.python.string();
-    const bool found = py.find('/') != std::string::npos ? ::access(py.c_str(), X_OK) == 0
-                                                         : std::system(("command -v " + shell_quote(py) + " > /dev/null 2>&1").c_str()) == 0;
-    if (!found)
-      throw std::invalid_argument(py + ": Python interpreter not found or not executable. The validation figures are drawn by " +
+    if (!drum::program_runs(out.python))
+      throw std::invalid_argument(out.python.string() + ": Python interpreter not found or not executable. The validation figures are drawn by " +
                                out.script.filename().string() + ", which needs Debian's /usr/bin/python3 with python3-numpy and "
                                "python3-matplotlib (`sudo apt-get install python3 python3-numpy python3-matplotlib`); pass "
                                "--python PATH for another Python 3 with matplotlib, or --no-plots for the tables without figures");
@@ -652,13 +634,7 @@ std::vector<fs::path> write_validation(const ValidationReport& report, const Val
   for (const char* f : {"checks.csv", "curves.csv", "validation.md", "summary.json"}) files.push_back(out.dir / f);
   if (!out.script.empty()) {
     const fs::path log = dir.path() / "plot.log";
-    const std::string cmd = shell_quote(out.python.string()) + " " + shell_quote(out.script.string()) + " " +
-                            shell_quote((dir.path() / "curves.csv").string()) + " " + shell_quote(dir.path().string()) + " > " +
-                            shell_quote(log.string()) + " 2>&1";
-    const int status = std::system(cmd.c_str());
-    if (status != 0)
-      throw std::runtime_error("plotting failed (" + out.python.string() + " " + out.script.string() + ", exit status " +
-                               std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : status) + "): " + read_log(log));
+    drum::run_python_script(out.python, out.script, {(dir.path() / "curves.csv").string(), dir.path().string()}, log);
     for (const char* f : {"test4.png", "test5.png", "test6.png", "test8.png"}) {
       if (!fs::is_regular_file(dir.path() / f))
         throw std::runtime_error(std::string(f) + ": the plotting script did not write this figure (its output: " + read_log(log) + ")");

@@ -86,9 +86,26 @@ nlohmann::json calibration_to_json(const CalibrationResult& result);
 /// The modes as a TOML fragment of `[[acoustics.modes]]` tables a scene file accepts; `source` goes in a comment.
 std::string calibration_modes_toml(const CalibrationResult& result, const std::string& source = "");
 
+/// What calibrate_recording_to_directory fitted and wrote: the fit, the recording it came from, the files.
+struct CalibrationRun {
+  CalibrationResult fit;
+  double t0_recording_s = 0.0;        ///< t0 on the recording's own clock (start_s + fit.t0_s)
+  std::filesystem::path recording;
+  std::size_t channel = 0;            ///< the fitted channel (0-based) ...
+  std::string channel_name;
+  std::size_t channels = 0;           ///< ... of this many in the file
+  double scale_pa = 1.0;              ///< Pa per recording unit
+  double start_s = 0.0;               ///< time of sample 0 on the file's clock (CSV t_s; 0 for WAV)
+  std::filesystem::path calibration_json, modes_toml;  ///< the files written
+};
+
+/// calibration.json: calibration_to_json(run.fit) with fit.t0_recording_s and the `source` record {path,
+/// channel, channel_name, channels, scale_pa, start_s}.
+nlohmann::json calibration_file_json(const CalibrationRun& run);
+
 /// Reads `recording`, fits it, writes out_dir/calibration.json and out_dir/modes.toml (atomically, together)
-/// and returns the calibration.json content plus `source` and `files`. Called by `millsound calibrate`.
-nlohmann::json calibrate_recording_to_directory(const std::filesystem::path& recording, const CalibrationOptions& options,
+/// and returns what it fitted and wrote. Called by `millsound calibrate`.
+CalibrationRun calibrate_recording_to_directory(const std::filesystem::path& recording, const CalibrationOptions& options,
                                                 const std::filesystem::path& out_dir);
 
 /// "shared" | "per_mode" -> BetaModel; throws std::invalid_argument listing the accepted names.

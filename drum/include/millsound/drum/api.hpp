@@ -17,6 +17,7 @@
 
 #include "millsound/acoustics/config.hpp"
 #include "millsound/acoustics/impacts.hpp"
+#include "millsound/acoustics/pipeline.hpp"
 #include "millsound/drum/scene.hpp"
 
 namespace millsound {
@@ -59,6 +60,21 @@ class NumericalFailure : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+namespace drum {
+/// The stop flag was raised during the fill. The fill is not checkpointed (it is a few seconds of wall time),
+/// so the run ends at once with nothing written; running the same command again repeats it exactly.
+class FillStopped : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+}  // namespace drum
+
+/// Throws drum::SceneError for what run(scene) of a drum scene would refuse at its start, before a step: the given
+/// bed (drum.initial_state) read and checked against the scene and put into its engine, or the fill: room on the
+/// fill lattice for the balls and, for drum.fill = "pour", the seeded random insertion as the run will do it
+/// (it can jam). Writes nothing. A sweep checks every condition with it before the first one runs.
+void check_start(const drum::Scene& scene);
+
 /// Runs a scene end to end (fill, settle, rotate to steady state, record; or the plate impact) and writes
 /// summary.json, impacts.csv, monitors.csv, snapshots and AE outputs into options.out_dir. Returns the summary.
 nlohmann::json run(const drum::Scene& scene, const RunOptions& options);
@@ -82,11 +98,11 @@ struct SynthesisWindow {
   double end_s = std::numeric_limits<double>::quiet_NaN();
 };
 
-/// Synthesises the AE of an impact list with a scene's acoustics into out_dir (signal, spectrum) and
-/// returns the acoustics summary. Lab-mounted sensors of a drum scene see the drum turn at drum.rpm; its
+/// Synthesises the AE of an impact list with a scene's acoustics into out_dir (signal, spectrum, summary.json: the
+/// acoustics summary with the scene) and returns the acoustics summary. Lab-mounted sensors of a drum scene see the drum turn at drum.rpm; its
 /// angle at t = 0 comes from the list's own lab (x_m, y_m) and drum-frame (theta_rad) angles, so a run's
 /// impacts.csv over the run's window (summary record_start_s, + record_s) gives back the run's signal.
-nlohmann::json synthesise(const acoustics::ImpactList& impacts, const drum::Scene& scene,
-                          const std::filesystem::path& out_dir, const SynthesisWindow& window = {});
+acoustics::SynthesisSummary synthesise(const acoustics::ImpactList& impacts, const drum::Scene& scene,
+                                       const std::filesystem::path& out_dir, const SynthesisWindow& window = {});
 
 }  // namespace millsound

@@ -4,7 +4,8 @@
 // snapshot (final.vtp, snapshots/step_*.vtp) or a millsound bed (.msbed: the whole engine state, so a run
 // started from it continues bitwise); checked against the scene; written as a LAMMPS data file that LAMMPS'
 // and LIGGGHTS' read_data read (positions, velocities and angular velocities at %.17g, exact through a round
-// trip) or as a millsound bed. I/O at the edge: the driver sees only Bed and the engine it makes.
+// trip) or as a millsound bed. I/O at the edge: the driver sees only Bed and the engine it makes (the engine side,
+// engine_from_bed and bed_from_engine, is private to the mill: drum/src/bed_engine.hpp).
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -12,8 +13,7 @@
 #include <vector>
 
 #include "millsound/drum/scene.hpp"
-#include "millsound/kernels/config.hpp"
-#include "millsound/kernels/engine.hpp"
+#include "millsound/kernels/types.hpp"
 
 namespace millsound::drum {
 
@@ -74,31 +74,6 @@ struct BedFit {
 /// values. Throws SceneError naming the file, the line (ball id) and the fix; returns what it measured.
 BedFit check_bed(const Bed& bed, const Scene& scene);
 
-/// The production engine of `scene` (drum::engine_config, events off) holding the bed, after check_bed: a
-/// native bed restores the saved engine state (and its clock) — refused with a clear error when it was
-/// written under another time step, ball size or contact-law variant; any other bed inserts its balls with
-/// their velocities (ids in file order), the clock at 0, no tangential springs (they form anew).
-kernels::Engine engine_from_bed(const Bed& bed, const Scene& scene);
-
-/// A drum run's start from drum.initial_state: the bed read, checked and put into the production engine.
-struct InitialState {
-  kernels::Engine engine;
-  BedFormat format;
-  std::size_t balls = 0;
-  bool has_velocities = false, has_angular_velocities = false;
-  double time_s = 0.0;  ///< the engine clock the run starts at (native beds continue theirs)
-  BedFit fit;
-};
-
-/// check_bed → engine_from_bed (a native bed: engine first, then the check of its balls); throws SceneError.
-InitialState start_from_bed(const Bed& bed, const Scene& scene);
-
-/// start_from_bed(read_bed(scene.drum.initial_state), scene): before anything runs or is written.
-InitialState load_initial_state(const Scene& scene);
-
-/// The engine's balls as a bed (ascending id). with_engine_state: also the whole engine state (native bed).
-Bed bed_from_engine(const kernels::Engine& engine, bool with_engine_state);
-
 /// Writes the bed as a LAMMPS data file (atom_style sphere; LIGGGHTS' granular reads the same columns):
 /// header with the drum's box (x, y: the engine's domain, non-periodic; z: [0, drum.length_m), periodic),
 /// Atoms "id 1 diameter density x y z 0 0 0" and Velocities "id vx vy vz wx wy wz", ids 1-based, every value
@@ -109,8 +84,17 @@ void write_lammps_data(const std::filesystem::path& file, const Bed& bed, const 
 /// checksum) and the engine state. The bed must come from bed_from_engine(engine, true).
 void write_native_bed(const std::filesystem::path& file, const Bed& bed, const Scene& scene);
 
-/// The bed files a run writes for output.beds at a stage ("settled", "final"): <stage>.data and/or
-/// <stage>.msbed in dir, as output.beds asks (nothing for "none").
-void write_run_beds(const std::filesystem::path& dir, const std::string& stage, const kernels::Engine& engine, const Scene& scene);
+/// What convert_bed read and wrote.
+struct BedConversion {
+  BedFormat format = BedFormat::lammps_data;   ///< of the file read
+  std::size_t balls = 0;                       ///< written, ids 1..N in id order
+  bool has_velocities = false, has_angular_velocities = false;  ///< the file gave them (else 0)
+  BedFit fit;                                  ///< the check against the scene
+};
+
+/// `millsound bed`: reads any bed read_bed reads, checks it against the scene and puts it into the scene's engine
+/// exactly as a run starting from it would (so what a run refuses is refused here), and writes the engine's balls
+/// as a LAMMPS data file titled `title` (write_lammps_data). Throws SceneError as read_bed and check_bed do.
+BedConversion convert_bed(const std::filesystem::path& from, const Scene& scene, const std::filesystem::path& to, const std::string& title);
 
 }  // namespace millsound::drum

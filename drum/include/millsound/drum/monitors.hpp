@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "millsound/drum/summary.hpp"
-#include "millsound/kernels/engine.hpp"
 
 namespace millsound::drum {
 
@@ -22,7 +21,7 @@ struct MonitorSample {
   double omega_rad_s = 0.0;           ///< shell angular velocity
   double ke_translational_J = 0.0;    ///< Σ ½ m v²
   double ke_rotational_J = 0.0;       ///< Σ ½ I ω²
-  double shell_contacts = 0.0;        ///< balls touching the shell (overlap > 0)
+  double shell_contacts = 0.0;        ///< balls touching the shell (overlap > 0; bed.hpp shell_contacts)
   double shell_slip_speed_m_s = 0.0;  ///< mean over those of |v − Ω ẑ × R r̂| (0 when none touches)
 
   static constexpr std::size_t kColumns = 11;
@@ -30,13 +29,6 @@ struct MonitorSample {
   /// From a checkpoint row; rows of 7 (written before the translational/rotational and shell columns) get 0 there.
   static MonitorSample from_array(const std::vector<double>& row);
 };
-
-/// The balls touching the cylinder shell and their speed relative to it.
-struct ShellContacts {
-  std::size_t count = 0;             ///< centre further than R − r_i from the axis (overlap r + r_i − R > 0, as the wall kernel)
-  double mean_slip_speed_m_s = 0.0;  ///< mean |v_i − Ω ẑ × R r̂_i|: ball centre against the shell surface at the contact
-};
-ShellContacts shell_contacts(const kernels::ParticleView& particles, double drum_radius_m, double omega_rad_s);
 
 /// monitors.csv: header and one %.17g row per sample.
 std::string monitors_csv(const std::vector<MonitorSample>& samples);

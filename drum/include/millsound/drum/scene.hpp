@@ -224,6 +224,19 @@ Material collision_material_2(const Scene& scene);
 double max_diameter(const Scene& scene);
 double min_diameter(const Scene& scene);
 
+/// Rayleigh time of the scene's smallest ball against the balls and the wall (kernels::contact_rayleigh_time
+/// of its engine configuration): the scene's default dt is time.dt_rayleigh_fraction times it.
+double rayleigh_time(const Scene& scene);
+
+/// Mass of one ball of particles.diameter_m and the balls' density [kg] (kernels::sphere_mass).
+double ball_mass(const Scene& scene);
+
+/// Angular speed for rpm: Ω = 2π N / 60.
+double omega_from_rpm(double rpm);
+
+/// Froude number Ω² R / g of the drum.
+double froude_number(double omega_rad_s, double drum_radius_m, double gravity_m_s2 = 9.81);
+
 /// Number fractions of a size distribution (a mass basis converted at equal density), summing to 1.
 std::vector<double> number_fractions(const SizeDistribution& distribution);
 

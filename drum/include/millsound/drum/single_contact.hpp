@@ -7,12 +7,9 @@
 // of a ball rolling forwards is -z (t x n = +z: a positive z spin is back-spin). Sizes may differ, and so may
 // the materials (material_2: the engine's per-particle-material variant).
 #include <cstdint>
-#include <functional>
 #include <optional>
 
-#include "millsound/kernels/config.hpp"
-#include "millsound/kernels/engine.hpp"
-#include "millsound/kernels/normal_impact.hpp"
+#include "millsound/kernels/material.hpp"  // the kernels' value types the mill's API speaks of (drum::Material, Vec3)
 #include "millsound/kernels/types.hpp"
 
 namespace millsound::drum {
@@ -44,9 +41,6 @@ struct SingleContactSpec {
   double gap_m = 0.0;
   double after_s = 0.0;             ///< simulated time after separation (the spheres fly on)
   double dt_s = 0.0;                ///< > 0: this time step instead of the one steps_per_contact gives
-  bool record_wall_events = false;  ///< engine wall-contact events for `observe` (an ImpactRecorder)
-  /// Called after every engine step (e.g. ImpactRecorder::observe); empty = none.
-  std::function<void(const kernels::Engine&)> observe;
 };
 
 /// What the contact did, measured on the engine's trajectory, with the theory beside it. Incident values are
@@ -69,7 +63,8 @@ struct SingleContactResult {
   // theory at the incident normal speed, for the pair's E*, R*, m*
   double effective_modulus_pa = 0.0, effective_radius_m = 0.0, effective_mass_kg = 0.0;
   double hertz_peak_force_n = 0.0, hertz_duration_s = 0.0, hertz_max_overlap_m = 0.0;  ///< elastic Hertz
-  kernels::NormalImpact law;                 ///< the kernels' normal law (damping included), finely integrated
+  /// the kernels' normal law (damping included), finely integrated (kernels::normal_impact)
+  double law_peak_force_n = 0.0, law_duration_s = 0.0, law_max_overlap_m = 0.0, law_restitution = 0.0;
   double dt_s = 0.0;
   std::uint64_t steps = 0;         ///< engine steps, start to separation (+ after_s)
   double touch_time_s = 0.0;       ///< simulated time of first touch (interpolated in its step)

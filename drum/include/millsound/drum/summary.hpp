@@ -1,7 +1,7 @@
 #pragma once
-// The result of a drum run as a typed struct: what millsound::run writes as summary.json (to_json) and what the
-// study reads back from it (from_json), so no reader goes by string keys. The single-contact scenes
-// (plate_impact, sphere_collision) write their own, smaller summary (plate.cpp).
+// The result of a run as a typed struct: what millsound::run writes as summary.json (to_json) and what the study
+// and the CLI read back from it (from_json), so no reader goes by string keys: RunSummary for a drum run,
+// SingleContactSummary for the single-contact scenes (plate_impact, sphere_collision).
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -12,6 +12,7 @@
 
 #include "millsound/acoustics/spectrum.hpp"
 #include "millsound/drum/scene.hpp"
+#include "millsound/drum/single_contact.hpp"
 
 namespace millsound::drum {
 
@@ -89,6 +90,11 @@ struct WindowMeans {
 void to_json(nlohmann::json& j, const WindowMeans& w);
 void from_json(const nlohmann::json& j, WindowMeans& w);
 
+/// The airborne balls of RunSummary::airborne_fraction (the cataracting curtain; drum/src/bed.cpp airborne_fraction):
+/// at most kAirborneMaxNeighbours other ball centres within kAirborneNeighbourRadius d_max, and off the shell.
+inline constexpr double kAirborneNeighbourRadius = 1.5;  // neighbour sphere radius, in d_max
+inline constexpr int kAirborneMaxNeighbours = 2;          // at most this many neighbours = airborne
+
 /// summary.json of a drum run. Recording-window means are over the monitor samples of the window; times of
 /// impacts.csv and monitors.csv start at 0 when the fill ends.
 struct RunSummary {
@@ -158,6 +164,34 @@ double scene_drum_diameter_m(const RunSummary& summary);
 /// The summary's resolved scene record without the given "table.key" entries (e.g. "scene.seed", "drum.rpm";
 /// absent ones skipped): compared for equality, what two runs share apart from those keys. An object always.
 nlohmann::json scene_record_without(const RunSummary& summary, const std::vector<std::string>& dotted_keys);
+
+/// summary.json `contact` of a single-contact scene: the measured contact (every SingleContactResult field but dt_s,
+/// steps and simulated_s, which SingleContactSummary writes at its top level), with Hertz and the law beside it as
+/// `hertz` and `law`. A NaN (tangential_restitution of a head-on impact) is written as null and read back as NaN.
+void to_json(nlohmann::json& j, const SingleContactResult& r);
+void from_json(const nlohmann::json& j, SingleContactResult& r);
+
+/// summary.json of a single-contact scene (plate_impact, sphere_collision; drum/src/plate.cpp): the measured contact,
+/// the run's bookkeeping, and for the plate the recorded impact and its AE. to_json writes the contact's headline
+/// numbers at the top level too (impact_speed_mps, peak_force_N, contact_duration_s, restitution, hertz,
+/// steps_per_contact) and its one phase ("impact"); from_json reads them from `contact`.
+struct SingleContactSummary {
+  std::string name;
+  SceneKind kind = SceneKind::plate_impact;
+  int particles = 1;                   ///< balls: 1 on the plate, 2 colliding
+  double wall_s = 0.0, particle_steps_per_s = 0.0;
+  int threads = 0;
+  std::uint64_t impacts = 0;           ///< impact rows recorded (the plate's impacts.csv; 0 for a collision)
+  double energy_J = 0.0;               ///< E of the recorded impact, else ½ m* v_n² at touch
+  SingleContactResult contact;         ///< dt_s, steps, simulated_s at the top level of summary.json, the rest under `contact`
+  nlohmann::json scene;                ///< the resolved scene as scene_to_json writes it
+  /// The acoustics module's own report of the plate's synthesis (acoustics::synthesise_to_directory), when it ran.
+  std::optional<nlohmann::json> acoustics;
+};
+void to_json(nlohmann::json& j, const SingleContactSummary& s);
+/// Reads a single-contact summary. Required: kind (a single-contact one), dt_s, steps, simulated_s, contact (throws
+/// SummaryError naming the key); the rest may be absent.
+void from_json(const nlohmann::json& j, SingleContactSummary& s);
 
 /// The AE peaks per sensor in the summary's acoustics block (from_json moves an old summary's top-level `peaks`
 /// there); sensors without a name are s0, s1, ...; empty when the run made no sound.

@@ -1,13 +1,12 @@
 #pragma once
-// Measurements of a bed of balls in the drum, taken on the engine's particles: the filling level and solid
-// fraction (the fill's and the summary's), the bed's rotation, free surface and flight (the flow regime's
-// measures), the Froude number, and the VTK snapshot of the particles.
-#include <span>
-#include <vector>
-
-#include <nlohmann/json.hpp>
+// Measurements of a bed of balls in the drum, taken on the engine's particles (private to drum/src): the filling
+// level and solid fraction (the fill's and the summary's), the bed's rotation, free surface and flight (the flow
+// regime's measures), the balls on the shell (monitors.csv), and the VTK snapshot of the particles.
+#include <cstddef>
+#include <filesystem>
 
 #include "millsound/drum/scene.hpp"
+#include "millsound/drum/summary.hpp"
 #include "millsound/kernels/engine.hpp"
 
 namespace millsound::drum {
@@ -52,13 +51,11 @@ double free_surface_angle(const kernels::ParticleView& particles, double drum_ra
 double corotating_fraction(const kernels::ParticleView& particles, double omega_rad_s);
 
 /// Fraction of the balls in free flight above the bed, the cataracting curtain: balls with at most
-/// kAirborneMaxNeighbours other ball centres within kAirborneNeighbourRadius d_max (minimum image along the
-/// periodic axis of length length_m) and more than d_max / 2 off the shell. A ball in the dense bed or in the
-/// cascading layer has 6-12 such neighbours even while its contacts rattle open and shut; a ball thrown off the
-/// shoulder has 0-2. Cell grid of 1.5 d_max cells, O(N); fixed-order count (deterministic).
+/// kAirborneMaxNeighbours other ball centres within kAirborneNeighbourRadius d_max (summary.hpp; minimum image
+/// along the periodic axis of length length_m) and more than d_max / 2 off the shell. A ball in the dense bed or
+/// in the cascading layer has 6-12 such neighbours even while its contacts rattle open and shut; a ball thrown off
+/// the shoulder has 0-2. Cell grid of 1.5 d_max cells, O(N); fixed-order count (deterministic).
 double airborne_fraction(const kernels::ParticleView& particles, double drum_radius_m, double length_m);
-inline constexpr double kAirborneNeighbourRadius = 1.5;  // neighbour sphere radius, in d_max
-inline constexpr int kAirborneMaxNeighbours = 2;          // at most this many neighbours = airborne
 
 /// Axial layering of a bed, 0 (balls spread evenly along the axis) … 1 (all in planes): the largest axial
 /// structure factor max_k |(1/N) Σ_i exp(2πi k z_i / L)| over k = 1 … max(1, round(L / d_max)), L the periodic
@@ -70,11 +67,12 @@ double axial_layering(const kernels::ParticleView& particles, double length_m);
 /// axial planes (no contact has an axial component), of order 0.1–0.3 in a flowing 3D bed. 0 at rest.
 double axial_velocity_fraction(const kernels::ParticleView& particles);
 
-/// Froude number Ω² R / g of the drum.
-double froude_number(double omega_rad_s, double drum_radius_m, double gravity_m_s2 = 9.81);
-
-/// Angular speed for rpm: Ω = 2π N / 60.
-double omega_from_rpm(double rpm);
+/// The balls touching the cylinder shell and their speed relative to it (a monitor sample's, monitors.hpp).
+struct ShellContacts {
+  std::size_t count = 0;             ///< centre further than R − r_i from the axis (overlap r + r_i − R > 0, as the wall kernel)
+  double mean_slip_speed_m_s = 0.0;  ///< mean |v_i − Ω ẑ × R r̂_i|: ball centre against the shell surface at the contact
+};
+ShellContacts shell_contacts(const kernels::ParticleView& particles, double drum_radius_m, double omega_rad_s);
 
 /// Writes the particles as a VTK PolyData file (.vtp, ASCII, %.9g): id, radius, velocity, angular velocity,
 /// speed (ParaView). bed_io.hpp read_bed reads it back (to 9 digits: a run from it is close to, not bitwise, the original).

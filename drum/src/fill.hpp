@@ -1,14 +1,15 @@
 #pragma once
-// The fill (SCENE_KEYS.md "Filling level"): a surplus of balls on a seeded loose lattice inside the shell,
-// poured into a packed bed under gravity (strongly damped), measured (bed.hpp measure_fill) and cut down to
-// the requested filling level at the packing it reached. The production run starts from the kept balls.
+// The fill (SCENE_KEYS.md "Filling level"; private to drum/src): a surplus of balls on a seeded loose lattice inside
+// the shell, poured into a packed bed under gravity (strongly damped), measured (bed.hpp measure_fill) and cut down
+// to the requested filling level at the packing it reached. The production run starts from the kept balls. Its
+// public face: millsound::check_start (what a run's start refuses) and drum::FillStopped (api.hpp).
 #include <atomic>
 #include <cstdint>
 #include <functional>
 #include <random>
-#include <stdexcept>
 #include <vector>
 
+#include "millsound/drum/api.hpp"
 #include "millsound/drum/scene.hpp"
 #include "millsound/kernels/config.hpp"
 #include "millsound/kernels/engine.hpp"
@@ -39,13 +40,6 @@ struct FillControl {
   /// simulated time of the fill so far and its cap (1 s; it usually comes to rest well before), steps so far and
   /// the balls being filled (the surplus), after every chunk
   std::function<void(double simulated_s, double max_s, std::uint64_t steps, std::size_t balls)> on_progress;
-};
-
-/// The stop flag was raised during the fill. The fill is not checkpointed (it is a few seconds of wall time),
-/// so the run ends at once with nothing written; running the same command again repeats it exactly.
-class FillStopped : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
 };
 
 /// The pour fill (drum.fill = "pour"), as the peers' decks make their beds (../shared/anchors/*/gen_geometry.py):
@@ -79,8 +73,8 @@ std::uint64_t settle_until_rest(kernels::Engine& engine, const Scene& scene, dou
 std::int64_t fill_site_count(const Scene& scene);
 
 /// Throws SceneError when the drum's fill lattice cannot hold the scene's balls (drum.particle_count, or the
-/// count drum.fill_level asks for): everything about the fill that can be refused before a step (fill_drum
-/// calls it first; a sweep calls it for every condition before the first one runs).
+/// count drum.fill_level asks for): everything about the fill that can be refused before a step but the pour's
+/// random insertion (fill_drum calls it first; millsound::check_start calls it and then tries the insertion).
 void check_fill(const Scene& scene);
 
 /// The packed bed cut down to the requested filling level.
