@@ -30,10 +30,9 @@ int convergence_command(const ConvergenceArgs& a) {
     o.direct_windows_s = {0.01, 0.05};
     o.welch_segments = {1, 7};
   }
-  const nlohmann::json j = study::run_convergence(scene, o);
+  const study::ConvergenceResult result = study::run_convergence(scene, o);
   if (!a.quiet)
-    std::printf("%s: %zu rows (convergence.csv, convergence.md, convergence.svg)\n", o.out_dir.string().c_str(),
-                j["rows"].size());
+    std::printf("%s: %zu rows (convergence.csv, convergence.md, convergence.svg)\n", o.out_dir.string().c_str(), result.rows.size());
   return 0;
 }
 

@@ -13,6 +13,7 @@
 #include "millsound/drum/api.hpp"
 #include "millsound/drum/output.hpp"
 #include "millsound/drum/plate.hpp"
+#include "millsound/drum/summary.hpp"
 #include "millsound/study/convergence.hpp"
 
 namespace millsound::study {
@@ -24,13 +25,17 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-struct Row {
-  std::string study, knob;
-  double value = 0.0;
-  std::string quantity;
-  double error = 0.0;   // relative error; NaN = not measured (refused run)
-  double wall_s = 0.0;
-  std::string note;
+using Row = ConvergenceRow;
+
+/// What the drum studies compare between runs, read from each run's typed summary.
+struct DrumQuantity {
+  const char* name;
+  double (*of)(const RunSummary& run);
+};
+constexpr DrumQuantity kDrumQuantities[] = {
+    {"e80_J", [](const RunSummary& r) { return r.statistics.e80_J; }},
+    {"power_W", [](const RunSummary& r) { return r.power_W; }},
+    {"impacts", [](const RunSummary& r) { return static_cast<double>(r.statistics.impacts); }},
 };
 
 std::string num(double v, int precision = 4) { return std::isnan(v) ? "—" : acoustics::number_text(v, precision); }
@@ -39,11 +44,11 @@ double rel(double value, double reference) {
   return reference != 0.0 ? std::fabs(value - reference) / std::fabs(reference) : std::fabs(value);
 }
 
-nlohmann::json run_quietly(const Scene& scene, const std::filesystem::path& dir, int threads) {
+RunSummary run_quietly(const Scene& scene, const std::filesystem::path& dir, int threads) {
   RunOptions o;
   o.out_dir = dir;
   o.threads = threads;
-  return run(scene, o);
+  return run(scene, o).get<RunSummary>();
 }
 
 // ---- the plot: error vs wall time, log-log, one panel per study ---------------------------------------
@@ -139,7 +144,7 @@ std::string csv(const std::vector<Row>& rows) {
 
 }  // namespace
 
-nlohmann::json run_convergence(const Scene& scene, const ConvergenceOptions& options) {
+ConvergenceResult run_convergence(const Scene& scene, const ConvergenceOptions& options) {
   if (scene.kind != drum::SceneKind::drum)
     throw SceneError(scene.source + ": scene.kind: convergence needs a drum scene (it also runs the Hertz plate impact itself)");
   StagedDirectory dir(options.out_dir);
@@ -162,7 +167,7 @@ nlohmann::json run_convergence(const Scene& scene, const ConvergenceOptions& opt
   const double rayleigh = drum::rayleigh_time(scene);
   std::vector<double> fr = options.drum_dt_fractions;
   std::sort(fr.begin(), fr.end());
-  std::vector<std::pair<double, nlohmann::json>> drum_runs;
+  std::vector<std::pair<double, RunSummary>> drum_runs;
   std::vector<std::pair<double, std::string>> refused;
   for (double f : fr) {
     Scene s = scene;
@@ -177,19 +182,18 @@ nlohmann::json run_convergence(const Scene& scene, const ConvergenceOptions& opt
       say(std::string("drum run ") + name + " refused: " + e.what());
     }
   }
-  const char* drum_quantities[] = {"e80_J", "power_W", "impacts"};
   if (!drum_runs.empty()) {
-    const nlohmann::json& ref = drum_runs.front().second;
-    for (const auto& [f, j] : drum_runs)
-      for (const char* q : drum_quantities)
-        rows.push_back({"drum_dt", "dt / T_Rayleigh", f, q, rel(j.value(q, 0.0), ref.value(q, 0.0)), j.value("wall_s", 0.0),
-                        q + std::string(" = ") + num(j.value(q, 0.0), 6) + (f == drum_runs.front().first ? " (reference)" : "")});
+    const RunSummary& ref = drum_runs.front().second;
+    for (const auto& [f, r] : drum_runs)
+      for (const DrumQuantity& q : kDrumQuantities)
+        rows.push_back({"drum_dt", "dt / T_Rayleigh", f, q.name, rel(q.of(r), q.of(ref)), r.wall_s,
+                        q.name + std::string(" = ") + num(q.of(r), 6) + (f == drum_runs.front().first ? " (reference)" : "")});
   }
   for (const auto& [f, why] : refused)
     rows.push_back({"drum_dt", "dt / T_Rayleigh", f, "refused", std::numeric_limits<double>::quiet_NaN(), 0.0, why.substr(0, 160)});
 
   // 3. neighbour skin at the scene's dt (reference: the scene's own skin)
-  std::vector<std::pair<double, nlohmann::json>> skin_runs;
+  std::vector<std::pair<double, RunSummary>> skin_runs;
   for (double k : options.skin_factors) {
     Scene s = scene;
     s.time.skin_m = k * scene.time.skin_m;
@@ -198,19 +202,18 @@ nlohmann::json run_convergence(const Scene& scene, const ConvergenceOptions& opt
     skin_runs.emplace_back(k, run_quietly(s, dir.path() / "runs" / name, options.threads));
     say(std::string("drum run ") + name + " done");
   }
-  const nlohmann::json* skin_ref = nullptr;
-  for (const auto& [k, j] : skin_runs)
-    if (k == 1.0) skin_ref = &j;
+  const RunSummary* skin_ref = nullptr;
+  for (const auto& [k, r] : skin_runs)
+    if (k == 1.0) skin_ref = &r;
   if (skin_ref == nullptr && !skin_runs.empty()) skin_ref = &skin_runs.front().second;
-  for (const auto& [k, j] : skin_runs)
-    for (const char* q : drum_quantities)
-      rows.push_back({"neighbour_skin", "skin / scene skin", k, q, rel(j.value(q, 0.0), skin_ref->value(q, 0.0)),
-                      j.value("wall_s", 0.0), "skin = " + num(k * scene.time.skin_m, 3) + " m"});
+  for (const auto& [k, r] : skin_runs)
+    for (const DrumQuantity& q : kDrumQuantities)
+      rows.push_back({"neighbour_skin", "skin / scene skin", k, q.name, rel(q.of(r), q.of(*skin_ref)), r.wall_s,
+                      "skin = " + num(k * scene.time.skin_m, 3) + " m"});
 
   // 4. AE: direct window vs exact modal, on the impacts of the finest drum run
-  nlohmann::json ae;
   if (!drum_runs.empty()) {
-    const auto& [f_ref, ref_summary] = drum_runs.front();
+    const double f_ref = drum_runs.front().first;
     char name[64];
     std::snprintf(name, sizeof name, "dt_%.3g", f_ref);
     Scene s = scene;
@@ -253,7 +256,6 @@ nlohmann::json run_convergence(const Scene& scene, const ConvergenceOptions& opt
                         "df = " + num(spec.df_hz, 4) + " Hz" + (k == options.welch_segments.front() ? " (reference)" : "")});
       }
     }
-    ae["impacts"] = sources.impacts();
   }
 
   const std::string table = markdown(rows);
@@ -275,7 +277,7 @@ nlohmann::json run_convergence(const Scene& scene, const ConvergenceOptions& opt
                          {"wall_s", r.wall_s}, {"note", r.note}});
   write_text_file(dir.path() / "convergence.json", j.dump(2) + "\n");
   dir.commit();
-  return j;
+  return {rayleigh, rows};
 }
 
 }  // namespace millsound::study

@@ -7,8 +7,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "millsound/drum/scene.hpp"
 
 namespace millsound::study {
@@ -25,9 +23,26 @@ struct ConvergenceOptions {
   bool quiet = true;                                                     ///< false: one stderr line per run
 };
 
+/// One measured point of a study: the knob's value, what it changed, the error against the study's reference and
+/// what it cost.
+struct ConvergenceRow {
+  std::string study, knob;
+  double value = 0.0;   ///< the knob's value (infinite: ae_direct_window's exact modal reference)
+  std::string quantity;
+  double error = 0.0;   ///< relative error; NaN = not measured (refused run)
+  double wall_s = 0.0;
+  std::string note;
+};
+
+/// What run_convergence measured (DIR/convergence.json holds it with the scene).
+struct ConvergenceResult {
+  double rayleigh_time_s = 0.0;  ///< of the scene (drum::rayleigh_time): the dt knobs' unit
+  std::vector<ConvergenceRow> rows;
+};
+
 /// Runs every study and writes DIR/convergence.csv (study, knob, value, quantity, error, wall_s),
 /// DIR/convergence.md (one table per study), DIR/convergence.svg (error vs wall time, log–log, one panel
 /// per study), DIR/convergence.json and the drum runs under DIR/runs/. The directory appears atomically.
-nlohmann::json run_convergence(const drum::Scene& scene, const ConvergenceOptions& options);
+ConvergenceResult run_convergence(const drum::Scene& scene, const ConvergenceOptions& options);
 
 }  // namespace millsound::study
