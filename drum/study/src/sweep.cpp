@@ -19,8 +19,6 @@
 
 #include "millsound/acoustics/atomic_file.hpp"
 #include "millsound/acoustics/number_text.hpp"
-#include "millsound/drum/bed_io.hpp"
-#include "millsound/drum/fill.hpp"
 #include "millsound/drum/output_size.hpp"
 #include "millsound/study/json_file.hpp"
 #include "millsound/study/sweep.hpp"
@@ -293,16 +291,10 @@ void check_conditions(const Sweep& s) {
       // as it will run: a chained condition with its spin-up, its beds and its start (the directory does not
       // matter here: the file a chained condition starts from is its predecessor's, not yet written)
       const drum::Scene scene = run_scene(s, c, fs::path("."));
-      if (chain_predecessor(s, c)) {
-        // its bed is its predecessor's final state: the same scene but for the chain axis, which acts after the
-        // settle (check_protocol), so the .msbed fits it; nothing of its own to fill or read
-      } else if (!scene.drum.initial_state.empty()) {
-        drum::load_initial_state(scene);  // the given bed is read and checked against this condition's scene
-      } else {
-        drum::check_fill(scene);
-        if (scene.drum.fill == drum::FillMethod::pour)  // the random insertion, which can jam, as the run will do it (seeded)
-          (void)drum::pour_sites(scene, scene.drum.particle_count > 0 ? scene.drum.particle_count : drum::fill_particle_count(scene));
-      }
+      // a chained condition's bed is its predecessor's final state: the same scene but for the chain axis, which
+      // acts after the settle (check_protocol), so the .msbed fits it; nothing of its own to fill or read
+      if (!chain_predecessor(s, c))
+        check_start(scene);  // the given bed read and checked, or the fill (and a pour's insertion) tried
     } catch (const drum::SceneError& e) {
       if (++bad <= 5) refused += "\n  " + c.name + ": " + e.what();
     }
