@@ -18,6 +18,12 @@ namespace {
 
 std::string fmt(double v) { return number_text(v, 17); }
 
+// Rows a fit needs: one per unknown (weights, plus the intercept); a ridge penalty determines the weights of
+// any 2 rows (the penalty rows make the augmented design full rank).
+Eigen::Index required_rows(Eigen::Index columns, const FitOptions& options) {
+  return options.ridge > 0.0 ? 2 : columns + (options.intercept ? 1 : 0);
+}
+
 void validate_inputs(const Eigen::MatrixXd& peaks, const Eigen::VectorXd& e80, const FitOptions& options) {
   if (peaks.cols() == 0)
     throw std::invalid_argument("fit_e80: the peaks matrix has no columns; pass one column per spectral peak P_i");
@@ -33,12 +39,15 @@ void validate_inputs(const Eigen::MatrixXd& peaks, const Eigen::VectorXd& e80, c
       throw std::invalid_argument("fit_e80: E80 of condition " + std::to_string(r) + " is " + fmt(e80(r)) +
                                   "; every E80 must be finite (J)");
   }
-  const Eigen::Index unknowns = peaks.cols() + (options.intercept ? 1 : 0);
+  if (!(options.ridge >= 0.0) || !std::isfinite(options.ridge))
+    throw std::invalid_argument("fit_e80: ridge penalty = " + fmt(options.ridge) + " must be a finite number >= 0 (0 = no penalty)");
+  const Eigen::Index unknowns = required_rows(peaks.cols(), options);
   if (peaks.rows() < unknowns)
     throw std::invalid_argument("fit_e80: " + std::to_string(peaks.rows()) + " conditions cannot determine " +
-                                std::to_string(unknowns) + " unknowns (" + std::to_string(peaks.cols()) + " weights" +
-                                (options.intercept ? " + intercept" : "") +
-                                "); add conditions, use fewer peaks, or drop the intercept");
+                                (options.ridge > 0.0 ? std::string("a penalised fit (it needs 2 or more)")
+                                                     : std::to_string(unknowns) + " unknowns (" + std::to_string(peaks.cols()) + " weights" +
+                                                           (options.intercept ? " + intercept" : "") + ")") +
+                                "; add conditions, use fewer peaks, or drop the intercept");
   if (!(options.rank_tolerance > 0.0) || !(options.rank_tolerance < 1.0))
     throw std::invalid_argument("fit_e80: rank_tolerance = " + fmt(options.rank_tolerance) + " must lie in (0, 1)");
 }
@@ -73,8 +82,23 @@ Design make_design(const Eigen::MatrixXd& peaks, const Eigen::VectorXd& e80, boo
   return d;
 }
 
+// Ridge as least squares on the augmented design [A; sqrt(lambda) diag(||a_j||)], b padded with zeros (the
+// penalty of FitOptions::ridge); a column of zeros stays unpenalised (its weight is irrelevant, QR pivots it out).
+void augment_for_ridge(Design& d, double ridge) {
+  if (!(ridge > 0.0)) return;
+  const Eigen::Index n = d.a.rows(), m = d.a.cols();
+  Eigen::MatrixXd a(n + m, m);
+  a.topRows(n) = d.a;
+  a.bottomRows(m) = (std::sqrt(ridge) * d.a.colwise().norm()).asDiagonal();
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(n + m);
+  b.head(n) = d.b;
+  d.a = std::move(a);
+  d.b = std::move(b);
+}
+
 Solution solve(const Eigen::MatrixXd& peaks, const Eigen::VectorXd& e80, const FitOptions& options) {
-  const Design d = make_design(peaks, e80, options.intercept);
+  Design d = make_design(peaks, e80, options.intercept);
+  augment_for_ridge(d, options.ridge);
   Solution s;
   if (options.nonnegative) {
     const NnlsResult r = nnls(d.a, d.b);
@@ -205,11 +229,12 @@ NnlsResult nnls(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, double toler
 RegressionResult fit_e80(const Eigen::MatrixXd& peaks_pa, const Eigen::VectorXd& e80_j, const FitOptions& options) {
   validate_inputs(peaks_pa, e80_j, options);
   const Eigen::Index n = peaks_pa.rows(), m = peaks_pa.cols();
-  const Eigen::Index unknowns = m + (options.intercept ? 1 : 0);
+  const Eigen::Index unknowns = required_rows(m, options);
 
   RegressionResult res;
   res.intercept = options.intercept;
   res.nonnegative = options.nonnegative;
+  res.ridge = options.ridge;
   res.conditions = static_cast<std::size_t>(n);
 
   // Conditioning of the design actually solved (centred when the intercept is eliminated).
@@ -223,7 +248,11 @@ RegressionResult fit_e80(const Eigen::MatrixXd& peaks_pa, const Eigen::VectorXd&
   res.condition_number = (sv.size() && sv(sv.size() - 1) > 0.0) ? s_max / sv(sv.size() - 1)
                                                                  : std::numeric_limits<double>::infinity();
   res.rank_deficient = res.rank < static_cast<std::size_t>(m);
-  if (res.rank_deficient)
+  if (res.rank_deficient && options.ridge > 0.0) {
+    res.rank_deficient = false;  // the penalty makes the weights unique; say what it resolved
+    res.warnings.push_back("the unpenalised design is rank deficient (rank " + std::to_string(res.rank) + " < " + std::to_string(m) +
+                           "); the ridge penalty " + fmt(options.ridge) + " makes the weights unique");
+  } else if (res.rank_deficient)
     res.warnings.push_back("design is rank deficient (rank " + std::to_string(res.rank) + " < " + std::to_string(m) +
                            " peaks, condition number " + fmt(res.condition_number) +
                            "): the weights are not unique; some peaks are linear combinations of others");
@@ -246,11 +275,12 @@ RegressionResult fit_e80(const Eigen::MatrixXd& peaks_pa, const Eigen::VectorXd&
 
   // Leave-one-out: for a full-rank ordinary fit the exact PRESS identity e_k / (1 - h_kk) (h = leverage of
   // condition k in the hat matrix, + 1/n for the eliminated intercept) gives every refit at once; otherwise
-  // (NNLS, rank deficiency, leverage ~ 1) condition k is dropped and the fit redone.
+  // (NNLS, ridge, rank deficiency, leverage ~ 1) condition k is dropped and the fit redone.
   if (n - 1 >= unknowns) {
     Eigen::VectorXd loo(n);
     Eigen::VectorXd leverage = Eigen::VectorXd::Constant(n, 2.0);  // > 1 marks "refit"
-    if (!options.nonnegative && !res.rank_deficient) {
+    // (a ridge fit is refitted too: its penalty scales with the columns' norms, which change with the row left out)
+    if (!options.nonnegative && !res.rank_deficient && !(options.ridge > 0.0)) {
       const Eigen::HouseholderQR<Eigen::MatrixXd> qr(d.a);
       const Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(n, m);
       leverage = q.rowwise().squaredNorm();
@@ -288,6 +318,69 @@ double predict_e80(const RegressionResult& fit, const Eigen::VectorXd& peaks_pa)
   return e80;
 }
 
+Eigen::VectorXd cross_validate(const Eigen::MatrixXd& x, const Eigen::VectorXd& y, const std::vector<int>& groups,
+                               const FitOptions& options) {
+  const Eigen::Index n = x.rows();
+  if (y.size() != n || (!groups.empty() && static_cast<Eigen::Index>(groups.size()) != n))
+    throw std::invalid_argument("cross_validate: " + std::to_string(n) + " rows, " + std::to_string(y.size()) + " targets and " +
+                                std::to_string(groups.size()) + " group labels; pass one of each per row");
+  std::vector<int> g = groups;
+  if (g.empty())
+    for (Eigen::Index k = 0; k < n; ++k) g.push_back(static_cast<int>(k));
+  Eigen::VectorXd out = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::quiet_NaN());
+  std::vector<int> done;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const int fold = g[static_cast<std::size_t>(k)];
+    if (std::find(done.begin(), done.end(), fold) != done.end()) continue;
+    done.push_back(fold);
+    std::vector<Eigen::Index> train, test;
+    for (Eigen::Index r = 0; r < n; ++r) (g[static_cast<std::size_t>(r)] == fold ? test : train).push_back(r);
+    if (static_cast<Eigen::Index>(train.size()) < required_rows(x.cols(), options))
+      throw std::invalid_argument("cross_validate: leaving out group " + std::to_string(fold) + " leaves " + std::to_string(train.size()) +
+                                  " rows, too few to fit " + std::to_string(x.cols()) + " columns");
+    Eigen::MatrixXd xt(static_cast<Eigen::Index>(train.size()), x.cols());
+    Eigen::VectorXd yt(static_cast<Eigen::Index>(train.size()));
+    for (std::size_t i = 0; i < train.size(); ++i) xt.row(static_cast<Eigen::Index>(i)) = x.row(train[i]), yt(static_cast<Eigen::Index>(i)) = y(train[i]);
+    const Solution s = solve(xt, yt, options);
+    for (Eigen::Index r : test) out(r) = x.row(r).dot(s.weights) + s.intercept;
+  }
+  return out;
+}
+
+std::vector<double> default_ridge_grid() {
+  std::vector<double> grid;
+  for (int k = -12; k <= 6; ++k) grid.push_back(std::pow(10.0, 0.5 * k));
+  return grid;
+}
+
+RidgeChoice choose_ridge_penalty(const Eigen::MatrixXd& x, const Eigen::VectorXd& y, const std::vector<int>& groups,
+                                 const FitOptions& base, const std::vector<double>& grid) {
+  RidgeChoice c;
+  c.grid = grid;
+  double best = std::numeric_limits<double>::infinity();
+  for (double lambda : grid) {
+    if (!(lambda > 0.0) || !std::isfinite(lambda))
+      throw std::invalid_argument("choose_ridge_penalty: grid value " + fmt(lambda) + " must be a finite number > 0");
+    FitOptions o = base;
+    o.ridge = lambda;
+    double rmse = std::numeric_limits<double>::quiet_NaN();
+    try {
+      validate_inputs(x, y, o);
+      rmse = rms(y - cross_validate(x, y, groups, o));
+    } catch (const std::invalid_argument&) {
+      // a fold too small for this problem: the value is not usable, others may be
+    } catch (const std::runtime_error&) {
+      // NNLS that did not converge in a fold: likewise
+    }
+    c.grid_rmse.push_back(rmse);
+    if (std::isfinite(rmse) && rmse <= best) best = rmse, c.penalty = lambda, c.cv_rmse = rmse;  // ties: the larger penalty
+  }
+  if (!std::isfinite(best))
+    throw std::invalid_argument("choose_ridge_penalty: no penalty of the grid could be cross-validated (" + std::to_string(x.rows()) +
+                                " rows; each fold needs 2 or more to fit)");
+  return c;
+}
+
 Eigen::VectorXd predict_e80_rows(const RegressionResult& fit, const Eigen::MatrixXd& peaks_pa) {
   Eigen::VectorXd out(peaks_pa.rows());
   for (Eigen::Index r = 0; r < peaks_pa.rows(); ++r) out(r) = predict_e80(fit, Eigen::VectorXd(peaks_pa.row(r).transpose()));
@@ -301,6 +394,7 @@ nlohmann::json regression_to_json(const RegressionResult& fit) {
   j["intercept_j"] = fit.intercept_j;
   j["intercept"] = fit.intercept;
   j["nonnegative"] = fit.nonnegative;
+  j["ridge"] = fit.ridge;
   j["conditions"] = fit.conditions;
   j["peaks"] = fit.weights_j_per_pa.size();
   j["r2"] = optional_number(fit.r2);
@@ -327,6 +421,8 @@ RegressionResult regression_from_json(const nlohmann::json& j) {
   fit.intercept_j = f.required_number("intercept_j");
   fit.intercept = f.flag("intercept", fit.intercept_j != 0.0);
   fit.nonnegative = f.flag("nonnegative", false);
+  fit.ridge = f.optional_number("ridge").value_or(0.0);  // files written before ridge existed: none
+  if (!(fit.ridge >= 0.0)) f.fail("'ridge' = " + fmt(fit.ridge) + " must be >= 0");
   fit.rank_deficient = f.flag("rank_deficient", false);
   fit.r2 = f.optional_number("r2");
   fit.rmse_j = f.optional_number("rmse_j").value_or(0.0);

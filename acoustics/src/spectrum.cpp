@@ -171,6 +171,16 @@ Spectrum amplitude_spectrum(const Signal& signal, const SpectrumOptions& options
   return spectrum;
 }
 
+BinRange peak_band_bins(double f_hz, double band_hz, double df_hz, std::size_t bins) {
+  // bins within f +- band; if the band holds no bin, the nearest bin
+  const double lo_f = f_hz - band_hz, hi_f = f_hz + band_hz;
+  std::size_t lo = static_cast<std::size_t>(std::max(0.0, std::ceil(lo_f / df_hz)));
+  std::size_t hi = static_cast<std::size_t>(std::max(0.0, std::floor(hi_f / df_hz)));
+  hi = std::min(hi, bins - 1);
+  if (lo > hi) lo = hi = std::min(bins - 1, static_cast<std::size_t>(std::llround(f_hz / df_hz)));
+  return {lo, hi};
+}
+
 std::vector<ChannelPeaks> find_peaks(const Spectrum& spectrum, std::span<const Mode> modes, const SpectrumOptions& options) {
   std::vector<ChannelPeaks> result;
   const std::size_t B = spectrum.bins;
@@ -179,14 +189,9 @@ std::vector<ChannelPeaks> find_peaks(const Spectrum& spectrum, std::span<const M
     ChannelPeaks peaks;
     peaks.sensor = spectrum.channels[c];
     for (const Mode& mode : modes) {
-      // bins within f +- band; if the band holds no bin, the nearest bin
-      const double lo_f = mode.f_hz - options.peak_band_hz, hi_f = mode.f_hz + options.peak_band_hz;
-      std::size_t lo = static_cast<std::size_t>(std::max(0.0, std::ceil(lo_f / spectrum.df_hz)));
-      std::size_t hi = static_cast<std::size_t>(std::max(0.0, std::floor(hi_f / spectrum.df_hz)));
-      hi = std::min(hi, B - 1);
-      if (lo > hi) lo = hi = std::min(B - 1, static_cast<std::size_t>(std::llround(mode.f_hz / spectrum.df_hz)));
-      std::size_t best = lo;
-      for (std::size_t k = lo; k <= hi; ++k)
+      const BinRange band = peak_band_bins(mode.f_hz, options.peak_band_hz, spectrum.df_hz, B);
+      std::size_t best = band.first;
+      for (std::size_t k = band.first; k <= band.last; ++k)
         if (a[k] > a[best]) best = k;
       peaks.modes.push_back({spectrum.frequency_hz(best), a[best]});
     }

@@ -13,6 +13,7 @@
 #include "millsound/acoustics/signal_io.hpp"
 #include "millsound/drum/summary.hpp"
 #include "millsound/study/analysis.hpp"
+#include "millsound/study/estimators.hpp"
 #include "millsound/study/json_file.hpp"
 #include "millsound/study/predict.hpp"
 
@@ -38,7 +39,7 @@ bool is_recording(const std::filesystem::path& p) {
   return ext == ".wav" || ext == ".flac" || ext == ".aiff" || ext == ".aif" || ext == ".ogg" || ext == ".csv";
 }
 
-int predict_recording_command(const PredictArgs& a, const study::Eq6Fit& fit) {
+int predict_recording_command(const PredictArgs& a, const study::Eq6Fit& fit, const study::FittedEstimator& estimator) {
   namespace fs = std::filesystem;
   acoustics::Signal rec;
   try {
@@ -51,7 +52,7 @@ int predict_recording_command(const PredictArgs& a, const study::Eq6Fit& fit) {
   opt.scale_pa_per_unit = a.scale;
   study::RecordingEstimate est;
   try {
-    est = study::predict_recording(fit, rec, opt);
+    est = study::predict_recording(fit, estimator, rec, opt);
   } catch (const std::invalid_argument& e) {
     throw UsageError(a.target + " with " + a.fit + ": " + e.what());
   }
@@ -64,6 +65,10 @@ int predict_recording_command(const PredictArgs& a, const study::Eq6Fit& fit) {
   }
   const double win_s = static_cast<double>(est.window_samples) / est.sample_rate_hz;
   const auto loo = [&] { return std::isfinite(est.loo_rmse_J) ? acoustics::number_text(est.loo_rmse_J, 3) + " J" : std::string("n/a"); };
+  nlohmann::json estimates = nlohmann::json::object();
+  for (const study::Estimate& m : est.mean)
+    estimates[study::to_string(m.target)] = {{"predicted", m.value},
+                                             {"loo_rmse", std::isfinite(m.loo_rmse) ? nlohmann::json(m.loo_rmse) : nlohmann::json()}};
   if (a.json) {
     nlohmann::json j = {{"recording", a.target},
                         {"channel", est.channel},
@@ -75,14 +80,20 @@ int predict_recording_command(const PredictArgs& a, const study::Eq6Fit& fit) {
                         {"e80_predicted_J", est.e80_mean_J},
                         {"e80_window_sd_J", est.e80_window_sd_J},
                         {"loo_rmse_J", std::isfinite(est.loo_rmse_J) ? nlohmann::json(est.loo_rmse_J) : nlohmann::json()},
-                        {"windows_out_of_range", est.out_of_range}};
+                        {"windows_out_of_range", est.out_of_range},
+                        {"estimator", est.estimator},
+                        {"estimates", estimates}};
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     std::printf("%s: %s, %g Hz, %zu window%s of %.6g s (%zu samples)", a.target.c_str(), est.channel_note.c_str(), est.sample_rate_hz,
                 est.windows.size(), est.windows.size() == 1 ? "" : "s", win_s, est.window_samples);
     if (est.unused_samples) std::printf(", last %.6g s not read", static_cast<double>(est.unused_samples) / est.sample_rate_hz);
-    std::printf("\nE80 predicted %.4g J +- %s (the fit's leave-one-out RMSE, the uncertainty of one window's estimate)\n", est.e80_mean_J,
-                loo().c_str());
+    std::printf("\nE80 predicted %.4g J +- %s (estimator %s; the fit's leave-one-out RMSE, the uncertainty of one window's estimate)\n",
+                est.e80_mean_J, loo().c_str(), est.estimator.c_str());
+    for (const study::Estimate& m : est.mean)
+      if (m.target != study::Target::e80)
+        std::printf("%s predicted %.4g %s +- %s %s (leave-one-out RMSE)\n", study::title_of(m.target), m.value, study::unit_of(m.target),
+                    acoustics::number_text(m.loo_rmse, 3, "n/a").c_str(), study::unit_of(m.target));
     if (est.windows.size() > 1)
       std::printf("window-to-window sd %.3g J over %zu windows (standard error of the mean %.3g J)\n", est.e80_window_sd_J, est.windows.size(),
                   est.e80_window_sd_J / std::sqrt(static_cast<double>(est.windows.size())));
@@ -105,19 +116,22 @@ int predict_recording_command(const PredictArgs& a, const study::Eq6Fit& fit) {
 int predict_command(const PredictArgs& a) {
   namespace fs = std::filesystem;
   study::Eq6Fit fit;
+  study::FittedEstimator estimator;
   try {
-    fit = study::eq6_from_json(study::read_json_file<UsageError>(a.fit));
+    const nlohmann::json j = study::read_json_file<UsageError>(a.fit);
+    fit = study::eq6_from_json(j);
+    estimator = study::estimator_of_fit_file(j, fit);  // a file from before the estimators: Eq. 6
   } catch (const std::invalid_argument& e) {
     throw UsageError(a.fit + ": " + e.what());
   }
-  if (fs::is_regular_file(a.target) && is_recording(a.target)) return predict_recording_command(a, fit);
+  if (fs::is_regular_file(a.target) && is_recording(a.target)) return predict_recording_command(a, fit, estimator);
   if (!a.out.empty() || !a.channel.empty() || a.scale != 1.0)
     throw UsageError("--out, --channel and --scale read a recording (.wav, .flac, .aiff, .ogg or a signal .csv); " + a.target +
                      " is a summary or a directory of them");
   // every condition is read and predicted before anything is printed: a summary that is not a drum run's (a
   // plate impact, a damaged file) or lacks the fit's peaks is bad input, named with its file
   std::vector<study::ConditionResult> conds;
-  std::vector<double> predicted;
+  std::vector<std::vector<study::Estimate>> predicted;
   const fs::path t = a.target;
   try {
     const auto json_of = [](const fs::path& p) {
@@ -141,20 +155,34 @@ int predict_command(const PredictArgs& a) {
     } else {
       conds.push_back(study::condition_from_summary(json_of(t), t.parent_path().filename().string(), t.parent_path(), t.string()));
     }
-    for (const auto& c : conds) predicted.push_back(study::predict_e80(fit, c));
+    for (const auto& c : conds) predicted.push_back(study::predict_condition(estimator, c));
   } catch (const UsageError&) {
     throw;
   } catch (const std::runtime_error& e) {
     throw UsageError(e.what());
   }
   nlohmann::json out = nlohmann::json::array();
-  if (!a.json) std::printf("%-24s %14s %14s %9s\n", "condition", "E80 pred. (J)", "E80 sim. (J)", "error");
+  if (!a.json) {
+    std::printf("estimator %s\n%-24s", estimator.name.c_str(), "condition");
+    for (const auto& t : estimator.targets)
+      std::printf(" %14s %14s %9s", (std::string(study::title_of(t.target)) + " pred.").c_str(), "simulated", "error");
+    std::printf("\n");
+  }
   for (std::size_t i = 0; i < conds.size(); ++i) {
     const auto& c = conds[i];
-    const double pred = predicted[i];
-    out.push_back({{"name", c.name}, {"e80_predicted_J", pred}, {"e80_J", c.e80_J}});
-    if (!a.json)
-      std::printf("%-24s %14.6g %14.6g %8.2f%%\n", c.name.c_str(), pred, c.e80_J, c.e80_J != 0.0 ? 100.0 * (pred - c.e80_J) / c.e80_J : 0.0);
+    nlohmann::json row = {{"name", c.name}};
+    nlohmann::json estimates = nlohmann::json::object();
+    if (!a.json) std::printf("%-24s", c.name.c_str());
+    for (const study::Estimate& e : predicted[i]) {
+      const double sim = study::target_value(c, e.target);
+      if (e.target == study::Target::e80) row["e80_predicted_J"] = e.value, row["e80_J"] = sim;
+      estimates[study::to_string(e.target)] = {{"predicted", e.value}, {"simulated", sim},
+                                               {"loo_rmse", std::isfinite(e.loo_rmse) ? nlohmann::json(e.loo_rmse) : nlohmann::json()}};
+      if (!a.json) std::printf(" %14.6g %14.6g %8.2f%%", e.value, sim, sim != 0.0 ? 100.0 * (e.value - sim) / sim : 0.0);
+    }
+    if (!a.json) std::printf("\n");
+    row["estimates"] = estimates;
+    out.push_back(row);
   }
   if (a.json) std::printf("%s\n", out.dump(2).c_str());
   return 0;
@@ -163,7 +191,7 @@ int predict_command(const PredictArgs& a) {
 }  // namespace
 
 void add_predict(CLI::App& app, Action& action) {
-  auto [cmd, args] = add_subcommand<PredictArgs>(app, action, "predict", "Predict E80 from AE peaks with a saved Eq. 6 fit: of a run, a sweep, or a recording", predict_command);
+  auto [cmd, args] = add_subcommand<PredictArgs>(app, action, "predict", "Predict E80 (and impact rate, power draw) from the AE signal with a saved fit (its estimator, Eq. 6 by default): of a run, a sweep, or a recording", predict_command);
   cmd->add_option("fit", args->fit, "Fit file (eq6_fit.json written by `millsound report`)")->required()->check(existing_file());
   cmd->add_option("target", args->target,
                   "A run's summary.json, its directory, a sweep directory, or a recording (.wav/.flac/.aiff/.ogg, or a signal .csv "

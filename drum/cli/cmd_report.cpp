@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "millsound/drum/suggest.hpp"
 #include "millsound/study/analysis.hpp"
+#include "millsound/study/estimators.hpp"
 #include "millsound/study/report.hpp"
 
 #ifndef MILLSOUND_REPORT_SOURCE_DIR
@@ -27,6 +28,7 @@ struct ReportArgs {
   int sensor = -1;
   std::vector<std::size_t> peaks;
   std::string featured;
+  std::string estimator = study::kDefaultEstimator;
 };
 
 int report_command(const ReportArgs& a) {
@@ -73,6 +75,11 @@ int report_command(const ReportArgs& a) {
       throw UsageError("--featured '" + a.featured + "': no finished condition of that name" + drum::did_you_mean(a.featured, names) +
                        "; conditions: " + list);
   }
+  try {
+    study::estimator_spec(a.estimator);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError("--estimator: " + std::string(e.what()));
+  }
   if (!a.no_plots && ::access(a.python.c_str(), X_OK) != 0)
     throw UsageError("--python " + a.python + ": not an executable (install python3-numpy and python3-matplotlib for Debian's "
                      "/usr/bin/python3, pass --python PATH, or use --no-plots)");
@@ -83,7 +90,13 @@ int report_command(const ReportArgs& a) {
   if (a.sensor >= 0) opt.sensor = static_cast<std::size_t>(a.sensor);
   opt.peaks = a.peaks;
   opt.featured = a.featured;
-  const study::ReportResult r = study::write_report(a.dir, opt);
+  opt.estimator = a.estimator;
+  study::ReportResult r;
+  try {
+    r = study::write_report(a.dir, opt);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(a.dir + ": " + e.what());
+  }
   std::printf("%s: %zu conditions merged (%zu missing, %zu failed), %zu figures; see %s\n", a.dir.c_str(), r.conditions,
               r.missing.size(), r.failed.size(), r.figures.size(), r.markdown.string().c_str());
   if (!opt.script.empty()) std::printf("figures drawn by %s %s\n", opt.python.c_str(), opt.script.c_str());
@@ -103,6 +116,9 @@ void add_report(CLI::App& app, Action& action) {
   cmd->add_option("--sensor", args->sensor, "Sensor index whose peaks are fitted (default: the sweep file's, else 0)")->check(whole_number_at_least(0));
   cmd->add_option("--peaks", args->peaks, "1-based peaks P_i used by the fit, e.g. --peaks 1,2,3 (default: all)")->delimiter(',')->check(whole_number_at_least(1));
   cmd->add_option("--featured", args->featured, "Condition shown in Figs. 2 and 4 (default: closest to FL 0.5, 45 rpm)");
+  cmd->add_option("--estimator", args->estimator,
+                  "Estimator written into eq6_fit.json for `millsound predict` (default eq6, the paper's Eq. 6; the report compares them all): " +
+                      study::estimator_names());
 }
 
 }  // namespace millsound::cli

@@ -89,7 +89,7 @@ TEST(Replicates, TinyReplicateSweepGroupsBySeedAndJudgesKnownTrends) {
 
   // the report carries it: report.md, report.json, data/groups.csv and the figures with error bars
   const auto rr = study::write_report(d.path(), report_opts(plot_script()));
-  EXPECT_EQ(rr.figures.size(), 7u);
+  EXPECT_EQ(rr.figures.size(), 8u);  // Figs. 2, 3a, 3b, power, 4a, 4b, 5 and the estimators' held-out errors
   const std::string md = read_text(d.path() / "report.md");
   EXPECT_NE(md.find("## Spread over replicates"), std::string::npos);
   EXPECT_NE(md.find("| FL0.35_N45rpm | 2 | "), std::string::npos) << md;

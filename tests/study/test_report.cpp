@@ -53,7 +53,7 @@ void expect_report(const fs::path& dir, std::size_t conditions, const std::vecto
   for (const auto& f : figures) EXPECT_NE(ss.str().find("report/" + f + ".png"), std::string::npos) << f;
 }
 
-const std::vector<std::string> kAllFigures = {"fig2", "fig3a", "fig3b", "power", "fig4a", "fig4b", "fig5"};
+const std::vector<std::string> kAllFigures = {"fig2", "fig3a", "fig3b", "power", "fig4a", "fig4b", "fig5", "estimators"};
 
 }  // namespace
 
@@ -334,4 +334,73 @@ TEST_F(TinyRuns, RecordingThroughPredictGivesItsSummarysE80) {
   EXPECT_NE(text2.find("rerun `millsound report`"), std::string::npos) << text2;
   const auto [rc3, text3] = shell(cli + " predict " + (d.path() / "old_fit.json").string() + " " + c0.dir.string() + " --channel x");
   EXPECT_EQ(rc3, 2) << text3;
+}
+
+// `report --estimator NAME` writes that estimator into the fit file and `predict` applies it (issue 17 pt 2): a
+// condition's own signal.csv through predict gives the report's in-sample prediction for it, for every target
+// (features from the same %.17g samples by the same code: equal to rounding, 1e-9 relative). An unknown name is
+// refused with the list (exit 2), an old fit file without an estimator still predicts with Eq. 6, and the report
+// states the winner of each target and draws the held-out errors.
+TEST_F(TinyRuns, ReportEstimatorRoundTripThroughPredict) {
+  const std::string cli = MILLSOUND_CLI;
+  ScratchDir d("estimator");
+  fs::copy(whole_->path(), d.path() / "sweep", fs::copy_options::recursive);
+  const fs::path sweep = d.path() / "sweep";
+  for (const char* old_output : {"report.md", "report.json", "eq6_fit.json", "report"}) fs::remove_all(sweep / old_output);
+  const auto [rc0, text0] = shell(cli + " report " + sweep.string() + " --no-plots --estimator eq7");
+  EXPECT_EQ(rc0, 2) << text0;
+  EXPECT_NE(text0.find("unknown estimator 'eq7'; the estimators are mean, eq6, eq6_nnls, peaks, bands, rate, per_impact, combined"), std::string::npos)
+      << text0;
+  EXPECT_FALSE(fs::exists(sweep / "report.md")) << "refused before anything is written";
+  for (const char* name : {"bands", "rate"}) {
+    const auto [rc, text] = shell(cli + " report " + sweep.string() + " --no-plots --estimator " + name);
+    ASSERT_EQ(rc, 0) << text;
+    const auto fit = read_json(sweep / "eq6_fit.json");
+    ASSERT_EQ(fit["estimator"]["name"], std::string(name));
+    const auto rep = read_json(sweep / "report.json");
+    EXPECT_EQ(rep["estimator"], std::string(name));
+    const auto& rows = rep["estimators"]["rows"];
+    for (const auto& s : rep["estimators"]["scores"]) {
+      if (s["estimator"] != std::string(name)) continue;
+      ASSERT_FALSE(s.contains("error")) << s.dump();
+      for (std::size_t r = 0; r < rows.size(); ++r) {
+        const fs::path signal = sweep / rows[r].get<std::string>() / "signal.csv";
+        const auto [rcp, textp] = shell(cli + " predict " + (sweep / "eq6_fit.json").string() + " " + signal.string() + " --json");
+        ASSERT_EQ(rcp, 0) << textp;
+        const auto pred = nlohmann::json::parse(textp);
+        EXPECT_EQ(pred["estimator"], std::string(name));
+        const double want = s["fitted"][r].get<double>();
+        EXPECT_NEAR(pred["estimates"][s["target"].get<std::string>()]["predicted"].get<double>(), want, 1e-9 * std::abs(want))
+            << name << " " << s["target"] << " " << rows[r];
+        EXPECT_NEAR(pred["estimates"][s["target"].get<std::string>()]["loo_rmse"].get<double>(), s["loo_rmse"].get<double>(),
+                    1e-12 * s["loo_rmse"].get<double>());
+      }
+    }
+  }
+  // the summaries through predict: the same estimator, the same numbers
+  const auto [rcs, texts] = shell(cli + " predict " + (sweep / "eq6_fit.json").string() + " " + sweep.string() + " --json");
+  ASSERT_EQ(rcs, 0) << texts;
+  const auto by_summary = nlohmann::json::parse(texts);
+  ASSERT_EQ(by_summary.size(), 4u);
+  EXPECT_TRUE(by_summary[0]["estimates"].contains("power_W"));
+  // an old fit file (no "estimator"): Eq. 6, exactly the report's Eq. 6 fit
+  nlohmann::json old = read_json(sweep / "eq6_fit.json");
+  old.erase("estimator");
+  write(d.path() / "old_fit.json", old.dump());
+  const auto [rco, texto] = shell(cli + " predict " + (d.path() / "old_fit.json").string() + " " + sweep.string() + " --json");
+  ASSERT_EQ(rco, 0) << texto;
+  const auto by_old = nlohmann::json::parse(texto);
+  const auto rep = read_json(sweep / "report.json");
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(by_old[i]["e80_predicted_J"].get<double>(), rep["conditions"][i]["e80_fitted_J"].get<double>());
+    EXPECT_FALSE(by_old[i]["estimates"].contains("power_W")) << "Eq. 6 of an old file estimates E80 only";
+  }
+  // report.md names the winner per target and the estimator the fit file holds; the figure's data are written
+  std::ifstream md(sweep / "report.md");
+  std::stringstream ss;
+  ss << md.rdbuf();
+  EXPECT_NE(ss.str().find("Wins on held-out error"), std::string::npos);
+  EXPECT_NE(ss.str().find("The fit file (eq6_fit.json) holds **`rate`**"), std::string::npos);
+  EXPECT_TRUE(fs::exists(sweep / "report" / "data" / "estimators.csv"));
+  EXPECT_TRUE(fs::exists(sweep / "report" / "data" / "features.csv"));
 }

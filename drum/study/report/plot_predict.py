@@ -45,7 +45,7 @@ def main():
                    label="± the fit's leave-one-out RMSE (%.3g mJ)" % loo)
     ax.set_xlabel("recording time (s)")
     ax.set_ylabel("E80 estimated from the AE peaks (mJ)")
-    ax.set_title("E80 from the recording, Eq. 6, window by window")
+    ax.set_title("E80 from the recording, window by window (the fit file's estimator)")
     ax.legend(fontsize=8, loc="best")
     ax.grid(alpha=0.3)
     fig.tight_layout()

@@ -172,7 +172,38 @@ def fig5(data_dir, ax, meta, fig):
     ax.legend(fontsize=8, loc="lower right")
 
 
-PLOTS = {"fig2": fig2, "fig3a": fig3a, "fig3b": fig3b, "power": power, "fig4a": fig4a, "fig4b": fig4b, "fig5": fig5}
+def estimators(data_dir, ax, meta, fig):
+    """Held-out error of every estimator and target: the mean over the held-out splits (bars) and the
+    leave-one-condition-out error (marks), both as RMSE / sd of the answer (1 = no better than the answers' spread)."""
+    d = [r for r in rows(os.path.join(data_dir, "estimators.csv"))]
+    names = []
+    for r in d:
+        if r["estimator"] not in names:
+            names.append(r["estimator"])
+    targets = [("e80_J", "E80"), ("impacts_per_s", "impact rate"), ("power_W", "power draw")]
+    width = 0.8 / len(targets)
+    x = np.arange(len(names))
+    top = 1.0
+    for k, (key, label) in enumerate(targets):
+        held = [next((float(r["nrmse"]) for r in d if r["estimator"] == n and r["target"] == key
+                      and r["split"] == "mean of the held-out splits" and r["nrmse"]), np.nan) for n in names]
+        loo = [next((float(r["nrmse"]) for r in d if r["estimator"] == n and r["target"] == key
+                     and r["split"] == "leave one condition out" and r["nrmse"]), np.nan) for n in names]
+        pos = x - 0.4 + width * (k + 0.5)
+        bars = ax.bar(pos, held, width, label=label + ": held-out splits (mean)")
+        ax.plot(pos, loo, "k_", ms=12, mew=2, label="leave one condition out" if k == 0 else None)
+        ax.plot(pos, loo, "o", color=bars.patches[0].get_facecolor(), mec="k", ms=4)
+        top = max([top] + [v for v in held + loo if np.isfinite(v)])
+    ax.axhline(1.0, color="grey", lw=0.8, ls="--")
+    ax.set_xticks(x)
+    ax.set_xticklabels(names, rotation=20)
+    ax.set_yscale("log")
+    ax.set_ylim(top=1.3 * top)
+    ax.set_ylabel("RMSE / sd of the answer")
+    ax.legend(fontsize=8)
+
+
+PLOTS = {"estimators": estimators, "fig2": fig2, "fig3a": fig3a, "fig3b": fig3b, "power": power, "fig4a": fig4a, "fig4b": fig4b, "fig5": fig5}
 
 
 def main(argv):

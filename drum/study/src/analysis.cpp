@@ -18,7 +18,7 @@ namespace {
 
 // The settings a condition's peaks were measured with (its scene's acoustics, its acoustics report's sample
 // count), or nullopt with the reason.
-std::optional<SignalSettings> signal_settings_of(const ConditionResult& c, std::string& why) {
+std::optional<SignalSettings> signal_settings_of(const ConditionResult& c, std::string& why, std::vector<acoustics::Mode>& modes) {
   if (!c.run.acoustics || !c.run.acoustics->is_object() || !c.run.acoustics->contains("samples")) {
     why = c.name + ": its summary has no acoustics report with the signal length";
     return std::nullopt;
@@ -29,6 +29,7 @@ std::optional<SignalSettings> signal_settings_of(const ConditionResult& c, std::
     st.sample_rate_hz = cfg.sample_rate_hz;
     st.spectrum = cfg.spectrum;
     for (const acoustics::Mode& m : cfg.modes) st.mode_frequencies_hz.push_back(m.f_hz);
+    modes = cfg.modes;
     st.samples = st.samples_min = st.samples_max = c.run.acoustics->at("samples").get<std::size_t>();
   } catch (const std::exception& e) {
     why = c.name + ": its scene could not be read back (" + e.what() + ")";
@@ -109,7 +110,7 @@ ConditionResult condition_from_summary(const nlohmann::json& s, const std::strin
     c.sensors.push_back(std::move(p.sensor));
     c.peaks.push_back(std::move(p.modes));
   }
-  c.signal = signal_settings_of(c, c.signal_note);
+  c.signal = signal_settings_of(c, c.signal_note, c.modes);
   return c;
 }
 

@@ -15,12 +15,11 @@
 #include "millsound/acoustics/atomic_file.hpp"
 #include "millsound/acoustics/number_text.hpp"
 #include "millsound/acoustics/spectrum.hpp"
+#include "millsound/study/features.hpp"
 #include "shell.hpp"
 
 namespace millsound::study {
 namespace {
-
-constexpr double kRangeSlack = 1e-5;  // relative slack of the training-range check
 
 std::string channel_list(const acoustics::Signal& s) {
   std::string out;
@@ -56,7 +55,8 @@ std::size_t choose_channel(const Eq6Fit& fit, const acoustics::Signal& s, const 
 
 }  // namespace
 
-RecordingEstimate predict_recording(const Eq6Fit& fit, const acoustics::Signal& rec, const RecordingOptions& opt) {
+RecordingEstimate predict_recording(const Eq6Fit& fit, const FittedEstimator& estimator, const acoustics::Signal& rec,
+                                    const RecordingOptions& opt) {
   if (!fit.signal)
     throw std::invalid_argument("the fit cannot read a recording: " + fit.signal_note +
                                 " (a fit reads recordings only with the sample rate, spectrum settings and signal length "
@@ -76,6 +76,7 @@ RecordingEstimate predict_recording(const Eq6Fit& fit, const acoustics::Signal& 
                                 acoustics::number_text(static_cast<double>(st.samples_min) / st.sample_rate_hz, 6) +
                                 " s): a spectral peak's amplitude depends on the record length, so a shorter recording cannot be read with this fit");
   RecordingEstimate out;
+  out.estimator = estimator.name;
   const std::size_t c = choose_channel(fit, rec, opt.channel, out.channel_note);
   out.channel = rec.channels[c];
   out.sample_rate_hz = st.sample_rate_hz;
@@ -88,57 +89,88 @@ RecordingEstimate predict_recording(const Eq6Fit& fit, const acoustics::Signal& 
     if (!std::isfinite(x[k]))
       throw std::invalid_argument("the recording's channel '" + out.channel + "' holds a non-finite value at sample " + std::to_string(k) +
                                   " (t = " + acoustics::number_text(rec.time_s(k), 6) + " s)");
-  std::vector<acoustics::Mode> modes(st.mode_frequencies_hz.size());
-  for (std::size_t m = 0; m < modes.size(); ++m) modes[m].f_hz = st.mode_frequencies_hz[m];
   for (std::size_t p : fit.peaks)
-    if (p < 1 || p > modes.size())
-      throw std::invalid_argument("the fit uses P" + std::to_string(p) + " but records " + std::to_string(modes.size()) + " modes");
-  acoustics::Signal win;
-  win.sample_rate_hz = st.sample_rate_hz;  // the fit's rate exactly: a CSV's rate from its time column may differ in the last bits
-  win.samples = out.window_samples;
-  win.channels = {out.channel};
-  win.data.resize(win.samples);
-  double sum = 0.0;
+    if (p < 1 || p > st.mode_frequencies_hz.size())
+      throw std::invalid_argument("the fit uses P" + std::to_string(p) + " but records " + std::to_string(st.mode_frequencies_hz.size()) + " modes");
+  std::vector<double> win(out.window_samples);
   for (std::size_t w = 0; w < nw; ++w) {
     const std::size_t first = w * out.window_samples;
-    for (std::size_t k = 0; k < win.samples; ++k) win.data[k] = opt.scale_pa_per_unit * x[first + k];
-    win.start_s = rec.start_s + static_cast<double>(first) / st.sample_rate_hz;
-    const acoustics::Spectrum spec = acoustics::amplitude_spectrum(win, st.spectrum);
-    const std::vector<acoustics::ChannelPeaks> peaks = acoustics::find_peaks(spec, modes, st.spectrum);
+    for (std::size_t k = 0; k < win.size(); ++k) win[k] = opt.scale_pa_per_unit * x[first + k];
     WindowEstimate e;
-    e.start_s = win.start_s;
-    e.end_s = win.start_s + static_cast<double>(win.samples) / st.sample_rate_hz;
-    for (std::size_t i = 0; i < fit.peaks.size(); ++i) {
-      const double p = peaks.front().modes[fit.peaks[i] - 1].amplitude_pa;
-      e.peaks_pa.push_back(p);
-      // outside by more than a float WAV's rounding (2^-24 ~ 6e-8 per sample; 1e-5 of slack): an extrapolation
-      if (i < fit.peak_min_pa.size() && i < fit.peak_max_pa.size() &&
-          (p < fit.peak_min_pa[i] * (1.0 - kRangeSlack) || p > fit.peak_max_pa[i] * (1.0 + kRangeSlack)))
-        e.in_range = false;
+    // the fit's rate exactly: a CSV's rate from its time column may differ in the last bits
+    e.start_s = rec.start_s + static_cast<double>(first) / st.sample_rate_hz;
+    e.end_s = e.start_s + static_cast<double>(win.size()) / st.sample_rate_hz;
+    const SignalFeatures f = signal_features(win.data(), win.size(), st, estimator.settings);
+    for (std::size_t p : fit.peaks) e.peaks_pa.push_back(f.peaks_pa[p - 1]);
+    try {
+      e.estimates = apply_estimator(estimator, f, &e.in_range);
+    } catch (const std::invalid_argument& err) {
+      throw std::invalid_argument("window " + std::to_string(w) + " (t = " + acoustics::number_text(e.start_s, 6) + " s): " + err.what());
     }
-    e.e80_J = acoustics::predict_e80(fit.result, Eigen::Map<const Eigen::VectorXd>(e.peaks_pa.data(), static_cast<Eigen::Index>(e.peaks_pa.size())));
+    for (const Estimate& est : e.estimates)
+      if (est.target == Target::e80) e.e80_J = est.value;
     if (!e.in_range) ++out.out_of_range;
-    sum += e.e80_J;
     out.windows.push_back(std::move(e));
   }
+  // per target: the mean over the windows and the window-to-window sd
+  for (std::size_t t = 0; t < out.windows.front().estimates.size(); ++t) {
+    Estimate m = out.windows.front().estimates[t];
+    double sum = 0.0;
+    for (const WindowEstimate& e : out.windows) sum += e.estimates[t].value;
+    m.value = sum / static_cast<double>(nw);
+    out.mean.push_back(m);
+  }
+  double sum = 0.0;
+  for (const WindowEstimate& e : out.windows) sum += e.e80_J;
   out.e80_mean_J = sum / static_cast<double>(nw);
   if (nw > 1) {
     double ss = 0.0;
     for (const WindowEstimate& e : out.windows) ss += (e.e80_J - out.e80_mean_J) * (e.e80_J - out.e80_mean_J);
     out.e80_window_sd_J = std::sqrt(ss / static_cast<double>(nw - 1));
   }
-  out.loo_rmse_J = fit.result.loo_rmse_j.value_or(std::nan(""));
+  out.loo_rmse_J = std::nan("");
+  for (const Estimate& m : out.mean)
+    if (m.target == Target::e80) out.loo_rmse_J = m.loo_rmse;
   return out;
+}
+
+RecordingEstimate predict_recording(const Eq6Fit& fit, const acoustics::Signal& rec, const RecordingOptions& opt) {
+  return predict_recording(fit, eq6_estimator(fit), rec, opt);
+}
+
+std::vector<Estimate> predict_condition(const FittedEstimator& est, const ConditionResult& c) {
+  SignalFeatures f;
+  const bool peaks_only = est.kind == EstimatorKind::mean || est.kind == EstimatorKind::eq6 || est.kind == EstimatorKind::eq6_nnls ||
+                          est.kind == EstimatorKind::peaks;
+  if (peaks_only) {
+    peak_row(c, est.sensor, est.peaks);  // throws naming the condition when the sensor or a peak is missing
+    for (const acoustics::Peak& p : c.peaks[est.sensor]) f.peaks_pa.push_back(p.amplitude_pa);
+  } else {
+    ConditionFeatures cf = condition_features(c, est.sensor, est.settings);
+    if (!cf.from_signal)
+      throw std::runtime_error(c.name + ": estimator '" + est.name + "' needs the signal's features, and " + cf.note);
+    f = std::move(cf.features);
+  }
+  try {
+    return apply_estimator(est, f);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(c.name + ": " + e.what());
+  }
 }
 
 void write_estimates_csv(const std::filesystem::path& path, const Eq6Fit& fit, const RecordingEstimate& est) {
   std::ostringstream o;
   o << "start_s,end_s,e80_J";
   for (std::size_t p : fit.peaks) o << ",P" << p << "_pa";
+  const std::vector<Estimate>& targets = est.windows.empty() ? std::vector<Estimate>{} : est.windows.front().estimates;
+  for (const Estimate& t : targets)
+    if (t.target != Target::e80) o << ',' << to_string(t.target);
   o << ",in_range\n";
   for (const WindowEstimate& e : est.windows) {
     o << acoustics::number_text(e.start_s, 17) << ',' << acoustics::number_text(e.end_s, 17) << ',' << acoustics::number_text(e.e80_J, 17);
     for (double p : e.peaks_pa) o << ',' << acoustics::number_text(p, 17);
+    for (const Estimate& t : e.estimates)
+      if (t.target != Target::e80) o << ',' << acoustics::number_text(t.value, 17);
     o << ',' << (e.in_range ? 1 : 0) << '\n';
   }
   acoustics::write_text_atomically(path, o.str());

@@ -14,6 +14,7 @@
 #include "millsound/acoustics/number_text.hpp"
 #include "millsound/drum/bed.hpp"
 #include "millsound/study/analysis.hpp"
+#include "millsound/study/estimators.hpp"
 #include "millsound/study/replicates.hpp"
 #include "millsound/study/report.hpp"
 #include "shell.hpp"
@@ -214,6 +215,25 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
 
   std::optional<PeakCorrelations> correlations;
   if (primary) correlations = peak_correlations(*primary->fit, with_peaks);
+  // which features carry the flow: every estimator of E80, impact rate and power, and the one for the fit file
+  const EstimatorSpec& chosen = estimator_spec(opt.estimator);  // an unknown name: std::invalid_argument listing them
+  std::optional<EstimatorComparison> estimators;
+  std::optional<FittedEstimator> fitted;
+  if (primary) {
+    FeatureSettings fsettings;
+    const ConditionResult& first = with_peaks.front();
+    if (primary->fit->signal && !first.modes.empty()) {
+      try {
+        fsettings = feature_settings(*primary->fit->signal, first.modes);
+      } catch (const std::invalid_argument& e) {
+        rr.warnings.push_back(std::string("signal features: ") + e.what());
+      }
+    }
+    estimators = compare_estimators(with_peaks, sensor, primary->fit->peaks, fsettings);
+    fitted = fitted_estimator(*estimators, chosen.name, sensor, primary->fit->sensor_name, fsettings);  // throws: not fittable here
+  } else if (std::string(chosen.name) != kDefaultEstimator) {
+    throw std::invalid_argument("--estimator " + opt.estimator + ": no Eq. 6 fit was possible on this sweep, so no estimator can be fitted");
+  }
   // replicates (conditions that differ only in scene.seed): every answer with its spread, trends with verdicts
   const ReplicateAnalysis replicates = analyse_replicates(conds, sensor, peaks, primary ? primary->options : fits.front().options);
 
@@ -282,6 +302,10 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
   }
   write_text_atomically(data / "conditions.csv", ct.str());
   write_text_atomically(data / "groups.csv", groups_csv(replicates, sensor));  // Figs. 3b and power: error bars
+  if (estimators) {
+    write_text_atomically(data / "estimators.csv", estimators_csv(*estimators));
+    write_text_atomically(data / "features.csv", features_csv(*estimators, conds));
+  }
 
   // Fig. 3a: cumulative impact-energy distributions (the drum summary's energy_distribution)
   std::ostringstream f3;
@@ -315,6 +339,8 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
     if (r.r2) figures.back()["r2"] = *r.r2;  // printed in the figure, as report.md prints them
     if (r.loo_rmse_j) figures.back()["loo_rmse_J"] = *r.loo_rmse_j;
   }
+
+  if (estimators) figure("estimators", "Held-out error of each estimator of E80, impact rate and power draw", true);
 
   // Figs. 2, 4a, 4b from the featured condition's files
   const double drum_radius = 0.5 * drum::scene_drum_diameter_m(feat->run);
@@ -373,7 +399,11 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
   // report.json and the fit file for `millsound predict`
   nlohmann::json fits_json = nlohmann::json::object();
   for (const auto& f : fits) fits_json[f.id] = f.fit ? eq6_to_json(*f.fit) : nlohmann::json{{"error", f.error}};
-  if (primary) write_text_atomically(dir / "eq6_fit.json", eq6_to_json(*primary->fit).dump(2) + "\n");
+  if (primary) {
+    nlohmann::json fit_file = eq6_to_json(*primary->fit);
+    fit_file["estimator"] = estimator_to_json(*fitted);
+    write_text_atomically(dir / "eq6_fit.json", fit_file.dump(2) + "\n");
+  }
   rr.json = dir / "report.json";
   rr.markdown = dir / "report.md";
   nlohmann::json fails = nlohmann::json::array();
@@ -402,6 +432,8 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
                                                           {"e80_with_impact_rate", json_number(correlations->e80_with_impact_rate)}}
                                          : nlohmann::json()},
       {"replicates", replicates_to_json(replicates, conds, sensor)},
+      {"estimators", estimators ? estimators_to_json(*estimators) : nlohmann::json()},
+      {"estimator", fitted ? fitted->name : ""},
       {"condition_wall_s_total", total_wall},
       {"warnings", rr.warnings}};
   write_text_atomically(rr.json, report.dump(2) + "\n");
@@ -453,6 +485,7 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
       md << "| P" << correlations->peaks[k] << " | " << r3(correlations->with_e80[k]) << " | " << r3(correlations->with_impact_rate[k]) << " |\n";
     md << "\nr(E80, impacts/s) = " << r3(correlations->e80_with_impact_rate) << ".\n\n";
   }
+  if (estimators) md << estimators_markdown(*estimators, conds, fitted->name);
   md << replicates_markdown(replicates, conds, sensor);
   md << "## Conditions\n\n| condition | FL req. | FL | N (rpm) | particles | impacts | E80 (J) | E50 (J) | power (W) | Fr | N/N_c "
         "| bed | wall layer | co-rot. | airborne | angle (°) | regime | E80 fit (J) | E80 LOO (J) |\n"

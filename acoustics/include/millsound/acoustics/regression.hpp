@@ -3,8 +3,11 @@
 // Data: one row per operating condition (filling level x rotation speed), one column per spectral peak
 // P_1..P_m (Pa); the target is that condition's E80 (J). The weights w_i have unit J/Pa. Fitted by least
 // squares, ordinary (column-pivoted Householder QR) or non-negative (Lawson-Hanson NNLS), optionally with an
-// unconstrained intercept c (J). Leave-one-out (LOO) predictions show how well the fit predicts a condition
-// it has not seen, which is what `millsound predict` relies on.
+// unconstrained intercept c (J), optionally penalised (ridge, the penalty chosen by cross-validation:
+// choose_ridge_penalty). Leave-one-out (LOO) predictions show how well the fit predicts a condition it has not
+// seen, which is what `millsound predict` relies on. The same least squares fits any linear estimator of a
+// condition's answer from its signal features (study/estimators.hpp): there the columns are features and the
+// target any answer, in its own unit where the names below say J and Pa.
 #pragma once
 
 #include <Eigen/Dense>
@@ -24,6 +27,11 @@ struct FitOptions {
   bool intercept = false;    ///< fit E80 = sum w_i P_i + c instead of the paper's c = 0
   /// A singular value below rank_tolerance * largest singular value of the design counts as zero (rank).
   double rank_tolerance = 1e-10;
+  /// Ridge penalty lambda >= 0: minimises ||A w + c - b||^2 + lambda sum_j ||a_j||^2 w_j^2, with a_j column j of
+  /// the design the solver sees (centred with an intercept; the intercept is not penalised). Scaled by each
+  /// column's own norm, the penalty does not depend on the columns' units: for orthogonal columns every weight
+  /// is the least-squares weight times 1 / (1 + lambda). 0 = plain least squares.
+  double ridge = 0.0;
 };
 
 /// A fitted Eq. 6 and the diagnostics that show how far to trust it.
@@ -32,6 +40,7 @@ struct RegressionResult {
   double intercept_j = 0.0;              ///< c (J); exactly 0 unless FitOptions::intercept
   bool intercept = false;
   bool nonnegative = false;
+  double ridge = 0.0;          ///< FitOptions::ridge the fit was made with
   std::size_t conditions = 0;  ///< rows used in the fit
   /// Coefficient of determination 1 - SS_res/SS_tot with SS_tot about the mean E80 (so it may be negative
   /// without an intercept); absent when every E80 is equal (SS_tot = 0).
@@ -49,7 +58,8 @@ struct RegressionResult {
 };
 
 /// Fits Eq. 6 to peaks_pa (conditions x m, Pa) and e80_j (conditions, J). Throws std::invalid_argument on
-/// mismatched sizes, non-finite values or fewer conditions than unknowns (m, plus 1 with an intercept).
+/// mismatched sizes, non-finite values or fewer conditions than unknowns (m, plus 1 with an intercept; with a
+/// ridge penalty the weights are determined by any 2 or more conditions).
 RegressionResult fit_e80(const Eigen::MatrixXd& peaks_pa, const Eigen::VectorXd& e80_j, const FitOptions& options = {});
 
 /// E80 (J) predicted by a fit for one condition's peaks P_1..P_m (Pa), Eq. 6.
@@ -66,6 +76,27 @@ RegressionResult regression_from_json(const nlohmann::json& j);
 void write_regression_json(const std::filesystem::path& path, const RegressionResult& fit);
 /// Reads a fit file written by write_regression_json; errors name the file and what is wrong.
 RegressionResult read_regression_json(const std::filesystem::path& path);
+
+/// Leave-one-group-out cross-validation: for every group (rows with equal groups[k], e.g. the replicates of one
+/// condition over filling seeds), the fit to all other rows predicts that group's rows. Returns one prediction
+/// per row. Empty groups means one group per row. Throws std::invalid_argument when sizes differ or a fold
+/// leaves too few rows to fit (fit_e80's rule), naming the group.
+Eigen::VectorXd cross_validate(const Eigen::MatrixXd& x, const Eigen::VectorXd& y, const std::vector<int>& groups,
+                               const FitOptions& options);
+
+/// The ridge penalty chosen by leave-one-group-out cross-validation over a grid.
+struct RidgeChoice {
+  double penalty = 0.0;              ///< the grid value with the least cross-validated RMSE (ties: the larger penalty)
+  double cv_rmse = 0.0;              ///< that RMSE (target unit)
+  std::vector<double> grid;          ///< penalties tried
+  std::vector<double> grid_rmse;     ///< cross-validated RMSE of each (NaN where a fold could not be fitted)
+};
+/// The default grid: lambda = 10^k, k = -6, -5.5, ..., 3 (19 values).
+std::vector<double> default_ridge_grid();
+/// Chooses FitOptions::ridge for (x, y) by cross_validate over `grid` (each value > 0) with the other options
+/// of `base`. Throws std::invalid_argument when no grid value can be cross-validated.
+RidgeChoice choose_ridge_penalty(const Eigen::MatrixXd& x, const Eigen::VectorXd& y, const std::vector<int>& groups,
+                                 const FitOptions& base, const std::vector<double>& grid = default_ridge_grid());
 
 /// Result of a non-negative least-squares solve min ||A x - b||_2 subject to x >= 0.
 struct NnlsResult {

@@ -43,6 +43,13 @@ struct ChannelPeaks {
   std::vector<Peak> top;    // descending amplitude
 };
 
+/// The bins [first, last] of a mode's peak band f_hz +- band_hz on a spectrum of `bins` bins spaced df_hz apart
+/// (the nearest bin when the band holds none): where find_peaks looks for P_i.
+struct BinRange {
+  std::size_t first = 0, last = 0;
+};
+BinRange peak_band_bins(double f_hz, double band_hz, double df_hz, std::size_t bins);
+
 /// P_1..P_m and top-k per channel.
 std::vector<ChannelPeaks> find_peaks(const Spectrum& spectrum, std::span<const Mode> modes,
                                      const SpectrumOptions& options);

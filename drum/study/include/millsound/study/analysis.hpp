@@ -44,6 +44,7 @@ struct ConditionResult {
   drum::RunSummary run;                              ///< the whole summary, typed
   std::optional<SignalSettings> signal;              ///< how its peaks were measured (unset: signal_note says why)
   std::string signal_note;
+  std::vector<acoustics::Mode> modes;                ///< its scene's AE modes (Eq. 2; empty when signal is unset)
 };
 
 /// Reads a run summary (drum::RunSummary's from_json; throws std::runtime_error naming `origin` and the missing key).

@@ -27,6 +27,7 @@ struct ReportOptions {
   std::optional<std::size_t> sensor;   ///< overrides the sweep file's [report] sensor
   std::vector<std::size_t> peaks;      ///< overrides the sweep file's [report] peaks when non-empty
   std::string featured;                ///< overrides the sweep file's [report] featured when non-empty
+  std::string estimator = "eq6";       ///< the estimator written into eq6_fit.json (estimators.hpp; eq6 = the paper's Eq. 6)
 };
 
 struct ReportResult {
@@ -39,10 +40,12 @@ struct ReportResult {
 };
 
 /// Merges every finished condition under dir (any shards), writes dir/report/data/*.csv (the numbers each
-/// figure shows), dir/report.json (table + fits), dir/eq6_fit.json (primary fit for `predict`),
+/// figure shows), dir/report.json (table + fits + the estimator comparison), dir/eq6_fit.json (primary Eq. 6 fit
+/// and the chosen estimator for `predict`),
 /// dir/report.md, and runs the plotting script; checks every PNG it lists exists at kFigureWidthPx x
 /// kFigureHeightPx. Throws when no condition has finished, when options.script is set but options.python
-/// is not an executable (before anything is written), or when the plotting fails (data files stay).
+/// is not an executable, std::invalid_argument when options.estimator is unknown or cannot be fitted to this
+/// sweep (all before anything is written), or when the plotting fails (data files stay).
 ReportResult write_report(const std::filesystem::path& dir, const ReportOptions& options);
 
 }  // namespace millsound::study

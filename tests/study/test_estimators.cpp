@@ -1,0 +1,212 @@
+// Signal features against synthetic signals with known answers (a sinusoid's band energy, impacts at known times:
+// their count and Campbell's rate), the held-out splits (a condition's seeds never on both sides), the estimator
+// names and the fitted estimator's JSON.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <set>
+
+#include "millsound/acoustics/synthesis.hpp"
+#include "millsound/study/estimators.hpp"
+#include "millsound/study/features.hpp"
+#include "millsound/study/sweep.hpp"
+#include "study_fixtures.hpp"
+
+using namespace millsound;
+using namespace study_test;
+using millsound::testutil::error_of;
+
+namespace {
+
+study::SignalSettings table1_settings() {
+  study::SignalSettings st;
+  st.sample_rate_hz = 1e5;
+  for (const acoustics::Mode& m : acoustics::table1_modes()) st.mode_frequencies_hz.push_back(m.f_hz);
+  return st;  // the paper's spectrum: rectangular window, one segment, P_i within f_i +- 500 Hz
+}
+
+/// Table 1's ring-down of unit impacts at the given sample indices (on the grid: each starts with its full jump).
+std::vector<double> impacts_signal(const std::vector<std::size_t>& at, const std::vector<double>& amplitude, std::size_t samples) {
+  acoustics::SourceTerms src;
+  src.sensor_names = {"s"};
+  for (std::size_t k = 0; k < at.size(); ++k) src.t_s.push_back(static_cast<double>(at[k]) / 1e5), src.amplitude.push_back(amplitude[k]);
+  src.impacts_used = src.impacts_in_list = at.size();
+  acoustics::SampleGrid grid;
+  grid.sample_rate_hz = 1e5;
+  grid.samples = samples;
+  const std::vector<acoustics::Mode> modes = acoustics::table1_modes();
+  const acoustics::Signal s = acoustics::synthesise_modal(src, modes, grid);
+  return std::vector<double>(s.channel(0), s.channel(0) + samples);
+}
+
+/// n impacts in [10 ms, 500 ms] at random times at least 2 ms apart, then 0.5 s of silence: a 1 s window whose
+/// ring-downs have died away at both ends (no jump where the FFT wraps the window round).
+std::vector<std::size_t> impact_times(std::size_t n, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<std::size_t> u(1000, 50000);
+  std::vector<std::size_t> at;
+  while (at.size() < n) {
+    const std::size_t t = u(rng);
+    if (std::all_of(at.begin(), at.end(), [&](std::size_t o) { return (t > o ? t - o : o - t) >= 200; })) at.push_back(t);
+  }
+  std::sort(at.begin(), at.end());
+  return at;
+}
+
+}  // namespace
+
+// A sinusoid of amplitude A on a bin at mode 3's frequency: Parseval puts A^2/2 in mode 3's band and in the whole
+// band, nothing in the other bands or above the modes; its peak P3 reads A (rect window, on a bin).
+TEST(Features, BandMeanSquareOfASinusoidIsHalfItsAmplitudeSquared) {
+  const study::SignalSettings st = table1_settings();
+  const study::FeatureSettings fs = study::feature_settings(st, acoustics::table1_modes());
+  const std::size_t n = 20000;  // df = 5 Hz: 11600 Hz is bin 2320
+  const double a = 1.7;
+  std::vector<double> x(n);
+  for (std::size_t k = 0; k < n; ++k) x[k] = a * std::sin(2.0 * std::numbers::pi * 11600.0 * static_cast<double>(k) / 1e5);
+  const study::SignalFeatures f = study::signal_features(x.data(), n, st, fs);
+  ASSERT_EQ(f.band_ms_pa2.size(), 6u);
+  EXPECT_NEAR(f.band_ms_pa2[2], a * a / 2.0, 1e-12);  // rounding of 2e4 products only
+  EXPECT_NEAR(f.broadband_ms_pa2, a * a / 2.0, 1e-12);
+  for (std::size_t m : {0u, 1u, 3u, 4u, 5u}) EXPECT_LT(f.band_ms_pa2[m], 1e-20) << "mode " << m + 1 << ": an on-bin sinusoid leaks nothing";
+  EXPECT_LT(f.transient_ms_pa2, 1e-20);
+  EXPECT_EQ(f.burst_rate_per_s, 0.0);
+  EXPECT_NEAR(f.peaks_pa[2], a, 1e-12);
+  EXPECT_NEAR(f.crest_factor, std::sqrt(2.0), 1e-3);  // sampled maximum within (2 pi 11600 / 1e5)^2 / 8 of A
+  EXPECT_NEAR(f.envelope_kurtosis, 1.0, 1e-9);        // a constant envelope
+}
+
+// 50 equal impacts at known times in a 1 s window: each starts with a jump (Table 1's phases) whose transient above
+// the modes is one burst, so the count is exactly 50; Campbell's rate of isolated equal pulses is
+// lambda / (1 - 3 lambda tau_h) (the sample kurtosis lacks the 3 c2^2 of overlapping pulses), 50.07 /s for
+// tau_h ~ 5e-5 s: within 3 % of the true 50 /s (the pulse's tau_h is computed on a 0.5 s record, the window is 1 s).
+TEST(Features, BurstsAndShotNoiseRateCountKnownImpacts) {
+  const study::SignalSettings st = table1_settings();
+  const study::FeatureSettings fs = study::feature_settings(st, acoustics::table1_modes());
+  EXPECT_NEAR(fs.transient_cut_hz, 21300.0 + 1000.0, 1e-9);
+  EXPECT_GT(fs.transient_pulse_s, 1e-5);
+  EXPECT_LT(fs.transient_pulse_s, 1e-3);
+  const std::vector<std::size_t> at = impact_times(50, 1);
+  const std::vector<double> x = impacts_signal(at, std::vector<double>(at.size(), 1.0), 100000);
+  const study::SignalFeatures f = study::signal_features(x.data(), x.size(), st, fs);
+  EXPECT_EQ(f.burst_rate_per_s, 50.0);
+  EXPECT_NEAR(f.shot_rate_per_s, 50.0, 0.03 * 50.0);
+  // twice as many impacts: twice the rate, by both
+  const std::vector<std::size_t> at2 = impact_times(100, 2);
+  const std::vector<double> x2 = impacts_signal(at2, std::vector<double>(at2.size(), 1.0), 100000);
+  const study::SignalFeatures f2 = study::signal_features(x2.data(), x2.size(), st, fs);
+  EXPECT_EQ(f2.burst_rate_per_s, 100.0);
+  EXPECT_NEAR(f2.shot_rate_per_s, 100.0, 0.03 * 100.0);
+  // the rate proxies do not depend on the level, the mean squares go with its square
+  std::vector<double> loud = x;
+  for (double& v : loud) v *= 3.0;
+  const study::SignalFeatures fl = study::signal_features(loud.data(), loud.size(), st, fs);
+  EXPECT_EQ(fl.burst_rate_per_s, f.burst_rate_per_s);
+  EXPECT_NEAR(fl.shot_rate_per_s, f.shot_rate_per_s, 1e-9 * f.shot_rate_per_s);
+  EXPECT_NEAR(fl.transient_ms_pa2, 9.0 * f.transient_ms_pa2, 1e-9 * fl.transient_ms_pa2);
+}
+
+// Unequal impacts: Campbell's rate counts the impacts the sensor effectively hears, N_eff = (sum a^2)^2 / sum a^4 per
+// second: half at amplitude 1 and half at 2 give N_eff = (2.5 N)^2 / (8.5 N) = 0.735 N.
+TEST(Features, ShotNoiseRateIsTheEffectiveNumberOfImpacts) {
+  const study::SignalSettings st = table1_settings();
+  const study::FeatureSettings fs = study::feature_settings(st, acoustics::table1_modes());
+  const std::vector<std::size_t> at = impact_times(80, 3);
+  std::vector<double> a(at.size());
+  for (std::size_t k = 0; k < a.size(); ++k) a[k] = k % 2 ? 2.0 : 1.0;
+  const std::vector<double> x = impacts_signal(at, a, 100000);
+  const study::SignalFeatures f = study::signal_features(x.data(), x.size(), st, fs);
+  EXPECT_NEAR(f.shot_rate_per_s, 80.0 * 2.5 * 2.5 / 8.5, 0.03 * 80.0 * 2.5 * 2.5 / 8.5);
+  EXPECT_EQ(study::shot_noise_rate(2.9, 1e-4), 0.0) << "no excess kurtosis: no rate";
+  EXPECT_EQ(study::count_bursts({0.0, 2.0, 0.0, 2.0, 0.0, 0.0, 0.0, 2.0}, 1.0, 2), 2u) << "a rise within the dead time is the same burst";
+  std::vector<double> bad(100, 0.0);
+  bad[7] = std::nan("");
+  EXPECT_NE(error_of([&] { study::signal_features(bad.data(), bad.size(), st, fs); }).find("sample 7"), std::string::npos);
+}
+
+// The held-out splits of the paper's grid, and of a sweep with replicates: every split trains and tests whole
+// conditions, so no seed of a tested condition is in its training set, and leaving one condition out leaves all
+// its seeds out (the prediction equals a fit to the other conditions' rows only).
+TEST(Estimators, SplitsKeepEveryConditionsSeedsOnOneSide) {
+  std::vector<study::ReplicateGroup> paper;
+  for (double fl : {0.35, 0.5})
+    for (int rpm = 30; rpm <= 75; rpm += 5) {
+      study::ReplicateGroup g;
+      g.fill_level_requested = fl;
+      g.rpm = rpm;
+      paper.push_back(g);
+    }
+  const std::vector<study::Split> splits = study::held_out_splits(paper);
+  std::vector<std::string> names;
+  for (const auto& s : splits) names.push_back(s.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"speeds 30-50 -> 55-75 rpm", "speeds 55-75 -> 30-50 rpm", "speeds 30,40,50,60,70 -> 35,45,55,65,75 rpm",
+                                             "speeds 35,45,55,65,75 -> 30,40,50,60,70 rpm", "FL 0.35 -> FL 0.5", "FL 0.5 -> FL 0.35"}));
+  for (std::size_t g = 0; g < paper.size(); ++g) {
+    EXPECT_EQ(splits[0].train_group[g], paper[g].rpm <= 50.0);
+    EXPECT_EQ(splits[4].train_group[g], paper[g].fill_level_requested == 0.35);
+  }
+
+  const study::Sweep sweep = study::load_sweep(sweeps_dir() / "tiny_replicates.toml");
+  ScratchDir d("estimator_splits");
+  study::run_sweep(sweep, sweep_opts(d.path(), [](const study::RunRequest& r) {
+                     const double fl = r.scene->drum.fill_level, rpm = r.scene->drum.rpm, seed = static_cast<double>(r.scene->seed);
+                     const std::vector<double> p = {rpm / 10.0 * (1.0 + 0.05 * seed), 1.0 + fl, 0.02 * rpm * rpm * fl / seed, 4.0, 5.0, 6.0};
+                     write_synthetic_condition(r.out_dir, fl, rpm, 1e-4 * (1.0 + fl) * (1.0 + 0.001 * rpm * seed), p, drum::scene_to_json(*r.scene));
+                     return read_json(r.out_dir / "summary.json");
+                   }));
+  const auto conds = study::load_conditions(d.path());
+  ASSERT_EQ(conds.size(), 8u);
+  const study::EstimatorComparison c = study::compare_estimators(conds, 0, {1, 3}, {});
+  ASSERT_EQ(c.groups.size(), 4u);
+  EXPECT_EQ(c.seeds, 2u);
+  ASSERT_FALSE(c.splits.empty());
+  for (const study::Split& s : c.splits) {
+    std::set<std::string> train, test;
+    for (std::size_t r = 0; r < c.rows.size(); ++r) (s.train_group[c.group_of_row[r]] ? train : test).insert(c.groups[c.group_of_row[r]].name);
+    for (const std::string& n : test) EXPECT_EQ(train.count(n), 0u) << s.name << ": " << n << " on both sides";
+  }
+  const study::EstimatorScore* eq6 = study::find_score(c, "eq6", study::Target::e80);
+  ASSERT_NE(eq6, nullptr);
+  ASSERT_TRUE(eq6->error.empty()) << eq6->error;
+  for (std::size_t r = 0; r < c.rows.size(); ++r) {
+    std::vector<std::size_t> others;
+    for (std::size_t o = 0; o < c.rows.size(); ++o)
+      if (c.group_of_row[o] != c.group_of_row[r]) others.push_back(o);
+    ASSERT_EQ(others.size(), 6u) << "both seeds of " << c.rows[r] << " are left out";
+    Eigen::MatrixXd x(6, 2);
+    Eigen::VectorXd y(6);
+    for (std::size_t i = 0; i < 6; ++i) {
+      x(static_cast<Eigen::Index>(i), 0) = conds[others[i]].peaks[0][0].amplitude_pa;
+      x(static_cast<Eigen::Index>(i), 1) = conds[others[i]].peaks[0][2].amplitude_pa;
+      y(static_cast<Eigen::Index>(i)) = conds[others[i]].e80_J;
+    }
+    const auto fit = acoustics::fit_e80(x, y);
+    EXPECT_NEAR(eq6->loo[r], fit.weights_j_per_pa[0] * conds[r].peaks[0][0].amplitude_pa + fit.weights_j_per_pa[1] * conds[r].peaks[0][2].amplitude_pa,
+                1e-12 * conds[r].e80_J);
+  }
+  // the seeds' spread of the LOO error is measured (two replicate sets), the signal-only estimators say why they are absent
+  EXPECT_EQ(eq6->loo_rmse_over_seeds.n, 2u);
+  const study::EstimatorScore* bands = study::find_score(c, "bands", study::Target::e80);
+  ASSERT_NE(bands, nullptr);
+  EXPECT_NE(bands->error.find("unknown"), std::string::npos) << bands->error;
+  // the estimator of the fit file, through its JSON
+  const study::FittedEstimator fe = study::fitted_estimator(c, "eq6_nnls", 0, "bottom", {});
+  const study::FittedEstimator back = study::estimator_from_json(nlohmann::json::parse(study::estimator_to_json(fe).dump()));
+  EXPECT_EQ(back.name, "eq6_nnls");
+  ASSERT_EQ(back.targets.size(), 3u);
+  study::SignalFeatures f;
+  for (const auto& p : conds[0].peaks[0]) f.peaks_pa.push_back(p.amplitude_pa);
+  const auto a = study::apply_estimator(fe, f), b = study::apply_estimator(back, f);
+  for (std::size_t t = 0; t < 3; ++t) EXPECT_EQ(a[t].value, b[t].value);
+  EXPECT_EQ(a[0].value, study::find_score(c, "eq6_nnls", study::Target::e80)->fitted[0]) << "the fit file predicts what the report fitted";
+}
+
+TEST(Estimators, UnknownNameListsTheEstimators) {
+  const std::string e = error_of([] { study::estimator_spec("eq7"); });
+  EXPECT_NE(e.find("unknown estimator 'eq7'"), std::string::npos) << e;
+  EXPECT_NE(e.find("mean, eq6, eq6_nnls, peaks, bands, rate, per_impact, combined"), std::string::npos) << e;
+  EXPECT_EQ(std::string(study::estimator_spec(study::kDefaultEstimator).name), "eq6");
+}
