@@ -194,11 +194,10 @@ def estimators(data_dir, ax, meta, fig):
         ax.plot(pos, loo, "k_", ms=12, mew=2, label="leave one condition out" if k == 0 else None)
         ax.plot(pos, loo, "o", color=bars.patches[0].get_facecolor(), mec="k", ms=4)
         top = max([top] + [v for v in held + loo if np.isfinite(v)])
-    ax.axhline(1.0, color="grey", lw=0.8, ls="--")
+    ax.axhline(1.0, color="grey", lw=0.8, ls="--", label="1: the answers' own spread")
     ax.set_xticks(x)
     ax.set_xticklabels(names, rotation=20)
-    ax.set_yscale("log")
-    ax.set_ylim(top=1.3 * top)
+    ax.set_ylim(0.0, 1.15 * top)
     ax.set_ylabel("RMSE / sd of the answer")
     ax.legend(fontsize=8)
 

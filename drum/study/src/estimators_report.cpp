@@ -156,6 +156,8 @@ std::string estimators_markdown(const EstimatorComparison& c, const std::vector<
     md << "\nWins on held-out error: **" << (c.winner[k].empty() ? std::string("none scored") : "`" + c.winner[k] + "`") << "**";
     if (const EstimatorScore* w = find_score(c, c.winner[k], t); w && w->error.empty())
       md << " (mean held-out nRMSE " << g3(w->held_out_nrmse) << ", LOO RMSE " << g3(w->loo_rmse) << ' ' << unit_of(t) << ")";
+    if (const EstimatorScore* m = find_score(c, "mean", t); m && m->error.empty() && c.winner[k] != "mean")
+      md << "; the training mean, which uses no feature: " << g3(m->held_out_nrmse);
     if (const EstimatorScore* e = find_score(c, "eq6", t); e && e->error.empty())
       md << "; the paper's Eq. 6: " << g3(e->held_out_nrmse) << " (LOO RMSE " << g3(e->loo_rmse) << ' ' << unit_of(t) << ")";
     md << ". Seed noise of the answer (pooled sd over the seeds of a condition): "
