@@ -5,6 +5,8 @@
 #include <random>
 #include <string>
 
+#include <Eigen/Dense>
+
 #include "millsound/acoustics/config.hpp"
 #include "millsound/acoustics/impacts.hpp"
 #include "millsound/acoustics/signal.hpp"
@@ -31,6 +33,16 @@ inline Impact reference_impact(double t_s, double theta_rad = 0.0, double axial_
   impact.axial_m = axial_m;
   impact.vn_mps = ReferenceImpact{}.speed_mps;
   return impact;
+}
+
+/// rows x cols values drawn uniformly from [lo, hi) (mt19937_64 of `seed`, row by row): regression designs.
+inline Eigen::MatrixXd random_uniform_matrix(Eigen::Index rows, Eigen::Index cols, unsigned seed, double lo, double hi) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(lo, hi);
+  Eigen::MatrixXd m(rows, cols);
+  for (Eigen::Index r = 0; r < rows; ++r)
+    for (Eigen::Index c = 0; c < cols; ++c) m(r, c) = u(rng);
+  return m;
 }
 
 /// max_n |a_n - b_n| / max_n |b_n| over all channels.

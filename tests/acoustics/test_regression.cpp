@@ -13,6 +13,7 @@
 #include <string>
 
 #include "../common/test_util.hpp"
+#include "acoustics_test_util.hpp"
 
 namespace ma = millsound::acoustics;
 
@@ -20,12 +21,7 @@ namespace {
 
 // Peaks like the paper's Fig. 4b: six peaks of 1..10 Pa per condition, varying independently.
 Eigen::MatrixXd random_peaks(Eigen::Index conditions, Eigen::Index peaks, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(1.0, 10.0);
-  Eigen::MatrixXd p(conditions, peaks);
-  for (Eigen::Index r = 0; r < conditions; ++r)
-    for (Eigen::Index c = 0; c < peaks; ++c) p(r, c) = u(rng);
-  return p;
+  return millsound::acoustics::testing::random_uniform_matrix(conditions, peaks, seed, 1.0, 10.0);
 }
 
 // Weights of a plausible size: E80 of a few mJ from peaks of a few Pa.

@@ -106,30 +106,20 @@ std::string speeds_text(const std::vector<double>& speeds) {
 
 }  // namespace
 
-const char* to_string(Target t) {
-  switch (t) {
-    case Target::e80: return "e80_J";
-    case Target::impact_rate: return "impacts_per_s";
-    case Target::power: return "power_W";
-  }
-  return "";
-}
-const char* unit_of(Target t) {
-  switch (t) {
-    case Target::e80: return "J";
-    case Target::impact_rate: return "1/s";
-    case Target::power: return "W";
-  }
-  return "";
-}
-const char* title_of(Target t) {
-  switch (t) {
-    case Target::e80: return "E80";
-    case Target::impact_rate: return "impact rate";
-    case Target::power: return "power draw";
-  }
-  return "";
-}
+namespace {
+struct TargetNames {
+  const char* key;    // drum::RunSummary's name of the answer
+  const char* unit;
+  const char* title;
+};
+// one row per Target, in enum order
+constexpr TargetNames kTargetNames[] = {{"e80_J", "J", "E80"}, {"impacts_per_s", "1/s", "impact rate"}, {"power_W", "W", "power draw"}};
+const TargetNames& names_of(Target t) { return kTargetNames[static_cast<std::size_t>(t)]; }
+}  // namespace
+
+const char* to_string(Target t) { return names_of(t).key; }
+const char* unit_of(Target t) { return names_of(t).unit; }
+const char* title_of(Target t) { return names_of(t).title; }
 
 double target_value(const ConditionResult& c, Target t) {
   switch (t) {
@@ -167,23 +157,40 @@ const EstimatorSpec& estimator_spec(const std::string& name) {
   throw std::invalid_argument("unknown estimator '" + name + "'; the estimators are " + estimator_names());
 }
 
-std::vector<std::string> feature_names(EstimatorKind kind, const std::vector<std::size_t>& peaks, std::size_t modes) {
-  std::vector<std::string> n;
+namespace {
+
+// The columns of an estimator, names and values together (one home for which features an estimator reads). Without
+// features (f = nullptr) only the names, with `modes` bands; values are NaN where the features lack them.
+struct Columns {
+  std::vector<std::string> names;
+  std::vector<double> values;
+};
+
+Columns columns(EstimatorKind kind, const SignalFeatures* f, const std::vector<std::size_t>& peaks, std::size_t modes) {
+  Columns c;
+  const bool signal = f && !f->band_ms_pa2.empty();  // features from a signal, not only a summary's peaks
+  const auto add = [&](std::string name, double value) {
+    c.names.push_back(std::move(name));
+    c.values.push_back(f ? value : kNaN);
+  };
+  const auto peak = [&](std::size_t p) { return f && p >= 1 && p <= f->peaks_pa.size() ? f->peaks_pa[p - 1] : kNaN; };
+  const auto from_signal = [&](double v) { return signal ? v : kNaN; };
   const auto add_peaks = [&] {
-    for (std::size_t p : peaks) n.push_back("P" + std::to_string(p) + "_pa");
+    for (std::size_t p : peaks) add("P" + std::to_string(p) + "_pa", peak(p));
   };
   const auto add_bands = [&] {
-    for (std::size_t m = 1; m <= modes; ++m) n.push_back("band" + std::to_string(m) + "_ms_pa2");
-    n.push_back("broadband_ms_pa2");
+    for (std::size_t m = 0; m < modes; ++m) add("band" + std::to_string(m + 1) + "_ms_pa2", signal && m < f->band_ms_pa2.size() ? f->band_ms_pa2[m] : kNaN);
+    add("broadband_ms_pa2", from_signal(f ? f->broadband_ms_pa2 : kNaN));
   };
-  // the rate proxies that track the impact rate on the paper sweep (report "How the rate proxies track"): the burst
-  // count does not (r = 0.08 on paper_rep_fast) and enters only `combined`
+  // the rate proxies that track the impact rate on the paper sweep (report "How the rate proxies track"); the burst
+  // count tracks less well and enters only `combined`
   const auto add_rates = [&] {
-    n.push_back("shot_rate_per_s");
-    n.push_back("transient_ms_pa2");
+    add("shot_rate_per_s", from_signal(f ? f->shot_rate_per_s : kNaN));
+    add("transient_ms_pa2", from_signal(f ? f->transient_ms_pa2 : kNaN));
   };
-  const auto add_per_impact = [&] {
-    for (std::size_t p : peaks) n.push_back("P" + std::to_string(p) + "^2/shot_rate_pa2_s");
+  const auto add_per_impact = [&] {  // Pa^2 s: energy per heard impact
+    for (std::size_t p : peaks)
+      add("P" + std::to_string(p) + "^2/shot_rate_pa2_s", signal && f->shot_rate_per_s > 0.0 ? peak(p) * peak(p) / f->shot_rate_per_s : kNaN);
   };
   switch (kind) {
     case EstimatorKind::mean: break;
@@ -194,64 +201,29 @@ std::vector<std::string> feature_names(EstimatorKind kind, const std::vector<std
     case EstimatorKind::rate: add_rates(); break;
     case EstimatorKind::per_impact:
       add_per_impact();
-      n.push_back("shot_rate_per_s");
+      add("shot_rate_per_s", from_signal(f ? f->shot_rate_per_s : kNaN));
       break;
     case EstimatorKind::combined:
       add_peaks();
       add_bands();
       add_rates();
       add_per_impact();
-      n.push_back("burst_rate_per_s");
-      n.push_back("crest_factor");
-      n.push_back("envelope_kurtosis");
+      add("burst_rate_per_s", from_signal(f ? f->burst_rate_per_s : kNaN));
+      add("crest_factor", from_signal(f ? f->crest_factor : kNaN));
+      add("envelope_kurtosis", from_signal(f ? f->envelope_kurtosis : kNaN));
       break;
   }
-  return n;
+  return c;
+}
+
+}  // namespace
+
+std::vector<std::string> feature_names(EstimatorKind kind, const std::vector<std::size_t>& peaks, std::size_t modes) {
+  return columns(kind, nullptr, peaks, modes).names;
 }
 
 std::vector<double> feature_row(EstimatorKind kind, const SignalFeatures& f, const std::vector<std::size_t>& peaks) {
-  std::vector<double> v;
-  const bool signal = !f.band_ms_pa2.empty();  // features from a signal, not only a summary's peaks
-  const auto add_peaks = [&] {
-    for (std::size_t p : peaks) v.push_back(p >= 1 && p <= f.peaks_pa.size() ? f.peaks_pa[p - 1] : kNaN);
-  };
-  const auto add_bands = [&] {
-    if (signal) v.insert(v.end(), f.band_ms_pa2.begin(), f.band_ms_pa2.end());
-    else v.insert(v.end(), f.peaks_pa.size(), kNaN);  // one per mode, as feature_names has them
-    v.push_back(signal ? f.broadband_ms_pa2 : kNaN);
-  };
-  const auto add_rates = [&] {
-    v.push_back(signal ? f.shot_rate_per_s : kNaN);
-    v.push_back(signal ? f.transient_ms_pa2 : kNaN);
-  };
-  const auto add_per_impact = [&] {
-    for (std::size_t p : peaks) {
-      const double a = p >= 1 && p <= f.peaks_pa.size() ? f.peaks_pa[p - 1] : kNaN;
-      v.push_back(signal && f.shot_rate_per_s > 0.0 ? a * a / f.shot_rate_per_s : kNaN);  // Pa^2 s: energy per heard impact
-    }
-  };
-  switch (kind) {
-    case EstimatorKind::mean: break;
-    case EstimatorKind::eq6:
-    case EstimatorKind::eq6_nnls:
-    case EstimatorKind::peaks: add_peaks(); break;
-    case EstimatorKind::bands: add_bands(); break;
-    case EstimatorKind::rate: add_rates(); break;
-    case EstimatorKind::per_impact:
-      add_per_impact();
-      v.push_back(signal ? f.shot_rate_per_s : kNaN);
-      break;
-    case EstimatorKind::combined:
-      add_peaks();
-      add_bands();
-      add_rates();
-      add_per_impact();
-      v.push_back(signal ? f.burst_rate_per_s : kNaN);
-      v.push_back(signal ? f.crest_factor : kNaN);
-      v.push_back(signal ? f.envelope_kurtosis : kNaN);
-      break;
-  }
-  return v;
+  return columns(kind, &f, peaks, f.peaks_pa.size()).values;
 }
 
 std::vector<Split> held_out_splits(const std::vector<ReplicateGroup>& groups) {
