@@ -47,6 +47,7 @@ struct ConditionResult {
   /// scene keys ("section.key") the sweep's protocol set to start this condition (sweep.json protocol.keys:
   /// chain_protocol_keys() for a chain), not part of what the condition is; empty for an independent sweep
   std::vector<std::string> protocol_keys;
+  std::vector<acoustics::Mode> modes;                ///< its scene's AE modes (Eq. 2; empty when signal is unset)
 };
 
 /// Reads a run summary (drum::RunSummary's from_json; throws std::runtime_error naming `origin` and the missing key).
