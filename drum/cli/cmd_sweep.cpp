@@ -102,7 +102,7 @@ int sweep_command(const SweepArgs& a) {
 
 void add_sweep(CLI::App& app, Action& action) {
   auto [cmd, args] = add_subcommand<SweepArgs>(app, action, "sweep", "Run a grid of conditions (paper: FL x rpm) into DIR/<condition>/, resumable and shardable", sweep_command);
-  cmd->add_option("sweep", args->file, "Sweep file (TOML), or a shipped sweep name (paper, paper_replicates, tiny, tiny_replicates, tiny_chain)")->required();
+  cmd->add_option("sweep", args->file, "Sweep file (TOML), or a shipped sweep name (paper, paper_replicates, paper_table2_damping, paper_mixture, tiny, tiny_replicates, tiny_chain)")->required();
   cmd->add_option("--out,-o", args->out, "Output directory (default out/sweep_<name>); finished conditions in it are skipped");
   cmd->add_option("--shard", args->shard, "Run only shard i of n (round-robin over the conditions; whole chains under the chain protocol), e.g. --shard $SLURM_ARRAY_TASK_ID/4");
   cmd->add_option("--jobs,-J", args->jobs, "Conditions run concurrently (threads are split between them)")->check(whole_number_at_least(1));

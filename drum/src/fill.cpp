@@ -209,16 +209,23 @@ CompactedBed compact_bed(const Scene& s, const std::vector<kernels::ParticleInit
 }  // namespace
 
 void check_fill(const Scene& s) {
+  // Only the compact fill places balls on the lattice; the pour inserts at random and checks itself (pour_sites).
+  if (s.drum.fill == FillMethod::pour) return;
   const std::int64_t pinned = s.drum.particle_count;  // > 0: exactly this many balls
   const std::int64_t nominal = pinned > 0 ? pinned : fill_particle_count(s);
   const std::int64_t sites = fill_site_count(s);
   const std::string where = s.source.empty() ? std::string("scene") : s.source;
+  // the lattice is spaced by the largest ball, so a wide size distribution runs out of sites first
+  const std::string hint = s.particles.size_distribution.diameters_m.size() > 1
+                               ? " (the lattice is spaced by the largest diameter, " + std::to_string(max_diameter(s)) +
+                                     " m: for a size mixture use drum.fill = \"pour\")"
+                               : std::string();
   if (pinned > sites)
     throw SceneError(where + ": drum.particle_count = " + std::to_string(pinned) + " balls do not fit the fill lattice of this drum (at most " +
-                     std::to_string(sites) + "); lower drum.particle_count or enlarge the drum");
+                     std::to_string(sites) + "); lower drum.particle_count or enlarge the drum" + hint);
   if (nominal > sites)
     throw SceneError(where + ": drum.fill_level: " + std::to_string(nominal) + " balls do not fit the filling lattice (" +
-                     std::to_string(sites) + " sites inside the shell); lower drum.fill_level or enlarge the drum");
+                     std::to_string(sites) + " sites inside the shell); lower drum.fill_level or enlarge the drum" + hint);
 }
 
 FilledBed fill_drum(const Scene& s, const FillControl& control) {

@@ -2,6 +2,7 @@
 // with the scene's own contacts — the bed the peers' decks make (../shared/anchors/*/gen_geometry.py, in.settle).
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <random>
 
 #include "adapters.hpp"
@@ -16,7 +17,13 @@ std::vector<kernels::ParticleInit> pour_sites(const Scene& s, std::int64_t count
   constexpr double kGap = 1.02;              // centres at least 1.02 (r_i + r_j) apart (the peers' 2 % gap)
   constexpr std::uint64_t kTriesPerRaise = 2000;  // the ceiling rises by d/4 every this many tries (peers)
   std::mt19937_64 rng(s.seed);
-  const std::vector<double> radii = fill_radii(s, count, rng);
+  std::vector<double> radii = fill_radii(s, count, rng);
+  // A size mixture: largest first, each ball anywhere in the drum. In random order the random insertion jams
+  // before the big balls find room among the small ones (the 12.7 + 25.4 mm mixture at FL 0.5: 4705 of 5063
+  // placed); inserted first, the small ones fill the gaps between them. Without the rising ceiling the sizes start
+  // mixed in height (with it, largest first would lay every big ball at the bottom). One size: the peers' pour.
+  const bool mixture = s.particles.size_distribution.diameters_m.size() > 1;
+  if (mixture) std::stable_sort(radii.begin(), radii.end(), std::greater<>());
   const auto& classes = s.particles.size_distribution.diameters_m;
   const double d = classes.empty() ? s.particles.diameter_m : *std::max_element(classes.begin(), classes.end());
   const double radius_of_drum = 0.5 * s.drum.diameter_m, length = s.drum.length_m;
@@ -51,7 +58,7 @@ std::vector<kernels::ParticleInit> pour_sites(const Scene& s, std::int64_t count
     }
     return true;
   };
-  double ceiling = -r_max + 2.0 * d;
+  double ceiling = mixture ? r_max : -r_max + 2.0 * d;
   const std::uint64_t max_tries = 2000 * static_cast<std::uint64_t>(count) + 1000000;
   std::uint64_t tries = 0;
   while (static_cast<std::int64_t>(out.size()) < count) {

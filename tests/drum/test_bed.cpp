@@ -320,3 +320,28 @@ TEST(Bed, PourRefusesWhatDoesNotFitAtRandom) {
   EXPECT_TRUE(contains(e, "pour.toml: drum.fill = \"pour\"") && contains(e, "do not fit this drum at random") &&
               contains(e, "drum.fill = \"compact\"")) << e;
 }
+
+TEST(Bed, SizeMixtureCompactFillRefusedWithThePourAsTheWayOutAndThePourPlacesItMixed) {
+  // 12.7 + 25.4 mm, 50/50 by mass: the compact fill's lattice is spaced by the largest ball (1.03 × 25.4 mm), so
+  // FL 0.5 needs more balls than it has sites; the pour inserts at random and is not bound by that lattice
+  // (the paper's size mixture, drum/scenes/sweeps/paper_mixture.toml, was refused by the lattice check before).
+  const std::string mixture = "[particles.size_distribution]\ndiameters_m = [0.0127, 0.0254]\nfractions = [0.5, 0.5]\nbasis = \"mass\"\n";
+  const Scene compact = parse_scene(small_drum(0.5, "", "", mixture), "mixture.toml");
+  ASSERT_GT(millsound::drum::fill_particle_count(compact), millsound::drum::fill_site_count(compact));
+  const std::string e = error_of([&] { millsound::check_start(compact); });
+  EXPECT_TRUE(contains(e, "mixture.toml: drum.fill_level") && contains(e, "do not fit the filling lattice") &&
+              contains(e, "drum.fill = \"pour\"")) << e;
+  const Scene poured = parse_scene(small_drum(0.5, "fill = \"pour\"\n", "", mixture), "mixture.toml");
+  EXPECT_NO_THROW(millsound::drum::check_fill(poured));  // the lattice does not bound the pour
+  // and the pour places them all (in random order with the rising ceiling it jammed: 4705 of 5063 in the
+  // paper's drum), the two sizes mixed in height: big and small balls' mean heights within 0.1 R of each other
+  EXPECT_NO_THROW(millsound::check_start(poured));
+  const auto balls = millsound::drum::pour_sites(poured, millsound::drum::fill_particle_count(poured));
+  ASSERT_EQ(static_cast<std::int64_t>(balls.size()), millsound::drum::fill_particle_count(poured));
+  double y_big = 0.0, y_small = 0.0;
+  int n_big = 0, n_small = 0;
+  for (const auto& b : balls) (b.radius_m > 0.01 ? (y_big += b.position_m.y, ++n_big) : (y_small += b.position_m.y, ++n_small));
+  ASSERT_GT(n_big, 0);
+  ASSERT_GT(n_small, 7 * n_big);  // 50/50 by mass at a size ratio 2: 8 small balls per big one
+  EXPECT_LT(std::fabs(y_big / n_big - y_small / n_small), 0.1 * 0.125);
+}

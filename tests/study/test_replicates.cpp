@@ -190,3 +190,26 @@ TEST(Replicates, PaperReplicateSweepIsThePaperGridTimesThreeSeeds) {
       EXPECT_EQ(drum::scene_to_json(a), drum::scene_to_json(b)) << c[3 * k + seed - 1].name;
     }
 }
+
+// Issue 17 pt 3: the other reading of Table 2's damping is the paper sweep with one change, c_n = 1e-6 N·s/m on
+// ball-ball and ball-wall contacts (which then replaces the restitution's damping), every other key the same.
+TEST(Replicates, Table2DampingSweepIsThePaperSweepWithTheRawDampingCoefficient) {
+  const auto shipped = [](const std::string& n) { return source_dir() / "drum" / "scenes" / (n + ".toml"); };
+  const auto t2 = study::load_sweep(sweeps_dir() / "paper_table2_damping.toml", shipped);
+  const auto paper = study::load_sweep(sweeps_dir() / "paper.toml", shipped);
+  const auto c = study::expand(t2), p = study::expand(paper);
+  ASSERT_EQ(c.size(), p.size());  // 20
+  EXPECT_EQ(t2.protocol, paper.protocol);
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const drum::Scene a = study::condition_scene(t2, c[k]);
+    drum::Scene b = study::condition_scene(paper, p[k]);
+    EXPECT_EQ(c[k].name, p[k].name);
+    ASSERT_TRUE(a.particles.material.normal_damping_coefficient.has_value());
+    EXPECT_EQ(*a.particles.material.normal_damping_coefficient, 1e-6);
+    ASSERT_TRUE(a.wall.normal_damping_coefficient.has_value());
+    EXPECT_EQ(*a.wall.normal_damping_coefficient, 1e-6);  // the wall inherits the balls' reading
+    b.particles.material.normal_damping_coefficient = 1e-6, b.wall.normal_damping_coefficient = 1e-6;
+    b.name = a.name;  // the sweep's name prefixes it
+    EXPECT_EQ(drum::scene_to_json(a), drum::scene_to_json(b)) << c[k].name;
+  }
+}
