@@ -719,9 +719,11 @@ void resolve(Scene& s, const std::vector<std::string>& given, const Context& ori
     if (d_max >= 0.25 * s.drum.diameter_m)
       fail_key(origin, "particles.diameter_m", "ball diameter " + fmt_double(d_max) + " m is not small against drum.diameter_m = " +
                                                   fmt_double(s.drum.diameter_m) + " m; need d < D/4");
-    if (s.drum.length_m < 2.0 * d_max)
-      fail_key(origin, "drum.length_m", "periodic length " + fmt_double(s.drum.length_m) + " m must be at least 2 ball diameters (" +
-                                            fmt_double(2.0 * d_max) + " m)");
+    const double min_length = kernels::min_periodic_length_m(0.5 * d_max, s.time.skin_m);
+    if (s.drum.length_m < min_length)
+      fail_key(origin, "drum.length_m", "periodic length " + fmt_double(s.drum.length_m) + " m is shorter than the neighbour search needs, 2 x (d_max + time.skin_m) = " +
+                                            fmt_double(min_length) + " m (d_max = " + fmt_double(d_max) + " m, skin " + fmt_double(s.time.skin_m) +
+                                            " m): raise drum.length_m (4 x d_max is the anchor's) or lower time.skin_m");
     const auto& L = s.drum.lifters;
     if (L.count > 0 && (L.height_m <= 0.0 || L.width_m <= 0.0))
       fail_key(origin, "drum.lifters", "count = " + std::to_string(L.count) + " needs height_m > 0 and width_m > 0");

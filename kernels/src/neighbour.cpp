@@ -112,10 +112,10 @@ void setup_grid(EngineState& s) {
   double total = 1.0;
   for (int a = 0; a < 3; ++a) {
     const double length = hi[a] - lo[a];
-    if (box.periodic[a] && length < 2.0 * g.cutoff_m)
+    if (box.periodic[a] && length < min_periodic_length_m(s.max_radius, s.config.skin_m))
       throw std::invalid_argument("EngineConfig.domain: periodic axis " + std::to_string(a) + " has length " +
                                   std::to_string(length) + " m < 2 x (2 r_max + skin) = " +
-                                  std::to_string(2.0 * g.cutoff_m) +
+                                  std::to_string(min_periodic_length_m(s.max_radius, s.config.skin_m)) +
                                   " m; minimum image needs a longer box or a smaller skin");
     g.n[a] = std::max(1, static_cast<int>(std::floor(length / g.cutoff_m)));
     g.lo[a] = lo[a];
