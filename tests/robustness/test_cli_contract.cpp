@@ -274,7 +274,7 @@ const std::vector<Case>& cases() {
       // predict
       {"PredictPlateSummary",
        [](const ScratchDir& d) {
-         fs::copy_file(fs::path(MILLSOUND_SOURCE_DIR) / "drum/study/report/paper_sweep/eq6_fit.json", d / "fit.json");
+         fs::copy_file(fs::path(MILLSOUND_SOURCE_DIR) / "drum/study/report/paper_replicates/eq6_fit.json", d / "fit.json");
          write_file(d / "summary.json", "{\"kind\": \"plate_impact\", \"peak_force_N\": 870.0}\n");
        },
        "predict {D}/fit.json {D}/summary.json", 2, {"summary.json", "\"plate_impact\" run's summary", "drum run's summary.json"}},

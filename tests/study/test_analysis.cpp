@@ -22,7 +22,7 @@ study::FlowMeasures measured(double wall_layer, double corotating, double airbor
 }  // namespace
 
 TEST(Regime, NamedFromTheMeasuredFlowInMellmannsOrder) {
-  // the paper sweep's recording-window means (drum/study/report/paper_sweep): FL 0.35, 45 rpm slips on the smooth
+  // the paper sweep's recording-window means (the single-seed sweep of 2026-12-15; drum/study/report/paper_replicates has the replicated one): FL 0.35, 45 rpm slips on the smooth
   // shell (wall layer 0.36, 2 % co-rotating); FL 0.5, 45 rpm cascades (0.65, 44 %); the thresholds decide in
   // the order slip, centrifuge, flight, Froude
   const double fr45 = 0.7187;
