@@ -213,3 +213,45 @@ TEST(Replicates, Table2DampingSweepIsThePaperSweepWithTheRawDampingCoefficient) 
     EXPECT_EQ(drum::scene_to_json(a), drum::scene_to_json(b)) << c[k].name;
   }
 }
+
+// drum/study/report/compare_sweeps.py (issue 17 pts 3, 4: a sweep under another reading against the replicated one):
+// known answers, A = the tiny replicate sweep (E80 seed sd 1.414 % of the mean, n = 2), B = one seed whose E80 is
+// 10 % higher at FL 0.5 and 1 % higher at FL 0.35. With B's sd taken from A, 2 SE = 2 √(sd²/2 + sd²) = 3.5 % of the
+// mean: the 10 % differences are supported, the 1 % ones are not; a sweep without replicates and no --spread is
+// refused (exit 2), and so is a directory without report.json.
+TEST(Replicates, CompareSweepsCallsEachDifferenceAgainstTheSeedSpread) {
+  ScratchDir d("compare");
+  study::run_sweep(study::load_sweep(sweeps_dir() / "tiny_replicates.toml"), sweep_opts(d.path() / "a", known_runner()));
+  const study::Runner shifted = [](const study::RunRequest& r) {
+    const double fl = r.scene->drum.fill_level, rpm = r.scene->drum.rpm;
+    const double e80 = 1e-4 * (1.0 + fl) * (1.0 + 0.001 * rpm) * (fl > 0.4 ? 1.10 : 1.01);
+    write_synthetic_condition(r.out_dir, fl, rpm, e80, {rpm / 10.0, 1.0 + fl, 0.02 * rpm * rpm * fl, 4.0, 5.0, 6.0},
+                              drum::scene_to_json(*r.scene));
+    return read_json(r.out_dir / "summary.json");
+  };
+  study::run_sweep(study::load_sweep(sweeps_dir() / "tiny.toml"), sweep_opts(d.path() / "b", shifted));
+  const std::string script = "/usr/bin/python3 " + (source_dir() / "drum" / "study" / "report" / "compare_sweeps.py").string() + " ";
+  const auto [rc_missing, missing] = shell(script + (d.path() / "a").string() + " " + (d.path() / "b").string());
+  EXPECT_EQ(rc_missing, 2) << missing;
+  EXPECT_NE(missing.find("millsound report"), std::string::npos) << missing;
+  study::write_report(d.path() / "a", report_opts());
+  study::write_report(d.path() / "b", report_opts());
+  const fs::path md = d.path() / "cmp.md";
+  const auto [rc, text] = shell(script + (d.path() / "a").string() + " " + (d.path() / "b").string() + " --md " + md.string());
+  ASSERT_EQ(rc, 0) << text;
+  const std::string out = read_text(md);
+  for (const char* rpm : {"45", "60"}) {
+    const std::string fl05 = "| FL 0.5, " + std::string(rpm) + " rpm | ", fl035 = "| FL 0.35, " + std::string(rpm) + " rpm | ";
+    const auto a = out.find(fl05), b = out.find(fl035);
+    ASSERT_NE(a, std::string::npos) << out;
+    ASSERT_NE(b, std::string::npos) << out;
+    const std::string row05 = out.substr(a, out.find('\n', a) - a), row035 = out.substr(b, out.find('\n', b) - b);
+    const std::string e80_05 = row05.substr(0, row05.find(" | ", fl05.size())), e80_035 = row035.substr(0, row035.find(" | ", fl035.size()));
+    EXPECT_NE(e80_05.find("+10.0 % **supported**"), std::string::npos) << row05;
+    EXPECT_NE(e80_035.find("+1.0 % within"), std::string::npos) << row035;
+  }
+  EXPECT_NE(out.find("| E80 (J) | 2 | 2 |"), std::string::npos) << out;
+  const auto [rc_b, text_b] = shell(script + (d.path() / "b").string() + " " + (d.path() / "b").string());
+  EXPECT_EQ(rc_b, 2) << text_b;
+  EXPECT_NE(text_b.find("--spread"), std::string::npos) << text_b;
+}
