@@ -31,6 +31,13 @@ struct PredictArgs {
 };
 
 // A recording, not a summary: an audio file libsndfile reads, or a signal CSV (header t_s,<channel>...).
+// {"impacts_per_s": "why", ...}: the targets the fit file holds no estimator for.
+nlohmann::json unfitted_json(const study::FittedEstimator& e) {
+  nlohmann::json u = nlohmann::json::object();
+  for (const auto& x : e.unfitted) u[study::to_string(x.target)] = x.why;
+  return u;
+}
+
 bool is_recording(const std::filesystem::path& p) {
   std::string ext = p.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
@@ -62,9 +69,13 @@ int predict_recording_command(const PredictArgs& a, const study::Eq6Fit& fit, co
   const double win_s = static_cast<double>(est.window_samples) / est.sample_rate_hz;
   const auto loo = [&] { return std::isfinite(est.loo_rmse_J) ? acoustics::number_text(est.loo_rmse_J, 3) + " J" : std::string("n/a"); };
   nlohmann::json estimates = nlohmann::json::object();
-  for (const study::Estimate& m : est.mean)
+  for (const study::Estimate& m : est.mean) {
     estimates[study::to_string(m.target)] = {{"predicted", m.value},
-                                             {"loo_rmse", std::isfinite(m.loo_rmse) ? nlohmann::json(m.loo_rmse) : nlohmann::json()}};
+                                             {"loo_rmse", std::isfinite(m.loo_rmse) ? nlohmann::json(m.loo_rmse) : nlohmann::json()},
+                                             {"estimator", m.estimator}};
+    if (const study::FittedEstimator::PerTarget* t = estimator.find(m.target); t && t->kind == study::EstimatorKind::mean)
+      estimates[study::to_string(m.target)]["note"] = study::mean_estimator_note(estimator, *t);
+  }
   if (a.json) {
     nlohmann::json j = {{"recording", a.target},
                         {"channel", est.channel},
@@ -73,24 +84,37 @@ int predict_recording_command(const PredictArgs& a, const study::Eq6Fit& fit, co
                         {"window_samples", est.window_samples},
                         {"windows", est.windows.size()},
                         {"unused_samples", est.unused_samples},
-                        {"e80_predicted_J", est.e80_mean_J},
+                        {"e80_predicted_J", std::isfinite(est.e80_mean_J) ? nlohmann::json(est.e80_mean_J) : nlohmann::json()},
                         {"e80_window_sd_J", est.e80_window_sd_J},
                         {"loo_rmse_J", std::isfinite(est.loo_rmse_J) ? nlohmann::json(est.loo_rmse_J) : nlohmann::json()},
                         {"windows_out_of_range", est.out_of_range},
                         {"estimator", est.estimator},
                         {"estimates", estimates}};
+    if (!estimator.unfitted.empty()) j["unfitted"] = unfitted_json(estimator);
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     std::printf("%s: %s, %g Hz, %zu window%s of %.6g s (%zu samples)", a.target.c_str(), est.channel_note.c_str(), est.sample_rate_hz,
                 est.windows.size(), est.windows.size() == 1 ? "" : "s", win_s, est.window_samples);
     if (est.unused_samples) std::printf(", last %.6g s not read", static_cast<double>(est.unused_samples) / est.sample_rate_hz);
-    std::printf("\nE80 predicted %.4g J +- %s (estimator %s; the fit's leave-one-out RMSE, the uncertainty of one window's estimate)\n",
-                est.e80_mean_J, loo().c_str(), est.estimator.c_str());
-    for (const study::Estimate& m : est.mean)
-      if (m.target != study::Target::e80)
-        std::printf("%s predicted %.4g %s +- %s %s (leave-one-out RMSE)\n", study::title_of(m.target), m.value, study::unit_of(m.target),
-                    acoustics::number_text(m.loo_rmse, 3, "n/a").c_str(), study::unit_of(m.target));
-    if (est.windows.size() > 1)
+    std::printf("\n");
+    // per target: the estimate +- the LOO RMSE and its estimator, E80 first; a target without an estimator says why
+    for (const study::Target t : study::kTargets) {
+      const auto m = std::find_if(est.mean.begin(), est.mean.end(), [&](const study::Estimate& x) { return x.target == t; });
+      if (m == est.mean.end()) {
+        for (const auto& u : estimator.unfitted)
+          if (u.target == t) std::printf("%s: no estimator fitted (%s)\n", study::title_of(t), u.why.c_str());
+        continue;
+      }
+      if (t == study::Target::e80)
+        std::printf("E80 predicted %.4g J +- %s (estimator %s; the fit's leave-one-out RMSE, the uncertainty of one window's estimate)\n",
+                    est.e80_mean_J, loo().c_str(), m->estimator.c_str());
+      else
+        std::printf("%s predicted %.4g %s +- %s %s (estimator %s; leave-one-out RMSE)\n", study::title_of(t), m->value, study::unit_of(t),
+                    acoustics::number_text(m->loo_rmse, 3, "n/a").c_str(), study::unit_of(t), m->estimator.c_str());
+      if (const study::FittedEstimator::PerTarget* p = estimator.find(t); p && p->kind == study::EstimatorKind::mean)
+        std::printf("  note: %s\n", study::mean_estimator_note(estimator, *p).c_str());
+    }
+    if (est.windows.size() > 1 && std::isfinite(est.e80_mean_J))
       std::printf("window-to-window sd %.3g J over %zu windows (standard error of the mean %.3g J)\n", est.e80_window_sd_J, est.windows.size(),
                   est.e80_window_sd_J / std::sqrt(static_cast<double>(est.windows.size())));
   }
@@ -159,7 +183,7 @@ int predict_command(const PredictArgs& a) {
   }
   nlohmann::json out = nlohmann::json::array();
   if (!a.json) {
-    std::printf("estimator %s\n%-24s", estimator.name.c_str(), "condition");
+    std::printf("estimator %s\n%-24s", estimator.label().c_str(), "condition");
     for (const auto& t : estimator.targets)
       std::printf(" %14s %14s %9s", (std::string(study::title_of(t.target)) + " pred.").c_str(), "simulated", "error");
     std::printf("\n");
@@ -173,21 +197,30 @@ int predict_command(const PredictArgs& a) {
       const double sim = study::target_value(c, e.target);
       if (e.target == study::Target::e80) row["e80_predicted_J"] = e.value, row["e80_J"] = sim;
       estimates[study::to_string(e.target)] = {{"predicted", e.value}, {"simulated", sim},
-                                               {"loo_rmse", std::isfinite(e.loo_rmse) ? nlohmann::json(e.loo_rmse) : nlohmann::json()}};
+                                               {"loo_rmse", std::isfinite(e.loo_rmse) ? nlohmann::json(e.loo_rmse) : nlohmann::json()},
+                                               {"estimator", e.estimator}};
+      if (const study::FittedEstimator::PerTarget* p = estimator.find(e.target); p && p->kind == study::EstimatorKind::mean)
+        estimates[study::to_string(e.target)]["note"] = study::mean_estimator_note(estimator, *p);
       if (!a.json) std::printf(" %14.6g %14.6g %8.2f%%", e.value, sim, sim != 0.0 ? 100.0 * (e.value - sim) / sim : 0.0);
     }
     if (!a.json) std::printf("\n");
     row["estimates"] = estimates;
     out.push_back(row);
   }
-  if (a.json) std::printf("%s\n", out.dump(2).c_str());
+  if (a.json) {
+    std::printf("%s\n", out.dump(2).c_str());
+  } else {
+    for (const auto& t : estimator.targets)
+      if (t.kind == study::EstimatorKind::mean) std::printf("note: %s\n", study::mean_estimator_note(estimator, t).c_str());
+    for (const auto& u : estimator.unfitted) std::printf("%s: no estimator fitted (%s)\n", study::title_of(u.target), u.why.c_str());
+  }
   return 0;
 }
 
 }  // namespace
 
 void add_predict(CLI::App& app, Action& action) {
-  auto [cmd, args] = add_subcommand<PredictArgs>(app, action, "predict", "Predict E80 (and impact rate, power draw) from the AE signal with a saved fit (its estimator, Eq. 6 by default): of a run, a sweep, or a recording", predict_command);
+  auto [cmd, args] = add_subcommand<PredictArgs>(app, action, "predict", "Predict E80, impact rate and power draw from the AE signal with a saved fit (each target's estimator, printed with its name; Eq. 6 for a fit file without one): of a run, a sweep, or a recording", predict_command);
   cmd->add_option("fit", args->fit, "Fit file (eq6_fit.json written by `millsound report`)")->required()->check(existing_file());
   cmd->add_option("target", args->target,
                   "A run's summary.json, its directory, a sweep directory, or a recording (.wav/.flac/.aiff/.ogg, or a signal .csv "
@@ -198,7 +231,7 @@ void add_predict(CLI::App& app, Action& action) {
   cmd->add_option("--channel", args->channel, "Recording: the channel to read, by name or 0-based index (default: the fit's sensor)");
   cmd->add_option("--scale", args->scale, "Recording: Pa per unit of the file (default 1: the file is in Pa, as millsound's signal.wav)")
       ->check(number_between(1e-300, 1e300));
-  cmd->add_option("--out", args->out, "Recording: write DIR/estimates.csv (one E80 per window) and DIR/estimates.png");
+  cmd->add_option("--out", args->out, "Recording: write DIR/estimates.csv (one estimate per window and target, with each target's estimator) and DIR/estimates.png");
   cmd->add_flag("--no-plots", args->no_plots, "Recording: write estimates.csv without the figure");
   cmd->add_option("--script", args->script, "Plotting script (default: <prefix>/share/millsound/report/plot_predict.py, else the source tree's)");
   cmd->add_option("--python", args->python, "Python 3 with numpy and matplotlib (default Debian's /usr/bin/python3)");

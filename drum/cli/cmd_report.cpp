@@ -74,7 +74,7 @@ int report_command(const ReportArgs& a) {
                        "; conditions: " + list);
   }
   try {
-    study::estimator_spec(a.estimator);
+    study::check_estimator_choice(a.estimator);
   } catch (const std::invalid_argument& e) {
     throw UsageError("--estimator: " + std::string(e.what()));
   }
@@ -113,7 +113,8 @@ void add_report(CLI::App& app, Action& action) {
   cmd->add_option("--peaks", args->peaks, "1-based peaks P_i used by the fit, e.g. --peaks 1,2,3 (default: all)")->delimiter(',')->check(whole_number_at_least(1));
   cmd->add_option("--featured", args->featured, "Condition shown in Figs. 2 and 4 (default: closest to FL 0.5, 45 rpm)");
   cmd->add_option("--estimator", args->estimator,
-                  "Estimator written into eq6_fit.json for `millsound predict` (default eq6, the paper's Eq. 6; the report compares them all): " +
+                  "Estimator written into eq6_fit.json for `millsound predict`: auto (the default) takes for each target the one of least "
+                  "mean held-out nRMSE, a name puts that one on every target (the report compares them all): auto, " +
                       study::estimator_names());
 }
 

@@ -195,18 +195,206 @@ TEST(Estimators, SplitsKeepEveryConditionsSeedsOnOneSide) {
   // the estimator of the fit file, through its JSON
   const study::FittedEstimator fe = study::fitted_estimator(c, "eq6_nnls", 0, "bottom", {});
   const study::FittedEstimator back = study::estimator_from_json(nlohmann::json::parse(study::estimator_to_json(fe).dump()));
-  EXPECT_EQ(back.name, "eq6_nnls");
+  EXPECT_EQ(back.choice, "eq6_nnls");
+  EXPECT_EQ(back.label(), "eq6_nnls");
   ASSERT_EQ(back.targets.size(), 3u);
+  for (const auto& t : back.targets) EXPECT_EQ(t.name, "eq6_nnls") << "--estimator NAME: that estimator on every target";
   study::SignalFeatures f;
   for (const auto& p : conds[0].peaks[0]) f.peaks_pa.push_back(p.amplitude_pa);
   const auto a = study::apply_estimator(fe, f), b = study::apply_estimator(back, f);
   for (std::size_t t = 0; t < 3; ++t) EXPECT_EQ(a[t].value, b[t].value);
-  EXPECT_EQ(a[0].value, study::find_score(c, "eq6_nnls", study::Target::e80)->fitted[0]) << "the fit file predicts what the report fitted";
+  for (std::size_t t = 0; t < 3; ++t)
+    EXPECT_EQ(a[t].value, study::find_score(c, "eq6_nnls", study::kTargets[t])->fitted[0]) << "the fit file predicts what the report fitted";
+
+  // the older single-estimator block (what estimator_to_json wrote before per-target estimators: one "name",
+  // "features" and ranges for every target) still loads, and predicts exactly the same numbers
+  nlohmann::json old_targets = nlohmann::json::array();
+  for (const auto& t : fe.targets)
+    old_targets.push_back({{"target", study::to_string(t.target)}, {"mean", t.mean_value}, {"loo_rmse", t.loo_rmse},
+                           {"held_out_nrmse", t.held_out_nrmse}, {"fit", acoustics::regression_to_json(*t.fit)}});
+  const nlohmann::json old_block = {
+      {"name", "eq6_nnls"},
+      {"sensor", 0},
+      {"sensor_name", "bottom"},
+      {"peaks", fe.peaks},
+      {"features", fe.targets[0].features},
+      {"feature_min", fe.targets[0].feature_min},
+      {"feature_max", fe.targets[0].feature_max},
+      {"settings", {{"transient_cut_hz", 0.0}, {"transient_taper_hz", 0.0}, {"transient_pulse_s", 0.0}, {"burst_threshold_rms", 4.0},
+                    {"burst_dead_time_s", 0.0}}},
+      {"targets", old_targets}};
+  const study::FittedEstimator old = study::estimator_from_json(nlohmann::json::parse(old_block.dump()));
+  ASSERT_EQ(old.targets.size(), 3u);
+  for (const auto& t : old.targets) {
+    EXPECT_EQ(t.name, "eq6_nnls");
+    EXPECT_EQ(t.features, fe.targets[0].features) << "each target gets the block's features";
+    EXPECT_EQ(t.feature_min, fe.targets[0].feature_min);
+  }
+  const auto o = study::apply_estimator(old, f);
+  ASSERT_EQ(o.size(), 3u);
+  for (std::size_t t = 0; t < 3; ++t) {
+    EXPECT_EQ(o[t].value, a[t].value) << "an old fit file predicts what it predicted before";
+    EXPECT_EQ(o[t].estimator, "eq6_nnls");
+  }
+  // a fit file without an "estimator" block: the paper's Eq. 6 of the file, E80 only, as predict_e80
+  const study::Eq6Fit eq6fit = study::fit_eq6(conds, 0, {1, 3}, {});
+  const nlohmann::json no_block = study::eq6_to_json(eq6fit);
+  ASSERT_FALSE(no_block.contains("estimator"));
+  const study::FittedEstimator plain = study::estimator_of_fit_file(no_block, study::eq6_from_json(no_block));
+  ASSERT_EQ(plain.targets.size(), 1u);
+  EXPECT_EQ(plain.targets[0].name, "eq6");
+  const auto p = study::apply_estimator(plain, f);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0].target, study::Target::e80);
+  EXPECT_EQ(p[0].value, study::predict_e80(study::eq6_from_json(no_block), conds[0]));
+}
+
+namespace {
+
+// A score of (estimator, target) with a given mean held-out nRMSE; `weights` make a fit (none: no regression).
+study::EstimatorScore score(const char* name, study::Target t, double held_out, std::vector<std::string> features = {},
+                            std::vector<double> weights = {}, double intercept = 0.0) {
+  study::EstimatorScore s;
+  s.spec = study::estimator_spec(name);
+  s.target = t;
+  s.features = std::move(features);
+  s.held_out_nrmse = held_out;
+  s.mean_value = 10.0 + static_cast<double>(static_cast<int>(t));
+  s.loo_rmse = 0.5 + static_cast<double>(static_cast<int>(t));
+  s.feature_min.assign(s.features.size(), 0.0);
+  s.feature_max.assign(s.features.size(), 100.0);
+  if (!weights.empty()) {
+    acoustics::RegressionResult r;
+    r.weights_j_per_pa = std::move(weights);
+    r.intercept_j = intercept;
+    r.intercept = intercept != 0.0;
+    s.fit = r;
+  }
+  return s;
+}
+
+}  // namespace
+
+// `--estimator auto` (the default): each target gets the estimator of least mean held-out nRMSE, here a different
+// one per target (E80: eq6 0.5; impact rate: rate 0.3; power: a tie of mean and eq6 at 1.0 goes to the earlier,
+// mean); an estimator that was not fitted never wins, however low its number. The fit file holds each target's own
+// estimator (name, features, ranges) and why, and reads back the same; `predict` says of the `mean` target that the
+// recording's features did not beat the training mean.
+TEST(Estimators, AutoPicksEachTargetsWinnerAndTheFitFileKeepsThem) {
+  using study::Target;
+  study::EstimatorComparison c;
+  c.peaks = {1};
+  const std::vector<std::string> p1 = {"P1_pa"}, rates = {"shot_rate_per_s", "transient_ms_pa2"};
+  const double nrmse[3][3] = {{1.0, 0.5, 0.8}, {1.0, 0.9, 0.3}, {1.0, 1.0, 1.5}};  // [target][mean, eq6, rate]
+  for (std::size_t k = 0; k < 3; ++k) {
+    const Target t = study::kTargets[k];
+    c.scores.push_back(score("mean", t, nrmse[k][0]));
+    c.scores.push_back(score("eq6", t, nrmse[k][1], p1, {2.0 + static_cast<double>(k)}));
+    c.scores.push_back(score("rate", t, nrmse[k][2], rates, {0.5, 3.0}, 1.0));
+    study::EstimatorScore bad = score("peaks", t, 0.01, p1, {1.0});
+    bad.error = "not fitted";
+    c.scores.push_back(bad);
+  }
+  c.winner = study::held_out_winners(c.scores);
+  EXPECT_EQ(c.winner, (std::vector<std::string>{"eq6", "rate", "mean"}));
+
+  const study::FittedEstimator e = study::fitted_estimator(c, "auto", 0, "bottom", {});
+  EXPECT_EQ(e.choice, "auto");
+  ASSERT_EQ(e.targets.size(), 3u);
+  EXPECT_TRUE(e.unfitted.empty());
+  EXPECT_EQ(e.targets[0].name, "eq6");
+  EXPECT_EQ(e.targets[1].name, "rate");
+  EXPECT_EQ(e.targets[2].name, "mean");
+  EXPECT_EQ(e.targets[0].features, p1);
+  EXPECT_EQ(e.targets[1].features, rates) << "each target its own features";
+  EXPECT_TRUE(e.targets[2].features.empty());
+  EXPECT_EQ(e.targets[1].held_out_nrmse, 0.3);
+  EXPECT_EQ(e.targets[1].mean_held_out_nrmse, 1.0) << "why: against the training mean's";
+  EXPECT_NE(e.targets[1].why.find("least mean held-out nRMSE"), std::string::npos) << e.targets[1].why;
+  EXPECT_EQ(e.label(), "e80_J: eq6, impacts_per_s: rate, power_W: mean");
+
+  // the per-target fit file round trip
+  const nlohmann::json j = nlohmann::json::parse(study::estimator_to_json(e).dump());
+  EXPECT_FALSE(j.contains("name")) << "no top-level estimator: each target holds its own";
+  EXPECT_FALSE(j.contains("features"));
+  ASSERT_EQ(j["targets"].size(), 3u);
+  EXPECT_EQ(j["targets"][1]["estimator"], "rate");
+  EXPECT_EQ(j["targets"][1]["held_out_nrmse"], 0.3);
+  EXPECT_EQ(j["targets"][1]["mean_held_out_nrmse"], 1.0);
+  const study::FittedEstimator back = study::estimator_from_json(j);
+  EXPECT_EQ(back.choice, "auto");
+  ASSERT_EQ(back.targets.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(back.targets[k].target, e.targets[k].target);
+    EXPECT_EQ(back.targets[k].name, e.targets[k].name);
+    EXPECT_EQ(back.targets[k].kind, e.targets[k].kind);
+    EXPECT_EQ(back.targets[k].features, e.targets[k].features);
+    EXPECT_EQ(back.targets[k].feature_min, e.targets[k].feature_min);
+    EXPECT_EQ(back.targets[k].feature_max, e.targets[k].feature_max);
+    EXPECT_EQ(back.targets[k].mean_value, e.targets[k].mean_value);
+    EXPECT_EQ(back.targets[k].loo_rmse, e.targets[k].loo_rmse);
+    EXPECT_EQ(back.targets[k].why, e.targets[k].why);
+    EXPECT_EQ(back.targets[k].fit.has_value(), e.targets[k].fit.has_value());
+  }
+  // applied to a window: each target by its own estimator
+  study::SignalFeatures f;
+  f.peaks_pa = {4.0};
+  f.band_ms_pa2 = {1.0};  // features from a signal
+  f.shot_rate_per_s = 20.0;
+  f.transient_ms_pa2 = 2.0;
+  for (const study::FittedEstimator& x : {e, back}) {
+    bool in_range = false;
+    const std::vector<study::Estimate> est = study::apply_estimator(x, f, &in_range);
+    ASSERT_EQ(est.size(), 3u);
+    EXPECT_TRUE(in_range);
+    EXPECT_EQ(est[0].value, 2.0 * 4.0);
+    EXPECT_EQ(est[0].estimator, "eq6");
+    EXPECT_EQ(est[1].value, 1.0 + 0.5 * 20.0 + 3.0 * 2.0);
+    EXPECT_EQ(est[1].estimator, "rate");
+    EXPECT_EQ(est[2].value, 12.0) << "the training mean";
+    EXPECT_EQ(est[2].estimator, "mean");
+  }
+  f.shot_rate_per_s = 200.0;  // outside the rate estimator's training range only
+  bool in_range = true;
+  study::apply_estimator(e, f, &in_range);
+  EXPECT_FALSE(in_range);
+
+  // the mean-wins message predict prints
+  const std::string note = study::mean_estimator_note(e, e.targets[2]);
+  EXPECT_NE(note.find("power draw: the recording's features did not beat the training mean on held-out data"), std::string::npos) << note;
+  EXPECT_NE(note.find("12 W is the training conditions' mean, not a measurement of the recording"), std::string::npos) << note;
+  EXPECT_EQ(study::mean_estimator_note(e, e.targets[0]), "") << "no note for an estimator that reads the recording";
+
+  // --estimator NAME: that one on every target, whatever wins
+  const study::FittedEstimator all_eq6 = study::fitted_estimator(c, "eq6", 0, "bottom", {});
+  for (const auto& t : all_eq6.targets) EXPECT_EQ(t.name, "eq6");
+  EXPECT_EQ(all_eq6.label(), "eq6");
+  EXPECT_NE(error_of([&] { study::fitted_estimator(c, "peaks", 0, "bottom", {}); }).find("was not fitted for e80_J: not fitted"), std::string::npos);
+
+  // a target no estimator was scored for: auto leaves it out and says why
+  for (auto& s : c.scores)
+    if (s.target == Target::power) s.held_out_nrmse = std::nan("");
+  c.winner = study::held_out_winners(c.scores);
+  EXPECT_EQ(c.winner[2], "");
+  const study::FittedEstimator partial = study::fitted_estimator(c, "auto", 0, "bottom", {});
+  ASSERT_EQ(partial.targets.size(), 2u);
+  ASSERT_EQ(partial.unfitted.size(), 1u);
+  EXPECT_EQ(partial.unfitted[0].target, Target::power);
+  EXPECT_NE(partial.unfitted[0].why.find("no estimator of power draw was scored on held-out data"), std::string::npos) << partial.unfitted[0].why;
+  EXPECT_EQ(partial.label(), "e80_J: eq6, impacts_per_s: rate, power_W: none fitted");
+  const study::FittedEstimator partial_back = study::estimator_from_json(nlohmann::json::parse(study::estimator_to_json(partial).dump()));
+  ASSERT_EQ(partial_back.unfitted.size(), 1u);
+  EXPECT_EQ(partial_back.unfitted[0].why, partial.unfitted[0].why);
 }
 
 TEST(Estimators, UnknownNameListsTheEstimators) {
   const std::string e = error_of([] { study::estimator_spec("eq7"); });
   EXPECT_NE(e.find("unknown estimator 'eq7'"), std::string::npos) << e;
   EXPECT_NE(e.find("mean, eq6, eq6_nnls, peaks, bands, rate, per_impact, combined"), std::string::npos) << e;
-  EXPECT_EQ(std::string(study::estimator_spec(study::kDefaultEstimator).name), "eq6");
+  EXPECT_EQ(std::string(study::kDefaultEstimator), "auto") << "Eq. 6 does not win on the replicated paper sweep";
+  EXPECT_NO_THROW(study::check_estimator_choice("auto"));
+  EXPECT_NO_THROW(study::check_estimator_choice("eq6"));
+  const std::string c = error_of([] { study::check_estimator_choice("eq7"); });
+  EXPECT_NE(c.find("unknown estimator 'eq7'; the estimators are mean, eq6, eq6_nnls, peaks, bands, rate, per_impact, combined (or auto"),
+            std::string::npos) << c;
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "millsound/acoustics/signal_io.hpp"
@@ -226,8 +227,10 @@ TEST_F(TinyRuns, CommandLineSweepResumeFailureReportPredict) {
   EXPECT_EQ(rc3, 0) << text3;
   EXPECT_NE(text3.find("2 conditions merged"), std::string::npos) << text3;
 
-  // predict with the fit of the real tiny sweep, on its own conditions: equals the report's fitted values
-  study::write_report(whole_->path(), report_opts());
+  // predict with the Eq. 6 fit of the real tiny sweep, on its own conditions: equals the report's fitted values
+  study::ReportOptions eq6_opts = report_opts();
+  eq6_opts.estimator = "eq6";
+  study::write_report(whole_->path(), eq6_opts);
   const auto [rc4, text4] = shell(cli + " predict " + (whole_->path() / "eq6_fit.json").string() + " " + whole_->path().string() + " --json");
   ASSERT_EQ(rc4, 0) << text4;
   const auto pred = nlohmann::json::parse(text4);
@@ -352,30 +355,107 @@ TEST_F(TinyRuns, ReportEstimatorRoundTripThroughPredict) {
   EXPECT_NE(text0.find("unknown estimator 'eq7'; the estimators are mean, eq6, eq6_nnls, peaks, bands, rate, per_impact, combined"), std::string::npos)
       << text0;
   EXPECT_FALSE(fs::exists(sweep / "report.md")) << "refused before anything is written";
-  for (const char* name : {"bands", "rate"}) {
-    const auto [rc, text] = shell(cli + " report " + sweep.string() + " --no-plots --estimator " + name);
+  for (const char* name : {"bands", "rate", "auto"}) {
+    const auto [rc, text] = shell(cli + " report " + sweep.string() + " --no-plots" + (std::string(name) == "auto" ? "" : std::string(" --estimator ") + name));
     ASSERT_EQ(rc, 0) << text;
     const auto fit = read_json(sweep / "eq6_fit.json");
-    ASSERT_EQ(fit["estimator"]["name"], std::string(name));
     const auto rep = read_json(sweep / "report.json");
-    EXPECT_EQ(rep["estimator"], std::string(name));
+    ASSERT_EQ(fit["estimator"]["choice"], std::string(name)) << "auto is the default";
+    EXPECT_FALSE(fit["estimator"].contains("name")) << "no top-level estimator: each target holds its own";
+    EXPECT_EQ(rep["estimator_choice"], std::string(name));
+    // each target's estimator: the one named, or (auto) the target's winner on held-out error
+    std::map<std::string, std::string> of_target;
+    for (const auto& t : fit["estimator"]["targets"]) {
+      const std::string target = t["target"], chosen = t["estimator"];
+      of_target[target] = chosen;
+      EXPECT_EQ(chosen, std::string(name) == "auto" ? rep["estimators"]["winner_on_held_out"][target].get<std::string>() : std::string(name)) << target;
+      EXPECT_TRUE(t["held_out_nrmse"].is_number()) << "no estimator without its held-out error: " << t.dump();
+      EXPECT_TRUE(t["mean_held_out_nrmse"].is_number()) << t.dump();
+      EXPECT_FALSE(t["why"].get<std::string>().empty());
+    }
+    ASSERT_EQ(of_target.size(), 3u);
+    if (std::string(name) != "auto") EXPECT_EQ(rep["estimator"], std::string(name));
     const auto& rows = rep["estimators"]["rows"];
     for (const auto& s : rep["estimators"]["scores"]) {
-      if (s["estimator"] != std::string(name)) continue;
+      if (of_target[s["target"].get<std::string>()] != s["estimator"].get<std::string>()) continue;
       ASSERT_FALSE(s.contains("error")) << s.dump();
       for (std::size_t r = 0; r < rows.size(); ++r) {
         const fs::path signal = sweep / rows[r].get<std::string>() / "signal.csv";
         const auto [rcp, textp] = shell(cli + " predict " + (sweep / "eq6_fit.json").string() + " " + signal.string() + " --json");
         ASSERT_EQ(rcp, 0) << textp;
         const auto pred = nlohmann::json::parse(textp);
-        EXPECT_EQ(pred["estimator"], std::string(name));
+        const auto& got = pred["estimates"][s["target"].get<std::string>()];
+        if (std::string(name) != "auto") EXPECT_EQ(pred["estimator"], std::string(name));
+        EXPECT_EQ(got["estimator"], s["estimator"]);
         const double want = s["fitted"][r].get<double>();
-        EXPECT_NEAR(pred["estimates"][s["target"].get<std::string>()]["predicted"].get<double>(), want, 1e-9 * std::abs(want))
-            << name << " " << s["target"] << " " << rows[r];
-        EXPECT_NEAR(pred["estimates"][s["target"].get<std::string>()]["loo_rmse"].get<double>(), s["loo_rmse"].get<double>(),
-                    1e-12 * s["loo_rmse"].get<double>());
+        EXPECT_NEAR(got["predicted"].get<double>(), want, 1e-9 * std::abs(want)) << name << " " << s["target"] << " " << rows[r];
+        EXPECT_NEAR(got["loo_rmse"].get<double>(), s["loo_rmse"].get<double>(), 1e-12 * s["loo_rmse"].get<double>());
       }
     }
+    // report.md names the estimator the fit file holds for each target
+    std::ifstream md_file(sweep / "report.md");
+    std::stringstream md_text;
+    md_text << md_file.rdbuf();
+    const std::string md = md_text.str();
+    for (const auto& [target, chosen] : of_target)
+      EXPECT_NE(md.find("**`" + chosen + "`**"), std::string::npos) << target << ": " << chosen;
+    if (std::string(name) == "auto") {
+      EXPECT_NE(md.find("holds, for each target, the estimator of least mean held-out nRMSE (`--estimator auto`"), std::string::npos);
+      const auto [rct, textt] = shell(cli + " predict " + (sweep / "eq6_fit.json").string() + " " + (sweep / rows[0].get<std::string>() / "signal.csv").string());
+      ASSERT_EQ(rct, 0) << textt;
+      for (const auto& [target, chosen] : of_target) EXPECT_NE(textt.find("(estimator " + chosen + ";"), std::string::npos) << textt;
+    }
+  }
+  // the per-target block with `mean` on one target: predict gives the training mean and says what it is
+  {
+    nlohmann::json with_mean = read_json(sweep / "eq6_fit.json");
+    auto& power = with_mean["estimator"]["targets"][2];
+    ASSERT_EQ(power["target"], "power_W");
+    power["estimator"] = "mean";
+    power["features"] = power["feature_min"] = power["feature_max"] = nlohmann::json::array();
+    power.erase("fit");
+    power["mean"] = 123.0;
+    write(d.path() / "mean_fit.json", with_mean.dump());
+    const fs::path signal = sweep / read_json(sweep / "report.json")["estimators"]["rows"][0].get<std::string>() / "signal.csv";
+    const auto [rcm, textm] = shell(cli + " predict " + (d.path() / "mean_fit.json").string() + " " + signal.string());
+    ASSERT_EQ(rcm, 0) << textm;
+    EXPECT_NE(textm.find("power draw predicted 123 W"), std::string::npos) << textm;
+    EXPECT_NE(textm.find("(estimator mean;"), std::string::npos) << textm;
+    EXPECT_NE(textm.find("note: power draw: the recording's features did not beat the training mean on held-out data"), std::string::npos) << textm;
+    EXPECT_NE(textm.find("123 W is the training conditions' mean, not a measurement of the recording"), std::string::npos) << textm;
+    const auto [rcj, textj] = shell(cli + " predict " + (d.path() / "mean_fit.json").string() + " " + signal.string() + " --json --out " +
+                                    (d.path() / "mean_est").string() + " --no-plots");
+    ASSERT_EQ(rcj, 0) << textj;
+    const auto pj = nlohmann::json::parse(textj.substr(0, textj.rfind('}') + 1));
+    EXPECT_EQ(pj["estimates"]["power_W"]["predicted"], 123.0);
+    EXPECT_NE(pj["estimates"]["power_W"]["note"].get<std::string>().find("not a measurement"), std::string::npos);
+    std::ifstream est(d.path() / "mean_est" / "estimates.csv");
+    std::string header, row;
+    std::getline(est, header);
+    std::getline(est, row);
+    EXPECT_NE(header.find(",in_range,e80_J_estimator,impacts_per_s_estimator,power_W_estimator"), std::string::npos) << header;
+    EXPECT_NE(row.find(",mean"), std::string::npos) << row;
+  }
+  // the older single-estimator block (one name, features and ranges for every target): the same numbers
+  {
+    const auto [rcr, textr] = shell(cli + " report " + sweep.string() + " --no-plots --estimator rate");
+    ASSERT_EQ(rcr, 0) << textr;
+    const nlohmann::json now = read_json(sweep / "eq6_fit.json");
+    nlohmann::json legacy = now;
+    nlohmann::json& b = legacy["estimator"];
+    b.erase("choice");
+    b["name"] = "rate";
+    b["features"] = b["targets"][0]["features"];
+    b["feature_min"] = b["targets"][0]["feature_min"];
+    b["feature_max"] = b["targets"][0]["feature_max"];
+    for (auto& t : b["targets"])
+      for (const char* key : {"estimator", "why", "features", "feature_min", "feature_max", "mean_held_out_nrmse"}) t.erase(key);
+    write(d.path() / "legacy_fit.json", legacy.dump());
+    const auto [rcn, textn] = shell(cli + " predict " + (sweep / "eq6_fit.json").string() + " " + sweep.string() + " --json");
+    const auto [rcl, textl] = shell(cli + " predict " + (d.path() / "legacy_fit.json").string() + " " + sweep.string() + " --json");
+    ASSERT_EQ(rcn, 0) << textn;
+    ASSERT_EQ(rcl, 0) << textl;
+    EXPECT_EQ(nlohmann::json::parse(textl), nlohmann::json::parse(textn)) << "an old single-estimator fit file predicts as before";
   }
   // the summaries through predict: the same estimator, the same numbers
   const auto [rcs, texts] = shell(cli + " predict " + (sweep / "eq6_fit.json").string() + " " + sweep.string() + " --json");
@@ -400,7 +480,7 @@ TEST_F(TinyRuns, ReportEstimatorRoundTripThroughPredict) {
   std::stringstream ss;
   ss << md.rdbuf();
   EXPECT_NE(ss.str().find("Wins on held-out error"), std::string::npos);
-  EXPECT_NE(ss.str().find("The fit file (eq6_fit.json) holds **`rate`**"), std::string::npos);
+  EXPECT_NE(ss.str().find("The fit file (eq6_fit.json) holds **`rate`** for every target (`--estimator rate`"), std::string::npos);
   EXPECT_TRUE(fs::exists(sweep / "report" / "data" / "estimators.csv"));
   EXPECT_TRUE(fs::exists(sweep / "report" / "data" / "features.csv"));
 }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <set>
 #include <stdexcept>
@@ -143,6 +144,14 @@ const std::vector<EstimatorSpec>& estimator_specs() {
       {EstimatorKind::combined, "combined", "every feature above + intercept, ridge", true, false, true},
   };
   return specs;
+}
+
+void check_estimator_choice(const std::string& choice) {
+  if (choice == kAutoEstimator) return;
+  for (const EstimatorSpec& e : estimator_specs())
+    if (choice == e.name) return;
+  throw std::invalid_argument("unknown estimator '" + choice + "'; the estimators are " + estimator_names() + " (or " + kAutoEstimator +
+                              ": for each target the one of least held-out error)");
 }
 
 std::string estimator_names() {
@@ -427,14 +436,22 @@ EstimatorComparison compare_estimators(const std::vector<ConditionResult>& all, 
       c.scores.push_back(std::move(s));
     }
   }
+  c.winner = held_out_winners(c.scores);
+  return c;
+}
+
+std::vector<std::string> held_out_winners(const std::vector<EstimatorScore>& scores) {
+  std::vector<std::string> out;
   for (Target t : kTargets) {
     std::string best;
     double best_v = std::numeric_limits<double>::infinity();
-    for (const EstimatorScore& s : c.scores)
-      if (s.target == t && s.error.empty() && std::isfinite(s.held_out_nrmse) && s.held_out_nrmse < best_v) best_v = s.held_out_nrmse, best = s.spec.name;
-    c.winner.push_back(best);
+    for (const EstimatorSpec& spec : estimator_specs())  // in this order: a tie goes to the earlier
+      for (const EstimatorScore& s : scores)
+        if (s.target == t && s.spec.kind == spec.kind && s.error.empty() && std::isfinite(s.held_out_nrmse) && s.held_out_nrmse < best_v)
+          best_v = s.held_out_nrmse, best = spec.name;
+    out.push_back(best);
   }
-  return c;
+  return out;
 }
 
 const EstimatorScore* find_score(const EstimatorComparison& c, const std::string& name, Target t) {
@@ -524,65 +541,130 @@ std::vector<ProxyTracking> rate_proxy_tracking(const EstimatorComparison& c, con
   return out;
 }
 
-FittedEstimator fitted_estimator(const EstimatorComparison& c, const std::string& name, std::size_t sensor, const std::string& sensor_name,
+const FittedEstimator::PerTarget* FittedEstimator::find(Target t) const {
+  for (const PerTarget& p : targets)
+    if (p.target == t) return &p;
+  return nullptr;
+}
+
+std::string FittedEstimator::label() const {
+  bool same = !targets.empty();
+  for (const PerTarget& p : targets) same = same && p.name == targets.front().name;
+  if (same && unfitted.empty()) return targets.front().name;
+  std::string s;
+  for (Target t : kTargets) {
+    const PerTarget* p = find(t);
+    const bool none = std::any_of(unfitted.begin(), unfitted.end(), [&](const Unfitted& u) { return u.target == t; });
+    if (!p && !none) continue;
+    s += (s.empty() ? "" : ", ") + std::string(to_string(t)) + ": " + (p ? p->name : std::string("none fitted"));
+  }
+  return s;
+}
+
+FittedEstimator fitted_estimator(const EstimatorComparison& c, const std::string& choice, std::size_t sensor, const std::string& sensor_name,
                                  const FeatureSettings& settings) {
-  const EstimatorSpec& spec = estimator_spec(name);
+  check_estimator_choice(choice);
+  const bool automatic = choice == kAutoEstimator;
   FittedEstimator e;
-  e.name = spec.name;
-  e.kind = spec.kind;
+  e.choice = automatic ? kAutoEstimator : estimator_spec(choice).name;
   e.sensor = sensor;
   e.sensor_name = sensor_name;
   e.peaks = c.peaks;
   e.settings = settings;
-  for (Target t : kTargets) {
+  for (std::size_t k = 0; k < std::size(kTargets); ++k) {
+    const Target t = kTargets[k];
+    const std::string name = automatic ? (k < c.winner.size() ? c.winner[k] : std::string()) : e.choice;
+    if (name.empty()) {  // auto, and no estimator was scored on held-out data for this target
+      std::string why = "no estimator of " + std::string(title_of(t)) + " was scored on held-out data";
+      for (const EstimatorScore& s : c.scores)
+        if (s.target == t && !s.error.empty()) {
+          why += " (e.g. `" + std::string(s.spec.name) + "`: " + s.error + ")";
+          break;
+        }
+      if (c.splits.empty()) why += ": the sweep has no held-out split (one speed and one fill level)";
+      e.unfitted.push_back({t, why + "; `--estimator NAME` fits one without its held-out error"});
+      continue;
+    }
     const EstimatorScore* s = find_score(c, name, t);
     if (!s || !s->error.empty())
       throw std::invalid_argument("estimator '" + name + "' was not fitted for " + to_string(t) + ": " + (s ? s->error : "not compared"));
-    e.features = s->features;
-    e.feature_min = s->feature_min;
-    e.feature_max = s->feature_max;
-    e.targets.push_back({t, s->fit, s->mean_value, s->loo_rmse, s->held_out_nrmse});
+    const EstimatorScore* m = find_score(c, "mean", t);
+    FittedEstimator::PerTarget p;
+    p.target = t;
+    p.name = s->spec.name;
+    p.kind = s->spec.kind;
+    p.features = s->features;
+    p.feature_min = s->feature_min;
+    p.feature_max = s->feature_max;
+    p.fit = s->fit;
+    p.mean_value = s->mean_value;
+    p.loo_rmse = s->loo_rmse;
+    p.held_out_nrmse = s->held_out_nrmse;
+    p.mean_held_out_nrmse = m && m->error.empty() ? m->held_out_nrmse : kNaN;
+    p.why = automatic ? "least mean held-out nRMSE of the estimators compared (" + g4(p.held_out_nrmse) + "; the training mean's " +
+                            g4(p.mean_held_out_nrmse) + ")"
+                      : "--estimator " + e.choice + " (mean held-out nRMSE " + g4(p.held_out_nrmse) + "; the training mean's " +
+                            g4(p.mean_held_out_nrmse) + ")";
+    e.targets.push_back(std::move(p));
   }
   return e;
 }
 
 FittedEstimator eq6_estimator(const Eq6Fit& fit) {
   FittedEstimator e;
-  e.name = "eq6";
-  e.kind = EstimatorKind::eq6;
   e.sensor = fit.sensor;
   e.sensor_name = fit.sensor_name;
   e.peaks = fit.peaks;
-  const std::size_t modes = fit.signal ? fit.signal->mode_frequencies_hz.size() : 0;
-  e.features = feature_names(EstimatorKind::eq6, fit.peaks, modes);
-  e.feature_min = fit.peak_min_pa;
-  e.feature_max = fit.peak_max_pa;
   if (fit.signal) e.settings.transient_cut_hz = transient_cut_hz(*fit.signal);  // not used by Eq. 6: its features are peaks
-  e.targets.push_back({Target::e80, fit.result, 0.0, fit.result.loo_rmse_j.value_or(kNaN), kNaN});
+  FittedEstimator::PerTarget p;
+  p.target = Target::e80;
+  p.name = "eq6";
+  p.kind = EstimatorKind::eq6;
+  const std::size_t modes = fit.signal ? fit.signal->mode_frequencies_hz.size() : 0;
+  p.features = feature_names(EstimatorKind::eq6, fit.peaks, modes);
+  p.feature_min = fit.peak_min_pa;
+  p.feature_max = fit.peak_max_pa;
+  p.fit = fit.result;
+  p.loo_rmse = fit.result.loo_rmse_j.value_or(kNaN);
+  p.held_out_nrmse = p.mean_held_out_nrmse = kNaN;
+  p.why = "a fit file without \"estimator\": the paper's Eq. 6 it holds";
+  e.targets.push_back(std::move(p));
   return e;
 }
 
 std::vector<Estimate> apply_estimator(const FittedEstimator& e, const SignalFeatures& f, bool* in_range) {
-  const std::vector<double> row = feature_row(e.kind, f, e.peaks);
-  for (std::size_t k = 0; k < row.size(); ++k)
-    if (!std::isfinite(row[k]))
-      throw std::invalid_argument("feature " + (k < e.features.size() ? e.features[k] : std::to_string(k)) +
-                                  " is not defined for this signal (a silent window, or features a summary does not hold); estimator '" +
-                                  e.name + "' needs it");
   bool inside = true;
-  for (std::size_t k = 0; k < row.size() && k < e.feature_min.size() && k < e.feature_max.size(); ++k) {
-    const double lo = e.feature_min[k], hi = e.feature_max[k];
-    if (row[k] < lo - kRangeSlack * std::abs(lo) || row[k] > hi + kRangeSlack * std::abs(hi)) inside = false;
-  }
-  if (in_range) *in_range = inside;
   std::vector<Estimate> out;
   for (const FittedEstimator::PerTarget& t : e.targets) {
+    const std::vector<double> row = feature_row(t.kind, f, e.peaks);
+    for (std::size_t k = 0; k < row.size(); ++k)
+      if (!std::isfinite(row[k]))
+        throw std::invalid_argument("feature " + (k < t.features.size() ? t.features[k] : std::to_string(k)) +
+                                    " is not defined for this signal (a silent window, or features a summary does not hold); estimator '" +
+                                    t.name + "' needs it");
+    for (std::size_t k = 0; k < row.size() && k < t.feature_min.size() && k < t.feature_max.size(); ++k) {
+      const double lo = t.feature_min[k], hi = t.feature_max[k];
+      if (row[k] < lo - kRangeSlack * std::abs(lo) || row[k] > hi + kRangeSlack * std::abs(hi)) inside = false;
+    }
     Trained tr;
     tr.fit = t.fit;
     tr.mean = t.mean_value;
-    out.push_back({t.target, predict(tr, row), t.loo_rmse});
+    out.push_back({t.target, predict(tr, row), t.loo_rmse, t.name});
   }
+  if (in_range) *in_range = inside;
   return out;
+}
+
+std::string mean_estimator_note(const FittedEstimator& e, const FittedEstimator::PerTarget& t) {
+  if (t.kind != EstimatorKind::mean) return "";
+  std::string s = std::string(title_of(t.target)) + ": ";
+  if (e.choice == kAutoEstimator) {
+    s += "the recording's features did not beat the training mean on held-out data";
+    if (std::isfinite(t.held_out_nrmse)) s += " (no estimator scored below the mean's held-out nRMSE " + g4(t.held_out_nrmse) + ")";
+  } else {
+    s += "the fit file's estimator `mean` reads no feature of the recording";
+  }
+  return s + ", so " + g4(t.mean_value) + " " + unit_of(t.target) + " is the training conditions' mean, not a measurement of the recording";
 }
 
 }  // namespace millsound::study

@@ -108,7 +108,7 @@ nlohmann::json estimators_to_json(const EstimatorComparison& c) {
           {"winner_on_held_out", winner}, {"target_seed_sd", seed_sd}, {"notes", c.notes}};
 }
 
-std::string estimators_markdown(const EstimatorComparison& c, const std::vector<ConditionResult>& conditions, const std::string& chosen) {
+std::string estimators_markdown(const EstimatorComparison& c, const std::vector<ConditionResult>& conditions, const FittedEstimator& fitted) {
   std::ostringstream md;
   md << "## Which features carry the flow? Estimators of E80, impact rate and power draw\n\n"
      << "Each estimator is a linear least-squares fit of one answer to features of the fit sensor's signal alone (the features "
@@ -165,8 +165,32 @@ std::string estimators_markdown(const EstimatorComparison& c, const std::vector<
   }
   md << "Estimators: ";
   for (const EstimatorSpec& e : estimator_specs()) md << "`" << e.name << "` = " << e.title << "; ";
-  md << "\n\nThe fit file (eq6_fit.json) holds **`" << chosen << "`** (`millsound report --estimator NAME` chooses another); "
-     << "`millsound predict` applies it with its leave-one-condition-out RMSE as the uncertainty.\n";
+  md << "\n\n";
+  const std::string label = fitted.label();
+  if (fitted.choice != kAutoEstimator) {
+    md << "The fit file (eq6_fit.json) holds **`" << label << "`** for every target (`--estimator " << fitted.choice
+       << "`; `--estimator auto` takes each target's winner); ";
+  } else {
+    md << "The fit file (eq6_fit.json) holds, for each target, the estimator of least mean held-out nRMSE (`--estimator auto`; "
+          "`--estimator NAME` puts one on every target): ";
+    for (std::size_t k = 0; k < std::size(kTargets); ++k) {
+      const Target t = kTargets[k];
+      md << (k ? "; " : "") << title_of(t) << " ";
+      if (const FittedEstimator::PerTarget* p = fitted.find(t)) {
+        md << "**`" << p->name << "`** (" << g3(p->held_out_nrmse);
+        if (p->kind == EstimatorKind::mean)
+          md << ": no feature of the signal beat the training mean, so `predict` gives the training mean, not a measurement";
+        else
+          md << "; the training mean's " << g3(p->mean_held_out_nrmse);
+        md << ")";
+      } else {
+        const auto u = std::find_if(fitted.unfitted.begin(), fitted.unfitted.end(), [&](const FittedEstimator::Unfitted& x) { return x.target == t; });
+        md << "**none fitted**" << (u != fitted.unfitted.end() ? ": " + u->why : std::string());
+      }
+    }
+    md << ". ";
+  }
+  md << "`millsound predict` applies each with its leave-one-condition-out RMSE as the uncertainty.\n";
   for (const std::string& n : c.notes) md << "- " << n << "\n";
   md << "\n";
   return md.str();
@@ -175,56 +199,79 @@ std::string estimators_markdown(const EstimatorComparison& c, const std::vector<
 nlohmann::json estimator_to_json(const FittedEstimator& e) {
   nlohmann::json targets = nlohmann::json::array();
   for (const FittedEstimator::PerTarget& t : e.targets) {
-    nlohmann::json j = {{"target", to_string(t.target)}, {"mean", t.mean_value}, {"loo_rmse", number(t.loo_rmse)},
-                        {"held_out_nrmse", number(t.held_out_nrmse)}};
+    nlohmann::json j = {{"target", to_string(t.target)},
+                        {"estimator", t.name},
+                        {"why", t.why},
+                        {"features", t.features},
+                        {"feature_min", t.feature_min},
+                        {"feature_max", t.feature_max},
+                        {"mean", t.mean_value},
+                        {"loo_rmse", number(t.loo_rmse)},
+                        {"held_out_nrmse", number(t.held_out_nrmse)},
+                        {"mean_held_out_nrmse", number(t.mean_held_out_nrmse)}};
     if (t.fit) j["fit"] = acoustics::regression_to_json(*t.fit);
     targets.push_back(j);
   }
-  return {{"name", e.name},
-          {"sensor", e.sensor},
-          {"sensor_name", e.sensor_name},
-          {"peaks", e.peaks},
-          {"features", e.features},
-          {"feature_min", e.feature_min},
-          {"feature_max", e.feature_max},
-          {"settings", {{"transient_cut_hz", e.settings.transient_cut_hz}, {"transient_taper_hz", e.settings.transient_taper_hz},
-                        {"transient_pulse_s", e.settings.transient_pulse_s},
-                        {"burst_threshold_rms", e.settings.burst_threshold_rms}, {"burst_dead_time_s", e.settings.burst_dead_time_s}}},
-          {"targets", targets}};
+  nlohmann::json j = {{"choice", e.choice},
+                      {"sensor", e.sensor},
+                      {"sensor_name", e.sensor_name},
+                      {"peaks", e.peaks},
+                      {"settings", {{"transient_cut_hz", e.settings.transient_cut_hz}, {"transient_taper_hz", e.settings.transient_taper_hz},
+                                    {"transient_pulse_s", e.settings.transient_pulse_s},
+                                    {"burst_threshold_rms", e.settings.burst_threshold_rms}, {"burst_dead_time_s", e.settings.burst_dead_time_s}}},
+                      {"targets", targets}};
+  if (!e.unfitted.empty()) {
+    nlohmann::json u = nlohmann::json::array();
+    for (const FittedEstimator::Unfitted& x : e.unfitted) u.push_back({{"target", to_string(x.target)}, {"why", x.why}});
+    j["unfitted"] = u;
+  }
+  return j;
 }
 
 FittedEstimator estimator_from_json(const nlohmann::json& j) {
   FittedEstimator e;
   try {
-    const EstimatorSpec& spec = estimator_spec(j.at("name").get<std::string>());
-    e.name = spec.name;
-    e.kind = spec.kind;
+    // the older block: one estimator ("name", "features" and their ranges) for every target
+    const bool single = j.contains("name");
+    e.choice = j.value("choice", "");
     e.sensor = j.at("sensor").get<std::size_t>();
     e.sensor_name = j.value("sensor_name", "");
     e.peaks = j.at("peaks").get<std::vector<std::size_t>>();
-    e.features = j.at("features").get<std::vector<std::string>>();
-    e.feature_min = j.value("feature_min", std::vector<double>{});
-    e.feature_max = j.value("feature_max", std::vector<double>{});
     const nlohmann::json& s = j.at("settings");
     e.settings.transient_cut_hz = s.at("transient_cut_hz").get<double>();
     e.settings.transient_taper_hz = s.at("transient_taper_hz").get<double>();
     e.settings.transient_pulse_s = s.at("transient_pulse_s").get<double>();
     e.settings.burst_threshold_rms = s.at("burst_threshold_rms").get<double>();
     e.settings.burst_dead_time_s = s.at("burst_dead_time_s").get<double>();
+    const auto number_or_nan = [](const nlohmann::json& o, const char* key) {
+      return o.contains(key) && o[key].is_number() ? o[key].get<double>() : kNaN;
+    };
     for (const nlohmann::json& t : j.at("targets")) {
+      const nlohmann::json& own = single ? j : t;  // where the estimator's name, features and ranges are
       FittedEstimator::PerTarget pt;
       pt.target = parse_target(t.at("target").get<std::string>());
+      const EstimatorSpec& spec = estimator_spec(own.at(single ? "name" : "estimator").get<std::string>());
+      pt.name = spec.name;
+      pt.kind = spec.kind;
+      pt.features = own.at("features").get<std::vector<std::string>>();
+      pt.feature_min = own.value("feature_min", std::vector<double>{});
+      pt.feature_max = own.value("feature_max", std::vector<double>{});
+      pt.why = t.value("why", single ? "the fit file's estimator (" + pt.name + ")" : std::string());
       pt.mean_value = t.at("mean").get<double>();
       pt.loo_rmse = t.at("loo_rmse").is_number() ? t["loo_rmse"].get<double>() : kNaN;
-      pt.held_out_nrmse = t.contains("held_out_nrmse") && t["held_out_nrmse"].is_number() ? t["held_out_nrmse"].get<double>() : kNaN;
+      pt.held_out_nrmse = number_or_nan(t, "held_out_nrmse");
+      pt.mean_held_out_nrmse = number_or_nan(t, "mean_held_out_nrmse");
       if (t.contains("fit")) pt.fit = acoustics::regression_from_json(t["fit"]);
-      if (pt.fit && pt.fit->weights_j_per_pa.size() != e.features.size())
+      if (pt.fit && pt.fit->weights_j_per_pa.size() != pt.features.size())
         throw std::invalid_argument("target " + std::string(to_string(pt.target)) + ": " + std::to_string(pt.fit->weights_j_per_pa.size()) +
-                                    " weights for " + std::to_string(e.features.size()) + " features");
-      if (!pt.fit && e.kind != EstimatorKind::mean)
+                                    " weights for " + std::to_string(pt.features.size()) + " features");
+      if (!pt.fit && pt.kind != EstimatorKind::mean)
         throw std::invalid_argument("target " + std::string(to_string(pt.target)) + " has no \"fit\"");
       e.targets.push_back(std::move(pt));
     }
+    if (j.contains("unfitted"))
+      for (const nlohmann::json& u : j["unfitted"])
+        e.unfitted.push_back({parse_target(u.at("target").get<std::string>()), u.value("why", "")});
   } catch (const nlohmann::json::exception& x) {
     throw std::invalid_argument(std::string("the fit file's \"estimator\": ") + x.what() + " (expected what `millsound report` writes)");
   } catch (const std::invalid_argument& x) {

@@ -71,7 +71,7 @@ RecordingEstimate predict_recording(const Eq6Fit& fit, const FittedEstimator& es
                                 acoustics::number_text(static_cast<double>(st.samples_min) / st.sample_rate_hz, 6) +
                                 " s): a spectral peak's amplitude depends on the record length, so a shorter recording cannot be read with this fit");
   RecordingEstimate out;
-  out.estimator = estimator.name;
+  out.estimator = estimator.label();
   const std::size_t c = choose_channel(fit, rec, opt.channel, out.channel_note);
   out.channel = rec.channels[c];
   out.sample_rate_hz = st.sample_rate_hz;
@@ -92,6 +92,7 @@ RecordingEstimate predict_recording(const Eq6Fit& fit, const FittedEstimator& es
     const std::size_t first = w * out.window_samples;
     for (std::size_t k = 0; k < win.size(); ++k) win[k] = opt.scale_pa_per_unit * x[first + k];
     WindowEstimate e;
+    e.e80_J = std::nan("");  // no E80 estimator: no E80
     // the fit's rate exactly: a CSV's rate from its time column may differ in the last bits
     e.start_s = rec.start_s + static_cast<double>(first) / st.sample_rate_hz;
     e.end_s = e.start_s + static_cast<double>(win.size()) / st.sample_rate_hz;
@@ -108,7 +109,7 @@ RecordingEstimate predict_recording(const Eq6Fit& fit, const FittedEstimator& es
     out.windows.push_back(std::move(e));
   }
   // per target: the mean over the windows and the window-to-window sd
-  for (std::size_t t = 0; t < out.windows.front().estimates.size(); ++t) {
+  for (std::size_t t = 0; t < out.windows.front().estimates.size(); ++t) {  // the same targets in every window
     Estimate m = out.windows.front().estimates[t];
     double sum = 0.0;
     for (const WindowEstimate& e : out.windows) sum += e.estimates[t].value;
@@ -135,15 +136,20 @@ RecordingEstimate predict_recording(const Eq6Fit& fit, const acoustics::Signal& 
 
 std::vector<Estimate> predict_condition(const FittedEstimator& est, const ConditionResult& c) {
   SignalFeatures f;
-  const bool peaks_only = est.kind == EstimatorKind::mean || est.kind == EstimatorKind::eq6 || est.kind == EstimatorKind::eq6_nnls ||
-                          est.kind == EstimatorKind::peaks;
+  bool peaks_only = true;
+  std::string needs_signal;  // the first estimator that reads more than the peaks
+  for (const FittedEstimator::PerTarget& t : est.targets)
+    if (t.kind != EstimatorKind::mean && t.kind != EstimatorKind::eq6 && t.kind != EstimatorKind::eq6_nnls && t.kind != EstimatorKind::peaks) {
+      if (peaks_only) needs_signal = t.name;
+      peaks_only = false;
+    }
   if (peaks_only) {
     peak_row(c, est.sensor, est.peaks);  // throws naming the condition when the sensor or a peak is missing
     for (const acoustics::Peak& p : c.peaks[est.sensor]) f.peaks_pa.push_back(p.amplitude_pa);
   } else {
     ConditionFeatures cf = condition_features(c, est.sensor, est.settings);
     if (!cf.from_signal)
-      throw std::runtime_error(c.name + ": estimator '" + est.name + "' needs the signal's features, and " + cf.note);
+      throw std::runtime_error(c.name + ": estimator '" + needs_signal + "' needs the signal's features, and " + cf.note);
     f = std::move(cf.features);
   }
   try {
@@ -160,13 +166,21 @@ void write_estimates_csv(const std::filesystem::path& path, const Eq6Fit& fit, c
   const std::vector<Estimate>& targets = est.windows.empty() ? std::vector<Estimate>{} : est.windows.front().estimates;
   for (const Estimate& t : targets)
     if (t.target != Target::e80) o << ',' << to_string(t.target);
-  o << ",in_range\n";
+  o << ",in_range,e80_J_estimator";
+  for (const Estimate& t : targets)
+    if (t.target != Target::e80) o << ',' << to_string(t.target) << "_estimator";
+  o << '\n';
   for (const WindowEstimate& e : est.windows) {
     o << acoustics::number_text(e.start_s, 17) << ',' << acoustics::number_text(e.end_s, 17) << ',' << acoustics::number_text(e.e80_J, 17);
     for (double p : e.peaks_pa) o << ',' << acoustics::number_text(p, 17);
     for (const Estimate& t : e.estimates)
       if (t.target != Target::e80) o << ',' << acoustics::number_text(t.value, 17);
-    o << ',' << (e.in_range ? 1 : 0) << '\n';
+    o << ',' << (e.in_range ? 1 : 0);
+    const auto e80 = std::find_if(e.estimates.begin(), e.estimates.end(), [](const Estimate& t) { return t.target == Target::e80; });
+    o << ',' << (e80 != e.estimates.end() ? e80->estimator : std::string("none"));  // the fit file holds no E80 estimator
+    for (const Estimate& t : e.estimates)
+      if (t.target != Target::e80) o << ',' << t.estimator;
+    o << '\n';
   }
   acoustics::write_text_atomically(path, o.str());
 }

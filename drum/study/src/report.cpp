@@ -195,7 +195,7 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
   std::optional<PeakCorrelations> correlations;
   if (primary) correlations = peak_correlations(*primary->fit, with_peaks);
   // which features carry the flow: every estimator of E80, impact rate and power, and the one for the fit file
-  const EstimatorSpec& chosen = estimator_spec(opt.estimator);  // an unknown name: std::invalid_argument listing them
+  check_estimator_choice(opt.estimator);  // an unknown name: std::invalid_argument listing them
   std::optional<EstimatorComparison> estimators;
   std::optional<FittedEstimator> fitted;
   if (primary) {
@@ -209,8 +209,8 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
       }
     }
     estimators = compare_estimators(with_peaks, sensor, primary->fit->peaks, fsettings);
-    fitted = fitted_estimator(*estimators, chosen.name, sensor, primary->fit->sensor_name, fsettings);  // throws: not fittable here
-  } else if (std::string(chosen.name) != kDefaultEstimator) {
+    fitted = fitted_estimator(*estimators, opt.estimator, sensor, primary->fit->sensor_name, fsettings);  // throws: not fittable here
+  } else if (opt.estimator != kAutoEstimator) {
     throw std::invalid_argument("--estimator " + opt.estimator + ": no Eq. 6 fit was possible on this sweep, so no estimator can be fitted");
   }
   // replicates (conditions that differ only in scene.seed): every answer with its spread, trends with verdicts
@@ -413,7 +413,8 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
                                          : nlohmann::json()},
       {"replicates", replicates_to_json(replicates, conds, sensor)},
       {"estimators", estimators ? estimators_to_json(*estimators) : nlohmann::json()},
-      {"estimator", fitted ? fitted->name : ""},
+      {"estimator", fitted ? fitted->label() : ""},
+      {"estimator_choice", fitted ? fitted->choice : ""},
       {"condition_wall_s_total", total_wall},
       {"warnings", rr.warnings}};
   write_text_atomically(rr.json, report.dump(2) + "\n");
@@ -472,7 +473,7 @@ ReportResult write_report(const fs::path& dir, const ReportOptions& opt) {
       md << "| P" << correlations->peaks[k] << " | " << r3(correlations->with_e80[k]) << " | " << r3(correlations->with_impact_rate[k]) << " |\n";
     md << "\nr(E80, impacts/s) = " << r3(correlations->e80_with_impact_rate) << ".\n\n";
   }
-  if (estimators) md << estimators_markdown(*estimators, conds, fitted->name);
+  if (estimators) md << estimators_markdown(*estimators, conds, *fitted);
   md << replicates_markdown(replicates, conds, sensor);
   md << "## Conditions\n\n| condition | FL req. | FL | N (rpm) | particles | impacts | E80 (J) | E50 (J) | power (W) | Fr | N/N_c "
         "| bed | wall layer | co-rot. | airborne | angle (°) | regime | E80 fit (J) | E80 LOO (J) |\n"

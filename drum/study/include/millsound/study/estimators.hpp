@@ -57,8 +57,13 @@ const std::vector<EstimatorSpec>& estimator_specs();
 const EstimatorSpec& estimator_spec(const std::string& name);
 /// "mean, eq6, ..." for messages.
 std::string estimator_names();
-/// The default estimator of `millsound report` (the lead decides a change from the replicated sweep).
-inline constexpr const char* kDefaultEstimator = "eq6";
+/// `--estimator auto`: for each target the estimator of least mean held-out nRMSE (EstimatorComparison::winner).
+inline constexpr const char* kAutoEstimator = "auto";
+/// The default estimator of `millsound report`: `auto`. On the replicated paper sweep (60 runs) the paper's Eq. 6 does
+/// not win any target (mean held-out nRMSE of E80: `mean` 1.21, `eq6` 4.26), and the winner differs per target.
+inline constexpr const char* kDefaultEstimator = kAutoEstimator;
+/// Checks a `--estimator` value: `auto` or an estimator's name; throws std::invalid_argument listing both otherwise.
+void check_estimator_choice(const std::string& choice);
 
 /// The feature columns of an estimator: names and values for a condition's features. `peaks` are the 1-based P_i
 /// the report fits (the sweep's [report] peaks). Values are NaN where the features lack them (a condition whose
@@ -124,6 +129,9 @@ struct EstimatorComparison {
 /// features some row lacks are reported with the reason and left out.
 EstimatorComparison compare_estimators(const std::vector<ConditionResult>& conditions, std::size_t sensor,
                                        std::vector<std::size_t> peaks, const FeatureSettings& settings);
+/// Per target (kTargets order): the estimator of least mean held-out nRMSE among `scores` that were fitted and scored,
+/// ties to the earlier in estimator_specs(); "" when none was scored (EstimatorComparison::winner).
+std::vector<std::string> held_out_winners(const std::vector<EstimatorScore>& scores);
 /// The comparison's score of (name, target); nullptr when absent.
 const EstimatorScore* find_score(const EstimatorComparison& c, const std::string& name, Target t);
 
@@ -146,51 +154,75 @@ struct ProxyTracking {
 };
 std::vector<ProxyTracking> rate_proxy_tracking(const EstimatorComparison& c, const std::vector<ConditionResult>& conditions);
 
-/// A fitted estimator as a fit file holds it: its features and settings, and one regression per target with the
-/// leave-one-condition-out RMSE `predict` prints as the uncertainty.
+/// The fit file's estimators: the settings their features are read with, and per target its own estimator (name,
+/// kind, feature names and training ranges, one regression) with the leave-one-condition-out RMSE `predict` prints as
+/// the uncertainty and why it was chosen. Targets may hold different estimators (`--estimator auto`).
 struct FittedEstimator {
-  std::string name;
-  EstimatorKind kind = EstimatorKind::eq6;
   std::size_t sensor = 0;
   std::string sensor_name;
   std::vector<std::size_t> peaks;
-  std::vector<std::string> features;
   FeatureSettings settings;
+  std::string choice;  ///< what chose them: `auto`, an estimator's name (`--estimator NAME`), or "" (an older fit file)
   struct PerTarget {
     Target target = Target::e80;
+    std::string name;                                ///< the estimator of this target (estimator_specs())
+    EstimatorKind kind = EstimatorKind::eq6;
+    std::vector<std::string> features;               ///< its feature columns
+    std::vector<double> feature_min, feature_max;    ///< their training range
     std::optional<acoustics::RegressionResult> fit;  ///< unset: the `mean` estimator
-    double mean_value = 0.0;
+    double mean_value = 0.0;                         ///< the training conditions' mean of the target
     double loo_rmse = 0.0;                           ///< leave-one-condition-out RMSE (target unit)
-    double held_out_nrmse = 0.0;
+    double held_out_nrmse = 0.0;                     ///< its mean held-out nRMSE (NaN: not scored)
+    double mean_held_out_nrmse = 0.0;                ///< the training mean's (`mean`) on the same splits (NaN: unknown)
+    std::string why;                                 ///< why this estimator holds the target (fit file and report)
   };
-  std::vector<PerTarget> targets;
-  std::vector<double> feature_min, feature_max;
+  std::vector<PerTarget> targets;  ///< the targets with an estimator, in kTargets order
+  struct Unfitted {
+    Target target = Target::e80;
+    std::string why;
+  };
+  std::vector<Unfitted> unfitted;  ///< the targets without one, with the reason
+  /// The target's estimator; nullptr when it has none.
+  const PerTarget* find(Target t) const;
+  /// The one estimator name when every target holds the same, else "e80_J: mean, impacts_per_s: combined, ...".
+  std::string label() const;
 };
 
-/// The estimator `name` of a comparison, fitted (throws std::invalid_argument when it was not fitted, with why).
-FittedEstimator fitted_estimator(const EstimatorComparison& c, const std::string& name, std::size_t sensor,
+/// The estimators a comparison fitted, for the fit file: `choice` = an estimator's name puts that estimator on every
+/// target (throws std::invalid_argument when it was not fitted for one, with why); `auto` puts on each target its
+/// winner (least mean held-out nRMSE, ties to the earlier in estimator_specs()), and a target none could be scored on
+/// is left unfitted with the reason.
+FittedEstimator fitted_estimator(const EstimatorComparison& c, const std::string& choice, std::size_t sensor,
                                  const std::string& sensor_name, const FeatureSettings& settings);
 /// The paper's Eq. 6 of an old fit file (E80 only): the estimator a file without "estimator" holds.
 FittedEstimator eq6_estimator(const Eq6Fit& fit);
 nlohmann::json estimator_to_json(const FittedEstimator& e);
-/// Throws std::invalid_argument naming the bad key.
+/// Reads the per-target block estimator_to_json writes, and the older single-estimator block (one "name",
+/// "features", "feature_min", "feature_max" for every target). Throws std::invalid_argument naming the bad key.
 FittedEstimator estimator_from_json(const nlohmann::json& j);
 /// The fit file's estimator: its "estimator" block, else Eq. 6 from the file's own fit.
 FittedEstimator estimator_of_fit_file(const nlohmann::json& j, const Eq6Fit& fit);
+/// What `predict` says of a target whose estimator is `mean`: (chosen by `auto`) the recording's features did not beat
+/// the training mean on held-out data, so the value is the training mean, not a measurement of the recording. ""
+/// for any other estimator.
+std::string mean_estimator_note(const FittedEstimator& e, const FittedEstimator::PerTarget& t);
 
 /// One estimate per target.
 struct Estimate {
   Target target = Target::e80;
   double value = 0.0;
   double loo_rmse = 0.0;
+  std::string estimator;  ///< the estimator's name
 };
-/// The estimator applied to one window's features; `in_range` is false when a feature lies outside the training
-/// range (by more than 1e-5 relative).
+/// Each target's estimator applied to one window's features (one Estimate per fitted target, in e.targets order);
+/// `in_range` is false when a feature of some target's estimator lies outside its training range (by more than 1e-5
+/// relative).
 std::vector<Estimate> apply_estimator(const FittedEstimator& e, const SignalFeatures& f, bool* in_range = nullptr);
 
 /// report.md's section, report/data/estimators.csv (estimator, target, split, rmse, nrmse: the figure's data) and
 /// report.json's "estimators".
-std::string estimators_markdown(const EstimatorComparison& c, const std::vector<ConditionResult>& conditions, const std::string& chosen);
+/// `fitted`: the fit file's estimators (the section names the one chosen for each target).
+std::string estimators_markdown(const EstimatorComparison& c, const std::vector<ConditionResult>& conditions, const FittedEstimator& fitted);
 std::string estimators_csv(const EstimatorComparison& c);
 std::string features_csv(const EstimatorComparison& c, const std::vector<ConditionResult>& conditions);
 nlohmann::json estimators_to_json(const EstimatorComparison& c);

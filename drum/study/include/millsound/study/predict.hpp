@@ -19,7 +19,7 @@ namespace millsound::study {
 struct WindowEstimate {
   double start_s = 0.0, end_s = 0.0;   ///< time of its first sample and one past its last [s]
   std::vector<double> peaks_pa;        ///< the fit's P_i in this window [Pa], in fit.peaks order
-  double e80_J = 0.0;                  ///< the estimator's E80 [J]
+  double e80_J = 0.0;                  ///< the estimator's E80 [J] (NaN when the fit file holds no E80 estimator)
   std::vector<Estimate> estimates;     ///< every target the estimator has, E80 first
   bool in_range = true;                ///< every feature within the range the fit was trained on (to 1e-5 relative)
 };
@@ -31,7 +31,7 @@ struct RecordingEstimate {
   double sample_rate_hz = 0.0;
   std::size_t window_samples = 0;      ///< samples per window (the fit's signal length, or the whole recording)
   std::size_t unused_samples = 0;      ///< samples after the last whole window, not read
-  std::string estimator;               ///< the estimator applied (eq6 for an old fit file)
+  std::string estimator;               ///< the estimators applied (FittedEstimator::label(); eq6 for an old fit file)
   std::vector<WindowEstimate> windows;
   std::vector<Estimate> mean;          ///< per target: mean over the windows, with the estimator's LOO RMSE
   double e80_mean_J = 0.0;             ///< mean of the windows' estimates [J]
@@ -61,8 +61,9 @@ RecordingEstimate predict_recording(const Eq6Fit& fit, const acoustics::Signal& 
 /// condition when a feature is missing.
 std::vector<Estimate> predict_condition(const FittedEstimator& estimator, const ConditionResult& condition);
 
-/// estimates.csv: one row per window, `start_s,end_s,e80_J,P<i>_pa...,<other targets>...,in_range`, %.17g; written
-/// atomically.
+/// estimates.csv: one row per window, `start_s,end_s,e80_J,P<i>_pa...,<other targets>...,in_range`, %.17g, then each
+/// target's estimator, `e80_J_estimator,<other target>_estimator...` ("none": the fit file holds no E80 estimator);
+/// written atomically.
 void write_estimates_csv(const std::filesystem::path& path, const Eq6Fit& fit, const RecordingEstimate& estimate);
 
 /// Draws estimates.csv (E80 per window, its one-second running mean, the fit's uncertainty band) into `png` with

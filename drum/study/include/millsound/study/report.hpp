@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "millsound/study/estimators.hpp"
+
 namespace millsound::study {
 
 /// Pixel size of every PNG figure the report makes.
@@ -27,7 +29,8 @@ struct ReportOptions {
   std::optional<std::size_t> sensor;   ///< overrides the sweep file's [report] sensor
   std::vector<std::size_t> peaks;      ///< overrides the sweep file's [report] peaks when non-empty
   std::string featured;                ///< overrides the sweep file's [report] featured when non-empty
-  std::string estimator = "eq6";       ///< the estimator written into eq6_fit.json (estimators.hpp; eq6 = the paper's Eq. 6)
+  std::string estimator = kDefaultEstimator;  ///< the estimators written into eq6_fit.json: `auto` (each target's held-out
+                                              ///< winner) or one name for every target (estimators.hpp; eq6 = the paper's)
 };
 
 struct ReportResult {
