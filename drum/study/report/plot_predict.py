@@ -4,7 +4,8 @@
 Usage: /usr/bin/python3 plot_predict.py ESTIMATES.csv OUT.png [LOO_RMSE_J]
 Interpreter: Debian's /usr/bin/python3 with python3-numpy and python3-matplotlib
 (apt-get install python3-numpy python3-matplotlib). Run by `millsound predict FIT RECORDING --out DIR`.
-ESTIMATES.csv: start_s,end_s,e80_J,P<i>_pa...,in_range (one row per window, written by millsound predict).
+ESTIMATES.csv: start_s,end_s,e80_J,P<i>_pa...,<other targets>...,in_range,e80_J_estimator,<target>_estimator...
+(one row per window, written by millsound predict).
 Draws each window's E80 (open marks where a peak lies outside the fit's training range), the running mean over
 1 s of recording, and the mean with the fit's leave-one-out RMSE (the uncertainty of one window's estimate) as a band.
 """
@@ -45,7 +46,8 @@ def main():
                    label="± the fit's leave-one-out RMSE (%.3g mJ)" % loo)
     ax.set_xlabel("recording time (s)")
     ax.set_ylabel("E80 estimated from the AE peaks (mJ)")
-    ax.set_title("E80 from the recording, window by window (the fit file's estimator)")
+    name = rows[0].get("e80_J_estimator") or "the fit file's estimator"
+    ax.set_title("E80 from the recording, window by window (estimator %s)" % name)
     ax.legend(fontsize=8, loc="best")
     ax.grid(alpha=0.3)
     fig.tight_layout()
