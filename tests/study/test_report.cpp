@@ -374,7 +374,9 @@ TEST_F(TinyRuns, ReportEstimatorRoundTripThroughPredict) {
       EXPECT_FALSE(t["why"].get<std::string>().empty());
     }
     ASSERT_EQ(of_target.size(), 3u);
-    if (std::string(name) != "auto") EXPECT_EQ(rep["estimator"], std::string(name));
+    if (std::string(name) != "auto") {
+      EXPECT_EQ(rep["estimator"], std::string(name));
+    }
     const auto& rows = rep["estimators"]["rows"];
     for (const auto& s : rep["estimators"]["scores"]) {
       if (of_target[s["target"].get<std::string>()] != s["estimator"].get<std::string>()) continue;
@@ -385,7 +387,9 @@ TEST_F(TinyRuns, ReportEstimatorRoundTripThroughPredict) {
         ASSERT_EQ(rcp, 0) << textp;
         const auto pred = nlohmann::json::parse(textp);
         const auto& got = pred["estimates"][s["target"].get<std::string>()];
-        if (std::string(name) != "auto") EXPECT_EQ(pred["estimator"], std::string(name));
+        if (std::string(name) != "auto") {
+          EXPECT_EQ(pred["estimator"], std::string(name));
+        }
         EXPECT_EQ(got["estimator"], s["estimator"]);
         const double want = s["fitted"][r].get<double>();
         EXPECT_NEAR(got["predicted"].get<double>(), want, 1e-9 * std::abs(want)) << name << " " << s["target"] << " " << rows[r];
