@@ -30,7 +30,6 @@ struct PredictArgs {
   std::string python = "/usr/bin/python3";
 };
 
-// A recording, not a summary: an audio file libsndfile reads, or a signal CSV (header t_s,<channel>...).
 // {"impacts_per_s": "why", ...}: the targets the fit file holds no estimator for.
 nlohmann::json unfitted_json(const study::FittedEstimator& e) {
   nlohmann::json u = nlohmann::json::object();
@@ -38,6 +37,7 @@ nlohmann::json unfitted_json(const study::FittedEstimator& e) {
   return u;
 }
 
+// A recording, not a summary: an audio file libsndfile reads, or a signal CSV (header t_s,<channel>...).
 bool is_recording(const std::filesystem::path& p) {
   std::string ext = p.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
