@@ -1,5 +1,6 @@
-// `millsound predict FIT.json SUMMARY.json|DIR|RECORDING [--json]`: E80 of new conditions from their AE peaks
-// (Eq. 6), or of a recording (WAV/FLAC/AIFF or signal CSV) read window by window with the fit's own settings.
+// `millsound predict FIT.json SUMMARY.json|DIR|RECORDING [--json]`: E80, impact rate and power draw of new conditions
+// from their AE signal, each target by the fit file's estimator for it (Eq. 6 on E80 for a file without one), or of a
+// recording (WAV/FLAC/AIFF or signal CSV) read window by window with the fit's own settings.
 #include <algorithm>
 #include <cctype>
 #include <cmath>
