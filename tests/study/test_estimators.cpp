@@ -387,6 +387,79 @@ TEST(Estimators, AutoPicksEachTargetsWinnerAndTheFitFileKeepsThem) {
   EXPECT_EQ(partial_back.unfitted[0].why, partial.unfitted[0].why);
 }
 
+// Fit files from before per-target estimators still load and predict as before: the single-estimator block (one
+// "name", "features" and ranges for every target, as estimator_to_json wrote it) applies that estimator to every
+// target, and a file without "estimator" is the paper's Eq. 6 on E80 alone.
+TEST(Estimators, OldFitFilesPredictAsBefore) {
+  const auto fit_of = [](std::vector<double> w, double c) {
+    acoustics::RegressionResult r;
+    r.weights_j_per_pa = std::move(w);
+    r.intercept_j = c;
+    r.intercept = c != 0.0;
+    r.conditions = 8;
+    return acoustics::regression_to_json(r);
+  };
+  const nlohmann::json old_block = nlohmann::json::parse(R"({"name": "peaks", "sensor": 0, "sensor_name": "bottom", "peaks": [1, 3],
+      "features": ["P1_pa", "P3_pa"], "feature_min": [1.0, 1.0], "feature_max": [5.0, 7.0],
+      "settings": {"transient_cut_hz": 22300.0, "transient_taper_hz": 500.0, "transient_pulse_s": 5e-5, "burst_threshold_rms": 4.0,
+                   "burst_dead_time_s": 0.002}})");
+  nlohmann::json j = old_block;
+  j["targets"] = {{{"target", "e80_J"}, {"mean", 3.0}, {"loo_rmse", 0.25}, {"held_out_nrmse", 1.5}, {"fit", fit_of({2.0, 0.5}, 1.0)}},
+                  {{"target", "impacts_per_s"}, {"mean", 9.0}, {"loo_rmse", 2.0}, {"held_out_nrmse", nullptr}, {"fit", fit_of({1.0, 1.0}, 0.5)}},
+                  {{"target", "power_W"}, {"mean", 1.0}, {"loo_rmse", nullptr}, {"fit", fit_of({0.25, 0.0}, 0.125)}}};
+  const study::FittedEstimator e = study::estimator_from_json(j);
+  EXPECT_EQ(e.choice, "");
+  EXPECT_EQ(e.label(), "peaks");
+  ASSERT_EQ(e.targets.size(), 3u);
+  for (const auto& t : e.targets) {
+    EXPECT_EQ(t.name, "peaks");
+    EXPECT_EQ(t.kind, study::EstimatorKind::peaks);
+    EXPECT_EQ(t.features, (std::vector<std::string>{"P1_pa", "P3_pa"}));
+    EXPECT_EQ(t.feature_max, (std::vector<double>{5.0, 7.0}));
+  }
+  EXPECT_EQ(e.settings.transient_cut_hz, 22300.0);
+  study::SignalFeatures f;
+  f.peaks_pa = {4.0, 9.0, 6.0};
+  bool in_range = false;
+  const std::vector<study::Estimate> est = study::apply_estimator(e, f, &in_range);
+  ASSERT_EQ(est.size(), 3u);
+  EXPECT_TRUE(in_range);
+  EXPECT_EQ(est[0].value, 1.0 + 2.0 * 4.0 + 0.5 * 6.0);  // what the single-estimator code computed: c + w . (P1, P3)
+  EXPECT_EQ(est[0].loo_rmse, 0.25);
+  EXPECT_EQ(est[1].value, 0.5 + 4.0 + 6.0);
+  EXPECT_EQ(est[2].value, 0.125 + 1.0);
+  EXPECT_TRUE(std::isnan(est[2].loo_rmse));
+  for (const auto& x : est) EXPECT_EQ(x.estimator, "peaks");
+  f.peaks_pa[2] = 8.0;  // P3 above its training range
+  study::apply_estimator(e, f, &in_range);
+  EXPECT_FALSE(in_range);
+  // a bad old block names what is wrong
+  nlohmann::json bad = j;
+  bad["features"] = {"P1_pa"};
+  EXPECT_NE(error_of([&] { study::estimator_from_json(bad); }).find("2 weights for 1 features"), std::string::npos);
+
+  // no "estimator" at all: Eq. 6 of the file's own fit, E80 only
+  study::Eq6Fit eq6;
+  eq6.sensor = 0;
+  eq6.sensor_name = "bottom";
+  eq6.peaks = {1, 3};
+  eq6.result.weights_j_per_pa = {2e-4, 5e-4};
+  eq6.result.loo_rmse_j = 1e-5;
+  eq6.peak_min_pa = {1.0, 1.0};
+  eq6.peak_max_pa = {5.0, 7.0};
+  const study::FittedEstimator plain = study::estimator_of_fit_file(nlohmann::json::object(), eq6);
+  ASSERT_EQ(plain.targets.size(), 1u);
+  EXPECT_EQ(plain.targets[0].name, "eq6");
+  EXPECT_EQ(plain.label(), "eq6");
+  f.peaks_pa = {4.0, 9.0, 6.0};
+  const std::vector<study::Estimate> p = study::apply_estimator(plain, f);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0].target, study::Target::e80);
+  EXPECT_EQ(p[0].value, 2e-4 * 4.0 + 5e-4 * 6.0);
+  EXPECT_EQ(p[0].loo_rmse, 1e-5);
+  EXPECT_EQ(p[0].estimator, "eq6");
+}
+
 TEST(Estimators, UnknownNameListsTheEstimators) {
   const std::string e = error_of([] { study::estimator_spec("eq7"); });
   EXPECT_NE(e.find("unknown estimator 'eq7'"), std::string::npos) << e;
