@@ -177,7 +177,7 @@ std::string estimators_markdown(const EstimatorComparison& c, const std::vector<
       const Target t = kTargets[k];
       md << (k ? "; " : "") << title_of(t) << " ";
       if (const FittedEstimator::PerTarget* p = fitted.find(t)) {
-        md << "**`" << p->name << "`** (" << g3(p->held_out_nrmse);
+        md << "**`" << p->name << "`** (mean held-out nRMSE " << g3(p->held_out_nrmse);
         if (p->kind == EstimatorKind::mean)
           md << ": no feature of the signal beat the training mean, so `predict` gives the training mean, not a measurement";
         else
