@@ -120,7 +120,8 @@ struct EstimatorComparison {
   std::vector<double> heard_rate_per_s;            ///< per row: HeardImpacts::effective_rate_per_s (NaN without impacts.csv)
   std::vector<EstimatorScore> scores;              ///< per estimator and target (estimator-major)
   std::vector<double> target_seed_sd;              ///< per target: pooled sd within the groups, the seed noise (NaN: one seed)
-  /// Per target: the estimator of least mean held-out nRMSE (empty when none scored).
+  /// Per target: the estimator of least mean held-out nRMSE, ties to the earlier in estimator_specs() (empty when
+  /// none scored): what `--estimator auto` writes into the fit file (held_out_winners).
   std::vector<std::string> winner;
   std::vector<std::string> notes;                  ///< what was left out and why
 };
