@@ -8,7 +8,8 @@ Usage: plot_validation.py CURVES_CSV FIG_DIR
   Writes FIG_DIR/test4.png (tangential restitution, rebound angle of the contact point and final spin against
   the incident angle), test5.png, test6.png and test8.png (the normalised forms). Every number comes from the C++ side;
   this script only draws: millsound as lines with markers, the published curves (Chung & Ooi 2011, digitised)
-  dashed, rigid-body sliding theory dotted, Kharaz et al.'s experiment as black dots.
+  dashed, rigid-body sliding theory dotted, the Mindlin-Deresiewicz law (reference integrator) dash-dotted with
+  open triangles, Kharaz et al.'s experiment as black dots.
 """
 import csv
 import os
@@ -27,6 +28,7 @@ STYLE = {
     "millsound": dict(ls="-", marker="o", ms=4),
     "Chung & Ooi 2011": dict(ls="--", marker="s", ms=4, mfc="none"),
     "rigid-body sliding": dict(ls=":", lw=2),
+    "Mindlin-Deresiewicz law (reference integrator)": dict(ls="-.", marker="^", ms=4, mfc="none"),
 }
 COLOURS = ["tab:blue", "tab:red"]
 

@@ -202,3 +202,117 @@ TEST(SingleContact, RefusesASphereThatDoesNotApproach) {
   s.steps_per_contact = 5.0;
   EXPECT_THROW(run_single_contact(s), std::invalid_argument);
 }
+
+// ---- the planar reference integrator (run_single_contact_reference) and its two tangential laws ----------------
+
+namespace {
+using millsound::drum::ReferenceContactOptions;
+using millsound::drum::run_single_contact_reference;
+using millsound::drum::TangentialLaw;
+
+/// Chung & Ooi test 5's steel sphere (R = 10 um, v_n = 5 m/s, mu = 0.3, e = 1) on a plane 1000x stiffer, at
+/// v_t = x mu v_n.
+SingleContactSpec test5_steel(double x) {
+  SingleContactSpec s;
+  s.material = steel(1.0, 0.3);
+  s.material.youngs_modulus_pa = 2.08e11;
+  s.material.density_kg_m3 = 7850.0;
+  s.plane_material = s.material;
+  s.plane_material.youngs_modulus_pa *= 1000.0;
+  s.radius_m = 1e-5;
+  s.sphere_1.velocity_m_s = {x * 0.3 * 5.0, -5.0, 0.0};
+  return s;
+}
+/// Test 6's aluminium alloy sphere (R = 0.1 m, v_n = 0.2 m/s, mu = 0.4, e = 0.5) spinning so that its contact
+/// point slips at v_ct = v_n tan(deg).
+SingleContactSpec test6_aluminium(double deg) {
+  SingleContactSpec s;
+  s.material = steel(0.5, 0.4);
+  s.material.youngs_modulus_pa = 7.0e10;
+  s.material.poisson_ratio = 0.33;
+  s.material.density_kg_m3 = 2700.0;
+  s.plane_material = s.material;
+  s.plane_material.youngs_modulus_pa *= 1000.0;
+  s.radius_m = 0.1;
+  s.sphere_1 = {{0.0, -0.2, 0.0}, {0.0, 0.0, 0.2 * std::tan(deg * std::numbers::pi / 180.0) / 0.1}};
+  return s;
+}
+double contact_rebound_ratio(const millsound::drum::SingleContactResult& r) {
+  return r.rebound_contact_tangential_speed_m_s / r.contact_tangential_speed_m_s;
+}
+const ReferenceContactOptions kMd{TangentialLaw::mindlin_deresiewicz, 1.0, false};
+}  // namespace
+
+TEST(SingleContactReference, NoSlipLawIsTheEngines) {
+  // the same law (kernels::hertz_mindlin_contact) at the same dt in the engine's Verlet order; what differs is
+  // the engine's 3-D contact frame and its start (flown back from touch): measured TOL_NOSLIP
+  for (const SingleContactSpec& s : {test5_steel(0.3323), test5_steel(2.0), test6_aluminium(5.0), test6_aluminium(45.0)}) {
+    const auto e = run_single_contact(s);
+    const auto r = run_single_contact_reference(s, {});
+    EXPECT_EQ(r.dt_s, e.dt_s);
+    EXPECT_NEAR(contact_rebound_ratio(r), contact_rebound_ratio(e), 1e-3);
+    EXPECT_NEAR(r.normal_restitution, e.normal_restitution, 1e-4);
+    EXPECT_NEAR(r.peak_normal_force_n / e.peak_normal_force_n, 1.0, 1e-4);
+    EXPECT_NEAR(r.final_1.angular_velocity_rad_s.z, e.final_1.angular_velocity_rad_s.z,
+                1e-3 * std::abs(e.final_1.angular_velocity_rad_s.z) + 1e-9);
+  }
+}
+
+TEST(SingleContactReference, NoSlipSpringDoesNotReverseTheContactPointAtMindlinsStiffness) {
+  // the stick-regime cause (chung_ooi.cpp kStickNote): k_t / k_n = 2 (1 - nu) / (2 - nu) = 0.82 leaves the contact
+  // point at +0.957 v_ct whatever the step (measured 0.9566 at 400 steps per contact, 0.9539 at 4000); k_t x 0.35
+  // (k_t / k_n = 2/7: the tangential and normal frequencies of a solid sphere equal) reverses it (measured -1.006)
+  const SingleContactSpec s = test5_steel(0.3323);
+  const double coarse = contact_rebound_ratio(run_single_contact_reference(s, {}));
+  SingleContactSpec fine = s;
+  fine.steps_per_contact = 4000.0;
+  EXPECT_GT(coarse, 0.9);
+  EXPECT_NEAR(contact_rebound_ratio(run_single_contact_reference(fine, {})), coarse, 5e-3);
+  EXPECT_LT(contact_rebound_ratio(run_single_contact_reference(s, {TangentialLaw::no_slip, 0.347, true})), -0.9);
+  // Mindlin-Deresiewicz at Mindlin's k_t: microslip lowers it, not below 0 (measured +0.417)
+  const double md = contact_rebound_ratio(run_single_contact_reference(s, kMd));
+  EXPECT_GT(md, 0.3);
+  EXPECT_LT(md, 0.55);
+}
+
+TEST(SingleContactReference, MindlinDeresiewiczSlidesThroughoutWhereThePublishedCurveDoes) {
+  // test 5, steel, x = v_t / (mu v_n) = 5 < 3.5 (1 + e) = 7: the published contact point leaves on the gross-slip
+  // line y = v'_ct / (mu v'_n) = x - 7 = -2.0 (Chung & Ooi test 5 figure, digitised -2.0 at x = 4.997). The
+  // Mindlin-Deresiewicz law does (measured -1.999); the no-slip spring does not (measured -1.436): the check fails
+  // on the engine's law.
+  const SingleContactSpec s = test5_steel(4.997);
+  const auto y = [](const millsound::drum::SingleContactResult& r) { return r.rebound_contact_tangential_speed_m_s / (0.3 * r.rebound_normal_speed_m_s); };
+  EXPECT_NEAR(y(run_single_contact_reference(s, kMd)), -2.0, 0.05);
+  EXPECT_GT(std::abs(y(run_single_contact_reference(s, {})) + 2.0), 0.4);
+  // beyond 3.5 (1 + e) both slide throughout: rigid-body theory, v'_ct = v_ct - 3.5 mu (1 + e) v_n
+  const auto r = run_single_contact_reference(test5_steel(10.0), kMd);
+  EXPECT_NEAR(r.rebound_contact_tangential_speed_m_s, r.contact_tangential_speed_m_s - 3.5 * 0.3 * 2.0 * 5.0,
+              5e-3 * r.contact_tangential_speed_m_s);
+}
+
+TEST(SingleContactReference, MindlinDeresiewiczFrictionImpulseIsMuJnWhereItSlides) {
+  // test 6, aluminium alloy at 85 deg: no tangential damping in the law, so the friction impulse is mu J_n and beta
+  // = -v'_ct / v_ct is rigid-body sliding's -(1 - 3.5 mu (1 + e) v_n / v_ct) (measured -0.8107 against -0.8163);
+  // the engine's damped no-slip spring gives 0.975 mu J_n there (chung_ooi.cpp note 2)
+  const SingleContactSpec s = test6_aluminium(85.0);
+  const auto r = run_single_contact_reference(s, kMd);
+  const double x1 = 3.5 * 0.4 * 1.5 * r.normal_speed_m_s / r.contact_tangential_speed_m_s;
+  EXPECT_NEAR(-contact_rebound_ratio(r), -(1.0 - x1), 0.01);
+  EXPECT_NEAR(r.normal_restitution, 0.5, 2.5e-3);  // the engine's normal law
+}
+
+TEST(SingleContactReference, RefusesWhatItCannotIntegrate) {
+  SingleContactSpec s = test5_steel(1.0);
+  s.gravity_m_s2 = {0.0, -9.81, 0.0};
+  std::string msg = millsound::testutil::error_of([&] { run_single_contact_reference(s, {}); });
+  EXPECT_TRUE(millsound::testutil::contains(msg, "gravity_m_s2")) << msg;
+  s = test5_steel(1.0);
+  s.sphere_1.angular_velocity_rad_s = {1.0, 0.0, 0.0};
+  msg = millsound::testutil::error_of([&] { run_single_contact_reference(s, {}); });
+  EXPECT_TRUE(millsound::testutil::contains(msg, "planar")) << msg;
+  s = test5_steel(1.0);
+  msg = millsound::testutil::error_of([&] { run_single_contact_reference(s, {TangentialLaw::no_slip, 0.0, true}); });
+  EXPECT_TRUE(millsound::testutil::contains(msg, "tangential_stiffness_scale")) << msg;
+  s.sphere_1.velocity_m_s = {0.0, 1.0, 0.0};
+  EXPECT_THROW(run_single_contact_reference(s, {}), std::invalid_argument);
+}

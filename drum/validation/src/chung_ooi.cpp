@@ -74,13 +74,38 @@ constexpr Tolerance kFigureSpin{15.0, false, "digitised figure (axis -750..0 rad
 constexpr Tolerance kFigureAngle{2.4, false, "digitised figure (axis -30..90 deg: 1 % = 1.2 deg), angle read to +-0.2 deg"};
 constexpr Tolerance kFigureNormalised{0.15, false, "digitised figure (axes of 10 units: 1 % = 0.1)"};
 constexpr Tolerance kFigureBeta{0.03, false, "digitised figure (axis -1..0.6: 1 % = 0.016)"};
+// The Mindlin-Deresiewicz law (reference integrator) is gated against the same published curves with the same
+// digitising tolerances where the published contact slides throughout: tests 6 and 8 from v_ct / v_n >= 3.5 mu
+// (1 + e) (no tangential damping in the law, so its friction impulse is mu J_n: measured beta within 0.02 of the
+// published, where the engine's damped spring is 2.5-12 % short, note 2), and test 5 from x = 3.5 (1 + e) and at
+// the published points below it that lie on the gross-slip line y = x - 3.5 (1 + e) (rebound) or y = -2.5 (1 + e)
+// (spin) within the tolerance (x = 5, 6: Maw et al.'s gross slip beyond the rigid-body range, which the no-slip
+// spring misses by 0.56 at x = 5).
 // Known differences between this contact model (Hertz + the LIGGGHTS no-slip Mindlin spring with tangential
 // damping) and the references, each measured; reported beside the table, not counted by passed().
+// Why the no-slip spring does not reverse the contact point, measured (validation.md's stick-regime table, made
+// by run_chung_ooi; test 5, steel, v_t = 0.33 mu v_n, published v'_ct = -0.84 v_ct): not the time step (+0.957 at
+// 400 steps per contact, +0.954 at 4000, +0.954 at 40000, reference integrator), not the tangential damping (none at
+// e = 1; off in test 6: no change in sign), not the spring's history or rotation (the planar reference integrator
+// with the same law gives the engine's +0.957), but the stiffness ratio: k_t / k_n = 2 (1 - nu) / (2 - nu) = 0.82
+// (Mindlin's 8 G* a over Hertz's 2 E* a) makes the tangential oscillation of the contact point (mass m / 3.5 for a
+// solid sphere) sqrt(3.5 x 0.82) = 1.70x faster than the normal one, so it completes ~0.93 of a period in the
+// contact and leaves at +0.96 v_ct. Scaling k_t reverses it: x 0.5: -0.60, x 0.35 (k_t / k_n = 2/7, the two
+// frequencies equal): -1.01. The Mindlin-Deresiewicz law (microslip) softens k_t only as (1 - |Q| / (mu F_n))^(1/3),
+// and |Q| / (mu F_n) ~ 0.8 x here: +0.42 at Mindlin's k_t, -0.83 at k_t x 0.35.
 const char* const kStickNote =
-    "stick/microslip regime: the published curves (Chung & Ooi's test 5/6 figures, beside FEM results; axes as Kratos reads them) reverse the "
-    "contact point (v'_ct = -0.85 v_ct at v_t = 0.1 mu v_n, steel); the no-slip Mindlin spring keeps its direction "
-    "(+0.96 v_ct measured; a force-incremental spring, re-implemented, gives +0.80), so its tangential impulse is 25-60x "
-    "smaller there. Kratos DEMApplication's own check of tests 5 and 6 compares the sliding regime only (Chung_Ooi_class.py)";
+    "stick/microslip regime, engine (Hertz + the no-slip Mindlin spring): the published curves (Chung & Ooi's test 5/6 figures; axes as "
+    "Kratos reads them) reverse the contact point (v'_ct = -0.84 v_ct at v_t = 0.33 mu v_n, steel); the no-slip spring keeps its direction "
+    "(+0.957), the same at 10x and 100x finer dt and on the planar reference integrator. Cause, measured: the stiffness ratio k_t/k_n = "
+    "2(1-nu)/(2-nu) = 0.82 makes the contact point's tangential oscillation 1.70x the normal frequency, ~0.93 of a period per contact; "
+    "k_t x 0.5 gives -0.60, k_t x 0.35 (k_t/k_n = 2/7) -1.01 (the stick-regime table). Kratos DEMApplication's own check of tests 5 and 6 "
+    "compares the sliding regime only (Chung_Ooi_class.py)";
+const char* const kMdStickNote =
+    "stick/microslip regime, Mindlin-Deresiewicz law (reference integrator, Mindlin's k_t = 8 G* a): microslip softens k_t only as "
+    "(1 - |Q|/(mu F_n))^(1/3), so the contact point is not reversed at small v_t either (test 5, steel: +0.42 v_ct at v_t = 0.33 mu v_n "
+    "against the published -0.84; the engine's spring +0.957); with k_t x 0.35 the law gives -0.83 there, and beta = +0.83 at 5 deg in "
+    "test 6 (aluminium alloy) against the published -0.34: no one tangential stiffness of either law fits both tests' published stick "
+    "regimes (the stick-regime table)";
 const char* const kDampedSlidingNote =
     "e = 0.5 with the LIGGGHTS tangential damping: where the damping force gamma_t v_ct exceeds mu |F_n| (near touch and "
     "separation) the sliding rescale leaves a spring that pushes along the slip, so the friction impulse is below the "
@@ -171,6 +196,15 @@ class Suite {
     return r;
   }
 
+  /// The same contact on the planar reference integrator (drum::run_single_contact_reference).
+  SingleContactResult reference(SingleContactSpec spec, const drum::ReferenceContactOptions& o, double steps_per_contact = 0.0) {
+    spec.steps_per_contact = steps_per_contact > 0.0 ? steps_per_contact : options.steps_per_contact;
+    const SingleContactResult r = drum::run_single_contact_reference(spec, o);
+    ++report.contacts;
+    report.steps += r.steps;
+    return r;
+  }
+
   void check(int test, const std::string& material, const std::string& quantity, const std::string& x_name, double x,
              double measured, double reference, const char* kind, const std::string& source, const Tolerance& tol,
              const char* known_difference = nullptr) {
@@ -223,6 +257,9 @@ const auto gated = [](double) -> const char* { return nullptr; };
 const char* const kSeriesPublished = "Chung & Ooi 2011";
 const char* const kSeriesTheory = "rigid-body sliding";
 const char* const kSeriesExperiment = "experiment (Kharaz et al. 2001)";
+const char* const kSeriesMindlinDeresiewicz = "Mindlin-Deresiewicz law (reference integrator)";
+const drum::ReferenceContactOptions kMindlinDeresiewicz{drum::TangentialLaw::mindlin_deresiewicz, 1.0, false};
+const char* const kMdSuffix = ", Mindlin-Deresiewicz law";
 
 // Test 1: elastic normal impact of two identical spheres (R = 10 mm, +-10 m/s).
 void test1(Suite& s) {
@@ -329,15 +366,21 @@ void test5(Suite& s) {
     for (const Point& p : ser.spin) xs.push_back(p.x);
     std::sort(xs.begin(), xs.end());
     xs.erase(std::unique(xs.begin(), xs.end()), xs.end());
-    std::vector<Point> rebound, spin;
+    std::vector<Point> rebound, spin, md_rebound, md_spin;
     for (double x : xs) {
-      const SingleContactResult r = s.run(on_plane(*ser.m, radius, e, mu, {x * mu * vn, -vn, 0.0}));
+      const SingleContactSpec spec = on_plane(*ser.m, radius, e, mu, {x * mu * vn, -vn, 0.0});
+      const SingleContactResult r = s.run(spec);
       const double y1 = r.rebound_contact_tangential_speed_m_s / (mu * r.rebound_normal_speed_m_s);
       const double y2 = radius * r.final_1.angular_velocity_rad_s.z / (mu * r.normal_speed_m_s);
       rebound.push_back({x, y1});
       spin.push_back({x, y2});
       s.curve(5, name, "rebound_contact_normalised", kSeriesMeasured, x, y1);
       s.curve(5, name, "spin_normalised", kSeriesMeasured, x, y2);
+      const SingleContactResult q = s.reference(spec, kMindlinDeresiewicz);
+      md_rebound.push_back({x, q.rebound_contact_tangential_speed_m_s / (mu * q.rebound_normal_speed_m_s)});
+      md_spin.push_back({x, radius * q.final_1.angular_velocity_rad_s.z / (mu * q.normal_speed_m_s)});
+      s.curve(5, name, "rebound_contact_normalised", kSeriesMindlinDeresiewicz, x, md_rebound.back().y);
+      s.curve(5, name, "spin_normalised", kSeriesMindlinDeresiewicz, x, md_spin.back().y);
       const Sliding t = rigid_sliding(r, radius, e, mu);
       if (!t.valid) continue;
       const double t1 = t.contact_tangential_speed / (mu * t.normal_speed), t2 = radius * t.spin_z / (mu * r.normal_speed_m_s);
@@ -352,6 +395,20 @@ void test5(Suite& s) {
     const auto stick = [&](double x) { return x < 3.5 * (1.0 + e) ? kStickNote : nullptr; };
     s.against_figure(5, name, "rebound_contact_normalised", x_name, ser.rebound, rebound, 1e-12, true, fig, kFigureNormalised, stick);
     s.against_figure(5, name, "spin_normalised", x_name, ser.spin, spin, 1e-12, true, fig, kFigureNormalised, stick);
+    // the Mindlin-Deresiewicz law in the stick/microslip regime
+    // gated where the published contact slides throughout (kFigureBeta's comment), reported in the stick regime
+    const auto md_regime = [&](std::span<const Point> pub, auto gross_slip_y) {
+      return [pub, gross_slip_y, e](double x) -> const char* {
+        if (x >= 3.5 * (1.0 + e)) return nullptr;
+        for (const Point& p : pub)
+          if (p.x == x && std::abs(p.y - gross_slip_y(x)) <= kFigureNormalised.value) return nullptr;
+        return kMdStickNote;
+      };
+    };
+    s.against_figure(5, name, std::string("rebound_contact_normalised") + kMdSuffix, x_name, ser.rebound, md_rebound, 1e-12, true, fig,
+                     kFigureNormalised, md_regime(ser.rebound, [e](double x) { return x - 3.5 * (1.0 + e); }));
+    s.against_figure(5, name, std::string("spin_normalised") + kMdSuffix, x_name, ser.spin, md_spin, 1e-12, true, fig, kFigureNormalised,
+                     md_regime(ser.spin, [e](double) { return -2.5 * (1.0 + e); }));
   }
 }
 
@@ -362,7 +419,17 @@ struct SpinImpactFigures {
   int test;
   std::string name, theory;
   double e, mu;
-  std::vector<Point> beta, rebound;
+  std::vector<Point> beta, rebound, md_beta, md_rebound;
+
+  /// The Mindlin-Deresiewicz law's run of the same contact: its points of both figures.
+  void add_md(Suite& s, const SingleContactResult& r) {
+    const double x1 = 3.5 * mu * (1.0 + e) * r.normal_speed_m_s / r.contact_tangential_speed_m_s;
+    const double x2 = r.contact_tangential_speed_m_s / r.normal_speed_m_s;
+    md_beta.push_back({x1, -r.rebound_contact_tangential_speed_m_s / r.contact_tangential_speed_m_s});
+    md_rebound.push_back({x2, r.rebound_contact_tangential_speed_m_s / r.rebound_normal_speed_m_s});
+    s.curve(test, name, "beta", kSeriesMindlinDeresiewicz, x1, md_beta.back().y);
+    s.curve(test, name, "rebound_contact_tangent", kSeriesMindlinDeresiewicz, x2, md_rebound.back().y);
+  }
 
   void add(Suite& s, const SingleContactResult& r, double radius) {
     const double x1 = 3.5 * mu * (1.0 + e) * r.normal_speed_m_s / r.contact_tangential_speed_m_s;
@@ -393,6 +460,13 @@ struct SpinImpactFigures {
     s.against_figure(test, name, "beta", "3.5 mu (1 + e) v_n / v_ct", published_beta, beta, 0.05, true, fig, kFigureBeta, regime1);
     s.against_figure(test, name, "rebound_contact_tangent", "v_ct / v_n", published_rebound, rebound, 0.05, true, fig, kFigureNormalised,
                      regime2);
+    // gated where the contact slides throughout (kFigureBeta's comment), reported in the stick regime
+    const auto md1 = [](double x1) { return x1 <= 1.0 ? nullptr : kMdStickNote; };
+    const auto md2 = [this](double x2) { return x2 >= 3.5 * mu * (1.0 + e) ? nullptr : kMdStickNote; };
+    s.against_figure(test, name, std::string("beta") + kMdSuffix, "3.5 mu (1 + e) v_n / v_ct", published_beta, md_beta, 0.05, true, fig,
+                     kFigureBeta, md1);
+    s.against_figure(test, name, std::string("rebound_contact_tangent") + kMdSuffix, "v_ct / v_n", published_rebound, md_rebound, 0.05,
+                     true, fig, kFigureNormalised, md2);
   }
 };
 
@@ -409,11 +483,13 @@ void test6(Suite& s) {
   };
   for (const Series& ser : {Series{&published::kAlAlloy, published::kTest6BetaAlAlloy, published::kTest6ReboundAlAlloy},
                             Series{&published::kNylon, published::kTest6BetaNylon, published::kTest6ReboundNylon}}) {
-    SpinImpactFigures f{6, ser.m->name, theory, e, mu, {}, {}};
+    SpinImpactFigures f{6, ser.m->name, theory, e, mu, {}, {}, {}, {}};
     for (int deg = 5; deg <= 85; deg += 5) {
       const double vct = vn * std::tan(radians(deg));
       // spin w_z about +z moves the contact point (at -R n) along +x at w_z R
-      f.add(s, s.run(on_plane(*ser.m, radius, e, mu, {0.0, -vn, 0.0}, {0.0, 0.0, vct / radius})), radius);
+      const SingleContactSpec spec = on_plane(*ser.m, radius, e, mu, {0.0, -vn, 0.0}, {0.0, 0.0, vct / radius});
+      f.add(s, s.run(spec), radius);
+      f.add_md(s, s.reference(spec, kMindlinDeresiewicz));
     }
     f.against(s, ser.beta, ser.rebound, fig);
   }
@@ -463,7 +539,7 @@ void test8(Suite& s) {
                                                              kernels::effective_radius(r1, r2), kernels::effective_mass(m1, m2), vn);
     const std::string law_source = "kernels' normal law (Hertz + damping, RK4) for E*, R*, m* of " + name + " R = 0.1 m on " +
                                    std::to_string(static_cast<int>(k)) + "x E and rho, R = 0.5 m";
-    SpinImpactFigures f{8, name, theory, e, mu, {}, {}};
+    SpinImpactFigures f{8, name, theory, e, mu, {}, {}, {}, {}};
     for (int deg = 5; deg <= 85; deg += 5) {
       SingleContactSpec spec;
       spec.two_spheres = true;
@@ -479,8 +555,52 @@ void test8(Suite& s) {
       s.check(8, name, "contact_duration_s", "v_ct / v_n", x, r.contact_duration_s, law.duration_s, kAnalytic, law_source, kPairNormalLaw);
       s.check(8, name, "max_overlap_m", "v_ct / v_n", x, r.max_overlap_m, law.max_overlap_m, kAnalytic, law_source, kPairNormalLaw);
       f.add(s, r, r1);
+      if (!s.options.one_material_pairs) f.add_md(s, s.reference(spec, kMindlinDeresiewicz));
     }
     f.against(s, ser.beta, ser.rebound, fig);
+  }
+}
+
+// The stick regime measured: v'_ct / v_ct of one stick-regime contact of test 5 (steel, v_t = 0.33 mu v_n) and of
+// test 6 (aluminium alloy, 5 deg) under the engine, the reference integrator with the engine's no-slip law and
+// its knobs (finer dt, no tangential damping, k_t scaled), and the Mindlin-Deresiewicz law.
+void stick_regime(Suite& s) {
+  const std::string no_slip = "no-slip Mindlin spring", md = "Mindlin-Deresiewicz";
+  const auto row = [&](int test, const std::string& material, double x, const std::string& integrator, const std::string& law,
+                       double scale, bool damping, double steps, const SingleContactResult& r, double published) {
+    s.report.stick_regime.push_back({test, material, x, integrator, law, scale, damping, steps,
+                                     r.rebound_contact_tangential_speed_m_s / r.contact_tangential_speed_m_s, published});
+  };
+  const double steps = s.options.steps_per_contact;
+  {  // test 5, steel: published y = -0.28 at x = 0.3323 (e = 1: v'_ct / v_ct = y / x)
+    const Point p = published::kTest5ReboundSteel[1];
+    const double vn = 5.0, mu = 0.3, nu = published::kSteel.poisson_ratio;
+    const SingleContactSpec spec = on_plane(published::kSteel, 1e-5, 1.0, mu, {p.x * mu * vn, -vn, 0.0});
+    // k_t / k_n = 2 (1 - nu) / (2 - nu) for Mindlin's k_t = 8 G* a and k_n = 2 E* a (plane 1000x stiffer: the same);
+    // this scale makes it 2/7, where the tangential oscillation of a solid sphere (mass m / 3.5) has the normal one's
+    // frequency (Schaefer, Dippel & Wolf 1996)
+    const double walton = (2.0 / 7.0) / (2.0 * (1.0 - nu) / (2.0 - nu));
+    const double y = p.y / p.x;
+    row(5, "steel", p.x, "engine", no_slip, 1.0, true, steps, s.run(spec), y);
+    for (double scale : {1.0, 0.5, walton}) {
+      const drum::ReferenceContactOptions o{drum::TangentialLaw::no_slip, scale, true};
+      row(5, "steel", p.x, "reference", no_slip, scale, true, steps, s.reference(spec, o), y);
+    }
+    row(5, "steel", p.x, "reference", no_slip, 1.0, true, 10.0 * steps, s.reference(spec, {}, 10.0 * steps), y);
+    for (double scale : {1.0, walton}) {
+      const drum::ReferenceContactOptions o{drum::TangentialLaw::mindlin_deresiewicz, scale, false};
+      row(5, "steel", p.x, "reference", md, scale, false, steps, s.reference(spec, o), y);
+    }
+  }
+  {  // test 6, aluminium alloy at 5 deg: published beta = -0.3416 at x1 = 24.01 (v'_ct / v_ct = -beta)
+    const double vn = 0.2, radius = 0.1, x = std::tan(radians(5.0));
+    const double y = -published::kTest6BetaAlAlloy.back().y;
+    const SingleContactSpec spec = on_plane(published::kAlAlloy, radius, 0.5, 0.4, {0.0, -vn, 0.0}, {0.0, 0.0, vn * x / radius});
+    row(6, "aluminium alloy", x, "engine", no_slip, 1.0, true, steps, s.run(spec), y);
+    for (bool damping : {true, false})
+      row(6, "aluminium alloy", x, "reference", no_slip, 1.0, damping, steps,
+          s.reference(spec, {drum::TangentialLaw::no_slip, 1.0, damping}), y);
+    row(6, "aluminium alloy", x, "reference", md, 1.0, false, steps, s.reference(spec, kMindlinDeresiewicz), y);
   }
 }
 
@@ -527,6 +647,7 @@ ValidationReport run_chung_ooi(const ValidationOptions& options) {
   test6(s);
   test7(s);
   test8(s);
+  stick_regime(s);
   s.report.not_covered.push_back(
       {8, "case B (its figures differ from case A in the aluminium alloy's stick regime only): its second sphere is not "
           "set up by a peer code we can read (Kratos and PySPH run case A), so it is not run; case A is"});
@@ -575,6 +696,15 @@ std::string validation_markdown(const ValidationReport& report) {
        << dev(w.tolerance) << " | " << verdict << " |\n";
   }
   for (const ValidationGap& g : report.not_covered) md << "| " << g.test << " | — | not covered | " << g.reason << " | | | | | |\n";
+  if (!report.stick_regime.empty()) {
+    md << "\nThe stick regime measured: v'_ct / v_ct of one stick-regime contact per test, by law and integrator:\n\n"
+          "| test | material | x | integrator | tangential law | k_t scale | tangential damping | steps/contact | v'_ct / v_ct | published |\n"
+          "|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const StickRegimeRow& r : report.stick_regime)
+      md << "| " << r.test << " | " << r.material << " | " << number(r.x) << " | " << r.integrator << " | " << r.law << " | "
+         << number(r.stiffness_scale) << " | " << (r.tangential_damping ? "yes" : "no") << " | " << number(r.steps_per_contact)
+         << " | " << number(r.rebound_ratio) << " | " << number(r.published_ratio) << " |\n";
+  }
   if (!notes.empty()) {
     md << "\nKnown differences of the contact model, reported and not counted as failures:\n\n";
     for (std::size_t i = 0; i < notes.size(); ++i) md << i + 1 << ". " << notes[i] << "\n";
@@ -625,6 +755,11 @@ std::vector<fs::path> write_validation(const ValidationReport& report, const Val
   j["known_differences"] = report.differences();
   j["passed"] = report.passed();
   j["version"] = version();
+  for (const StickRegimeRow& r : report.stick_regime)
+    j["stick_regime"].push_back({{"test", r.test}, {"material", r.material}, {"x", r.x}, {"integrator", r.integrator}, {"law", r.law},
+                                 {"stiffness_scale", r.stiffness_scale}, {"tangential_damping", r.tangential_damping},
+                                 {"steps_per_contact", r.steps_per_contact}, {"rebound_ratio", r.rebound_ratio},
+                                 {"published_ratio", r.published_ratio}});
   for (const ValidationGap& g : report.not_covered) j["not_covered"].push_back({{"test", g.test}, {"reason", g.reason}});
   for (const ValidationCheck& c : report.checks)
     if (!c.pass())

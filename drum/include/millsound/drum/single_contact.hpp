@@ -77,4 +77,26 @@ struct SingleContactResult {
 /// fires (the engine's message).
 SingleContactResult run_single_contact(const SingleContactSpec& spec);
 
+/// The tangential law of the single-contact reference integrator (run_single_contact_reference).
+enum class TangentialLaw {
+  no_slip,              ///< the engine's: LIGGGHTS' displacement-history Mindlin spring k_t = 8 G* a (kernels/contact.hpp)
+  mindlin_deresiewicz,  ///< microslip with load history (kernels/mindlin_deresiewicz.hpp), no tangential damping
+};
+
+struct ReferenceContactOptions {
+  TangentialLaw law = TangentialLaw::no_slip;
+  double tangential_stiffness_scale = 1.0;  ///< G* in the tangential law x this (a measurement knob; 1 = the law's)
+  bool tangential_damping = true;           ///< no_slip only: the engine's gamma_t = gamma_n sqrt(4 G*/E*); false = 0
+};
+
+/// The same contact integrated by a planar two-body reference integrator instead of the engine: the normal
+/// force is the engine's (kernels::hertz_mindlin_contact, so e and F_n are the same law), the normal stays +y,
+/// velocity Verlet in the engine's order (forces from the half-step velocities) at the engine's dt, from half a
+/// step of approach before touch; no gravity. With TangentialLaw::no_slip it runs the engine's own contact law
+/// (it agrees with run_single_contact, tested); with mindlin_deresiewicz the second tangential law, which the
+/// drum's kernels do not have. Throws std::invalid_argument for a spec it cannot integrate (non-zero gravity,
+/// motion out of the x-y plane or a spin not about z, a tangential_stiffness_scale <= 0; the field and the fix in
+/// the message), as run_single_contact for the rest.
+SingleContactResult run_single_contact_reference(const SingleContactSpec& spec, const ReferenceContactOptions& options);
+
 }  // namespace millsound::drum

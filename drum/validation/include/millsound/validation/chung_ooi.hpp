@@ -49,8 +49,24 @@ struct ValidationGap {
   std::string reason;
 };
 
+/// One row of the stick-regime measurement: the rebound of the contact point, v'_ct / v_ct, of one stick-regime
+/// contact under one tangential law and its knobs (why the no-slip spring does not reverse the contact point).
+struct StickRegimeRow {
+  int test = 0;
+  std::string material;
+  double x = 0.0;                  ///< the contact's abscissa in its test's figure (test 5: v_t / (mu v_n); 6, 8: v_ct / v_n)
+  std::string integrator;          ///< "engine" | "reference"
+  std::string law;                 ///< "no-slip Mindlin spring" | "Mindlin-Deresiewicz"
+  double stiffness_scale = 1.0;    ///< k_t x this
+  bool tangential_damping = true;
+  double steps_per_contact = 0.0;
+  double rebound_ratio = 0.0;      ///< v'_ct / v_ct measured
+  double published_ratio = 0.0;    ///< v'_ct / v_ct of the published curve at x
+};
+
 struct ValidationReport {
   std::vector<ValidationCheck> checks;
+  std::vector<StickRegimeRow> stick_regime;  ///< the stick-regime measurement (validation.md, summary.json)
   std::vector<ValidationCurvePoint> curves;
   std::vector<ValidationGap> not_covered;
   std::size_t contacts = 0;     ///< simulated contacts
