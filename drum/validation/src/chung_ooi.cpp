@@ -649,8 +649,12 @@ ValidationReport run_chung_ooi(const ValidationOptions& options) {
   test8(s);
   stick_regime(s);
   s.report.not_covered.push_back(
-      {8, "case B (its figures differ from case A in the aluminium alloy's stick regime only): its second sphere is not "
-          "set up by a peer code we can read (Kratos and PySPH run case A), so it is not run; case A is"});
+      {8, "case B (its figures differ from case A in the aluminium alloy's stick regime only) is not run: the one peer setup of it we "
+          "found, PySPH's Test8 example (case_b), differs from its case A only in the shear modulus it gives both spheres (E/(2(1+nu)) "
+          "against 1000 E/(2(1+nu)), E and the 1000x density unchanged), which is not Kratos' case A (benchmark8DEM.mdpa: sphere 2 with "
+          "E and rho 1000x, run here) and which PySPH's own driver does not run (its case-B loop passes case_a=True); and the digitised "
+          "case B curves (Kratos' benchmark8_graph*.dat, index 1) are in no source we can read, so there would be nothing to check it "
+          "against"});
   s.report.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s.report;
 }
