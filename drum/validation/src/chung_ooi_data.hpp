@@ -114,7 +114,7 @@ inline constexpr std::array<Point, 17> kTest6ReboundNylon{{
 // E and rho 1000x (Kratos basic_benchmarks benchmark8DEM.mdpa, aluminium alloy; PySPH test 8 likewise for nylon),
 // the same axes as test 6. Digitised by Kratos (test_examples/basic_benchmarks/paper_data/benchmark8_graph1-4.dat,
 // index 0 "Two spheres impact (case A)"; graph1/2 aluminium alloy, graph3/4 nylon). The figures' case B differs
-// from case A only in the stick regime of the aluminium alloy; neither peer code sets it up, so it is not run.
+// from case A only in the stick regime of the aluminium alloy; it is not run (run_chung_ooi's not_covered says why).
 inline constexpr double kTest8Radius1_m = 0.1, kTest8Radius2_m = 0.5;
 inline constexpr double kTest8StiffnessDensityFactor = 1000.0;  // sphere 2: E and rho x this
 inline constexpr std::array<Point, 17> kTest8BetaAlAlloy{{
