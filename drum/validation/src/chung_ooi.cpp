@@ -79,8 +79,8 @@ constexpr Tolerance kFigureBeta{0.03, false, "digitised figure (axis -1..0.6: 1 
 // (1 + e) (no tangential damping in the law, so its friction impulse is mu J_n: measured beta within 0.02 of the
 // published, where the engine's damped spring is 2.5-12 % short, note 2), and test 5 from x = 3.5 (1 + e) and at
 // the published points below it that lie on the gross-slip line y = x - 3.5 (1 + e) (rebound) or y = -2.5 (1 + e)
-// (spin) within the tolerance (x = 5, 6: Maw et al.'s gross slip beyond the rigid-body range, which the no-slip
-// spring misses by 0.56 at x = 5).
+// (spin) within the tolerance (x = 4.0-6.0: Maw et al.'s gross slip beyond the rigid-body range, which the no-slip
+// spring misses by 0.56 at x = 5, steel, and by 1.40 at x = 4.0, polyethylene; the law: <= 0.058, measured).
 // Known differences between this contact model (Hertz + the LIGGGHTS no-slip Mindlin spring with tangential
 // damping) and the references, each measured; reported beside the table, not counted by passed().
 // Why the no-slip spring does not reverse the contact point, measured (validation.md's stick-regime table, made
@@ -395,8 +395,8 @@ void test5(Suite& s) {
     const auto stick = [&](double x) { return x < 3.5 * (1.0 + e) ? kStickNote : nullptr; };
     s.against_figure(5, name, "rebound_contact_normalised", x_name, ser.rebound, rebound, 1e-12, true, fig, kFigureNormalised, stick);
     s.against_figure(5, name, "spin_normalised", x_name, ser.spin, spin, 1e-12, true, fig, kFigureNormalised, stick);
-    // the Mindlin-Deresiewicz law in the stick/microslip regime
-    // gated where the published contact slides throughout (kFigureBeta's comment), reported in the stick regime
+    // the Mindlin-Deresiewicz law: gated where the published contact slides throughout (kFigureBeta's comment),
+    // reported in the stick regime
     const auto md_regime = [&](std::span<const Point> pub, auto gross_slip_y) {
       return [pub, gross_slip_y, e](double x) -> const char* {
         if (x >= 3.5 * (1.0 + e)) return nullptr;
