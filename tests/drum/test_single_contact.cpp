@@ -244,17 +244,32 @@ const ReferenceContactOptions kMd{TangentialLaw::mindlin_deresiewicz, 1.0, false
 }  // namespace
 
 TEST(SingleContactReference, NoSlipLawIsTheEngines) {
-  // the same law (kernels::hertz_mindlin_contact) at the same dt in the engine's Verlet order; what differs is
-  // the engine's 3-D contact frame and its start (flown back from touch): measured TOL_NOSLIP
-  for (const SingleContactSpec& s : {test5_steel(0.3323), test5_steel(2.0), test6_aluminium(5.0), test6_aluminium(45.0)}) {
-    const auto e = run_single_contact(s);
-    const auto r = run_single_contact_reference(s, {});
+  // the same law (kernels::hertz_mindlin_contact) at the same dt in the engine's Verlet order: on the plane the
+  // two agree to rounding (measured <= 3.2e-16 in v'_ct / v_ct, e, F_max, spin); a sphere pair's normal turns in the
+  // engine as the centres pass, not in the planar integrator: measured 3.1e-5 (v'_ct / v_ct), 2.9e-5 (e), 7.2e-7
+  // (F_max), 3.4e-5 (spin) in test 8's pair at 5, 45 and 85 deg
+  const auto pair = [](double deg) {
+    SingleContactSpec s = test6_aluminium(deg);
+    s.two_spheres = true;
+    s.material_2 = s.material;
+    s.material_2->youngs_modulus_pa *= 1000.0;
+    s.material_2->density_kg_m3 *= 1000.0;
+    s.radius_2_m = 0.5;
+    return s;
+  };
+  struct Case {
+    SingleContactSpec spec;
+    double tol;
+  };
+  for (const Case& c : {Case{test5_steel(0.3323), 1e-12}, Case{test5_steel(2.0), 1e-12}, Case{test6_aluminium(5.0), 1e-12},
+                        Case{test6_aluminium(45.0), 1e-12}, Case{pair(5.0), 1e-4}, Case{pair(45.0), 1e-4}, Case{pair(85.0), 1e-4}}) {
+    const auto e = run_single_contact(c.spec);
+    const auto r = run_single_contact_reference(c.spec, {});
     EXPECT_EQ(r.dt_s, e.dt_s);
-    EXPECT_NEAR(contact_rebound_ratio(r), contact_rebound_ratio(e), 1e-3);
-    EXPECT_NEAR(r.normal_restitution, e.normal_restitution, 1e-4);
-    EXPECT_NEAR(r.peak_normal_force_n / e.peak_normal_force_n, 1.0, 1e-4);
-    EXPECT_NEAR(r.final_1.angular_velocity_rad_s.z, e.final_1.angular_velocity_rad_s.z,
-                1e-3 * std::abs(e.final_1.angular_velocity_rad_s.z) + 1e-9);
+    EXPECT_NEAR(contact_rebound_ratio(r), contact_rebound_ratio(e), c.tol);
+    EXPECT_NEAR(r.normal_restitution, e.normal_restitution, c.tol);
+    EXPECT_NEAR(r.peak_normal_force_n / e.peak_normal_force_n, 1.0, c.tol);
+    EXPECT_NEAR(r.final_1.angular_velocity_rad_s.z / e.final_1.angular_velocity_rad_s.z, 1.0, c.tol);
   }
 }
 
