@@ -103,8 +103,8 @@ const char* const kStickNote =
 const char* const kMdStickNote =
     "stick/microslip regime, Mindlin-Deresiewicz law (reference integrator, Mindlin's k_t = 8 G* a): microslip softens k_t only as "
     "(1 - |Q|/(mu F_n))^(1/3), so the contact point is not reversed at small v_t either (test 5, steel: +0.42 v_ct at v_t = 0.33 mu v_n "
-    "against the published -0.84; the engine's spring +0.957); with k_t x 0.35 the law gives -0.83 there, and beta = +0.83 at 5 deg in "
-    "test 6 (aluminium alloy) against the published -0.34: no one tangential stiffness of either law fits both tests' published stick "
+    "against the published -0.84; the engine's spring +0.957); with k_t x 0.35 (k_t/k_n = 2/7) the law gives -0.83 there, and at the same "
+    "k_t/k_n (x 0.356 for nu = 0.33) beta = +0.84 at 5 deg in test 6 (aluminium alloy) against the published -0.34: no one tangential stiffness of either law fits both tests' published stick "
     "regimes (the stick-regime table)";
 const char* const kDampedSlidingNote =
     "e = 0.5 with the LIGGGHTS tangential damping: where the damping force gamma_t v_ct exceeds mu |F_n| (near touch and "
@@ -601,6 +601,10 @@ void stick_regime(Suite& s) {
       row(6, "aluminium alloy", x, "reference", no_slip, 1.0, damping, steps,
           s.reference(spec, {drum::TangentialLaw::no_slip, 1.0, damping}), y);
     row(6, "aluminium alloy", x, "reference", md, 1.0, false, steps, s.reference(spec, kMindlinDeresiewicz), y);
+    // test 5's fitting stiffness here (k_t / k_n = 2/7 for nu = 0.33: x (2/7) / (2 (1 - nu) / (2 - nu)))
+    const double nu = published::kAlAlloy.poisson_ratio, walton = (2.0 / 7.0) / (2.0 * (1.0 - nu) / (2.0 - nu));
+    row(6, "aluminium alloy", x, "reference", md, walton, false, steps,
+        s.reference(spec, {drum::TangentialLaw::mindlin_deresiewicz, walton, false}), y);
   }
 }
 
