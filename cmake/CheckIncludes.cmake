@@ -10,19 +10,19 @@ set(rules
   "drum/src@millsound/(study|validation)/@the mill does not know the study or the validation suite"
   "drum/include@millsound/(study|validation)/@the mill does not know the study or the validation suite"
   "drum/study@millsound/kernels/@the study sees only the mill's public API (drum/include), no kernels header"
-  "drum/cli@millsound/kernels/@the CLI is a thin layer over the mill's and the study's API (the mill's errors, not the engine's)")
+  "drum/cli@millsound/kernels/@the CLI is a thin layer over the mill's and the study's API (the mill's errors, not the engine's)"
+  "kernels/values@millsound/(kernels|acoustics|drum|study|validation)/@the plain value types depend on nothing")
 # Transitive rules (folder@why): what the folder's files reach through every header they include, followed
-# through the source tree. The mill's public headers (drum/include), the study and the CLI reach no kernels header
-# but the kernels' two plain value types the mill's API re-exports: Material (material.hpp: drum::Material, the one
-# contact material of the engine and the scene) and Vec3 (types.hpp: single contacts' velocities, bed files' balls).
-# The engine side of the mill (EngineConfig, Engine, ParticleView, the laws) lives in its private drum/src/*.hpp.
-set(kernels_value_headers "millsound/kernels/material.hpp" "millsound/kernels/types.hpp")
+# through the source tree. The mill's public headers (drum/include), the study and the CLI reach no kernels header:
+# the value types the mill's API speaks of (Material, Vec3) are millsound::values' (kernels/values), which the
+# engine and the mill both use; the engine side of the mill (EngineConfig, Engine, ParticleView, the laws) lives
+# in its private drum/src/*.hpp.
 set(transitive_rules
   "drum/include@the mill's public API speaks of the mill's types, not the engine's: move the engine side into a drum/src header"
   "drum/study@the study sees only the mill's public API, not the engine behind it"
   "drum/cli@the CLI is a thin layer over the mill's and the study's API, not the engine behind it")
 # where "millsound/..." includes resolve (the targets' public include directories)
-set(include_roots kernels/include acoustics/include drum/include drum/study/include drum/validation/include)
+set(include_roots kernels/values/include kernels/include acoustics/include drum/include drum/study/include drum/validation/include)
 
 set(failures "")
 foreach(rule IN LISTS rules)
@@ -78,7 +78,7 @@ function(tree_includes file out)
   set(${out} "${result}" PARENT_SCOPE)
 endfunction()
 
-# The kernels headers outside kernels_value_headers that `file` reaches, each with its chain of includes.
+# The kernels headers that `file` reaches, each with its chain of includes.
 function(forbidden_kernels_reach file out)
   set(queue "${file}")
   set(seen "${file}")
@@ -95,7 +95,7 @@ function(forbidden_kernels_reach file out)
       string(MAKE_C_IDENTIFIER "${n}" nkey)
       set(parent_${nkey} "${current}")
       string(REGEX MATCH "millsound/kernels/[^/]+$" kernels_header "${n}")
-      if(kernels_header AND NOT kernels_header IN_LIST kernels_value_headers)
+      if(kernels_header)
         set(chain "")
         set(at "${n}")
         while(at)
@@ -114,7 +114,7 @@ function(forbidden_kernels_reach file out)
         endwhile()
         list(APPEND reached "${chain}")
       else()
-        list(APPEND queue "${n}")  # a kernels value header is followed too: what it includes counts
+        list(APPEND queue "${n}")
       endif()
     endforeach()
   endwhile()
@@ -129,7 +129,7 @@ foreach(rule IN LISTS transitive_rules)
   foreach(f IN LISTS files)
     forbidden_kernels_reach("${f}" chains)
     foreach(chain IN LISTS chains)
-      string(APPEND failures "  ${chain}\n    (${dir}/ reaches no kernels header but material.hpp and types.hpp: ${reason})\n")
+      string(APPEND failures "  ${chain}\n    (${dir}/ reaches no kernels header: ${reason})\n")
     endforeach()
   endforeach()
 endforeach()

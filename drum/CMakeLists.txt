@@ -1,11 +1,11 @@
 # drum/: the mill (drum/src, drum/include/millsound/drum): the drum scene, the fill, the run driver, impact
 # recording and the scene -> kernels / scene -> acoustics adapters. Composes kernels/ and acoustics/.
-millsound_module(drum PUBLIC millsound::kernels millsound::acoustics nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus)
+millsound_module(drum PUBLIC millsound::values millsound::kernels millsound::acoustics nlohmann_json::nlohmann_json PRIVATE tomlplusplus::tomlplusplus)
 
 # The mill's private headers (drum/src/*.hpp, its engine side: adapters, fill, bed measures and bed engine, impact
 # recorder, single-contact scenes, checkpoint), for the white-box tests and benchmarks only, which include them as
-# "drum/src/<name>.hpp". Neither installed nor exported: the mill's public API (drum/include) speaks no kernels type
-# but the two value types it re-exports (cmake/CheckIncludes.cmake).
+# "drum/src/<name>.hpp". Neither installed nor exported: the mill's public API (drum/include) reaches no kernels
+# header; the value types it speaks of (Material, Vec3) are millsound::values' (cmake/CheckIncludes.cmake).
 add_library(millsound_drum_internals INTERFACE)
 target_include_directories(millsound_drum_internals INTERFACE ${PROJECT_SOURCE_DIR})
 target_link_libraries(millsound_drum_internals INTERFACE millsound::drum millsound::kernels)

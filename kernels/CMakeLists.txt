@@ -1,5 +1,7 @@
 # kernels/: particle storage (SoA), neighbour search, contact and wall kernels, integrator. Knows nothing of drums or sound.
-millsound_module(kernels PUBLIC Eigen3::Eigen TBB::tbb Threads::Threads)
+# kernels/values/: the plain value types (Material, Vec3) the engine shares with the mill's public API.
+add_subdirectory(values)
+millsound_module(kernels PUBLIC millsound::values Eigen3::Eigen TBB::tbb Threads::Threads)
 # Lets the batched contact law (src/pair_sweep.hpp) vectorise without changing any result: -fno-math-errno drops
 # sqrt's errno side path; -fno-trapping-math lets the branch-free selects of computed values become blends
 # (we never enable FP traps). Neither allows reassociation or contraction, so results stay IEEE-exact.

@@ -36,7 +36,7 @@ nlohmann::json phase_json(const PhaseSummary& p) {
 }
 
 nlohmann::json json_number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }  // NaN -> null
-nlohmann::json json_vec(const kernels::Vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); }
+nlohmann::json json_vec(const values::Vec3& v) { return nlohmann::json::array({v.x, v.y, v.z}); }
 
 /// A number of a record that may be null (a NaN as written, JSON has none): NaN then.
 double number_or_nan(const acoustics::JsonFields<SummaryError>& f, const char* key) {
@@ -46,7 +46,7 @@ double number_or_nan(const acoustics::JsonFields<SummaryError>& f, const char* k
   return v.get<double>();  // a record built in memory may hold a NaN as a number
 }
 
-kernels::Vec3 vec_from(const acoustics::JsonFields<SummaryError>& f, const char* key) {
+values::Vec3 vec_from(const acoustics::JsonFields<SummaryError>& f, const char* key) {
   const nlohmann::json& v = f.required(key);
   if (!v.is_array() || v.size() != 3) f.fail(std::string("'") + key + "' must be an array of 3 numbers");
   return {f.finite(v[0], key), f.finite(v[1], key), f.finite(v[2], key)};

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "millsound/drum/scene.hpp"
-#include "millsound/kernels/types.hpp"
+#include "millsound/values/vec3.hpp"
 
 namespace millsound::drum {
 
@@ -25,9 +25,9 @@ const char* bed_format_name(BedFormat format);
 /// One ball of a bed, SI units.
 struct BedBall {
   std::uint64_t id = 0;           ///< atom-ID as LAMMPS counts (>= 1); millsound's engine id k is k + 1
-  kernels::Vec3 position_m;
-  kernels::Vec3 velocity_m_s;     ///< zero when the file has none
-  kernels::Vec3 angular_velocity_rad_s;
+  values::Vec3 position_m;
+  values::Vec3 velocity_m_s;     ///< zero when the file has none
+  values::Vec3 angular_velocity_rad_s;
   double radius_m = 0.0;          ///< 0 = the file gives none (the scene's diameter applies)
   double density_kg_m3 = 0.0;     ///< 0 = the file gives none
   std::size_t line = 0;           ///< line of the file the ball was read from (messages; 0 for native beds)

@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "millsound/acoustics/config.hpp"
-#include "millsound/kernels/material.hpp"
+#include "millsound/values/material.hpp"
 
 namespace millsound::drum {
 
@@ -41,10 +41,11 @@ const char* to_string(SizeBasis basis);
 const char* to_string(FillMethod method);
 const char* to_string(BedOutput beds);
 
-/// Contact material of the balls or of the wall (Hertz–Mindlin, paper Table 2): the engine's one Material.
+/// Contact material of the balls or of the wall (Hertz–Mindlin, paper Table 2): the engine's one Material
+/// (millsound::values, kernels::Material too).
 /// A scene's normal_damping_coefficient of 0 leaves it unset (damping from restitution); the wall's density is
 /// the balls' (it enters only the wall's Rayleigh time).
-using Material = kernels::Material;
+using Material = values::Material;
 
 /// Optional polydisperse size distribution; empty = mono-sized at ParticleSpec::diameter_m (the paper).
 struct SizeDistribution {

@@ -9,30 +9,30 @@
 #include <cstdint>
 #include <optional>
 
-#include "millsound/kernels/material.hpp"  // the kernels' value types the mill's API speaks of (drum::Material, Vec3)
-#include "millsound/kernels/types.hpp"
+#include "millsound/values/material.hpp"  // the plain value types the mill's API speaks of (drum::Material, Vec3)
+#include "millsound/values/vec3.hpp"
 
 namespace millsound::drum {
 
 /// Velocity and spin of a sphere at first touch (lab frame above).
 struct SphereMotion {
-  kernels::Vec3 velocity_m_s;
-  kernels::Vec3 angular_velocity_rad_s;
+  values::Vec3 velocity_m_s;
+  values::Vec3 angular_velocity_rad_s;
 };
 
 struct SingleContactSpec {
   bool two_spheres = false;         ///< false: sphere 1 against the plane y = 0
-  kernels::Material material;       ///< the sphere(s): E, nu, density; restitution, mu, mu_r of a sphere pair
+  values::Material material;       ///< the sphere(s): E, nu, density; restitution, mu, mu_r of a sphere pair
   /// Sphere 2's material (two_spheres): its E, nu, density; empty = `material`. The pair's restitution, mu and
   /// mu_r stay `material`'s: the engine gets them as the pair's own (kernels::PairContact, LIGGGHTS'
   /// per-type-pair convention), so E*, G*, m* come from the two materials and e, mu from the pair.
-  std::optional<kernels::Material> material_2;
-  kernels::Material plane_material; ///< the plane: E, nu and the wall contact's restitution, mu, mu_r
+  std::optional<values::Material> material_2;
+  values::Material plane_material; ///< the plane: E, nu and the wall contact's restitution, mu, mu_r
   double radius_m = 0.01;           ///< sphere 1
   double radius_2_m = 0.0;          ///< sphere 2 (two_spheres); 0 = radius_m
   SphereMotion sphere_1;            ///< its normal velocity (y) must approach the plane / sphere 2
   SphereMotion sphere_2;            ///< two_spheres only
-  kernels::Vec3 gravity_m_s2{0.0, 0.0, 0.0};
+  values::Vec3 gravity_m_s2{0.0, 0.0, 0.0};
   /// dt = elastic Hertz duration at the incident normal speed / this, or the engine's stable step
   /// (kernels::stable_dt: 0.2 x the Rayleigh time of the stiffer material, the plane's counted) if that is shorter
   double steps_per_contact = 400.0;

@@ -1,8 +1,9 @@
 #pragma once
 // Storage/index types named by role, and the small 3-vector the kernels compute with.
-#include <cmath>
 #include <cstdint>
 #include <limits>
+
+#include "millsound/values/vec3.hpp"
 
 namespace millsound::kernels {
 
@@ -15,22 +16,10 @@ using StepCount = std::uint64_t;      // steps since the start; 64 bits never wr
 
 inline constexpr ParticleIndex kInvalidIndex = std::numeric_limits<ParticleIndex>::max();
 
-/// Plain 3-vector of doubles (SI units of whatever it holds).
-struct Vec3 {
-  double x = 0.0, y = 0.0, z = 0.0;
-  constexpr Vec3 operator+(const Vec3& o) const { return {x + o.x, y + o.y, z + o.z}; }
-  constexpr Vec3 operator-(const Vec3& o) const { return {x - o.x, y - o.y, z - o.z}; }
-  constexpr Vec3 operator-() const { return {-x, -y, -z}; }
-  constexpr Vec3 operator*(double s) const { return {x * s, y * s, z * s}; }
-  constexpr Vec3& operator+=(const Vec3& o) { x += o.x; y += o.y; z += o.z; return *this; }
-  constexpr Vec3& operator-=(const Vec3& o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
-  constexpr bool operator==(const Vec3&) const = default;
-};
-constexpr Vec3 operator*(double s, const Vec3& v) { return v * s; }
-constexpr double dot(const Vec3& a, const Vec3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
+/// The plain 3-vector (its one home: millsound/values/vec3.hpp).
+using values::Vec3;
+using values::cross;
+using values::dot;
+using values::norm;
 
 }  // namespace millsound::kernels
