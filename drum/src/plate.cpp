@@ -82,7 +82,7 @@ nlohmann::json run_single_contact_scene(const Scene& s, StagedDirectory& out, in
   sum.threads = threads;
   sum.impacts = l.size();
   sum.energy_J = l.size() ? l.energy_J[0] : 0.5 * r.effective_mass_kg * r.normal_speed_m_s * r.normal_speed_m_s;
-  sum.scene = scene_to_json(s);
+  sum.scene = s;
   if (plate) {
     acoustics::write_impacts_csv(out.path() / "impacts.csv", l);
     if (s.acoustics.enabled && !s.acoustics.sensors.empty()) {

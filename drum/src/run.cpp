@@ -127,7 +127,7 @@ drum::RunSummary summarise(const drum::Scene& s, const DriverState& st, const ke
   r.energy_distribution_all = drum::energy_distribution(impacts, false);
   r.variant = engine.variant_name();
   r.bytes_per_particle = engine.bytes_per_particle();
-  r.scene = drum::scene_to_json(s);
+  r.scene = s;
   return r;
 }
 

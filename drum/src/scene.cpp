@@ -940,7 +940,9 @@ void check_feasible(const Scene& s, const Context& ctx) {
 }
 }  // namespace
 
-Scene parse_scene(const std::string& toml_text, const std::string& origin, const std::vector<Override>& overrides) {
+namespace {
+/// parse_scene, and with run_checks what a run's start refuses on this machine (check_feasible, check_before_run).
+Scene parse_scene_text(const std::string& toml_text, const std::string& origin, const std::vector<Override>& overrides, bool run_checks) {
   toml::table root;
   try {
     root = toml::parse(std::string_view(toml_text), std::string_view(origin));
@@ -982,9 +984,15 @@ Scene parse_scene(const std::string& toml_text, const std::string& origin, const
     if (const toml::table* t = table_at(root, sec->path())) sec->read(s, *t, sec->path(), ctx, given);
   }
   resolve(s, given, ctx);
+  if (!run_checks) return s;
   check_feasible(s, ctx);
   check_before_run(s, ctx, std::find(given.begin(), given.end(), "time.dt_s") != given.end());
   return s;
+}
+}  // namespace
+
+Scene parse_scene(const std::string& toml_text, const std::string& origin, const std::vector<Override>& overrides) {
+  return parse_scene_text(toml_text, origin, overrides, true);
 }
 
 Scene load_scene(const std::filesystem::path& file, const std::vector<Override>& overrides) {
@@ -1087,14 +1095,20 @@ void insert_json(toml::table& t, const std::string& key, const nlohmann::json& j
 }
 }  // namespace
 
-Scene scene_from_json(const nlohmann::json& j, const std::string& origin) {
+namespace {
+Scene scene_of_json(const nlohmann::json& j, const std::string& origin, bool run_checks) {
   if (!j.is_object()) throw SceneError(origin + ": the scene is not a JSON object (expected summary.json's \"scene\", as scene_to_json writes it)");
   toml::table root;
   for (const auto& [k, v] : j.items()) insert_json(root, k, v);
   std::ostringstream os;
   os << toml::toml_formatter(root);
-  return parse_scene(os.str(), origin);
+  return parse_scene_text(os.str(), origin, {}, run_checks);
 }
+}  // namespace
+
+Scene scene_from_json(const nlohmann::json& j, const std::string& origin) { return scene_of_json(j, origin, true); }
+
+Scene scene_record_from_json(const nlohmann::json& j, const std::string& origin) { return scene_of_json(j, origin, false); }
 
 std::string scene_to_toml(const Scene& s) {
   std::ostringstream os;

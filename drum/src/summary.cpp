@@ -52,6 +52,65 @@ values::Vec3 vec_from(const acoustics::JsonFields<SummaryError>& f, const char* 
   return {f.finite(v[0], key), f.finite(v[1], key), f.finite(v[2], key)};
 }
 
+/// null or {}: what to_json writes for an unset scene (scene_to_json never writes an empty record).
+bool is_empty_record(const nlohmann::json& j) { return j.is_null() || (j.is_object() && j.empty()); }
+
+/// summary.json `scene`: the scene record (scene_record_from_json), a SceneError as SummaryError.
+Scene scene_from_summary(const nlohmann::json& j) {
+  try {
+    return scene_record_from_json(j, "summary 'scene'");
+  } catch (const SceneError& e) {
+    throw SummaryError(e.what());
+  }
+}
+
+/// summary.json `acoustics`: the synthesis report (acoustics' from_json), its errors as SummaryError.
+acoustics::SynthesisSummary synthesis_from_summary(const nlohmann::json& j) {
+  try {
+    return j.get<acoustics::SynthesisSummary>();
+  } catch (const std::invalid_argument& e) {
+    throw SummaryError(std::string("summary 'acoustics': ") + e.what());
+  } catch (const nlohmann::json::exception& e) {
+    throw SummaryError(std::string("summary 'acoustics': ") + e.what());
+  }
+}
+
+/// The peaks of a summary from before the synthesis report: [{[sensor], modes: [{f_hz, amplitude_pa}], [top]}]
+/// (a sensor without a name is s<index>); not an array: none.
+std::vector<acoustics::ChannelPeaks> peaks_from(const nlohmann::json& peaks) {
+  std::vector<acoustics::ChannelPeaks> out;
+  if (!peaks.is_array()) return out;
+  const auto list = [](const acoustics::JsonFields<SummaryError>& f, const char* key, bool required) {
+    std::vector<acoustics::Peak> v;
+    const nlohmann::json* a = required ? &f.required(key) : f.find(key);
+    if (!a) return v;
+    if (!a->is_array()) f.fail(std::string("'") + key + "' must be an array of {f_hz, amplitude_pa}");
+    for (const nlohmann::json& p : *a) {
+      const auto pf = fields(p, "summary peak");
+      v.push_back({pf.finite(pf.required("f_hz"), "f_hz"), pf.finite(pf.required("amplitude_pa"), "amplitude_pa")});
+    }
+    return v;
+  };
+  for (const nlohmann::json& ch : peaks) {
+    const auto f = fields(ch, "summary 'peaks'");
+    std::string unnamed = "s";  // appended, not "s" + ...: g++ 12 flags that with a false -Wrestrict at -O3
+    unnamed += std::to_string(out.size());
+    out.push_back({ch.value("sensor", unnamed), list(f, "modes", true), list(f, "top", false)});
+  }
+  return out;
+}
+
+nlohmann::json peaks_json(const std::vector<acoustics::ChannelPeaks>& peaks) {
+  const auto list = [](const std::vector<acoustics::Peak>& v) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const acoustics::Peak& p : v) a.push_back({{"f_hz", p.f_hz}, {"amplitude_pa", p.amplitude_pa}});
+    return a;
+  };
+  nlohmann::json out = nlohmann::json::array();
+  for (const acoustics::ChannelPeaks& c : peaks) out.push_back({{"sensor", c.sensor}, {"modes", list(c.modes)}, {"top", list(c.top)}});
+  return out;
+}
+
 std::vector<EnergyQuantile> distribution_from(const nlohmann::json& j, const char* key) {
   std::vector<EnergyQuantile> d;
   if (j.contains(key))
@@ -174,8 +233,9 @@ void to_json(nlohmann::json& j, const RunSummary& s) {
   j["energy_distribution_all"] = distribution_json(s.energy_distribution_all);
   j["variant"] = s.variant;
   j["bytes_per_particle"] = s.bytes_per_particle;
-  j["scene"] = s.scene;
+  j["scene"] = s.scene ? scene_to_json(*s.scene) : nlohmann::json::object();
   if (s.acoustics) j["acoustics"] = *s.acoustics;
+  else if (!s.peaks_without_report.empty()) j["acoustics"] = {{"peaks", peaks_json(s.peaks_without_report)}};
 }
 
 void from_json(const nlohmann::json& j, RunSummary& s) {
@@ -244,12 +304,30 @@ void from_json(const nlohmann::json& j, RunSummary& s) {
   s.energy_distribution_all = distribution_from(j, "energy_distribution_all");
   s.variant = j.value("variant", "");
   s.bytes_per_particle = j.value("bytes_per_particle", 0.0);
-  s.scene = j.value("scene", nlohmann::json::object());
-  if (j.contains("acoustics")) s.acoustics = j.at("acoustics");
-  if (j.contains("peaks") && !(s.acoustics && s.acoustics->contains("peaks"))) {  // a summary from before the acoustics block
-    if (!s.acoustics) s.acoustics = nlohmann::json::object();
-    (*s.acoustics)["peaks"] = j.at("peaks");
+  if (const nlohmann::json* scene = f.find("scene"); scene && !is_empty_record(*scene)) s.scene = scene_from_summary(*scene);
+  const nlohmann::json* report = f.find("acoustics");
+  if (report && report->is_null()) report = nullptr;
+  if (report && report->is_object() && report->size() == 1 && report->contains("peaks"))
+    s.peaks_without_report = peaks_from(report->at("peaks"));  // peaks alone: no synthesis report
+  else if (report)
+    s.acoustics = synthesis_from_summary(*report);
+  else if (const nlohmann::json* peaks = f.find("peaks"))  // a summary from before the acoustics block
+    s.peaks_without_report = peaks_from(*peaks);
+}
+
+bool is_finished_run_summary(const nlohmann::json& j) { return j.is_object() && j.contains("e80_J"); }
+
+nlohmann::json strip_timing(nlohmann::json j) {
+  // bytes_per_particle: the capacity the engine's arrays grew to, which depends on how the bed got into the
+  // engine (a fill inserts and trims, a settled bed or checkpoint is loaded at its size), not on the physics
+  static const char* timing[] = {"wall_s", "particle_steps_per_s", "threads", "synthesis_s", "spectrum_s", "files", "bytes_per_particle"};
+  if (j.is_object()) {
+    for (const char* k : timing) j.erase(k);
+    for (auto& [k, v] : j.items()) v = strip_timing(std::move(v));
+  } else if (j.is_array()) {
+    for (auto& v : j) v = strip_timing(std::move(v));
   }
+  return j;
 }
 
 void to_json(nlohmann::json& j, const SingleContactResult& r) {
@@ -332,7 +410,7 @@ void to_json(nlohmann::json& j, const SingleContactSummary& s) {
   j["steps_per_contact"] = c.hertz_duration_s / c.dt_s;
   j["contact"] = c;
   j["phases"] = nlohmann::json::array({phase_json({"impact", c.steps, s.wall_s, c.simulated_s, s.particle_steps_per_s})});
-  j["scene"] = s.scene;
+  j["scene"] = s.scene ? scene_to_json(*s.scene) : nlohmann::json::object();
   if (s.acoustics) j["acoustics"] = *s.acoustics;
 }
 
@@ -354,8 +432,8 @@ void from_json(const nlohmann::json& j, SingleContactSummary& s) {
   s.threads = j.value("threads", 0);
   s.impacts = j.value("impacts", std::uint64_t{0});
   s.energy_J = j.value("energy_J", 0.0);
-  s.scene = j.value("scene", nlohmann::json::object());
-  if (j.contains("acoustics")) s.acoustics = j.at("acoustics");
+  if (const nlohmann::json* scene = f.find("scene"); scene && !is_empty_record(*scene)) s.scene = scene_from_summary(*scene);
+  if (const nlohmann::json* report = f.find("acoustics"); report && !report->is_null()) s.acoustics = synthesis_from_summary(*report);
 }
 
 SceneKind summary_kind(const nlohmann::json& j) {
@@ -369,21 +447,17 @@ RunSummary recording_summary_from_json(const nlohmann::json& j) {
   // what a recording needs beyond from_json's required keys (an older summary defaults them to 0)
   const auto f = fields(j);
   for (const char* key : {"particles", "dt_s", "record_start_s", "record_s"}) f.required_number(key);
-  return j.get<RunSummary>();
+  RunSummary s = j.get<RunSummary>();
+  if (!s.scene) throw SummaryError("an empty 'scene' (written by an older millsound? rerun the condition)");
+  return s;
 }
 
-std::int64_t scene_seed(const RunSummary& s) {
-  if (s.scene.is_object() && s.scene.contains("scene") && s.scene["scene"].is_object()) return s.scene["scene"].value("seed", std::int64_t{-1});
-  return -1;
-}
+std::int64_t scene_seed(const RunSummary& s) { return s.scene ? static_cast<std::int64_t>(s.scene->seed) : -1; }
 
-double scene_drum_diameter_m(const RunSummary& s) {
-  if (s.scene.is_object() && s.scene.contains("drum")) return s.scene.at("drum").value("diameter_m", 0.0);
-  return 0.0;
-}
+double scene_drum_diameter_m(const RunSummary& s) { return s.scene ? s.scene->drum.diameter_m : 0.0; }
 
 nlohmann::json scene_record_without(const RunSummary& s, const std::vector<std::string>& dotted_keys) {
-  nlohmann::json scene = s.scene.is_object() ? s.scene : nlohmann::json::object();
+  nlohmann::json scene = s.scene ? scene_to_json(*s.scene) : nlohmann::json::object();
   for (const std::string& k : dotted_keys) {
     const auto dot = k.find('.');
     const std::string table = k.substr(0, dot), key = k.substr(dot + 1);
@@ -394,15 +468,7 @@ nlohmann::json scene_record_without(const RunSummary& s, const std::vector<std::
 
 std::vector<SensorPeaks> sensor_peaks(const RunSummary& s) {
   std::vector<SensorPeaks> out;
-  if (!s.acoustics || !s.acoustics->contains("peaks") || !s.acoustics->at("peaks").is_array()) return out;
-  for (const auto& ch : s.acoustics->at("peaks")) {
-    std::string unnamed = "s";  // appended, not "s" + ...: g++ 12 flags that with a false -Wrestrict at -O3
-    unnamed += std::to_string(out.size());
-    SensorPeaks p;
-    p.sensor = ch.value("sensor", unnamed);
-    for (const auto& m : ch.at("modes")) p.modes.push_back({m.at("f_hz").get<double>(), m.at("amplitude_pa").get<double>()});
-    out.push_back(std::move(p));
-  }
+  for (const acoustics::ChannelPeaks& c : s.acoustics ? s.acoustics->peaks : s.peaks_without_report) out.push_back({c.sensor, c.modes});
   return out;
 }
 

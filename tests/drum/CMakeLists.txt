@@ -4,6 +4,7 @@ millsound_add_test(test_drum_run SOURCES test_run.cpp LIBS millsound_drum_intern
 millsound_add_test(test_drum_bed SOURCES test_bed.cpp LIBS millsound_drum_internals)
 millsound_add_test(test_drum_single_contact SOURCES test_single_contact.cpp LIBS millsound_drum_internals)
 millsound_add_test(test_drum_script SOURCES test_script.cpp LIBS millsound::drum)
+millsound_add_test(test_drum_summary SOURCES test_summary.cpp LIBS millsound::drum)
 # tests that drive the real command line: they need the millsound executable built and its path
 if(TARGET millsound_cli)
   foreach(t cli cli_resume)

@@ -374,7 +374,7 @@ TEST(Run, PlateImpactMatchesHertz) {
   EXPECT_EQ(typed.contact.normal_restitution, j["restitution"].get<double>());
   EXPECT_EQ(typed.contact.hertz_peak_force_n, j["hertz"]["peak_force_N"].get<double>());
   ASSERT_TRUE(typed.acoustics.has_value());
-  EXPECT_EQ(typed.acoustics->get<millsound::acoustics::SynthesisSummary>().impacts, 1u);
+  EXPECT_EQ(typed.acoustics->impacts, 1u);
   EXPECT_EQ(nlohmann::json(typed), j);
   const nlohmann::json file = nlohmann::json::parse(read(out / "summary.json"));
   EXPECT_EQ(nlohmann::json(file.get<millsound::drum::SingleContactSummary>()).dump(2), file.dump(2));

@@ -162,7 +162,8 @@ TEST(Chain, EachSpeedStartsFromThePreviousFinalStateAndItsSummarySceneReproduces
     RunOptions ro;
     ro.out_dir = alone.path() / second.name;
     ro.threads = 1;
-    millsound::run(drum::scene_from_json(s1.scene, "summary"), ro);
+    ASSERT_TRUE(s1.scene.has_value());
+    millsound::run(*s1.scene, ro);
     expect_same_outputs(d.path() / second.name, alone.path() / second.name);
   }
   // rerun: everything finished, nothing recomputed; the report groups and pairs the chained speeds

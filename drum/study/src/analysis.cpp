@@ -19,20 +19,24 @@ namespace {
 // The settings a condition's peaks were measured with (its scene's acoustics, its acoustics report's sample
 // count), or nullopt with the reason.
 std::optional<SignalSettings> signal_settings_of(const ConditionResult& c, std::string& why, std::vector<acoustics::Mode>& modes) {
-  if (!c.run.acoustics || !c.run.acoustics->is_object() || !c.run.acoustics->contains("samples")) {
+  if (!c.run.acoustics) {
     why = c.name + ": its summary has no acoustics report with the signal length";
+    return std::nullopt;
+  }
+  if (!c.run.scene) {
+    why = c.name + ": its summary has no scene (written by an older millsound) to say how the peaks were measured";
     return std::nullopt;
   }
   SignalSettings st;
   try {
-    const acoustics::AcousticsConfig cfg = acoustics_config(drum::scene_from_json(c.run.scene, c.name + " (scene)"));
+    const acoustics::AcousticsConfig cfg = acoustics_config(*c.run.scene);
     st.sample_rate_hz = cfg.sample_rate_hz;
     st.spectrum = cfg.spectrum;
     for (const acoustics::Mode& m : cfg.modes) st.mode_frequencies_hz.push_back(m.f_hz);
     modes = cfg.modes;
-    st.samples = st.samples_min = st.samples_max = c.run.acoustics->at("samples").get<std::size_t>();
+    st.samples = st.samples_min = st.samples_max = c.run.acoustics->samples;
   } catch (const std::exception& e) {
-    why = c.name + ": its scene could not be read back (" + e.what() + ")";
+    why = c.name + ": its scene's acoustics could not be read back (" + e.what() + ")";
     return std::nullopt;
   }
   return st;
@@ -220,7 +224,7 @@ nlohmann::json eq6_to_json(const Eq6Fit& f) {
 Eq6Fit eq6_from_json(const nlohmann::json& j) {
   if (!j.is_object() || !j.contains("fit") || !j.contains("peaks"))
     throw std::invalid_argument(std::string("not an Eq. 6 fit file (no \"fit\" and \"peaks\" keys") +
-                                (j.is_object() && j.contains("e80_J") ? "; it is a run's summary.json" : "") +
+                                (drum::is_finished_run_summary(j) ? "; it is a run's summary.json" : "") +
                                 "): give the eq6_fit.json that `millsound report DIR` writes");
   Eq6Fit f;
   try {

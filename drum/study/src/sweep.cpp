@@ -460,7 +460,7 @@ ConditionState condition_state(const fs::path& dir) {
   if (fs::exists(dir / "summary.json")) {
     std::ifstream in(dir / "summary.json");
     const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-    if (j.is_object() && j.contains("e80_J")) return ConditionState::finished;
+    if (drum::is_finished_run_summary(j)) return ConditionState::finished;
   }
   if (fs::exists(dir / "checkpoint" / "state.json")) return ConditionState::interrupted;
   return ConditionState::stale;
@@ -539,19 +539,6 @@ std::optional<SweepRecord> read_sweep_record(const fs::path& dir) {
     }
   }
   return r;
-}
-
-nlohmann::json strip_timing(nlohmann::json j) {
-  // bytes_per_particle: the capacity the engine's arrays grew to, which depends on how the bed got into the
-  // engine (a fill inserts and trims, a settled bed or checkpoint is loaded at its size), not on the physics
-  static const char* timing[] = {"wall_s", "particle_steps_per_s", "threads", "synthesis_s", "spectrum_s", "files", "bytes_per_particle"};
-  if (j.is_object()) {
-    for (const char* k : timing) j.erase(k);
-    for (auto& [k, v] : j.items()) v = strip_timing(std::move(v));
-  } else if (j.is_array()) {
-    for (auto& v : j) v = strip_timing(std::move(v));
-  }
-  return j;
 }
 
 SweepResult run_sweep(const Sweep& sweep, const SweepOptions& options) {
@@ -745,9 +732,9 @@ SweepResult run_sweep(const Sweep& sweep, const SweepOptions& options) {
     std::string stale;
     try {
       const auto have = read_json_file(dir / "summary.json").get<drum::RunSummary>();
-      if (!have.scene.empty()) {
+      if (have.scene) {
         drum::RunSummary want;
-        want.scene = drum::scene_to_json(run_scene(sweep, c, options.out_dir));
+        want.scene = run_scene(sweep, c, options.out_dir);
         const std::vector<std::string> moved = chained ? std::vector<std::string>{"drum.initial_state"} : std::vector<std::string>{};
         if (auto d = first_difference(drum::scene_record_without(have, moved), drum::scene_record_without(want, moved), "scene"); !d.empty())
           stale = "finished result in " + dir.string() + " was made with a different scene (" + d +

@@ -90,11 +90,7 @@ RunRecording load_recording(const fs::path& dir) {
   const fs::path file = dir / "summary.json";
   RunRecording r;
   r.dir = dir;
-  try {
-    r.scene = drum::scene_from_json(s.scene, file.string() + " (scene)");
-  } catch (const drum::SceneError& e) {
-    throw RecordingError(e.what());
-  }
+  r.scene = *s.scene;  // recording_summary_from_json requires it
   r.particles = s.particles;
   r.dt_s = s.dt_s;
   r.record_start_s = s.record_start_s;

@@ -210,6 +210,12 @@ nlohmann::json scene_to_json(const Scene& scene);
 /// `origin` names it in messages. Throws SceneError.
 Scene scene_from_json(const nlohmann::json& scene, const std::string& origin);
 
+/// The scene of a run's record (summary.json "scene"): read like scene_from_json (keys, types, ranges, resolved
+/// defaults; a key absent in an older record takes its default) but without what a run's start checks on this
+/// machine (check_feasible, the engine's refusal, the response file), which the run passed when it was made.
+/// scene_to_json of it gives the record back. Throws SceneError.
+Scene scene_record_from_json(const nlohmann::json& scene, const std::string& origin);
+
 /// The resolved scene as TOML text that parse_scene reads back to the same Scene.
 std::string scene_to_toml(const Scene& scene);
 

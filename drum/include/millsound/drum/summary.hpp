@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "millsound/acoustics/pipeline.hpp"
 #include "millsound/acoustics/spectrum.hpp"
 #include "millsound/drum/scene.hpp"
 #include "millsound/drum/single_contact.hpp"
@@ -134,9 +135,14 @@ struct RunSummary {
   std::vector<EnergyQuantile> energy_distribution, energy_distribution_all;  ///< counted impacts, all onsets
   std::string variant;
   double bytes_per_particle = 0.0;
-  nlohmann::json scene;  ///< the resolved scene as scene_to_json writes it
+  /// The resolved scene that ran (summary.json `scene`, scene_to_json; read back by scene_record_from_json);
+  /// unset in summaries written before it.
+  std::optional<Scene> scene;
   /// The acoustics module's own report of the synthesis (acoustics::synthesise_to_directory), when it ran.
-  std::optional<nlohmann::json> acoustics;
+  std::optional<acoustics::SynthesisSummary> acoustics;
+  /// The AE peaks of a summary written before the synthesis report (its top-level `peaks`, or an `acoustics`
+  /// record holding nothing but `peaks`); empty otherwise. to_json writes them as {"acoustics": {"peaks": ...}}.
+  std::vector<acoustics::ChannelPeaks> peaks_without_report;
 };
 
 /// Writes every field under its summary.json key (the statistics at top level, steady as {mode, reached_after_s}).
@@ -145,8 +151,18 @@ void to_json(nlohmann::json& j, const RunSummary& s);
 /// Reads a drum run's summary. Required: rpm, fill_level, particles, impacts, e80_J, power_W, froude (throws
 /// SummaryError "summary has no numeric '<key>' ..."); every other key may be absent (a summary written before
 /// it): fill_level_requested defaults to fill_level, onsets to impacts, e80_all_J to e80_J, impacts_per_s to
-/// impacts / record_s, the flow measures and acoustics stay unset, the rest 0 or empty.
+/// impacts / record_s, the flow measures, scene and acoustics stay unset, the rest 0 or empty. A scene or an
+/// acoustics report that does not read (scene_record_from_json, acoustics' from_json) throws SummaryError naming it.
 void from_json(const nlohmann::json& j, RunSummary& s);
+
+/// Whether j is a finished drum run's summary as the sweep counts one: an object with e80_J (written by every
+/// drum run since the first; a summary is written last, atomically).
+bool is_finished_run_summary(const nlohmann::json& j);
+
+/// The summary without the keys that measure the machine rather than the physics (wall times, rates, thread
+/// count, the AE's wall times and file list, the engine's memory per ball, which depends on how its arrays grew),
+/// at any depth: summaries of the same condition then compare equal.
+nlohmann::json strip_timing(nlohmann::json summary);
 
 /// The scene kind a summary.json names (`kind`; drum when absent, as in summaries written before it). Throws
 /// SummaryError when `kind` names no scene kind.
@@ -161,8 +177,9 @@ RunSummary recording_summary_from_json(const nlohmann::json& summary);
 std::int64_t scene_seed(const RunSummary& summary);
 /// drum.diameter_m of the summary's resolved scene; 0 when the summary has no scene.
 double scene_drum_diameter_m(const RunSummary& summary);
-/// The summary's resolved scene record without the given "table.key" entries (e.g. "scene.seed", "drum.rpm";
-/// absent ones skipped): compared for equality, what two runs share apart from those keys. An object always.
+/// The summary's resolved scene as scene_to_json writes it, without the given "table.key" entries (e.g.
+/// "scene.seed", "drum.rpm"; absent ones skipped): compared for equality, what two runs share apart from those
+/// keys (a key an older summary lacks has its default). An object always (empty when the summary has no scene).
 nlohmann::json scene_record_without(const RunSummary& summary, const std::vector<std::string>& dotted_keys);
 
 /// summary.json `contact` of a single-contact scene: the measured contact (every SingleContactResult field but dt_s,
@@ -184,17 +201,17 @@ struct SingleContactSummary {
   std::uint64_t impacts = 0;           ///< impact rows recorded (the plate's impacts.csv; 0 for a collision)
   double energy_J = 0.0;               ///< E of the recorded impact, else ½ m* v_n² at touch
   SingleContactResult contact;         ///< dt_s, steps, simulated_s at the top level of summary.json, the rest under `contact`
-  nlohmann::json scene;                ///< the resolved scene as scene_to_json writes it
+  std::optional<Scene> scene;          ///< the resolved scene that ran (scene_to_json; read by scene_record_from_json)
   /// The acoustics module's own report of the plate's synthesis (acoustics::synthesise_to_directory), when it ran.
-  std::optional<nlohmann::json> acoustics;
+  std::optional<acoustics::SynthesisSummary> acoustics;
 };
 void to_json(nlohmann::json& j, const SingleContactSummary& s);
 /// Reads a single-contact summary. Required: kind (a single-contact one), dt_s, steps, simulated_s, contact (throws
 /// SummaryError naming the key); the rest may be absent.
 void from_json(const nlohmann::json& j, SingleContactSummary& s);
 
-/// The AE peaks per sensor in the summary's acoustics block (from_json moves an old summary's top-level `peaks`
-/// there); sensors without a name are s0, s1, ...; empty when the run made no sound.
+/// The AE peaks per sensor: the acoustics report's, else peaks_without_report (sensors without a name there are
+/// s0, s1, ...); empty when the run made no sound.
 std::vector<SensorPeaks> sensor_peaks(const RunSummary& summary);
 
 }  // namespace millsound::drum

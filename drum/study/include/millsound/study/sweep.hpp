@@ -271,9 +271,7 @@ struct SweepRecord {
 /// record is malformed.
 std::optional<SweepRecord> read_sweep_record(const std::filesystem::path& dir);
 
-/// Summary keys that measure the machine rather than the physics (wall times, rates, thread count, the engine's
-/// memory per ball, which depends on how its arrays grew);
-/// removed by strip_timing() so summaries of the same condition compare equal.
-nlohmann::json strip_timing(nlohmann::json summary);
+/// A summary without the keys that measure the machine (drum::strip_timing, beside the summary's other keys).
+using drum::strip_timing;
 
 }  // namespace millsound::study
