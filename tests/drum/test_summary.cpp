@@ -66,12 +66,12 @@ TEST(Summary, SceneAndAcousticsReadBackTyped) {
 // A scene record is what ran: read without what a run's start checks on this machine (here the memory limit,
 // forced), which scene_from_json applies.
 TEST(Summary, SceneRecordIsReadWithoutTheMachinesChecks) {
-  const nlohmann::json scene = summary_with_records().at("scene");
+  const nlohmann::json summary = summary_with_records();  // parse_scene's checks pass here, before the limit
   ::setenv("MILLSOUND_MEMORY_BYTES", "1000", 1);
-  const std::string refused = millsound::testutil::error_of([&] { (void)millsound::drum::scene_from_json(scene, "record"); });
+  const std::string refused = millsound::testutil::error_of([&] { (void)millsound::drum::scene_from_json(summary.at("scene"), "record"); });
   std::string read = "read";
   try {
-    (void)summary_with_records().get<RunSummary>();
+    (void)summary.get<RunSummary>();
   } catch (const std::exception& e) {
     read = e.what();
   }
