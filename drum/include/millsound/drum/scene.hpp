@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "millsound/acoustics/config.hpp"
-#include "millsound/kernels/material.hpp"
+#include "millsound/values/material.hpp"
 
 namespace millsound::drum {
 
@@ -41,10 +41,11 @@ const char* to_string(SizeBasis basis);
 const char* to_string(FillMethod method);
 const char* to_string(BedOutput beds);
 
-/// Contact material of the balls or of the wall (Hertz–Mindlin, paper Table 2): the engine's one Material.
+/// Contact material of the balls or of the wall (Hertz–Mindlin, paper Table 2): the engine's one Material
+/// (millsound::values, kernels::Material too).
 /// A scene's normal_damping_coefficient of 0 leaves it unset (damping from restitution); the wall's density is
 /// the balls' (it enters only the wall's Rayleigh time).
-using Material = kernels::Material;
+using Material = values::Material;
 
 /// Optional polydisperse size distribution; empty = mono-sized at ParticleSpec::diameter_m (the paper).
 struct SizeDistribution {
@@ -208,6 +209,12 @@ nlohmann::json scene_to_json(const Scene& scene);
 /// The scene of a scene_to_json object (e.g. a run's summary.json "scene"), parsed and validated like a file;
 /// `origin` names it in messages. Throws SceneError.
 Scene scene_from_json(const nlohmann::json& scene, const std::string& origin);
+
+/// The scene of a run's record (summary.json "scene"): read like scene_from_json (keys, types, ranges, resolved
+/// defaults; a key absent in an older record takes its default) but without what a run's start checks on this
+/// machine (check_feasible, the engine's refusal, the response file), which the run passed when it was made.
+/// scene_to_json of it gives the record back. Throws SceneError.
+Scene scene_record_from_json(const nlohmann::json& scene, const std::string& origin);
 
 /// The resolved scene as TOML text that parse_scene reads back to the same Scene.
 std::string scene_to_toml(const Scene& scene);
