@@ -51,23 +51,8 @@ SingleContactResult contact_run(const SingleContactSpec& spec, const EngineObser
   if (spec.material_2 && !pair)
     throw std::invalid_argument("single contact: material_2 is sphere 2's, and this contact has no sphere 2 (two_spheres = false)");
   SingleContactResult out;
-  const kernels::Material& material_2 = spec.material_2 ? *spec.material_2 : spec.material;
-  const kernels::Material& other = pair ? material_2 : spec.plane_material;  // what sphere 1 touches
+  (void)single_contact_theory(spec, pair, r1, r2, v_n, out);
   const double m1 = kernels::sphere_mass(r1, spec.material.density_kg_m3);
-  const double m2 = kernels::sphere_mass(r2, material_2.density_kg_m3);
-  out.effective_modulus_pa = kernels::effective_modulus(spec.material, other);
-  out.effective_radius_m = pair ? kernels::effective_radius(r1, r2) : r1;
-  out.effective_mass_kg = pair ? kernels::effective_mass(m1, m2) : m1;
-  out.hertz_peak_force_n = kernels::hertz_peak_force(out.effective_modulus_pa, out.effective_radius_m, out.effective_mass_kg, v_n);
-  out.hertz_duration_s = kernels::hertz_contact_duration(out.effective_modulus_pa, out.effective_radius_m, out.effective_mass_kg, v_n);
-  out.hertz_max_overlap_m = kernels::hertz_max_overlap(out.effective_modulus_pa, out.effective_radius_m, out.effective_mass_kg, v_n);
-  const kernels::Material& contact = pair ? spec.material : spec.plane_material;  // restitution, mu of the contact
-  const kernels::NormalImpact law = kernels::normal_impact(kernels::make_contact_law(spec.material, other, contact), out.effective_radius_m,
-                                                           out.effective_mass_kg, v_n);
-  out.law_peak_force_n = law.peak_force_n;
-  out.law_duration_s = law.duration_s;
-  out.law_max_overlap_m = law.max_overlap_m;
-  out.law_restitution = law.restitution;
 
   // Engine: dt from the Hertz duration, at most the engine's stable step (kernels::stable_dt: 0.2 x the Rayleigh
   // time of any material; a plane 1000x stiffer than the ball: 32x shorter); a box around the contact that
@@ -221,6 +206,28 @@ SingleContactResult contact_run(const SingleContactSpec& spec, const EngineObser
 }  // namespace
 
 SingleContactResult run_single_contact(const SingleContactSpec& spec) { return contact_run(spec, nullptr); }
+
+kernels::ContactLaw single_contact_theory(const SingleContactSpec& spec, bool pair, double r1, double r2, double v_n,
+                                          SingleContactResult& out) {
+  const kernels::Material& material_2 = spec.material_2 ? *spec.material_2 : spec.material;
+  const kernels::Material& other = pair ? material_2 : spec.plane_material;  // what sphere 1 touches
+  const double m1 = kernels::sphere_mass(r1, spec.material.density_kg_m3);
+  const double m2 = kernels::sphere_mass(r2, material_2.density_kg_m3);
+  out.effective_modulus_pa = kernels::effective_modulus(spec.material, other);  // Eq. 4's E*
+  out.effective_radius_m = pair ? kernels::effective_radius(r1, r2) : r1;
+  out.effective_mass_kg = pair ? kernels::effective_mass(m1, m2) : m1;
+  out.hertz_peak_force_n = kernels::hertz_peak_force(out.effective_modulus_pa, out.effective_radius_m, out.effective_mass_kg, v_n);
+  out.hertz_duration_s = kernels::hertz_contact_duration(out.effective_modulus_pa, out.effective_radius_m, out.effective_mass_kg, v_n);
+  out.hertz_max_overlap_m = kernels::hertz_max_overlap(out.effective_modulus_pa, out.effective_radius_m, out.effective_mass_kg, v_n);
+  const kernels::Material& contact = pair ? spec.material : spec.plane_material;  // restitution, mu of the contact
+  const kernels::ContactLaw law = kernels::make_contact_law(spec.material, other, contact);
+  const kernels::NormalImpact normal = kernels::normal_impact(law, out.effective_radius_m, out.effective_mass_kg, v_n);
+  out.law_peak_force_n = normal.peak_force_n;
+  out.law_duration_s = normal.duration_s;
+  out.law_max_overlap_m = normal.max_overlap_m;
+  out.law_restitution = normal.restitution;
+  return law;
+}
 
 SingleContactResult run_single_contact(const SingleContactSpec& spec, const EngineObserver& observe) { return contact_run(spec, &observe); }
 

@@ -10,6 +10,7 @@
 
 #include "millsound/drum/api.hpp"
 #include "millsound/drum/single_contact.hpp"
+#include "single_contact_scene.hpp"
 #include "millsound/kernels/config.hpp"
 #include "millsound/kernels/contact.hpp"
 #include "millsound/kernels/laws.hpp"
@@ -55,23 +56,10 @@ SingleContactResult run_single_contact_reference(const SingleContactSpec& spec, 
   require(v_n > 0.0, "incident normal speed " + std::to_string(v_n) + " must be > 0: sphere 1 must move towards the plane / sphere 2");
 
   const kernels::Material& material_2 = spec.material_2 ? *spec.material_2 : spec.material;
-  const kernels::Material& other = pair ? material_2 : spec.plane_material;
-  const kernels::Material& contact = pair ? spec.material : spec.plane_material;
   const double m1 = kernels::sphere_mass(r1, spec.material.density_kg_m3);
   const double m2 = kernels::sphere_mass(r2, material_2.density_kg_m3);
   SingleContactResult out;
-  out.effective_modulus_pa = kernels::effective_modulus(spec.material, other);
-  out.effective_radius_m = pair ? kernels::effective_radius(r1, r2) : r1;
-  out.effective_mass_kg = pair ? kernels::effective_mass(m1, m2) : m1;
-  out.hertz_peak_force_n = kernels::hertz_peak_force(out.effective_modulus_pa, out.effective_radius_m, out.effective_mass_kg, v_n);
-  out.hertz_duration_s = kernels::hertz_contact_duration(out.effective_modulus_pa, out.effective_radius_m, out.effective_mass_kg, v_n);
-  out.hertz_max_overlap_m = kernels::hertz_max_overlap(out.effective_modulus_pa, out.effective_radius_m, out.effective_mass_kg, v_n);
-  kernels::ContactLaw law = kernels::make_contact_law(spec.material, other, contact);
-  const kernels::NormalImpact normal = kernels::normal_impact(law, out.effective_radius_m, out.effective_mass_kg, v_n);
-  out.law_peak_force_n = normal.peak_force_n;
-  out.law_duration_s = normal.duration_s;
-  out.law_max_overlap_m = normal.max_overlap_m;
-  out.law_restitution = normal.restitution;
+  kernels::ContactLaw law = single_contact_theory(spec, pair, r1, r2, v_n, out);  // the same references as the engine's run
   law.effective_shear_modulus_pa *= options.tangential_stiffness_scale;  // the damping ratio stays the law's
   if (!options.tangential_damping) law.tangential_damping_ratio = 0.0;
 

@@ -8,9 +8,17 @@
 #include "millsound/drum/output.hpp"
 #include "millsound/drum/scene.hpp"
 #include "millsound/drum/single_contact.hpp"
+#include "millsound/kernels/contact.hpp"
 #include "millsound/kernels/engine.hpp"
 
 namespace millsound::drum {
+
+/// The analytic references of one contact into `out` — E*, R*, m* of the pair (or sphere–plane), elastic Hertz's
+/// peak force, duration and overlap, and the contact's own law integrated finely (kernels::normal_impact) — for
+/// sphere 1 (radius r1; sphere 2 r2 when `pair`) meeting at normal speed v_n [m/s]; returns that contact law. The
+/// engine's driver and the reference integrator (single_contact_reference.cpp) both start from it.
+kernels::ContactLaw single_contact_theory(const SingleContactSpec& spec, bool pair, double r1, double r2, double v_n,
+                                          SingleContactResult& out);
 
 /// Called after every engine step of a single contact (the plate scene's ImpactRecorder::observe).
 using EngineObserver = std::function<void(const kernels::Engine&)>;
