@@ -148,10 +148,11 @@ const std::vector<EstimatorSpec>& estimator_specs() {
 
 void check_estimator_choice(const std::string& choice) {
   if (choice == kAutoEstimator) return;
-  for (const EstimatorSpec& e : estimator_specs())
-    if (choice == e.name) return;
-  throw std::invalid_argument("unknown estimator '" + choice + "'; the estimators are " + estimator_names() + " (or " + kAutoEstimator +
-                              ": for each target the one of least held-out error)");
+  try {
+    (void)estimator_spec(choice);  // the one lookup of a name, and its message
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string(e.what()) + " (or " + kAutoEstimator + ": for each target the one of least held-out error)");
+  }
 }
 
 std::string estimator_names() {
