@@ -106,7 +106,7 @@ void build_schedule(SlabSchedule& q, int n, bool periodic) {
 void setup_grid(EngineState& s) {
   CellGrid& g = s.grid;
   const DomainBox& box = s.config.domain;
-  g.cutoff_m = 2.0 * s.max_radius + s.config.skin_m;
+  g.cutoff_m = list_cutoff_m(s.max_radius, s.config.skin_m);
   const double lo[3] = {box.lo.x, box.lo.y, box.lo.z};
   const double hi[3] = {box.hi.x, box.hi.y, box.hi.z};
   double total = 1.0;

@@ -102,9 +102,11 @@ struct EngineConfig {
   std::optional<Features> force_features;
 };
 
+/// The neighbour list's cutoff, 2 r_max + skin [m]: the cell edge and the farthest pair the list holds.
+constexpr double list_cutoff_m(double max_radius_m, double skin_m) { return 2.0 * max_radius_m + skin_m; }
 /// The shortest periodic box side the neighbour search accepts: minimum image needs L >= 2 x the list cutoff
-/// 2 r_max + skin [m] (neighbour.cpp, setup_grid).
-constexpr double min_periodic_length_m(double max_radius_m, double skin_m) { return 2.0 * (2.0 * max_radius_m + skin_m); }
+/// (neighbour.cpp, setup_grid).
+constexpr double min_periodic_length_m(double max_radius_m, double skin_m) { return 2.0 * list_cutoff_m(max_radius_m, skin_m); }
 
 /// One particle to insert. radius_m == 0 means config.particle_radius_m.
 struct ParticleInit {
