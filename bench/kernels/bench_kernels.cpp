@@ -10,6 +10,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -17,6 +18,7 @@
 #include <random>
 #include <utility>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <tbb/global_control.h>
@@ -94,6 +96,14 @@ void add_phase_counters(benchmark::State& state, const Engine& e) {
   if (t.pair_contacts) state.counters["ns_per_pair_contact"] = 1e9 * t.pairs_s / t.pair_contacts;
   if (t.steps) state.counters["ns_per_particle_pass"] = 1e9 * t.particles_s / (t.steps * n);
   if (t.rebuilds) state.counters["us_per_rebuild"] = 1e6 * t.rebuild_s / t.rebuilds;
+  if (t.steps) {  // where a step's wall time goes: stepping (all threads' passes and waits) and the team's waits
+    const double steps = static_cast<double>(t.steps);
+    state.counters["us_stepping_per_step"] = 1e6 * t.stepping_s / steps;
+    state.counters["us_item_waits_per_step"] = 1e6 * t.item_waits_s / steps;   // thread time
+    state.counters["us_step_waits_per_step"] = 1e6 * t.step_waits_s / steps;   // thread time
+    state.counters["us_serial_per_step"] = 1e6 * t.serial_s / steps;
+    if (t.items) state.counters["items_taken_fraction"] = static_cast<double>(t.items_taken) / t.items;
+  }
   if (t.steps) state.counters["steps_per_rebuild"] = static_cast<double>(t.steps) / std::max<std::uint64_t>(t.rebuilds, 1);
   if (t.steps) state.counters["pair_contacts_per_particle"] = t.pair_contacts / (t.steps * n);
   if (t.steps) state.counters["wall_contacts_per_particle"] = t.wall_contacts / (t.steps * n);
@@ -286,6 +296,36 @@ void BM_Size(benchmark::State& state) {
 BENCHMARK(BM_Size)->ArgsProduct({{1000, 10000, 100000, 1000000}, {1, 2}, {0}})
     ->Args({1000000, 1, 1})->Args({1000000, 2, 1})->ArgNames({"particles", "threads", "kind"})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(1);
+
+/// Core-to-core cache-line round trip: two threads hand one atomic counter back and forth (each waits for
+/// the other's increment), so one iteration (the time column, ns) is two line transfers between the cores the
+/// OS runs them on.
+/// The team's cost on two threads is mostly such transfers (the slabs at the runs' boundary, the items'
+/// flags, the per-slab sums the serial part reads), so run this beside BM_FullStep: on this VM the same
+/// binary gave two threads 1.5x and 1.9x one thread, with the host placing the two vCPUs far apart or near.
+void BM_CoreToCoreRoundTrip(benchmark::State& state) {
+  alignas(64) std::atomic<std::uint64_t> ball{0};
+  std::atomic<bool> stop{false};
+  std::thread partner([&] {
+    std::uint64_t expect = 1;
+    while (!stop.load(std::memory_order_relaxed)) {
+      if (ball.load(std::memory_order_acquire) == expect) {
+        ball.store(expect + 1, std::memory_order_release);
+        expect += 2;
+      }
+    }
+  });
+  std::uint64_t next = 0;
+  for (auto _ : state) {
+    ball.store(next + 1, std::memory_order_release);
+    while (ball.load(std::memory_order_acquire) != next + 2) {
+    }
+    next += 2;
+  }
+  stop.store(true);
+  partner.join();
+}
+BENCHMARK(BM_CoreToCoreRoundTrip)->Unit(benchmark::kNanosecond)->UseRealTime();  // time = one round trip
 
 }  // namespace
 

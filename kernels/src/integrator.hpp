@@ -9,9 +9,6 @@
 #include <limits>
 #include <vector>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include "engine_state.hpp"
 #include "variant.hpp"
 
@@ -111,32 +108,25 @@ MILLSOUND_IVDEP
   br.max_speed_sq = max_speed_sq;
 }
 
-/// Opening half kick + drift (first step of a step() call), zeroes the force arrays.
-inline void kick_drift_pass(EngineState& s) {
+/// Opening half kick + drift of particles first .. last-1 (the first step of a step() call: the team runs it
+/// slab by slab, StepTeam::prologue), zeroes their forces; returns the largest squared speed of the drift (for
+/// the displacement bound). Later steps do this inside the particle pass (PassMode::finish_and_start_next).
+inline double kick_drift_range(EngineState& s, std::size_t first, std::size_t last) {
   ParticleArrays& p = s.p;
-  const std::size_t blocks = (p.size() + kParticleBlock - 1) / kParticleBlock;
-  std::vector<double> block_fastest_sq(blocks, 0.0);
   const double dt = s.dt, half_dt = 0.5 * s.dt;
   const bool poly = s.features.polydisperse;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t b = r.begin(); b < r.end(); ++b) {
-      double fastest_sq = 0.0;
-      for (std::size_t i = b * kParticleBlock; i < std::min(p.size(), (b + 1) * kParticleBlock); ++i) {
-        const double a = half_dt * (poly ? p.inv_mass[i] : s.mono_inv_mass);
-        const double c = half_dt * (poly ? p.inv_inertia[i] : s.mono_inv_inertia);
-        p.vx[i] += p.fx[i] * a; p.vy[i] += p.fy[i] * a; p.vz[i] += p.fz[i] * a;
-        p.wx[i] += p.tx[i] * c; p.wy[i] += p.ty[i] * c; p.wz[i] += p.tz[i] * c;
-        p.x[i] += p.vx[i] * dt; p.y[i] += p.vy[i] * dt; p.z[i] += p.vz[i] * dt;
-        fastest_sq = std::max(fastest_sq, p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]);
-        p.fx[i] = p.fy[i] = p.fz[i] = 0.0;
-        p.tx[i] = p.ty[i] = p.tz[i] = 0.0;
-      }
-      block_fastest_sq[b] = fastest_sq;
-    }
-  }, tbb::simple_partitioner());
   double fastest_sq = 0.0;
-  for (std::size_t b = 0; b < blocks; ++b) fastest_sq = std::max(fastest_sq, block_fastest_sq[b]);
-  s.displacement_bound_m += std::sqrt(fastest_sq) * dt;
+  for (std::size_t i = first; i < last; ++i) {
+    const double a = half_dt * (poly ? p.inv_mass[i] : s.mono_inv_mass);
+    const double c = half_dt * (poly ? p.inv_inertia[i] : s.mono_inv_inertia);
+    p.vx[i] += p.fx[i] * a; p.vy[i] += p.fy[i] * a; p.vz[i] += p.fz[i] * a;
+    p.wx[i] += p.tx[i] * c; p.wy[i] += p.ty[i] * c; p.wz[i] += p.tz[i] * c;
+    p.x[i] += p.vx[i] * dt; p.y[i] += p.vy[i] * dt; p.z[i] += p.vz[i] * dt;
+    fastest_sq = std::max(fastest_sq, p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i]);
+    p.fx[i] = p.fy[i] = p.fz[i] = 0.0;
+    p.tx[i] = p.ty[i] = p.tz[i] = 0.0;
+  }
+  return fastest_sq;
 }
 
 }  // namespace millsound::kernels

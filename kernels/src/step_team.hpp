@@ -5,6 +5,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <exception>
 #include <stdexcept>
@@ -31,24 +32,34 @@ namespace millsound::kernels {
 /// flag per item holds the last step in which it was done), so there is no barrier between colours; the team
 /// meets once per step, where the step's sums, guards and the rebuild test run (the serial part).
 ///
-/// Each thread owns a contiguous run of slabs, the same in every step (cut by pair work + particles), so it
-/// keeps working on the particles whose cache lines it already holds (with items handed out first-come the
-/// particle pass once ran 2x slower per particle on two threads than on one, every block's lines sitting in
-/// the other core's cache). It walks its run as a wavefront: in slab order, each item as soon as the items it
-/// waits for in the run are done, so a step passes over memory once (colour by colour it would pass once per
-/// colour: 2-3 times the traffic once the particles leave the caches). Threads 0 and 1 (2 and 3, ...) walk
-/// away from their common boundary (even threads right to left, odd ones left to right), so the items there,
-/// which the neighbour waits for, come first.
+/// Each thread owns a contiguous run of slabs, the same in every step (cut by pair work + particles,
+/// cut_team_runs), so it keeps working on the particles whose cache lines it already holds (with items handed
+/// out first-come the particle pass once ran 2x slower per particle on two threads than on one, every block's
+/// lines sitting in the other core's cache). It walks its run as a wavefront: in slab order, each item as soon
+/// as the items it waits for in the run are done, so a step passes over memory once (colour by colour it would
+/// pass once per colour: 2-3 times the traffic once the particles leave the caches). Threads 0 and 1 (2 and 3,
+/// ...) walk away from their common boundary (even threads right to left, odd ones left to right), so the items
+/// there, which the neighbour waits for, come first.
 ///
 /// A thread claims an item by raising its claim flag to the step number; it claims its own run in order,
 /// then what is left of the others' runs from the far end (a thread that was descheduled loses its tail to
-/// the others). An item whose predecessor is not done yet claims and runs that predecessor itself if nobody
-/// has, else spins on its flag: every wait is on an item a running thread holds, and waits go to strictly
-/// lower colours, so no wait can hang, whatever number of threads TBB actually starts (it guarantees none).
+/// the others). The owner marks how far into its run it has claimed (RunProgress), and a thread taking
+/// leftovers stops there: reading the flags of the items the owner already holds pulls their lines away from
+/// it, and its claims in the next step wait for them (perf, 3150 balls, 2 threads: the owner's claims took
+/// 9.6 us of thread time per step with every flag read, 6.8 us with the mark). An item whose predecessor is
+/// not done yet claims and runs that predecessor itself if nobody has, else spins on its flag: every wait is
+/// on an item a running thread holds, and waits go to strictly lower colours, so no wait can hang, whatever
+/// number of threads TBB actually starts (it guarantees none).
 /// A thread that has found every item claimed reports how many it ran; the report that completes the step's
 /// count runs the serial part and opens the next step. Which thread runs an item never changes a result: the
 /// items of a step add to each particle in the fixed colour order, and their sums are added in slab order
 /// afterwards. One region per stretch (a stretch ends at a rebuild, at the last step or on an error).
+///
+/// The first step of a step(n) call begins with the opening kick and drift of every particle (the later
+/// steps' run inside the particle pass): the stretch then opens with a prologue step in which each item kicks
+/// and drifts its own slab, so each particle is moved by the thread that owns it (a plain parallel loop hands
+/// its blocks to whichever thread comes). The serial part after the prologue adds the drift to the
+/// displacement bound and stops the stretch if the list must be rebuilt first.
 struct StepTeam {
   static constexpr std::uint32_t kStop = 0xFFFFFFFFu;
   static constexpr int kMaxThreads = 64;
@@ -56,6 +67,9 @@ struct StepTeam {
   struct alignas(64) ItemFlags {
     std::atomic<std::uint32_t> claimed{0};  // the last step in which the item was claimed (steps count from 1)
     std::atomic<std::uint32_t> done{0};     // the last step in which it was done
+  };
+  struct alignas(64) RunProgress {
+    std::atomic<std::uint64_t> mark{0};  // (step << 32) | positions of its run the owner has claimed (or passed)
   };
   std::atomic<std::uint32_t> open{0};  // the open step (kStop: the stretch is over)
   alignas(64) std::atomic<std::uint32_t> completed{0};  // items of the open step reported done
@@ -66,7 +80,15 @@ struct StepTeam {
   std::vector<int> order;             // thread r's run in its walking order: order[extent[r] .. extent[r+1]-1]
   std::vector<std::uint32_t> extent;  // threads + 1
   std::unique_ptr<ItemFlags[]> flags;  // per item (slab)
+  std::unique_ptr<RunProgress[]> progress;  // per thread
+  bool prologue = false;  // step 1 is the opening kick and drift of step k (the items' own slabs)
+  std::vector<double> kick_fastest_sq;  // per item: the largest squared speed of its prologue drift
+  std::chrono::steady_clock::time_point start;  // of the stretch
+  double prologue_s = 0.0;                      // wall time from the start to the prologue's end (kick_drift_s)
   std::atomic<double> pairs_s{0.0}, particles_s{0.0};  // sampled item times (thread-seconds)
+  std::atomic<double> item_waits_s{0.0}, step_waits_s{0.0};  // sampled spinning (thread-seconds)
+  double serial_s = 0.0;  // sampled serial part (written only by it)
+  std::atomic<std::uint64_t> taken{0};  // items a thread took from the others' runs after its own (balance)
   // written only by the serial part (published by the release store to `open`)
   StepCount k = 0, n = 0;
   bool begun_next = false;  // the stretch stopped with step k begun (rebuild due)
@@ -105,13 +127,24 @@ inline void spin_wait(int& spins) {
 template <class V>
 void run_team_item(EngineState& s, StepTeam& t, std::uint32_t step, int slab, std::uint32_t& ran, double* times) {
   using Clock = std::chrono::steady_clock;
+  if (t.prologue && step == 1) {  // the opening kick and drift of the slab's particles: no item comes first
+    t.kick_fastest_sq[slab] = kick_drift_range(s, s.grid.slab_start[slab], s.grid.slab_start[slab + 1]);
+    t.flags[slab].done.store(step, std::memory_order_release);
+    ++ran;
+    return;
+  }
   const SlabSchedule& q = s.schedule;
   for (int other : q.after[slab]) {
     if (other < 0) break;
     int spins = 0;
     while (t.flags[other].done.load(std::memory_order_acquire) < step) {
-      if (t.claim(other, step)) run_team_item<V>(s, t, step, other, ran, times);
-      else spin_wait(spins);
+      if (t.claim(other, step)) {
+        run_team_item<V>(s, t, step, other, ran, times);
+      } else {
+        const Clock::time_point w0 = times ? Clock::now() : Clock::time_point{};
+        spin_wait(spins);
+        if (times) times[2] += std::chrono::duration<double>(Clock::now() - w0).count();
+      }
     }
   }
   try {
@@ -140,6 +173,20 @@ void run_team_item(EngineState& s, StepTeam& t, std::uint32_t step, int slab, st
 /// Serial part after the last item of `step`; returns the step to open (StepTeam::kStop ends the stretch).
 inline std::uint32_t after_team_step(EngineState& s, StepTeam& t, std::uint32_t step) {
   if (t.failed) return StepTeam::kStop;
+  using Clock = std::chrono::steady_clock;
+  if (t.prologue && step == 1) {  // the opening drift's displacement; the list may have to be rebuilt first
+    double fastest_sq = 0.0;
+    for (double f : t.kick_fastest_sq) fastest_sq = std::max(fastest_sq, f);
+    s.displacement_bound_m += std::sqrt(fastest_sq) * s.dt;
+    t.prologue_s = std::chrono::duration<double>(Clock::now() - t.start).count();
+    if (s.displacement_bound_m > 0.5 * s.config.skin_m) {
+      t.begun_next = true;  // step k has begun; it runs after the rebuild, in a stretch of its own
+      return StepTeam::kStop;
+    }
+    return step + 1;
+  }
+  const bool timed = step % StepTeam::kTimingEvery == 0;
+  const Clock::time_point t0 = timed ? Clock::now() : Clock::time_point{};
   try {
     s.started = t.k + 1 < t.n;
     finish_step(s, s.started);
@@ -147,7 +194,9 @@ inline std::uint32_t after_team_step(EngineState& s, StepTeam& t, std::uint32_t 
     t.fail();
     return StepTeam::kStop;
   }
+  if (timed) t.serial_s += std::chrono::duration<double>(Clock::now() - t0).count();
   ++s.times.steps;
+  s.times.items += t.items;
   s.times.pair_contacts += s.monitors.pair_contacts;
   s.times.wall_contacts += s.monitors.wall_contacts;
   if (++t.k == t.n) return StepTeam::kStop;
@@ -166,27 +215,42 @@ inline std::uint32_t after_team_step(EngineState& s, StepTeam& t, std::uint32_t 
 /// What every thread of the team runs.
 template <class V>
 void team_worker(EngineState& s, StepTeam& t) {
+  using Clock = std::chrono::steady_clock;
   const int index = tbb::this_task_arena::current_thread_index();
   const int me = index >= 0 ? index % t.threads : 0;  // stable per thread: the same slabs every step
-  double times[2] = {0.0, 0.0};
+  double times[3] = {0.0, 0.0, 0.0};  // pair passes, particle passes, waits for items (sampled steps)
+  double step_waits = 0.0;           // waits for the step after a sampled one
   std::uint32_t next = 1;
   for (;;) {
+    const bool timed_wait = next % StepTeam::kTimingEvery == 1 && next > 1;  // the previous step was sampled
+    const Clock::time_point w0 = timed_wait ? Clock::now() : Clock::time_point{};
     std::uint32_t step = t.open.load(std::memory_order_acquire);
     int spins = 0;
     while (step < next) {
       spin_wait(spins);
       step = t.open.load(std::memory_order_acquire);
     }
+    if (timed_wait) step_waits += std::chrono::duration<double>(Clock::now() - w0).count();
     if (step == StepTeam::kStop) break;
     double* timing = step % StepTeam::kTimingEvery == 0 ? times : nullptr;
     std::uint32_t ran = 0;
-    for (std::uint32_t q = t.extent[me]; q < t.extent[me + 1]; ++q)  // the own run, in walking order
-      if (t.claim(t.order[q], step)) run_team_item<V>(s, t, step, t.order[q], ran, timing);
+    const std::uint64_t stamp = static_cast<std::uint64_t>(step) << 32;
+    for (std::uint32_t q = t.extent[me]; q < t.extent[me + 1]; ++q) {  // the own run, in walking order
+      const bool mine = t.claim(t.order[q], step);
+      t.progress[me].mark.store(stamp | (q + 1 - t.extent[me]), std::memory_order_release);
+      if (mine) run_team_item<V>(s, t, step, t.order[q], ran, timing);
+    }
+    const std::uint32_t own = ran;
     for (int r = 1; r < t.threads; ++r) {  // the others' leftovers, from the far end of their runs
       const int v = (me + r) % t.threads;
-      for (std::uint32_t q = t.extent[v + 1]; q-- > t.extent[v];)
+      for (std::uint32_t q = t.extent[v + 1]; q-- > t.extent[v];) {
+        const std::uint64_t mark = t.progress[v].mark.load(std::memory_order_acquire);
+        const std::uint32_t passed = (mark >> 32) == step ? static_cast<std::uint32_t>(mark) : 0;
+        if (q < t.extent[v] + passed) break;  // the owner holds the rest
         if (t.claim(t.order[q], step)) run_team_item<V>(s, t, step, t.order[q], ran, timing);
+      }
     }
+    if (ran > own) t.taken.fetch_add(ran - own, std::memory_order_relaxed);
     // every item is claimed: report; the report that completes the step runs the serial part
     if (ran > 0 && t.completed.fetch_add(ran, std::memory_order_acq_rel) + ran == t.items)
       t.open_step(after_team_step(s, t, step));
@@ -195,7 +259,9 @@ void team_worker(EngineState& s, StepTeam& t) {
   if (times[0] + times[1] > 0.0) {
     t.pairs_s.fetch_add(times[0] * StepTeam::kTimingEvery, std::memory_order_relaxed);
     t.particles_s.fetch_add(times[1] * StepTeam::kTimingEvery, std::memory_order_relaxed);
+    t.item_waits_s.fetch_add(times[2] * StepTeam::kTimingEvery, std::memory_order_relaxed);
   }
+  if (step_waits > 0.0) t.step_waits_s.fetch_add(step_waits * StepTeam::kTimingEvery, std::memory_order_relaxed);
 }
 
 /// Gives each thread a contiguous run of slabs, cut where the cumulative work (list entries + particles)
@@ -262,11 +328,12 @@ inline void cut_team_runs(const EngineState& s, StepTeam& t) {
 /// Steps k .. n-1 of a step(n) call, step k begun and the list fresh, until a rebuild is due, the last step or
 /// an error. Returns the next step; `begun` says whether that step has already begun.
 template <class V>
-StepCount run_stretch(EngineState& s, StepCount k, StepCount n, bool& begun) {
+StepCount run_stretch(EngineState& s, StepCount k, StepCount n, bool& begun, bool prologue) {
   using Clock = std::chrono::steady_clock;
   StepTeam t;
   t.k = k;
   t.n = n;
+  t.prologue = prologue;
   const int slabs = s.grid.n[s.grid.slab_axis];
   s.slab_results.resize(static_cast<std::size_t>(slabs));
   s.particle_results.resize(static_cast<std::size_t>(slabs));
@@ -275,8 +342,11 @@ StepCount run_stretch(EngineState& s, StepCount k, StepCount n, bool& begun) {
   threads = std::min<int>(threads, static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
   t.threads = std::clamp(threads, 1, std::min(StepTeam::kMaxThreads, slabs));
   t.flags = std::make_unique<StepTeam::ItemFlags[]>(static_cast<std::size_t>(slabs));
+  t.progress = std::make_unique<StepTeam::RunProgress[]>(static_cast<std::size_t>(t.threads));
+  if (prologue) t.kick_fastest_sq.assign(static_cast<std::size_t>(slabs), 0.0);
   cut_team_runs(s, t);
   const Clock::time_point start = Clock::now();
+  t.start = start;
   t.open_step(1);
   if (t.threads == 1) {
     team_worker<V>(s, t);
@@ -284,9 +354,14 @@ StepCount run_stretch(EngineState& s, StepCount k, StepCount n, bool& begun) {
     tbb::parallel_for(tbb::blocked_range<int>(0, t.threads, 1),
                       [&](const tbb::blocked_range<int>&) { team_worker<V>(s, t); }, tbb::simple_partitioner());
   }
-  s.times.stepping_s += std::chrono::duration<double>(Clock::now() - start).count();
+  s.times.kick_drift_s += t.prologue_s;
+  s.times.stepping_s += std::chrono::duration<double>(Clock::now() - start).count() - t.prologue_s;
   s.times.pairs_s += t.pairs_s.load();
   s.times.particles_s += t.particles_s.load();
+  s.times.item_waits_s += t.item_waits_s.load();
+  s.times.step_waits_s += t.step_waits_s.load();
+  s.times.serial_s += t.serial_s * StepTeam::kTimingEvery;
+  s.times.items_taken += t.taken.load();
   if (t.failed) std::rethrow_exception(t.error);
   begun = t.begun_next;
   return t.k;
@@ -308,26 +383,22 @@ void run_steps(EngineState& s, StepCount n) {
   StepCount k = 0;
   bool begun = false;
   while (k < n) {
-    Clock::time_point t0 = Clock::now();
+    const Clock::time_point t0 = Clock::now();
+    bool prologue = false;  // step k's opening kick and drift are still to do (in the stretch's prologue)
     if (!begun) {
-      if (!s.started) {
-        kick_drift_pass(s);
-        const Clock::time_point t1 = Clock::now();
-        s.times.kick_drift_s += seconds(t0, t1);
-        t0 = t1;
-      }
+      prologue = !s.started;
       s.started = false;
       ++s.step;
       s.time = static_cast<double>(s.step) * s.dt;
       s.cylinder_angle += s.omega * s.dt;
     }
-    if (s.displacement_bound_m > half_skin) {
+    if (!prologue && s.displacement_bound_m > half_skin) {  // (after a prologue, its serial part tests this)
       rebuild_neighbours(s);
       s.times.rebuild_s += seconds(t0, Clock::now());
       ++s.times.rebuilds;
     }
     if constexpr (V::tangential_history) sync_touching(s);  // no-op unless the list was just loaded
-    k = run_stretch<V>(s, k, n, begun);
+    k = run_stretch<V>(s, k, n, begun, prologue);
   }
 }
 

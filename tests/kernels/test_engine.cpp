@@ -396,6 +396,32 @@ TEST(Engine, BitwiseIdenticalForOneTwoAndFourThreads) {
   EXPECT_EQ(onsets[0], onsets[2]);
 }
 
+// The first step of every step(n) call opens with the team's prologue (each thread kicks and drifts its own
+// slabs, then the rebuild test); later steps kick and drift inside the particle pass. Cutting a run into
+// calls of 1, 7 or 23 steps (so prologues meet due rebuilds) must give bitwise the trajectory of one call,
+// on one and on two threads.
+TEST(Engine, StepCallSizesDoNotChangeTheTrajectory) {
+  EngineConfig c = busy_drum_config();
+  c.skin_m = 3e-4;  // with random speeds up to 0.5 m/s, a rebuild every few tens of steps
+  const auto init = drum_lattice(c, 800, 5, 0.5);
+  for (int threads : {1, 2}) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+      Engine straight(c, init);
+      straight.step(230);
+      EXPECT_GT(straight.neighbour_rebuild_count(), 2u) << "the run must cross rebuilds";
+      for (StepCount chunk : {1, 7, 23}) {
+        Engine cut(c, init);
+        for (StepCount done = 0; done < 230; done += chunk) cut.step(std::min<StepCount>(chunk, 230 - done));
+        EXPECT_EQ(cut.step_count(), straight.step_count());
+        EXPECT_EQ(cut.neighbour_rebuild_count(), straight.neighbour_rebuild_count()) << "chunk " << chunk;
+        EXPECT_TRUE(snapshot(cut) == snapshot(straight)) << threads << " threads, calls of " << chunk << " steps";
+      }
+    });
+  }
+}
+
 TEST(Engine, CheckpointContinuationIsBitwiseIdentical) {
   const EngineConfig c = busy_drum_config();
   const auto init = drum_lattice(c, 800, 8);

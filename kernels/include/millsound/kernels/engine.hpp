@@ -72,12 +72,16 @@ struct Monitors {
 /// run interleaved on all threads, so their times are thread-seconds, measured on every 8th step and
 /// counted 8 times (on one thread they add up to stepping_s less the waits and the per-step sums).
 struct PhaseTimes {
-  double kick_drift_s = 0.0;     // wall clock: opening half kick + drift (only the first step of a step(n) call)
+  double kick_drift_s = 0.0;     // wall clock: opening half kick + drift (first step of a step(n) call; team prologue)
   double rebuild_s = 0.0;        // wall clock: cell binning, re-sort, half-list build, history carry-over
   double stepping_s = 0.0;       // wall clock: the steps between rebuilds (all passes, waits, per-step sums)
   double pairs_s = 0.0;          // thread-seconds, sampled: particle-particle contact kernel
   double particles_s = 0.0;      // thread-seconds, sampled: walls + gravity + closing kick (+ next kick, drift)
+  double item_waits_s = 0.0;     // thread-seconds, sampled: spinning for an item that must come first (its colour)
+  double step_waits_s = 0.0;     // thread-seconds, sampled: spinning for the next step (imbalance, serial part)
+  double serial_s = 0.0;         // wall clock, sampled: the step's serial part (sums, guards, rebuild test)
   std::uint64_t steps = 0, rebuilds = 0;
+  std::uint64_t items = 0, items_taken = 0;  // team items (slabs x steps); taken from another thread's run
   std::uint64_t pair_contacts = 0;  // summed over steps: contacts evaluated by the pair kernel
   std::uint64_t wall_contacts = 0;
 };

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Two threads against one on the anchor bed (3150 balls), issue "two threads pay every time": ROUNDS rounds
+# (default 5) back to back, each timing BM_FullStep on 1 thread, then on 2 (medians of 3 repetitions of
+# 0.5 s each), and, beside them, the core-to-core cache-line round trip (BM_CoreToCoreRoundTrip) of the two
+# cores the OS gives the threads: the team's cost on two threads is mostly line transfers between them, and
+# on a VM the host may place the two vCPUs near each other or far apart (the same binary gave 1.5x and 1.9x).
+# Prints one line per round and the smallest ratio.
+#
+#   bench/kernels/two_threads.sh BUILD_DIR [ROUNDS]          e.g. bench/kernels/two_threads.sh build 5
+#
+# Run it on a quiet machine (nothing else on the cores): a second job on a core turns the second thread's
+# share into that job's. Interpreter: python3 (standard library only), for the ratios.
+set -euo pipefail
+build=${1:?usage: two_threads.sh BUILD_DIR [ROUNDS]}; rounds=${2:-5}
+bench="$build/bench/kernels/kernels_bench"
+[ -x "$bench" ] || { echo "two_threads.sh: no $bench: build the target kernels_bench first" >&2; exit 1; }
+py=$(command -v /usr/bin/python3 || command -v python3)
+median_ms() {  # median real time (ms per 20 steps) of BM_FullStep on 3150 balls and $1 threads
+  "$bench" --benchmark_filter="BM_FullStep/particles:3150/threads:$1/" --benchmark_repetitions=3 \
+    --benchmark_min_time=0.5 --benchmark_report_aggregates_only=true 2>/dev/null | awk '/real_time_median/ {print $2}'
+}
+round_trip_ns() {
+  "$bench" --benchmark_filter='BM_CoreToCoreRoundTrip' --benchmark_min_time=0.3 2>/dev/null | awk '/^BM_CoreToCore/ {print $2}'
+}
+ratios=()
+for r in $(seq 1 "$rounds"); do
+  rt=$(round_trip_ns); t1=$(median_ms 1); t2=$(median_ms 2)
+  ratio=$("$py" -c "print(f'{$t1 / $t2:.3f}')")
+  ratios+=("$ratio")
+  echo "round $r: core-to-core round trip $rt ns, 1 thread $t1 ms, 2 threads $t2 ms per 20 steps: 2 threads = ${ratio}x"
+done
+echo "smallest ratio over $rounds rounds: $(printf '%s\n' "${ratios[@]}" | sort -n | head -1)x (target >= 1.8x in every round)"
