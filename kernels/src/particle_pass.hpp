@@ -232,6 +232,16 @@ void particle_pass(EngineState& s) {
                     tbb::simple_partitioner());
 }
 
+/// Appends the step's wall-contact onsets and ends of every slab, in slab order.
+inline void append_wall_events(EngineState& s) {
+  const std::size_t slabs = static_cast<std::size_t>(s.grid.n[s.grid.slab_axis]);
+  for (std::size_t b = 0; b < slabs; ++b) {
+    const ParticleResult& r = s.particle_results[b];
+    s.onsets.insert(s.onsets.end(), r.onsets.begin(), r.onsets.end());
+    s.ends.insert(s.ends.end(), r.ends.begin(), r.ends.end());
+  }
+}
+
 /// Sums pair and particle results in slab order into the monitors and fires the guards.
 inline void finish_step(EngineState& s, bool drifted) {
   Monitors m;
@@ -256,9 +266,8 @@ inline void finish_step(EngineState& s, bool drifted) {
     m.wall_contacts += r.wall_contacts;
     m.max_overlap_ratio = std::max(m.max_overlap_ratio, r.max_overlap_ratio);
     fastest_sq = std::max(fastest_sq, r.max_speed_sq);
-    s.onsets.insert(s.onsets.end(), r.onsets.begin(), r.onsets.end());
-    s.ends.insert(s.ends.end(), r.ends.begin(), r.ends.end());
   }
+  append_wall_events(s);
   m.drive_power_w = -m.cylinder_torque_n_m * s.omega;
   s.monitors = m;
   if (drifted) s.displacement_bound_m += std::sqrt(fastest_sq) * s.dt;  // the opening drift of the next step

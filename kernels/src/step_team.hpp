@@ -68,6 +68,16 @@ struct StepTeam {
     std::atomic<std::uint32_t> claimed{0};  // the last step in which the item was claimed (steps count from 1)
     std::atomic<std::uint32_t> done{0};     // the last step in which it was done
   };
+  /// What the serial part needs of every step but the last of a call, folded by each thread over the items
+  /// it ran: maxima and counts, exact in any order. The per-slab results (sums in slab order, the first guard
+  /// in slab order, events) it reads only when a step needs them, so in most steps it reads one line per
+  /// thread instead of every slab's result lines, whose owners would then wait to write them again.
+  struct alignas(64) ThreadSums {
+    double fastest_sq = 0.0;  // largest squared speed of the next step's drift
+    std::uint64_t pair_contacts = 0, wall_contacts = 0;
+    bool flagged = false;  // a guard of an item fired (the serial part then finds the first in slab order)
+    bool events = false;   // an item recorded wall-contact onsets or ends
+  };
   struct alignas(64) RunProgress {
     std::atomic<std::uint64_t> mark{0};  // (step << 32) | positions of its run the owner has claimed (or passed)
   };
@@ -81,6 +91,7 @@ struct StepTeam {
   std::vector<std::uint32_t> extent;  // threads + 1
   std::unique_ptr<ItemFlags[]> flags;  // per item (slab)
   std::unique_ptr<RunProgress[]> progress;  // per thread
+  std::unique_ptr<ThreadSums[]> sums;        // per thread; zeroed by the serial part once read
   bool prologue = false;  // step 1 is the opening kick and drift of step k (the items' own slabs)
   std::vector<double> kick_fastest_sq;  // per item: the largest squared speed of its prologue drift
   std::chrono::steady_clock::time_point start;  // of the stretch
@@ -125,7 +136,8 @@ inline void spin_wait(int& spins) {
 /// those nobody has claimed yet), runs the pair pass of the slab's rows and the particle pass of the slabs it
 /// writes last, marks it done. `ran` counts the items this thread ran; `times` (if given) gets their times.
 template <class V>
-void run_team_item(EngineState& s, StepTeam& t, std::uint32_t step, int slab, std::uint32_t& ran, double* times) {
+void run_team_item(EngineState& s, StepTeam& t, std::uint32_t step, int slab, std::uint32_t& ran, double* times,
+                   StepTeam::ThreadSums& mine) {
   using Clock = std::chrono::steady_clock;
   if (t.prologue && step == 1) {  // the opening kick and drift of the slab's particles: no item comes first
     t.kick_fastest_sq[slab] = kick_drift_range(s, s.grid.slab_start[slab], s.grid.slab_start[slab + 1]);
@@ -139,7 +151,7 @@ void run_team_item(EngineState& s, StepTeam& t, std::uint32_t step, int slab, st
     int spins = 0;
     while (t.flags[other].done.load(std::memory_order_acquire) < step) {
       if (t.claim(other, step)) {
-        run_team_item<V>(s, t, step, other, ran, times);
+        run_team_item<V>(s, t, step, other, ran, times, mine);
       } else {
         const Clock::time_point w0 = times ? Clock::now() : Clock::time_point{};
         spin_wait(spins);
@@ -162,6 +174,17 @@ void run_team_item(EngineState& s, StepTeam& t, std::uint32_t step, int slab, st
       const Clock::time_point t2 = Clock::now();
       times[0] += std::chrono::duration<double>(t1 - t0).count();
       times[1] += std::chrono::duration<double>(t2 - t1).count();
+    }
+    const SlabResult& r = s.slab_results[slab];
+    mine.pair_contacts += r.contacts;
+    mine.flagged |= r.max_overlap_ratio > s.config.max_overlap_ratio;
+    for (int c : q.integrates[slab]) {
+      if (c < 0) break;
+      const ParticleResult& b = s.particle_results[c];
+      mine.fastest_sq = std::max(mine.fastest_sq, b.max_speed_sq);
+      mine.wall_contacts += b.wall_contacts;
+      mine.flagged |= b.bad_particle != kInvalidIndex;
+      mine.events |= !b.onsets.empty() || !b.ends.empty();
     }
   } catch (...) {
     t.fail();
@@ -187,18 +210,34 @@ inline std::uint32_t after_team_step(EngineState& s, StepTeam& t, std::uint32_t 
   }
   const bool timed = step % StepTeam::kTimingEvery == 0;
   const Clock::time_point t0 = timed ? Clock::now() : Clock::time_point{};
-  try {
-    s.started = t.k + 1 < t.n;
-    finish_step(s, s.started);
-  } catch (...) {
-    t.fail();
-    return StepTeam::kStop;
+  StepTeam::ThreadSums all;  // the threads' sums (each thread that ran an item published its own by its report)
+  for (int r = 0; r < t.threads; ++r) {
+    StepTeam::ThreadSums& one = t.sums[r];
+    all.fastest_sq = std::max(all.fastest_sq, one.fastest_sq);
+    all.pair_contacts += one.pair_contacts;
+    all.wall_contacts += one.wall_contacts;
+    all.flagged |= one.flagged;
+    all.events |= one.events;
+    one = StepTeam::ThreadSums{};  // (open_step's release store publishes the zeros)
+  }
+  s.started = t.k + 1 < t.n;
+  if (all.flagged || !s.started) {
+    // the call's last step (its monitors: sums in slab order) or a guard fired (the first in slab order)
+    try {
+      finish_step(s, s.started);
+    } catch (...) {
+      t.fail();
+      return StepTeam::kStop;
+    }
+  } else {
+    if (all.events) append_wall_events(s);
+    s.displacement_bound_m += std::sqrt(all.fastest_sq) * s.dt;  // the opening drift of the next step
   }
   if (timed) t.serial_s += std::chrono::duration<double>(Clock::now() - t0).count();
   ++s.times.steps;
   s.times.items += t.items;
-  s.times.pair_contacts += s.monitors.pair_contacts;
-  s.times.wall_contacts += s.monitors.wall_contacts;
+  s.times.pair_contacts += all.pair_contacts;
+  s.times.wall_contacts += all.wall_contacts;
   if (++t.k == t.n) return StepTeam::kStop;
   // the next step begins (its opening kick and drift ran in the particle passes)
   s.started = false;
@@ -220,6 +259,7 @@ void team_worker(EngineState& s, StepTeam& t) {
   const int me = index >= 0 ? index % t.threads : 0;  // stable per thread: the same slabs every step
   double times[3] = {0.0, 0.0, 0.0};  // pair passes, particle passes, waits for items (sampled steps)
   double step_waits = 0.0;           // waits for the step after a sampled one
+  StepTeam::ThreadSums& sums = t.sums[me];
   std::uint32_t next = 1;
   for (;;) {
     const bool timed_wait = next % StepTeam::kTimingEvery == 1 && next > 1;  // the previous step was sampled
@@ -236,9 +276,9 @@ void team_worker(EngineState& s, StepTeam& t) {
     std::uint32_t ran = 0;
     const std::uint64_t stamp = static_cast<std::uint64_t>(step) << 32;
     for (std::uint32_t q = t.extent[me]; q < t.extent[me + 1]; ++q) {  // the own run, in walking order
-      const bool mine = t.claim(t.order[q], step);
+      const bool claimed = t.claim(t.order[q], step);
       t.progress[me].mark.store(stamp | (q + 1 - t.extent[me]), std::memory_order_release);
-      if (mine) run_team_item<V>(s, t, step, t.order[q], ran, timing);
+      if (claimed) run_team_item<V>(s, t, step, t.order[q], ran, timing, sums);
     }
     const std::uint32_t own = ran;
     for (int r = 1; r < t.threads; ++r) {  // the others' leftovers, from the far end of their runs
@@ -247,7 +287,7 @@ void team_worker(EngineState& s, StepTeam& t) {
         const std::uint64_t mark = t.progress[v].mark.load(std::memory_order_acquire);
         const std::uint32_t passed = (mark >> 32) == step ? static_cast<std::uint32_t>(mark) : 0;
         if (q < t.extent[v] + passed) break;  // the owner holds the rest
-        if (t.claim(t.order[q], step)) run_team_item<V>(s, t, step, t.order[q], ran, timing);
+        if (t.claim(t.order[q], step)) run_team_item<V>(s, t, step, t.order[q], ran, timing, sums);
       }
     }
     if (ran > own) t.taken.fetch_add(ran - own, std::memory_order_relaxed);
@@ -343,6 +383,7 @@ StepCount run_stretch(EngineState& s, StepCount k, StepCount n, bool& begun, boo
   t.threads = std::clamp(threads, 1, std::min(StepTeam::kMaxThreads, slabs));
   t.flags = std::make_unique<StepTeam::ItemFlags[]>(static_cast<std::size_t>(slabs));
   t.progress = std::make_unique<StepTeam::RunProgress[]>(static_cast<std::size_t>(t.threads));
+  t.sums = std::make_unique<StepTeam::ThreadSums[]>(static_cast<std::size_t>(t.threads));
   if (prologue) t.kick_fastest_sq.assign(static_cast<std::size_t>(slabs), 0.0);
   cut_team_runs(s, t);
   const Clock::time_point start = Clock::now();
