@@ -4,9 +4,13 @@
 //
 // Every benchmark reports particle_steps_per_s (rate). BM_FullStep also splits the step into its parts:
 // ns_per_pair_contact (thread time in the pair kernel / contacts evaluated), ns_per_particle_pass (thread
-// time in walls + gravity + integration per particle), us_per_rebuild, and the memory bytes_per_particle.
-// The pair and particle times are thread-seconds sampled on every 8th step (PhaseTimes). BM_Size (cost
-// against size, up to 1e6 balls) builds its beds first, which takes minutes: filter it out unless wanted.
+// time in walls + gravity + integration per particle), us_per_rebuild, and the memory bytes_per_particle;
+// where a step's wall time goes on several threads: us_stepping_per_step (wall), us_item_waits_per_step and
+// us_step_waits_per_step (thread time spinning for an item of lower colour / for the next step),
+// us_serial_per_step and items_taken_fraction (items run by a thread that did not own them). The pair and
+// particle times and the waits are sampled on every 8th step (PhaseTimes). BM_CoreToCoreRoundTrip times a cache
+// line's round trip between two threads' cores (bench/kernels/two_threads.sh runs it beside BM_FullStep). BM_Size
+// (cost against size, up to 1e6 balls) builds its beds first, which takes minutes: filter it out unless wanted.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
