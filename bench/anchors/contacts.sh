@@ -12,7 +12,7 @@
 # Needs what physics.sh needs; one rank each; under a minute.
 set -euo pipefail
 build=$(cd "${1:-build}" && pwd)
-work=${2:-/tmp/millsound-contacts}
+work=$(realpath -m "${2:-/tmp/millsound-contacts}")  # absolute: the peers read the cases from inside their own folders
 here=$(cd "$(dirname "$0")" && pwd)
 py=$(command -v /usr/bin/python3 || command -v python3)
 renice -n 5 $$ >/dev/null

@@ -33,7 +33,7 @@
 # from the same bed, each relaxed 100 steps longer, measure how far a chaotic trajectory alone moves each number.
 set -euo pipefail
 build=$(cd "${1:-build}" && pwd)
-work=${2:-/tmp/millsound-physics}
+work=$(realpath -m "${2:-/tmp/millsound-physics}")  # absolute: the peers read the bed from inside their own folders
 here=$(cd "$(dirname "$0")" && pwd)
 side=${SIDE:-0}
 np=${NP:-2}
