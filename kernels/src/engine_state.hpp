@@ -94,7 +94,7 @@ struct SlabSchedule {
 };
 
 /// Per-slab results of a step's particle pass and of its pair pass, summed in slab order afterwards.
-struct alignas(64) ParticleResult {  // one cache line (or two) per slab: no false sharing between items
+struct alignas(64) ParticleResult {  // each slab's result starts its own cache line: no false sharing between items
   double kinetic_t = 0.0, kinetic_r = 0.0, torque = 0.0, max_overlap_ratio = 0.0, max_speed_sq = 0.0;
   std::size_t wall_contacts = 0;
   ParticleIndex bad_particle = kInvalidIndex;  // first guard violation in the slab
