@@ -36,6 +36,7 @@
 //   contact flag bit in wall_flags, and with event recording t_onset, peak normal force (float) and, for the
 //   lifter slot, the bar number.
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -195,5 +196,12 @@ void sync_touching(EngineState& s);
 
 // engine.cpp
 [[noreturn]] void throw_guard(const EngineState& s, ParticleIndex i, const char* quantity, double value);
+
+/// A drift at the largest squared speed `fastest_sq` (m^2/s^2) adds dt x that speed to the displacement bound.
+inline void add_drift_to_bound(EngineState& s, double fastest_sq) {
+  s.displacement_bound_m += std::sqrt(fastest_sq) * s.dt;
+}
+/// The neighbour list must be rebuilt before the next pair pass: some particle may have moved more than skin/2.
+inline bool rebuild_due(const EngineState& s) { return s.displacement_bound_m > 0.5 * s.config.skin_m; }
 
 }  // namespace millsound::kernels

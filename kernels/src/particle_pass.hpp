@@ -270,7 +270,7 @@ inline void finish_step(EngineState& s, bool drifted) {
   append_wall_events(s);
   m.drive_power_w = -m.cylinder_torque_n_m * s.omega;
   s.monitors = m;
-  if (drifted) s.displacement_bound_m += std::sqrt(fastest_sq) * s.dt;  // the opening drift of the next step
+  if (drifted) add_drift_to_bound(s, fastest_sq);  // the opening drift of the next step
 }
 
 template <class V>

@@ -93,7 +93,6 @@ struct StepTeam {
   std::unique_ptr<RunProgress[]> progress;  // per thread
   std::unique_ptr<ThreadSums[]> sums;        // per thread; zeroed by the serial part once read
   bool prologue = false;  // step 1 is the opening kick and drift of step k (the items' own slabs)
-  std::vector<double> kick_fastest_sq;  // per item: the largest squared speed of its prologue drift
   std::chrono::steady_clock::time_point start;  // of the stretch
   double prologue_s = 0.0;                      // wall time from the start to the prologue's end (kick_drift_s)
   std::atomic<double> pairs_s{0.0}, particles_s{0.0};  // sampled item times (thread-seconds)
@@ -140,7 +139,8 @@ void run_team_item(EngineState& s, StepTeam& t, std::uint32_t step, int slab, st
                    StepTeam::ThreadSums& mine) {
   using Clock = std::chrono::steady_clock;
   if (t.prologue && step == 1) {  // the opening kick and drift of the slab's particles: no item comes first
-    t.kick_fastest_sq[slab] = kick_drift_range(s, s.grid.slab_start[slab], s.grid.slab_start[slab + 1]);
+    const double fastest_sq = kick_drift_range(s, s.grid.slab_start[slab], s.grid.slab_start[slab + 1]);
+    mine.fastest_sq = std::max(mine.fastest_sq, fastest_sq);
     t.flags[slab].done.store(step, std::memory_order_release);
     ++ran;
     return;
@@ -197,17 +197,6 @@ void run_team_item(EngineState& s, StepTeam& t, std::uint32_t step, int slab, st
 inline std::uint32_t after_team_step(EngineState& s, StepTeam& t, std::uint32_t step) {
   if (t.failed) return StepTeam::kStop;
   using Clock = std::chrono::steady_clock;
-  if (t.prologue && step == 1) {  // the opening drift's displacement; the list may have to be rebuilt first
-    double fastest_sq = 0.0;
-    for (double f : t.kick_fastest_sq) fastest_sq = std::max(fastest_sq, f);
-    s.displacement_bound_m += std::sqrt(fastest_sq) * s.dt;
-    t.prologue_s = std::chrono::duration<double>(Clock::now() - t.start).count();
-    if (s.displacement_bound_m > 0.5 * s.config.skin_m) {
-      t.begun_next = true;  // step k has begun; it runs after the rebuild, in a stretch of its own
-      return StepTeam::kStop;
-    }
-    return step + 1;
-  }
   const bool timed = step % StepTeam::kTimingEvery == 0;
   const Clock::time_point t0 = timed ? Clock::now() : Clock::time_point{};
   StepTeam::ThreadSums all;  // the threads' sums (each thread that ran an item published its own by its report)
@@ -220,6 +209,15 @@ inline std::uint32_t after_team_step(EngineState& s, StepTeam& t, std::uint32_t 
     all.events |= one.events;
     one = StepTeam::ThreadSums{};  // (open_step's release store publishes the zeros)
   }
+  if (t.prologue && step == 1) {  // the opening drift's displacement; the list may have to be rebuilt first
+    add_drift_to_bound(s, all.fastest_sq);
+    t.prologue_s = std::chrono::duration<double>(Clock::now() - t.start).count();
+    if (rebuild_due(s)) {
+      t.begun_next = true;  // step k has begun; it runs after the rebuild, in a stretch of its own
+      return StepTeam::kStop;
+    }
+    return step + 1;
+  }
   s.started = t.k + 1 < t.n;
   if (all.flagged || !s.started) {
     // the call's last step (its monitors: sums in slab order) or a guard fired (the first in slab order)
@@ -231,7 +229,7 @@ inline std::uint32_t after_team_step(EngineState& s, StepTeam& t, std::uint32_t 
     }
   } else {
     if (all.events) append_wall_events(s);
-    s.displacement_bound_m += std::sqrt(all.fastest_sq) * s.dt;  // the opening drift of the next step
+    add_drift_to_bound(s, all.fastest_sq);  // the opening drift of the next step
   }
   if (timed) t.serial_s += std::chrono::duration<double>(Clock::now() - t0).count();
   ++s.times.steps;
@@ -244,7 +242,7 @@ inline std::uint32_t after_team_step(EngineState& s, StepTeam& t, std::uint32_t 
   ++s.step;
   s.time = static_cast<double>(s.step) * s.dt;
   s.cylinder_angle += s.omega * s.dt;
-  if (s.displacement_bound_m > 0.5 * s.config.skin_m || step + 1 == StepTeam::kStop) {
+  if (rebuild_due(s) || step + 1 == StepTeam::kStop) {
     t.begun_next = true;  // rebuild outside the stretch (or a new stretch before the step numbers wrap)
     return StepTeam::kStop;
   }
@@ -384,7 +382,6 @@ StepCount run_stretch(EngineState& s, StepCount k, StepCount n, bool& begun, boo
   t.flags = std::make_unique<StepTeam::ItemFlags[]>(static_cast<std::size_t>(slabs));
   t.progress = std::make_unique<StepTeam::RunProgress[]>(static_cast<std::size_t>(t.threads));
   t.sums = std::make_unique<StepTeam::ThreadSums[]>(static_cast<std::size_t>(t.threads));
-  if (prologue) t.kick_fastest_sq.assign(static_cast<std::size_t>(slabs), 0.0);
   cut_team_runs(s, t);
   const Clock::time_point start = Clock::now();
   t.start = start;
@@ -418,7 +415,6 @@ void run_steps(EngineState& s, StepCount n) {
     s.needs_setup = false;
     s.started = false;
   }
-  const double half_skin = 0.5 * s.config.skin_m;
   using Clock = std::chrono::steady_clock;
   auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
   StepCount k = 0;
@@ -433,7 +429,7 @@ void run_steps(EngineState& s, StepCount n) {
       s.time = static_cast<double>(s.step) * s.dt;
       s.cylinder_angle += s.omega * s.dt;
     }
-    if (!prologue && s.displacement_bound_m > half_skin) {  // (after a prologue, its serial part tests this)
+    if (!prologue && rebuild_due(s)) {  // (after a prologue, its serial part tests this)
       rebuild_neighbours(s);
       s.times.rebuild_s += seconds(t0, Clock::now());
       ++s.times.rebuilds;
