@@ -8,8 +8,9 @@
 // where a step's wall time goes on several threads: us_stepping_per_step (wall), us_item_waits_per_step and
 // us_step_waits_per_step (thread time spinning for an item of lower colour / for the next step),
 // us_serial_per_step and items_taken_fraction (items run by a thread that did not own them). The pair and
-// particle times and the waits are sampled on every 8th step (PhaseTimes). BM_CoreToCoreRoundTrip times a cache
-// line's round trip between two threads' cores (bench/kernels/two_threads.sh runs it beside BM_FullStep). BM_Size
+// particle times and the waits are sampled on the steps numbered a multiple of 8 (PhaseTimes). BM_CoreToCoreRoundTrip
+// times a cache line's round trip between two threads' cores, BM_TwoThreadItems where the 2-thread items lose
+// time against 1 thread, item by item (bench/kernels/two_threads.sh runs both beside BM_FullStep). BM_Size
 // (cost against size, up to 1e6 balls) builds its beds first, which takes minutes: filter it out unless wanted.
 #include <benchmark/benchmark.h>
 
@@ -330,6 +331,69 @@ void BM_CoreToCoreRoundTrip(benchmark::State& state) {
   partner.join();
 }
 BENCHMARK(BM_CoreToCoreRoundTrip)->Unit(benchmark::kNanosecond)->UseRealTime();  // time = one round trip
+
+/// Where two threads lose time against one, item by item: two engines start from the same state (the settled
+/// bed after the same warm-up) and step the same 3000 steps in calls of 20, one on 1 thread and one on 2; the
+/// trajectories are bitwise the same, so each slab's item does the same work in both, and the difference of
+/// its sampled times (PhaseTimes::item_times) is what running beside the other thread costs it. Counters, us
+/// of thread time per step: us_items_1t and us_items_2t (all items), the 2-thread excess of the 3 items on
+/// each side of the runs' common boundary (us_excess_boundary), of the 8 items at each run's outer end
+/// (us_excess_run_ends: the last a thread walks, where the other takes leftovers), and of the rest
+/// (us_excess_interior); items_taken_fraction (of the 2-thread runs). Time = the 2-thread stepping.
+void BM_TwoThreadItems(benchmark::State& state) {
+  settled_bed(3150);
+  auto items_per_step = [](const PhaseTimes& t) {
+    std::vector<double> us(t.item_times.size());
+    for (std::size_t c = 0; c < us.size(); ++c)
+      us[c] = 1e6 * (t.item_times[c].pair_s + t.item_times[c].particles_s) / std::max<std::uint64_t>(t.sampled_steps, 1);
+    return us;
+  };
+  std::vector<double> one, two;
+  PhaseTimes two_times;
+  for (auto _ : state) {
+    state.PauseTiming();
+    {
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+      auto e = rotating_engine(anchor_config(3150), 3150);
+      for (int k = 0; k < 150; ++k) e->step(20);
+      one = items_per_step(e->phase_times());
+    }
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    auto e = rotating_engine(anchor_config(3150), 3150);
+    state.ResumeTiming();
+    for (int k = 0; k < 150; ++k) e->step(20);
+    two_times = e->phase_times();
+    two = items_per_step(two_times);
+  }
+  if (one.size() != two.size() || two.empty()) {
+    state.SkipWithError("the two runs have different slab grids");
+    return;
+  }
+  const int slabs = static_cast<int>(two.size());
+  int boundary = slabs;  // the first slab of thread 1's run
+  for (int c = 0; c < slabs; ++c)
+    if (two_times.item_times[c].owner == 1) { boundary = c; break; }
+  double total1 = 0.0, total2 = 0.0, at_boundary = 0.0, at_ends = 0.0, interior = 0.0;
+  std::uint64_t runs = 0, taken = 0;
+  for (int c = 0; c < slabs; ++c) {
+    total1 += one[c];
+    total2 += two[c];
+    const double excess = two[c] - one[c];
+    if (c >= boundary - 3 && c < boundary + 3) at_boundary += excess;
+    else if (c < 8 || c >= slabs - 8) at_ends += excess;
+    else interior += excess;
+    runs += two_times.item_times[c].runs;
+    taken += two_times.item_times[c].taken;
+  }
+  state.counters["us_items_1t"] = total1;
+  state.counters["us_items_2t"] = total2;
+  state.counters["us_excess_boundary"] = at_boundary;
+  state.counters["us_excess_run_ends"] = at_ends;
+  state.counters["us_excess_interior"] = interior;
+  state.counters["items_taken_fraction"] = runs ? static_cast<double>(taken) / runs : 0.0;
+  state.counters["boundary_slab"] = boundary;
+}
+BENCHMARK(BM_TwoThreadItems)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

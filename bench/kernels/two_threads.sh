@@ -4,7 +4,9 @@
 # 0.5 s each), and, beside them, the core-to-core cache-line round trip (BM_CoreToCoreRoundTrip) of the two
 # cores the OS gives the threads: the team's cost on two threads is mostly line transfers between them, and
 # on a VM the host may place the two vCPUs near each other or far apart (the same binary gave 1.5x and 1.9x).
-# Prints one line per round and the smallest ratio.
+# Each round also runs BM_TwoThreadItems (the same 3000 steps on 1 and 2 threads from one state, item by
+# item) and prints where the 2-thread items' extra thread time sits: at the runs' common boundary, at the
+# runs' outer ends (where leftovers are taken), inside. Prints one line per round and the smallest ratio.
 #
 #   bench/kernels/two_threads.sh BUILD_DIR [ROUNDS]          e.g. bench/kernels/two_threads.sh build 5
 #
@@ -19,14 +21,19 @@ median_ms() {  # median real time (ms per 20 steps) of BM_FullStep on 3150 balls
   "$bench" --benchmark_filter="BM_FullStep/particles:3150/threads:$1/" --benchmark_repetitions=3 \
     --benchmark_min_time=0.5 --benchmark_report_aggregates_only=true 2>/dev/null | awk '/real_time_median/ {print $2}'
 }
+items_excess() {  # BM_TwoThreadItems: the 2-thread excess of the items (us of thread time per step), by where
+  "$bench" --benchmark_filter='BM_TwoThreadItems' 2>/dev/null | tr ' ' '\n' | awk -F= '
+    /^us_excess_boundary=/ {b=$2} /^us_excess_run_ends=/ {e=$2} /^us_excess_interior=/ {i=$2} /^us_items_1t=/ {t=$2}
+    END {printf "items %.1f us/step on 1 thread, on 2 +%.1f at the boundary, +%.1f at the run ends, +%.1f inside", t, b, e, i}'
+}
 round_trip_ns() {
   "$bench" --benchmark_filter='BM_CoreToCoreRoundTrip' --benchmark_min_time=0.3 2>/dev/null | awk '/^BM_CoreToCore/ {print $2}'
 }
 ratios=()
 for r in $(seq 1 "$rounds"); do
-  rt=$(round_trip_ns); t1=$(median_ms 1); t2=$(median_ms 2)
+  rt=$(round_trip_ns); t1=$(median_ms 1); t2=$(median_ms 2); items=$(items_excess)
   ratio=$("$py" -c "print(f'{$t1 / $t2:.3f}')")
   ratios+=("$ratio")
-  echo "round $r: core-to-core round trip $rt ns, 1 thread $t1 ms, 2 threads $t2 ms per 20 steps: 2 threads = ${ratio}x"
+  echo "round $r: core-to-core round trip $rt ns, 1 thread $t1 ms, 2 threads $t2 ms per 20 steps: 2 threads = ${ratio}x; $items"
 done
 echo "smallest ratio over $rounds rounds: $(printf '%s\n' "${ratios[@]}" | sort -n | head -1)x (target >= 1.8x in every round)"

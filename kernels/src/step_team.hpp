@@ -93,6 +93,7 @@ struct StepTeam {
   std::unique_ptr<RunProgress[]> progress;  // per thread
   std::unique_ptr<ThreadSums[]> sums;        // per thread; zeroed by the serial part once read
   bool prologue = false;  // step 1 is the opening kick and drift of step k (the items' own slabs)
+  StepCount first_step = 0;  // the engine's number of the step the stretch begins with
   std::chrono::steady_clock::time_point start;  // of the stretch
   double prologue_s = 0.0;                      // wall time from the start to the prologue's end (kick_drift_s)
   std::atomic<double> pairs_s{0.0}, particles_s{0.0};  // sampled item times (thread-seconds)
@@ -103,6 +104,13 @@ struct StepTeam {
   StepCount k = 0, n = 0;
   bool begun_next = false;  // the stretch stopped with step k begun (rebuild due)
 
+  /// Whether the times of (team) step `step` are sampled: the engine's steps numbered a multiple of
+  /// kTimingEvery, so one in kTimingEvery over a run whatever the lengths of its step(n) calls and stretches
+  /// (sampling the stretch's own 8th, 16th, ... steps sampled 2 of every 20 steps in calls of 20).
+  bool sampled(std::uint32_t step) const {
+    if (prologue && step == 1) return false;
+    return (first_step + step - 1 - (prologue ? 1 : 0)) % kTimingEvery == 0;
+  }
   void open_step(std::uint32_t step) {  // serial part only
     completed.store(0, std::memory_order_relaxed);
     open.store(step, std::memory_order_release);
@@ -133,10 +141,11 @@ inline void spin_wait(int& spins) {
 
 /// Item `slab` of step `step`, claimed by the caller: makes sure the items it comes after are done (running
 /// those nobody has claimed yet), runs the pair pass of the slab's rows and the particle pass of the slabs it
-/// writes last, marks it done. `ran` counts the items this thread ran; `times` (if given) gets their times.
+/// writes last, marks it done. `ran` counts the items this thread (`me`) ran; `times` (if given: a sampled
+/// step) gets their times, and so does the item's PhaseTimes::item_times entry.
 template <class V>
 void run_team_item(EngineState& s, StepTeam& t, std::uint32_t step, int slab, std::uint32_t& ran, double* times,
-                   StepTeam::ThreadSums& mine) {
+                   StepTeam::ThreadSums& mine, int me) {
   using Clock = std::chrono::steady_clock;
   if (t.prologue && step == 1) {  // the opening kick and drift of the slab's particles: no item comes first
     const double fastest_sq = kick_drift_range(s, s.grid.slab_start[slab], s.grid.slab_start[slab + 1]);
@@ -151,7 +160,7 @@ void run_team_item(EngineState& s, StepTeam& t, std::uint32_t step, int slab, st
     int spins = 0;
     while (t.flags[other].done.load(std::memory_order_acquire) < step) {
       if (t.claim(other, step)) {
-        run_team_item<V>(s, t, step, other, ran, times, mine);
+        run_team_item<V>(s, t, step, other, ran, times, mine, me);
       } else {
         const Clock::time_point w0 = times ? Clock::now() : Clock::time_point{};
         spin_wait(spins);
@@ -172,8 +181,15 @@ void run_team_item(EngineState& s, StepTeam& t, std::uint32_t step, int slab, st
     }
     if (times) {
       const Clock::time_point t2 = Clock::now();
-      times[0] += std::chrono::duration<double>(t1 - t0).count();
-      times[1] += std::chrono::duration<double>(t2 - t1).count();
+      const double pair_s = std::chrono::duration<double>(t1 - t0).count();
+      const double particles_s = std::chrono::duration<double>(t2 - t1).count();
+      times[0] += pair_s;
+      times[1] += particles_s;
+      ItemTimes& it = s.times.item_times[slab];  // (only this item's runner writes it in a step)
+      it.pair_s += pair_s;
+      it.particles_s += particles_s;
+      ++it.runs;
+      it.taken += it.owner != me;
     }
     const SlabResult& r = s.slab_results[slab];
     mine.pair_contacts += r.contacts;
@@ -197,7 +213,7 @@ void run_team_item(EngineState& s, StepTeam& t, std::uint32_t step, int slab, st
 inline std::uint32_t after_team_step(EngineState& s, StepTeam& t, std::uint32_t step) {
   if (t.failed) return StepTeam::kStop;
   using Clock = std::chrono::steady_clock;
-  const bool timed = step % StepTeam::kTimingEvery == 0;
+  const bool timed = t.sampled(step);
   const Clock::time_point t0 = timed ? Clock::now() : Clock::time_point{};
   StepTeam::ThreadSums all;  // the threads' sums (each thread that ran an item published its own by its report)
   for (int r = 0; r < t.threads; ++r) {
@@ -231,7 +247,10 @@ inline std::uint32_t after_team_step(EngineState& s, StepTeam& t, std::uint32_t 
     if (all.events) append_wall_events(s);
     add_drift_to_bound(s, all.fastest_sq);  // the opening drift of the next step
   }
-  if (timed) t.serial_s += std::chrono::duration<double>(Clock::now() - t0).count();
+  if (timed) {
+    t.serial_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    ++s.times.sampled_steps;
+  }
   ++s.times.steps;
   s.times.items += t.items;
   s.times.pair_contacts += all.pair_contacts;
@@ -260,7 +279,7 @@ void team_worker(EngineState& s, StepTeam& t) {
   StepTeam::ThreadSums& sums = t.sums[me];
   std::uint32_t next = 1;
   for (;;) {
-    const bool timed_wait = next % StepTeam::kTimingEvery == 1 && next > 1;  // the previous step was sampled
+    const bool timed_wait = next > 1 && t.sampled(next - 1);  // the previous step was sampled
     const Clock::time_point w0 = timed_wait ? Clock::now() : Clock::time_point{};
     std::uint32_t step = t.open.load(std::memory_order_acquire);
     int spins = 0;
@@ -270,13 +289,13 @@ void team_worker(EngineState& s, StepTeam& t) {
     }
     if (timed_wait) step_waits += std::chrono::duration<double>(Clock::now() - w0).count();
     if (step == StepTeam::kStop) break;
-    double* timing = step % StepTeam::kTimingEvery == 0 ? times : nullptr;
+    double* timing = t.sampled(step) ? times : nullptr;
     std::uint32_t ran = 0;
     const std::uint64_t stamp = static_cast<std::uint64_t>(step) << 32;
     for (std::uint32_t q = t.extent[me]; q < t.extent[me + 1]; ++q) {  // the own run, in walking order
       const bool claimed = t.claim(t.order[q], step);
       t.progress[me].mark.store(stamp | (q + 1 - t.extent[me]), std::memory_order_release);
-      if (claimed) run_team_item<V>(s, t, step, t.order[q], ran, timing, sums);
+      if (claimed) run_team_item<V>(s, t, step, t.order[q], ran, timing, sums, me);
     }
     const std::uint32_t own = ran;
     for (int r = 1; r < t.threads; ++r) {  // the others' leftovers, from the far end of their runs
@@ -285,7 +304,7 @@ void team_worker(EngineState& s, StepTeam& t) {
         const std::uint64_t mark = t.progress[v].mark.load(std::memory_order_acquire);
         const std::uint32_t passed = (mark >> 32) == step ? static_cast<std::uint32_t>(mark) : 0;
         if (q < t.extent[v] + passed) break;  // the owner holds the rest
-        if (t.claim(t.order[q], step)) run_team_item<V>(s, t, step, t.order[q], ran, timing, sums);
+        if (t.claim(t.order[q], step)) run_team_item<V>(s, t, step, t.order[q], ran, timing, sums, me);
       }
     }
     if (ran > own) t.taken.fetch_add(ran - own, std::memory_order_relaxed);
@@ -305,8 +324,9 @@ void team_worker(EngineState& s, StepTeam& t) {
 /// Gives each thread a contiguous run of slabs, cut where the cumulative work (list entries + particles)
 /// splits evenly, and orders each run as a wavefront walking away from the boundary it shares with its
 /// neighbour (thread r even: right to left, odd: left to right): in walking order, each item as soon as the
-/// items it waits for inside the run are placed (items outside the run are the neighbour's).
-inline void cut_team_runs(const EngineState& s, StepTeam& t) {
+/// items it waits for inside the run are placed (items outside the run are the neighbour's). Records each
+/// slab's owner in PhaseTimes::item_times.
+inline void cut_team_runs(EngineState& s, StepTeam& t) {
   const int P = t.threads;
   const int slabs = static_cast<int>(t.items);
   const PairIndex* rs = s.nl.row_start.data();
@@ -325,6 +345,10 @@ inline void cut_team_runs(const EngineState& s, StepTeam& t) {
     cut[r] = c;
   }
   cut[P] = slabs;
+  std::vector<ItemTimes>& items = s.times.item_times;
+  if (items.size() != static_cast<std::size_t>(slabs)) items.assign(static_cast<std::size_t>(slabs), ItemTimes{});
+  for (int r = 0; r < P; ++r)
+    for (int slab = cut[r]; slab < cut[r + 1]; ++slab) items[slab].owner = r;
   t.order.clear();
   t.extent.assign(static_cast<std::size_t>(P + 1), 0);
   std::vector<char> placed(static_cast<std::size_t>(slabs), 0);
@@ -372,6 +396,7 @@ StepCount run_stretch(EngineState& s, StepCount k, StepCount n, bool& begun, boo
   t.k = k;
   t.n = n;
   t.prologue = prologue;
+  t.first_step = s.step;
   const int slabs = s.grid.n[s.grid.slab_axis];
   s.slab_results.resize(static_cast<std::size_t>(slabs));
   s.particle_results.resize(static_cast<std::size_t>(slabs));

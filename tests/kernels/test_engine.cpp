@@ -422,6 +422,48 @@ TEST(Engine, StepCallSizesDoNotChangeTheTrajectory) {
   }
 }
 
+// The pass times are sampled on one step in eight and scaled by 8 (PhaseTimes): the sampled steps must be
+// exactly one in eight whatever the call sizes and rebuilds cut the run into. Sampling the stretch's own 8th,
+// 16th, ... steps sampled 2 of every 20 steps when a benchmark stepped 20 at a time, so its per-contact and
+// per-particle times read 20 % low.
+TEST(Engine, PhaseTimesSampleOneStepInEight) {
+  EngineConfig c = busy_drum_config();
+  c.skin_m = 3e-4;  // rebuilds every few tens of steps: stretches of every length
+  const auto init = drum_lattice(c, 400, 5, 0.5);
+  for (int threads : {1, 2}) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+      for (StepCount chunk : {1, 7, 20, 23}) {
+        Engine e(c, init);
+        for (StepCount done = 0; done < 184; done += chunk) e.step(std::min<StepCount>(chunk, 184 - done));
+        const PhaseTimes& t = e.phase_times();
+        EXPECT_EQ(t.steps, 184u);
+        EXPECT_GT(t.rebuilds, 1u) << "the run must cross rebuilds";
+        EXPECT_EQ(t.sampled_steps, 184u / 8) << threads << " threads, calls of " << chunk << " steps";
+        EXPECT_GT(t.pairs_s, 0.0);
+        // every sampled step runs each slab's item once; the per-item times add up to the sampled totals
+        ASSERT_FALSE(t.item_times.empty());
+        std::uint64_t runs = 0, taken = 0;
+        double pair_s = 0.0;
+        int owners = 0;
+        for (const ItemTimes& it : t.item_times) {
+          runs += it.runs;
+          taken += it.taken;
+          pair_s += it.pair_s;
+          owners = std::max(owners, it.owner + 1);
+        }
+        EXPECT_EQ(runs, t.sampled_steps * t.item_times.size());
+        EXPECT_NEAR(pair_s * 8, t.pairs_s, 1e-9 * t.pairs_s);
+        EXPECT_EQ(owners, threads) << "each thread owns a run of slabs";
+        if (threads == 1) {
+          EXPECT_EQ(taken, 0u);
+        }
+      }
+    });
+  }
+}
+
 TEST(Engine, CheckpointContinuationIsBitwiseIdentical) {
   const EngineConfig c = busy_drum_config();
   const auto init = drum_lattice(c, 800, 8);

@@ -71,6 +71,16 @@ struct Monitors {
 /// Cumulative time per part of step() (steady_clock; does not affect results). The pair and particle passes
 /// run interleaved on all threads, so their times are thread-seconds, measured on every 8th step and
 /// counted 8 times (on one thread they add up to stepping_s less the waits and the per-step sums).
+/// One slab's item of the step (the thread team's unit of work): its times on the sampled steps (thread-seconds,
+/// not scaled: divide by PhaseTimes::sampled_steps for a step's) and which thread ran it.
+struct alignas(64) ItemTimes {  // a cache line each: items of different threads write their own
+  double pair_s = 0.0;       // pair pass of the slab's rows
+  double particles_s = 0.0;  // particle passes the item runs (walls, gravity, integration)
+  std::uint64_t runs = 0;    // sampled runs
+  std::uint64_t taken = 0;   // of them, run by a thread other than the one whose run holds the slab
+  int owner = 0;             // the thread whose run holds the slab (the last stretch's cut; 0 on one thread)
+};
+
 struct PhaseTimes {
   double kick_drift_s = 0.0;     // wall clock: opening half kick + drift (first step of a step(n) call; team prologue)
   double rebuild_s = 0.0;        // wall clock: cell binning, re-sort, half-list build, history carry-over
@@ -81,6 +91,8 @@ struct PhaseTimes {
   double step_waits_s = 0.0;     // thread-seconds, sampled: spinning for the next step (imbalance, serial part)
   double serial_s = 0.0;         // wall clock, sampled: the step's serial part (sums, guards, rebuild test)
   std::uint64_t steps = 0, rebuilds = 0;
+  std::uint64_t sampled_steps = 0;  // steps whose times were sampled: those numbered a multiple of 8 (x 8 above)
+  std::vector<ItemTimes> item_times;  // per slab, in slab order (sampled steps; reset with the grid's slab count)
   std::uint64_t items = 0, items_taken = 0;  // team items (slabs x steps); taken from another thread's run
   std::uint64_t pair_contacts = 0;  // summed over steps: contacts evaluated by the pair kernel
   std::uint64_t wall_contacts = 0;
