@@ -24,7 +24,7 @@ median_ms() {  # median real time (ms per 20 steps) of BM_FullStep on 3150 balls
 items_excess() {  # BM_TwoThreadItems: the 2-thread excess of the items (us of thread time per step), by where
   "$bench" --benchmark_filter='BM_TwoThreadItems' 2>/dev/null | tr ' ' '\n' | awk -F= '
     /^us_excess_boundary=/ {b=$2} /^us_excess_run_ends=/ {e=$2} /^us_excess_interior=/ {i=$2} /^us_items_1t=/ {t=$2}
-    END {printf "items %.1f us/step on 1 thread, on 2 +%.1f at the boundary, +%.1f at the run ends, +%.1f inside", t, b, e, i}'
+    END {printf "items %.1f us/step on 1 thread, on 2 %+.1f at the boundary, %+.1f at the run ends, %+.1f inside", t, b, e, i}'
 }
 round_trip_ns() {
   "$bench" --benchmark_filter='BM_CoreToCoreRoundTrip' --benchmark_min_time=0.3 2>/dev/null | awk '/^BM_CoreToCore/ {print $2}'

@@ -321,6 +321,25 @@ void team_worker(EngineState& s, StepTeam& t) {
   if (step_waits > 0.0) t.step_waits_s.fetch_add(step_waits * StepTeam::kTimingEvery, std::memory_order_relaxed);
 }
 
+/// Moves to the end of run r (slabs a .. b-1, a thread on its right) the item that runs the particle pass of
+/// slab b-1, the last slab before the boundary, when no item waits for it. In walking order it would come
+/// second or third, right when the neighbour runs its first items on slab b: both would write the cache lines
+/// that hold the end of slab b-1 and the start of slab b (in every particle array) at the same time, and each
+/// such line would cross between the cores again and again. Last in the run, it meets the neighbour's far end.
+inline void defer_boundary_pass(const EngineState& s, StepTeam& t, int r, int a, int b) {
+  if (b - a < 2) return;
+  int item = -1;
+  for (int k = a; k < b; ++k)
+    for (int c : s.schedule.integrates[k])
+      if (c == b - 1) item = k;
+  if (item < 0) return;  // the neighbour's item integrates it
+  for (const auto& after : s.schedule.after)
+    for (int other : after)
+      if (other == item) return;  // an item waits for it: it must keep its place
+  const auto first = t.order.begin() + t.extent[r];
+  std::rotate(std::find(first, t.order.end(), item), std::find(first, t.order.end(), item) + 1, t.order.end());
+}
+
 /// Gives each thread a contiguous run of slabs, cut where the cumulative work (list entries + particles)
 /// splits evenly, and orders each run as a wavefront walking away from the boundary it shares with its
 /// neighbour (thread r even: right to left, odd: left to right): in walking order, each item as soon as the
@@ -383,6 +402,7 @@ inline void cut_team_runs(EngineState& s, StepTeam& t) {
       else waiting.push_back(item);
     }
     if (!waiting.empty()) throw std::logic_error("cut_team_runs: an item of a run never became ready");
+    if (r + 1 < P) defer_boundary_pass(s, t, r, a, b);
   }
   t.extent[P] = static_cast<std::uint32_t>(t.order.size());
 }
