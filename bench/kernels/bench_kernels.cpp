@@ -339,7 +339,7 @@ BENCHMARK(BM_CoreToCoreRoundTrip)->Unit(benchmark::kNanosecond)->UseRealTime(); 
 /// of thread time per step: us_items_1t and us_items_2t (all items), the 2-thread excess of the 3 items on
 /// each side of the runs' common boundary (us_excess_boundary), of the 8 items at each run's outer end
 /// (us_excess_run_ends: the last a thread walks, where the other takes leftovers), and of the rest
-/// (us_excess_interior); items_taken_fraction (of the 2-thread runs). Time = the 2-thread stepping.
+/// (us_excess_interior); items_taken_fraction (of the 2-thread run, as BM_FullStep's). Time = the 2-thread stepping.
 void BM_TwoThreadItems(benchmark::State& state) {
   settled_bed(3150);
   auto items_per_step = [](const PhaseTimes& t) {
@@ -374,7 +374,6 @@ void BM_TwoThreadItems(benchmark::State& state) {
   for (int c = 0; c < slabs; ++c)
     if (two_times.item_times[c].owner == 1) { boundary = c; break; }
   double total1 = 0.0, total2 = 0.0, at_boundary = 0.0, at_ends = 0.0, interior = 0.0;
-  std::uint64_t runs = 0, taken = 0;
   for (int c = 0; c < slabs; ++c) {
     total1 += one[c];
     total2 += two[c];
@@ -382,15 +381,13 @@ void BM_TwoThreadItems(benchmark::State& state) {
     if (c >= boundary - 3 && c < boundary + 3) at_boundary += excess;
     else if (c < 8 || c >= slabs - 8) at_ends += excess;
     else interior += excess;
-    runs += two_times.item_times[c].runs;
-    taken += two_times.item_times[c].taken;
   }
   state.counters["us_items_1t"] = total1;
   state.counters["us_items_2t"] = total2;
   state.counters["us_excess_boundary"] = at_boundary;
   state.counters["us_excess_run_ends"] = at_ends;
   state.counters["us_excess_interior"] = interior;
-  state.counters["items_taken_fraction"] = runs ? static_cast<double>(taken) / runs : 0.0;
+  if (two_times.items) state.counters["items_taken_fraction"] = static_cast<double>(two_times.items_taken) / two_times.items;
   state.counters["boundary_slab"] = boundary;
 }
 BENCHMARK(BM_TwoThreadItems)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();

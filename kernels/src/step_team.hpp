@@ -5,7 +5,6 @@
 #include <array>
 #include <atomic>
 #include <chrono>
-#include <cmath>
 #include <cstdint>
 #include <exception>
 #include <stdexcept>
@@ -336,8 +335,8 @@ inline void defer_boundary_pass(const EngineState& s, StepTeam& t, int r, int a,
   for (const auto& after : s.schedule.after)
     for (int other : after)
       if (other == item) return;  // an item waits for it: it must keep its place
-  const auto first = t.order.begin() + t.extent[r];
-  std::rotate(std::find(first, t.order.end(), item), std::find(first, t.order.end(), item) + 1, t.order.end());
+  const auto at = std::find(t.order.begin() + t.extent[r], t.order.end(), item);
+  std::rotate(at, at + 1, t.order.end());
 }
 
 /// Gives each thread a contiguous run of slabs, cut where the cumulative work (list entries + particles)

@@ -68,9 +68,6 @@ struct Monitors {
   double max_overlap_ratio = 0.0;    // max delta / min(R_i, R_j) over pair and wall contacts
 };
 
-/// Cumulative time per part of step() (steady_clock; does not affect results). The pair and particle passes
-/// run interleaved on all threads, so their times are thread-seconds, measured on every 8th step and
-/// counted 8 times (on one thread they add up to stepping_s less the waits and the per-step sums).
 /// One slab's item of the step (the thread team's unit of work): its times on the sampled steps (thread-seconds,
 /// not scaled: divide by PhaseTimes::sampled_steps for a step's) and which thread ran it.
 struct alignas(64) ItemTimes {  // a cache line each: items of different threads write their own
@@ -81,6 +78,9 @@ struct alignas(64) ItemTimes {  // a cache line each: items of different threads
   int owner = 0;             // the thread whose run holds the slab (the last stretch's cut; 0 on one thread)
 };
 
+/// Cumulative time per part of step() (steady_clock; does not affect results). The pair and particle passes
+/// run interleaved on all threads, so their times are thread-seconds, measured on the steps numbered a multiple
+/// of 8 and counted 8 times (on one thread they add up to stepping_s less the waits and the per-step sums).
 struct PhaseTimes {
   double kick_drift_s = 0.0;     // wall clock: opening half kick + drift (first step of a step(n) call; team prologue)
   double rebuild_s = 0.0;        // wall clock: cell binning, re-sort, half-list build, history carry-over
