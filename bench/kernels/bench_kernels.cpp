@@ -107,6 +107,7 @@ void add_phase_counters(benchmark::State& state, const Engine& e) {
     state.counters["us_item_waits_per_step"] = 1e6 * t.item_waits_s / steps;   // thread time
     state.counters["us_step_waits_per_step"] = 1e6 * t.step_waits_s / steps;   // thread time
     state.counters["us_serial_per_step"] = 1e6 * t.serial_s / steps;
+    state.counters["us_team_per_step"] = 1e6 * t.team_s / steps;  // thread time: claims, marks, leftover scans, reports
     if (t.items) state.counters["items_taken_fraction"] = static_cast<double>(t.items_taken) / t.items;
   }
   if (t.steps) state.counters["steps_per_rebuild"] = static_cast<double>(t.steps) / std::max<std::uint64_t>(t.rebuilds, 1);

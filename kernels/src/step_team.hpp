@@ -5,6 +5,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <exception>
 #include <stdexcept>
@@ -36,9 +37,13 @@ namespace millsound::kernels {
 /// out first-come the particle pass once ran 2x slower per particle on two threads than on one, every block's
 /// lines sitting in the other core's cache). It walks its run as a wavefront: in slab order, each item as soon
 /// as the items it waits for in the run are done, so a step passes over memory once (colour by colour it would
-/// pass once per colour: 2-3 times the traffic once the particles leave the caches). Threads 0 and 1 (2 and 3,
-/// ...) walk away from their common boundary (even threads right to left, odd ones left to right), so the items
-/// there, which the neighbour waits for, come first.
+/// pass once per colour: 2-3 times the traffic once the particles leave the caches). Every run starts at a
+/// slab of colour 0, whose item waits for no other, and every thread walks left to right: a thread's first
+/// item needs nothing of its left neighbour's step, and the neighbour's last item (the one that waits for it)
+/// comes at the end of that neighbour's step. The lines of the slab on a boundary then cross between the
+/// cores once each way per step, at different times (to the right thread as its step begins, back as the
+/// left one's step ends); with the two threads walking away from their boundary both began the step there,
+/// writing the same lines at once.
 ///
 /// A thread claims an item by raising its claim flag to the step number; it claims its own run in order,
 /// then what is left of the others' runs from the far end (a thread that was descheduled loses its tail to
@@ -98,6 +103,7 @@ struct StepTeam {
   std::atomic<double> pairs_s{0.0}, particles_s{0.0};  // sampled item times (thread-seconds)
   std::atomic<double> item_waits_s{0.0}, step_waits_s{0.0};  // sampled spinning (thread-seconds)
   double serial_s = 0.0;  // sampled serial part (written only by it)
+  std::atomic<double> team_s{0.0};  // sampled thread time in claims, marks, leftover scans and reports
   std::atomic<std::uint64_t> taken{0};  // items a thread took from the others' runs after its own (balance)
   // written only by the serial part (published by the release store to `open`)
   StepCount k = 0, n = 0;
@@ -275,6 +281,7 @@ void team_worker(EngineState& s, StepTeam& t) {
   const int me = index >= 0 ? index % t.threads : 0;  // stable per thread: the same slabs every step
   double times[3] = {0.0, 0.0, 0.0};  // pair passes, particle passes, waits for items (sampled steps)
   double step_waits = 0.0;           // waits for the step after a sampled one
+  double team = 0.0;                 // claims, marks, leftover scans, reports (sampled steps; not the serial part)
   StepTeam::ThreadSums& sums = t.sums[me];
   std::uint32_t next = 1;
   for (;;) {
@@ -289,6 +296,8 @@ void team_worker(EngineState& s, StepTeam& t) {
     if (timed_wait) step_waits += std::chrono::duration<double>(Clock::now() - w0).count();
     if (step == StepTeam::kStop) break;
     double* timing = t.sampled(step) ? times : nullptr;
+    const Clock::time_point b0 = timing ? Clock::now() : Clock::time_point{};
+    const double in_items0 = times[0] + times[1] + times[2];
     std::uint32_t ran = 0;
     const std::uint64_t stamp = static_cast<std::uint64_t>(step) << 32;
     for (std::uint32_t q = t.extent[me]; q < t.extent[me + 1]; ++q) {  // the own run, in walking order
@@ -308,8 +317,12 @@ void team_worker(EngineState& s, StepTeam& t) {
     }
     if (ran > own) t.taken.fetch_add(ran - own, std::memory_order_relaxed);
     // every item is claimed: report; the report that completes the step runs the serial part
-    if (ran > 0 && t.completed.fetch_add(ran, std::memory_order_acq_rel) + ran == t.items)
+    if (ran > 0 && t.completed.fetch_add(ran, std::memory_order_acq_rel) + ran == t.items) {
+      if (timing) team += std::chrono::duration<double>(Clock::now() - b0).count() - (times[0] + times[1] + times[2] - in_items0);
       t.open_step(after_team_step(s, t, step));
+    } else if (timing) {
+      team += std::chrono::duration<double>(Clock::now() - b0).count() - (times[0] + times[1] + times[2] - in_items0);
+    }
     next = step + 1;
   }
   if (times[0] + times[1] > 0.0) {
@@ -318,32 +331,15 @@ void team_worker(EngineState& s, StepTeam& t) {
     t.item_waits_s.fetch_add(times[2] * StepTeam::kTimingEvery, std::memory_order_relaxed);
   }
   if (step_waits > 0.0) t.step_waits_s.fetch_add(step_waits * StepTeam::kTimingEvery, std::memory_order_relaxed);
-}
-
-/// Moves to the end of run r (slabs a .. b-1, a thread on its right) the item that runs the particle pass of
-/// slab b-1, the last slab before the boundary, when no item waits for it. In walking order it would come
-/// second or third, right when the neighbour runs its first items on slab b: both would write the cache lines
-/// that hold the end of slab b-1 and the start of slab b (in every particle array) at the same time, and each
-/// such line would cross between the cores again and again. Last in the run, it meets the neighbour's far end.
-inline void defer_boundary_pass(const EngineState& s, StepTeam& t, int r, int a, int b) {
-  if (b - a < 2) return;
-  int item = -1;
-  for (int k = a; k < b; ++k)
-    for (int c : s.schedule.integrates[k])
-      if (c == b - 1) item = k;
-  if (item < 0) return;  // the neighbour's item integrates it
-  for (const auto& after : s.schedule.after)
-    for (int other : after)
-      if (other == item) return;  // an item waits for it: it must keep its place
-  const auto at = std::find(t.order.begin() + t.extent[r], t.order.end(), item);
-  std::rotate(at, at + 1, t.order.end());
+  if (team > 0.0) t.team_s.fetch_add(team * StepTeam::kTimingEvery, std::memory_order_relaxed);
 }
 
 /// Gives each thread a contiguous run of slabs, cut where the cumulative work (list entries + particles)
-/// splits evenly, and orders each run as a wavefront walking away from the boundary it shares with its
-/// neighbour (thread r even: right to left, odd: left to right): in walking order, each item as soon as the
-/// items it waits for inside the run are placed (items outside the run are the neighbour's). Records each
-/// slab's owner in PhaseTimes::item_times.
+/// splits evenly, moved to the nearer slab of colour 0 (whose item waits for none: the run's first item
+/// then needs nothing of the left neighbour's step), and orders each run as a wavefront from left to right:
+/// each item as soon as the items it waits for inside the run are placed (items outside the run are the
+/// neighbours'). A run too short to hold a slab of colour 0 beyond the previous cut keeps the even cut (any
+/// cut and order are correct; this one only avoids waits). Records each slab's owner in PhaseTimes::item_times.
 inline void cut_team_runs(EngineState& s, StepTeam& t) {
   const int P = t.threads;
   const int slabs = static_cast<int>(t.items);
@@ -352,14 +348,20 @@ inline void cut_team_runs(EngineState& s, StepTeam& t) {
     const ParticleIndex b = s.grid.slab_start[slab], e = s.grid.slab_start[slab + 1];
     return static_cast<double>(rs[e] - rs[b]) + static_cast<double>(e - b);
   };
-  double total = 0.0;
-  for (int c = 0; c < slabs; ++c) total += work(c);
+  std::vector<double> before(static_cast<std::size_t>(slabs) + 1, 0.0);  // work of slabs 0 .. k-1
+  for (int k = 0; k < slabs; ++k) before[k + 1] = before[k] + work(k);
+  const double total = before[slabs];
+  const int colours = s.schedule.colours;
   std::array<int, StepTeam::kMaxThreads + 1> cut{};  // thread r: slabs cut[r] .. cut[r+1]-1
-  double sum = 0.0;
   int c = 0;
   for (int r = 1; r < P; ++r) {
     const double target = total * r / P;
-    while (c < slabs && sum + 0.5 * work(c) < target) sum += work(c++);
+    while (c < slabs && before[c] + 0.5 * work(c) < target) ++c;
+    const int lo = c - c % colours, hi = lo + colours;  // the colour-0 slabs around the even cut
+    const bool lo_ok = lo > cut[r - 1], hi_ok = hi < slabs;
+    const double lo_off = std::abs(before[lo] - target), hi_off = hi_ok ? std::abs(before[hi] - target) : 0.0;
+    if (lo_ok && (!hi_ok || lo_off <= hi_off)) c = lo;
+    else if (hi_ok) c = hi;
     cut[r] = c;
   }
   cut[P] = slabs;
@@ -396,12 +398,11 @@ inline void cut_team_runs(EngineState& s, StepTeam& t) {
       }
     };
     for (int k = 0; k < b - a; ++k) {
-      const int item = r % 2 == 0 ? b - 1 - k : a + k;
+      const int item = a + k;
       if (ready(item)) place(item);
       else waiting.push_back(item);
     }
     if (!waiting.empty()) throw std::logic_error("cut_team_runs: an item of a run never became ready");
-    if (r + 1 < P) defer_boundary_pass(s, t, r, a, b);
   }
   t.extent[P] = static_cast<std::uint32_t>(t.order.size());
 }
@@ -443,6 +444,7 @@ StepCount run_stretch(EngineState& s, StepCount k, StepCount n, bool& begun, boo
   s.times.item_waits_s += t.item_waits_s.load();
   s.times.step_waits_s += t.step_waits_s.load();
   s.times.serial_s += t.serial_s * StepTeam::kTimingEvery;
+  s.times.team_s += t.team_s.load();
   s.times.items_taken += t.taken.load();
   if (t.failed) std::rethrow_exception(t.error);
   begun = t.begun_next;

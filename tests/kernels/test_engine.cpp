@@ -464,6 +464,43 @@ TEST(Engine, PhaseTimesSampleOneStepInEight) {
   }
 }
 
+// The step team cuts the slabs into one contiguous run per thread, and every run but the first starts at a slab
+// of colour 0 (kernels/src/step_team.hpp, cut_team_runs): that slab's item waits for no other, so a thread's
+// first item needs nothing of its left neighbour's step, and the neighbour's last item, which waits for it,
+// comes at the end of that neighbour's walk. The cut by work alone starts runs at odd slabs as often as at
+// even ones; then both threads wrote the boundary slab's lines at the start of every step. The drum's slab
+// axis is across it (not periodic): two colours, colour 0 = even slabs. Bed sizes from 300 to 1100 balls move
+// the balance point across several slabs.
+TEST(Engine, TeamRunsStartAtSlabsOfColourZero) {
+  const EngineConfig c = busy_drum_config();
+  for (int threads : {2, 3}) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+      for (std::size_t n : {300u, 500u, 700u, 900u, 1100u}) {
+        Engine e(c, drum_lattice(c, n, 2));
+        e.step(1);  // the cut records every slab's owner
+        const std::vector<ItemTimes>& items = e.phase_times().item_times;
+        ASSERT_GE(items.size(), static_cast<std::size_t>(2 * threads)) << n << " balls";
+        std::vector<int> first(static_cast<std::size_t>(threads), -1);
+        for (std::size_t slab = 0; slab < items.size(); ++slab) {
+          const int r = items[slab].owner;
+          ASSERT_TRUE(r >= 0 && r < threads);
+          if (slab > 0) {
+            ASSERT_GE(r, items[slab - 1].owner) << "runs are contiguous, in thread order";
+          }
+          if (first[r] < 0) first[r] = static_cast<int>(slab);
+        }
+        for (int r = 1; r < threads; ++r) {
+          EXPECT_GT(first[r], 0) << n << " balls, " << threads << " threads: thread " << r << " owns a run";
+          EXPECT_EQ(first[r] % 2, 0) << n << " balls, " << threads << " threads: thread " << r << "'s run starts at slab "
+                                     << first[r];
+        }
+      }
+    });
+  }
+}
+
 TEST(Engine, CheckpointContinuationIsBitwiseIdentical) {
   const EngineConfig c = busy_drum_config();
   const auto init = drum_lattice(c, 800, 8);

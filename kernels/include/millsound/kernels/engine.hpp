@@ -90,6 +90,7 @@ struct PhaseTimes {
   double item_waits_s = 0.0;     // thread-seconds, sampled: spinning for an item that must come first (its colour)
   double step_waits_s = 0.0;     // thread-seconds, sampled: spinning for the next step (imbalance, serial part)
   double serial_s = 0.0;         // wall clock, sampled: the step's serial part (sums, guards, rebuild test)
+  double team_s = 0.0;           // thread-seconds, sampled: the team's claims, marks, leftover scans, reports
   std::uint64_t steps = 0, rebuilds = 0;
   std::uint64_t sampled_steps = 0;  // steps whose times were sampled: those numbered a multiple of 8 (x 8 above)
   std::vector<ItemTimes> item_times;  // per slab, in slab order (sampled steps; reset with the grid's slab count)
