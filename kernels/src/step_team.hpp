@@ -45,14 +45,21 @@ namespace millsound::kernels {
 /// left one's step ends); with the two threads walking away from their boundary both began the step there,
 /// writing the same lines at once.
 ///
-/// A thread claims an item by raising its claim flag to the step number; it claims its own run in order,
-/// then what is left of the others' runs from the far end (a thread that was descheduled loses its tail to
-/// the others). The owner marks how far into its run it has claimed (RunProgress), and a thread taking
-/// leftovers stops there: reading the flags of the items the owner already holds pulls their lines away from
-/// it, and its claims in the next step wait for them (perf, 3150 balls, 2 threads: the owner's claims took
-/// 9.6 us of thread time per step with every flag read, 6.8 us with the mark). An item whose predecessor is
-/// not done yet claims and runs that predecessor itself if nobody has, else spins on its flag: every wait is
-/// on an item a running thread holds, and waits go to strictly lower colours, so no wait can hang, whatever
+/// A thread claims an item by raising its claim flag to the step number. A run's leading items that wait
+/// only for items of the same run, all but its last kClaimedOneByOne items, are its batch, claimed at once by
+/// raising the run's batch flag: the owner claims its batch, runs it, then claims the rest of its run item
+/// by item, then what is left of the others' runs from the end of their walks, and their batches if their
+/// owners have not begun the step (a thread that was descheduled loses its tail, or its whole run, to the
+/// others). One claim per batch instead of one per item: a claim is a locked instruction, which waits for
+/// the thread's stores to lines the other core holds (far placement, 3150 balls, 2 threads: the team's own
+/// time 9.6 -> 6.7 us of thread time per step). The owner marks how far into its run it has claimed
+/// (RunProgress), and a thread taking leftovers stops there: reading the flags of the items the owner already
+/// holds pulls their lines away from it, and its claims in the next step wait for them (perf, 3150 balls, 2
+/// threads: the owner's claims took 9.6 us of thread time per step with every flag read, 6.8 us with the
+/// mark). An item whose predecessor is not done yet claims and runs that predecessor (or the batch holding
+/// it) itself if nobody has, else spins on its flag: a batch's items wait for nothing outside it and come
+/// after what they wait for in it, so whoever holds a batch runs it without waiting; every other wait is on
+/// an item a running thread holds, and waits go to strictly lower colours, so no wait can hang, whatever
 /// number of threads TBB actually starts (it guarantees none).
 /// A thread that has found every item claimed reports how many it ran; the report that completes the step's
 /// count runs the serial part and opens the next step. Which thread runs an item never changes a result: the
@@ -84,7 +91,11 @@ struct StepTeam {
   };
   struct alignas(64) RunProgress {
     std::atomic<std::uint64_t> mark{0};  // (step << 32) | positions of its run the owner has claimed (or passed)
+    std::atomic<std::uint32_t> batch_claimed{0};  // the last step in which the run's batch was claimed
   };
+  /// Items at the end of a run claimed one by one (the others' leftovers); the ones before them, whose items
+  /// wait only for items of the same run, are the run's batch, claimed at once.
+  static constexpr std::uint32_t kClaimedOneByOne = 3;
   std::atomic<std::uint32_t> open{0};  // the open step (kStop: the stretch is over)
   alignas(64) std::atomic<std::uint32_t> completed{0};  // items of the open step reported done
   std::atomic<bool> failed{false};
@@ -95,6 +106,8 @@ struct StepTeam {
   std::vector<std::uint32_t> extent;  // threads + 1
   std::unique_ptr<ItemFlags[]> flags;  // per item (slab)
   std::unique_ptr<RunProgress[]> progress;  // per thread
+  std::vector<std::uint32_t> batch;   // per thread: the first batch[r] positions of its walking order
+  std::vector<int> batch_of;          // per item: the run whose batch holds it, -1 if claimed one by one
   std::unique_ptr<ThreadSums[]> sums;        // per thread; zeroed by the serial part once read
   bool prologue = false;  // step 1 is the opening kick and drift of step k (the items' own slabs)
   StepCount first_step = 0;  // the engine's number of the step the stretch begins with
@@ -122,8 +135,10 @@ struct StepTeam {
   }
   /// Claims `item` for `step` unless claimed in this step or a later one (a thread still scanning a step
   /// whose items are all done must not take an item of the next one).
-  bool claim(int item, std::uint32_t step) {
-    std::atomic<std::uint32_t>& c = flags[item].claimed;
+  bool claim(int item, std::uint32_t step) { return raise(flags[item].claimed, step); }
+  /// Claims run r's batch for `step` (the same rule).
+  bool claim_batch(int r, std::uint32_t step) { return raise(progress[r].batch_claimed, step); }
+  static bool raise(std::atomic<std::uint32_t>& c, std::uint32_t step) {
     std::uint32_t seen = c.load(std::memory_order_relaxed);
     while (seen < step)
       if (c.compare_exchange_weak(seen, step, std::memory_order_acq_rel, std::memory_order_relaxed)) return true;
@@ -143,6 +158,10 @@ inline void spin_wait(int& spins) {
     std::this_thread::yield();  // the thread we wait for may have been descheduled (a loaded machine)
   }
 }
+
+template <class V>
+void run_team_batch(EngineState& s, StepTeam& t, std::uint32_t step, int r, std::uint32_t& ran, double* times,
+                    StepTeam::ThreadSums& mine, int me);
 
 /// Item `slab` of step `step`, claimed by the caller: makes sure the items it comes after are done (running
 /// those nobody has claimed yet), runs the pair pass of the slab's rows and the particle pass of the slabs it
@@ -164,7 +183,10 @@ void run_team_item(EngineState& s, StepTeam& t, std::uint32_t step, int slab, st
     if (other < 0) break;
     int spins = 0;
     while (t.flags[other].done.load(std::memory_order_acquire) < step) {
-      if (t.claim(other, step)) {
+      const int v = t.batch_of[other];
+      if (v >= 0 && t.claim_batch(v, step)) {
+        run_team_batch<V>(s, t, step, v, ran, times, mine, me);
+      } else if (v < 0 && t.claim(other, step)) {
         run_team_item<V>(s, t, step, other, ran, times, mine, me);
       } else {
         const Clock::time_point w0 = times ? Clock::now() : Clock::time_point{};
@@ -212,6 +234,15 @@ void run_team_item(EngineState& s, StepTeam& t, std::uint32_t step, int slab, st
   }
   t.flags[slab].done.store(step, std::memory_order_release);
   ++ran;
+}
+
+/// Run r's batch of step `step`, claimed by the caller: its items in walking order, each waiting only for
+/// items before it in the batch (cut_team_runs), so none of them waits at all.
+template <class V>
+void run_team_batch(EngineState& s, StepTeam& t, std::uint32_t step, int r, std::uint32_t& ran, double* times,
+                    StepTeam::ThreadSums& mine, int me) {
+  for (std::uint32_t q = t.extent[r]; q < t.extent[r] + t.batch[r]; ++q)
+    run_team_item<V>(s, t, step, t.order[q], ran, times, mine, me);
 }
 
 /// Serial part after the last item of `step`; returns the step to open (StepTeam::kStop ends the stretch).
@@ -300,7 +331,13 @@ void team_worker(EngineState& s, StepTeam& t) {
     const double in_items0 = times[0] + times[1] + times[2];
     std::uint32_t ran = 0;
     const std::uint64_t stamp = static_cast<std::uint64_t>(step) << 32;
-    for (std::uint32_t q = t.extent[me]; q < t.extent[me + 1]; ++q) {  // the own run, in walking order
+    // the own run, in walking order: the batch at once (unless a waiter took it), then the rest one by one
+    if (t.batch[me] > 0) {
+      const bool claimed = t.claim_batch(me, step);
+      t.progress[me].mark.store(stamp | t.batch[me], std::memory_order_release);
+      if (claimed) run_team_batch<V>(s, t, step, me, ran, timing, sums, me);
+    }
+    for (std::uint32_t q = t.extent[me] + t.batch[me]; q < t.extent[me + 1]; ++q) {
       const bool claimed = t.claim(t.order[q], step);
       t.progress[me].mark.store(stamp | (q + 1 - t.extent[me]), std::memory_order_release);
       if (claimed) run_team_item<V>(s, t, step, t.order[q], ran, timing, sums, me);
@@ -308,12 +345,16 @@ void team_worker(EngineState& s, StepTeam& t) {
     const std::uint32_t own = ran;
     for (int r = 1; r < t.threads; ++r) {  // the others' leftovers, from the far end of their runs
       const int v = (me + r) % t.threads;
-      for (std::uint32_t q = t.extent[v + 1]; q-- > t.extent[v];) {
+      bool owner_started = false;
+      for (std::uint32_t q = t.extent[v + 1]; q-- > t.extent[v] + t.batch[v];) {
         const std::uint64_t mark = t.progress[v].mark.load(std::memory_order_acquire);
         const std::uint32_t passed = (mark >> 32) == step ? static_cast<std::uint32_t>(mark) : 0;
+        owner_started = passed > 0;
         if (q < t.extent[v] + passed) break;  // the owner holds the rest
         if (t.claim(t.order[q], step)) run_team_item<V>(s, t, step, t.order[q], ran, timing, sums, me);
       }
+      // a batch nobody has claimed (its owner has not begun the step: descheduled, or never started by TBB)
+      if (t.batch[v] > 0 && !owner_started && t.claim_batch(v, step)) run_team_batch<V>(s, t, step, v, ran, timing, sums, me);
     }
     if (ran > own) t.taken.fetch_add(ran - own, std::memory_order_relaxed);
     // every item is claimed: report; the report that completes the step runs the serial part
@@ -371,6 +412,8 @@ inline void cut_team_runs(EngineState& s, StepTeam& t) {
     for (int slab = cut[r]; slab < cut[r + 1]; ++slab) items[slab].owner = r;
   t.order.clear();
   t.extent.assign(static_cast<std::size_t>(P + 1), 0);
+  t.batch.assign(static_cast<std::size_t>(P), 0);
+  t.batch_of.assign(static_cast<std::size_t>(slabs), -1);
   std::vector<char> placed(static_cast<std::size_t>(slabs), 0);
   for (int r = 0; r < P; ++r) {
     t.extent[r] = static_cast<std::uint32_t>(t.order.size());
@@ -403,6 +446,19 @@ inline void cut_team_runs(EngineState& s, StepTeam& t) {
       else waiting.push_back(item);
     }
     if (!waiting.empty()) throw std::logic_error("cut_team_runs: an item of a run never became ready");
+    // the batch: the leading items that wait only for items of the run (placed before them), less the last
+    // kClaimedOneByOne of the run
+    std::uint32_t m = 0;
+    const std::uint32_t length = static_cast<std::uint32_t>(t.order.size()) - t.extent[r];
+    while (m < length) {
+      bool inside = true;
+      for (int other : s.schedule.after[t.order[t.extent[r] + m]])
+        if (other >= 0 && (other < a || other >= b)) inside = false;
+      if (!inside) break;
+      ++m;
+    }
+    t.batch[r] = std::min(m, length > StepTeam::kClaimedOneByOne ? length - StepTeam::kClaimedOneByOne : 0u);
+    for (std::uint32_t k = 0; k < t.batch[r]; ++k) t.batch_of[t.order[t.extent[r] + k]] = r;
   }
   t.extent[P] = static_cast<std::uint32_t>(t.order.size());
 }

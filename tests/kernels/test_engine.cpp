@@ -399,12 +399,14 @@ TEST(Engine, BitwiseIdenticalForOneTwoAndFourThreads) {
 // The first step of every step(n) call opens with the team's prologue (each thread kicks and drifts its own
 // slabs, then the rebuild test); later steps kick and drift inside the particle pass. Cutting a run into
 // calls of 1, 7 or 23 steps (so prologues meet due rebuilds) must give bitwise the trajectory of one call,
-// on one and on two threads.
+// on one, two and four threads.
 TEST(Engine, StepCallSizesDoNotChangeTheTrajectory) {
   EngineConfig c = busy_drum_config();
   c.skin_m = 3e-4;  // with random speeds up to 0.5 m/s, a rebuild every few tens of steps
   const auto init = drum_lattice(c, 800, 5, 0.5);
-  for (int threads : {1, 2}) {
+  // 4 on this 2-core machine: team members whose owners are descheduled, whose runs (batches and the items
+  // after them) the running threads take over
+  for (int threads : {1, 2, 4}) {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
     tbb::task_arena arena(threads);
     arena.execute([&] {
