@@ -6,7 +6,8 @@
 # on a VM the host may place the two vCPUs near each other or far apart (the same binary gave 1.5x and 1.9x).
 # Each round also runs BM_TwoThreadItems (the same 3000 steps on 1 and 2 threads from one state, item by
 # item) and prints where the 2-thread items' extra thread time sits: at the runs' common boundary, at the
-# runs' outer ends (where leftovers are taken), inside. Prints one line per round and the smallest ratio.
+# runs' outer ends (where leftovers are taken), inside, and the team's own time (BM_FullStep's
+# us_team_per_step: claims, marks, leftover scans, reports). Prints one line per round and the smallest ratio.
 #
 #   bench/kernels/two_threads.sh BUILD_DIR [ROUNDS]          e.g. bench/kernels/two_threads.sh build 5
 #
@@ -17,9 +18,12 @@ build=${1:?usage: two_threads.sh BUILD_DIR [ROUNDS]}; rounds=${2:-5}
 bench="$build/bench/kernels/kernels_bench"
 [ -x "$bench" ] || { echo "two_threads.sh: no $bench: build the target kernels_bench first" >&2; exit 1; }
 py=$(command -v /usr/bin/python3 || command -v python3)
-median_ms() {  # median real time (ms per 20 steps) of BM_FullStep on 3150 balls and $1 threads
+median_ms() {  # median real time (ms per 20 steps) of BM_FullStep on 3150 balls and $1 threads, and the
+  # median of the team's own time (claims, marks, leftover scans, reports: us of thread time per step)
   "$bench" --benchmark_filter="BM_FullStep/particles:3150/threads:$1/" --benchmark_repetitions=3 \
-    --benchmark_min_time=0.5 --benchmark_report_aggregates_only=true 2>/dev/null | awk '/real_time_median/ {print $2}'
+    --benchmark_min_time=0.5 --benchmark_report_aggregates_only=true 2>/dev/null | awk '/real_time_median/ {
+      team = "?"; for (k = 1; k <= NF; ++k) if ($k ~ /^us_team_per_step=/) { split($k, v, "="); team = sprintf("%.1f", v[2]) }
+      print $2, team }'
 }
 items_excess() {  # BM_TwoThreadItems: the 2-thread excess of the items (us of thread time per step), by where
   "$bench" --benchmark_filter='BM_TwoThreadItems' 2>/dev/null | tr ' ' '\n' | awk -F= '
@@ -31,9 +35,9 @@ round_trip_ns() {
 }
 ratios=()
 for r in $(seq 1 "$rounds"); do
-  rt=$(round_trip_ns); t1=$(median_ms 1); t2=$(median_ms 2); items=$(items_excess)
+  rt=$(round_trip_ns); read -r t1 team1 <<< "$(median_ms 1)"; read -r t2 team2 <<< "$(median_ms 2)"; items=$(items_excess)
   ratio=$("$py" -c "print(f'{$t1 / $t2:.3f}')")
   ratios+=("$ratio")
-  echo "round $r: core-to-core round trip $rt ns, 1 thread $t1 ms, 2 threads $t2 ms per 20 steps: 2 threads = ${ratio}x; $items"
+  echo "round $r: core-to-core round trip $rt ns, 1 thread $t1 ms, 2 threads $t2 ms per 20 steps: 2 threads = ${ratio}x; $items; team's own time $team1 / $team2 us/step on 1 / 2 threads"
 done
 echo "smallest ratio over $rounds rounds: $(printf '%s\n' "${ratios[@]}" | sort -n | head -1)x (target >= 1.8x in every round)"
