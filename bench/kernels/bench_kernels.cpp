@@ -338,8 +338,8 @@ BENCHMARK(BM_CoreToCoreRoundTrip)->Unit(benchmark::kNanosecond)->UseRealTime(); 
 /// trajectories are bitwise the same, so each slab's item does the same work in both, and the difference of
 /// its sampled times (PhaseTimes::item_times) is what running beside the other thread costs it. Counters, us
 /// of thread time per step: us_items_1t and us_items_2t (all items), the 2-thread excess of the 3 items on
-/// each side of the runs' common boundary (us_excess_boundary), of the 8 items at each run's outer end
-/// (us_excess_run_ends: the last a thread walks, where the other takes leftovers), and of the rest
+/// each side of the runs' common boundary (us_excess_boundary), of the 8 items at each end of the slab range
+/// (us_excess_run_ends: thread 0's first items and thread 1's last, where thread 0 takes leftovers), and of the rest
 /// (us_excess_interior); items_taken_fraction (of the 2-thread run, as BM_FullStep's). Time = the 2-thread stepping.
 void BM_TwoThreadItems(benchmark::State& state) {
   settled_bed(3150);

@@ -19,13 +19,11 @@ for b in "$old" "$new"; do
   [ -x "$b" ] || { echo "two_builds.sh: no $b: build the target kernels_bench there first" >&2; exit 1; }
 done
 py=$(command -v /usr/bin/python3 || command -v python3)
-median_ms() {  # median real time (ms per 20 steps) of BM_FullStep on 3150 balls: binary $1, $2 threads
-  "$1" --benchmark_filter="BM_FullStep/particles:3150/threads:$2/" --benchmark_repetitions=3 \
-    --benchmark_min_time=0.5 --benchmark_report_aggregates_only=true 2>/dev/null | awk '/real_time_median/ {print $2}'
-}
+. "$(dirname "$0")/full_step_lib.sh"  # median_ms, round_trip_ns
 for r in $(seq 1 "$rounds"); do
-  rt=$("$new" --benchmark_filter='BM_CoreToCoreRoundTrip' --benchmark_min_time=0.3 2>/dev/null | awk '/^BM_CoreToCore/ {print $2}')
-  o1=$(median_ms "$old" 1); n1=$(median_ms "$new" 1); o2=$(median_ms "$old" 2); n2=$(median_ms "$new" 2)
+  rt=$(round_trip_ns "$new")
+  read -r o1 _ <<< "$(median_ms "$old" 1)"; read -r n1 _ <<< "$(median_ms "$new" 1)"
+  read -r o2 _ <<< "$(median_ms "$old" 2)"; read -r n2 _ <<< "$(median_ms "$new" 2)"
   "$py" -c "print(f'round $r: round trip $rt ns; 1 thread old $o1 new $n1 ms; 2 threads old $o2 new $n2 ms per 20 steps' \
     f' (new/old {$n2 / $o2:.3f}); 2 threads = old {$o1 / $o2:.3f}x, new {$n1 / $n2:.3f}x')"
 done

@@ -6,8 +6,9 @@
 # on a VM the host may place the two vCPUs near each other or far apart (the same binary gave 1.5x and 1.9x).
 # Each round also runs BM_TwoThreadItems (the same 3000 steps on 1 and 2 threads from one state, item by
 # item) and prints where the 2-thread items' extra thread time sits: at the runs' common boundary, at the
-# runs' outer ends (where leftovers are taken), inside, and the team's own time (BM_FullStep's
-# us_team_per_step: claims, marks, leftover scans, reports). Prints one line per round and the smallest ratio.
+# two ends of the slab range (thread 0's first items, thread 1's last, where thread 0 takes leftovers),
+# inside, and the team's own time (BM_FullStep's us_team_per_step: claims, marks, leftover scans, reports).
+# Prints one line per round and the smallest ratio.
 #
 #   bench/kernels/two_threads.sh BUILD_DIR [ROUNDS]          e.g. bench/kernels/two_threads.sh build 5
 #
@@ -18,24 +19,16 @@ build=${1:?usage: two_threads.sh BUILD_DIR [ROUNDS]}; rounds=${2:-5}
 bench="$build/bench/kernels/kernels_bench"
 [ -x "$bench" ] || { echo "two_threads.sh: no $bench: build the target kernels_bench first" >&2; exit 1; }
 py=$(command -v /usr/bin/python3 || command -v python3)
-median_ms() {  # median real time (ms per 20 steps) of BM_FullStep on 3150 balls and $1 threads, and the
-  # median of the team's own time (claims, marks, leftover scans, reports: us of thread time per step)
-  "$bench" --benchmark_filter="BM_FullStep/particles:3150/threads:$1/" --benchmark_repetitions=3 \
-    --benchmark_min_time=0.5 --benchmark_report_aggregates_only=true 2>/dev/null | awk '/real_time_median/ {
-      team = "?"; for (k = 1; k <= NF; ++k) if ($k ~ /^us_team_per_step=/) { split($k, v, "="); team = sprintf("%.1f", v[2]) }
-      print $2, team }'
-}
+. "$(dirname "$0")/full_step_lib.sh"  # median_ms, round_trip_ns
 items_excess() {  # BM_TwoThreadItems: the 2-thread excess of the items (us of thread time per step), by where
   "$bench" --benchmark_filter='BM_TwoThreadItems' 2>/dev/null | tr ' ' '\n' | awk -F= '
     /^us_excess_boundary=/ {b=$2} /^us_excess_run_ends=/ {e=$2} /^us_excess_interior=/ {i=$2} /^us_items_1t=/ {t=$2}
     END {printf "items %.1f us/step on 1 thread, on 2 %+.1f at the boundary, %+.1f at the run ends, %+.1f inside", t, b, e, i}'
 }
-round_trip_ns() {
-  "$bench" --benchmark_filter='BM_CoreToCoreRoundTrip' --benchmark_min_time=0.3 2>/dev/null | awk '/^BM_CoreToCore/ {print $2}'
-}
 ratios=()
 for r in $(seq 1 "$rounds"); do
-  rt=$(round_trip_ns); read -r t1 team1 <<< "$(median_ms 1)"; read -r t2 team2 <<< "$(median_ms 2)"; items=$(items_excess)
+  rt=$(round_trip_ns "$bench"); read -r t1 team1 <<< "$(median_ms "$bench" 1)"; read -r t2 team2 <<< "$(median_ms "$bench" 2)"
+  items=$(items_excess)
   ratio=$("$py" -c "print(f'{$t1 / $t2:.3f}')")
   ratios+=("$ratio")
   echo "round $r: core-to-core round trip $rt ns, 1 thread $t1 ms, 2 threads $t2 ms per 20 steps: 2 threads = ${ratio}x; $items; team's own time $team1 / $team2 us/step on 1 / 2 threads"

@@ -328,7 +328,7 @@ void team_worker(EngineState& s, StepTeam& t) {
     if (step == StepTeam::kStop) break;
     double* timing = t.sampled(step) ? times : nullptr;
     const Clock::time_point b0 = timing ? Clock::now() : Clock::time_point{};
-    const double in_items0 = times[0] + times[1] + times[2];
+    const double in_items0 = times[0] + times[1] + times[2];  // (the team's time = the loop's less its items')
     std::uint32_t ran = 0;
     const std::uint64_t stamp = static_cast<std::uint64_t>(step) << 32;
     // the own run, in walking order: the batch at once (unless a waiter took it), then the rest one by one
@@ -343,7 +343,7 @@ void team_worker(EngineState& s, StepTeam& t) {
       if (claimed) run_team_item<V>(s, t, step, t.order[q], ran, timing, sums, me);
     }
     const std::uint32_t own = ran;
-    for (int r = 1; r < t.threads; ++r) {  // the others' leftovers, from the far end of their runs
+    for (int r = 1; r < t.threads; ++r) {  // the others' leftovers, from the end of their walks
       const int v = (me + r) % t.threads;
       bool owner_started = false;
       for (std::uint32_t q = t.extent[v + 1]; q-- > t.extent[v] + t.batch[v];) {
@@ -358,12 +358,9 @@ void team_worker(EngineState& s, StepTeam& t) {
     }
     if (ran > own) t.taken.fetch_add(ran - own, std::memory_order_relaxed);
     // every item is claimed: report; the report that completes the step runs the serial part
-    if (ran > 0 && t.completed.fetch_add(ran, std::memory_order_acq_rel) + ran == t.items) {
-      if (timing) team += std::chrono::duration<double>(Clock::now() - b0).count() - (times[0] + times[1] + times[2] - in_items0);
-      t.open_step(after_team_step(s, t, step));
-    } else if (timing) {
-      team += std::chrono::duration<double>(Clock::now() - b0).count() - (times[0] + times[1] + times[2] - in_items0);
-    }
+    const bool completes = ran > 0 && t.completed.fetch_add(ran, std::memory_order_acq_rel) + ran == t.items;
+    if (timing) team += std::chrono::duration<double>(Clock::now() - b0).count() - (times[0] + times[1] + times[2] - in_items0);
+    if (completes) t.open_step(after_team_step(s, t, step));
     next = step + 1;
   }
   if (times[0] + times[1] > 0.0) {

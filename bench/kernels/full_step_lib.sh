@@ -1,0 +1,17 @@
+# Sourced by two_threads.sh and two_builds.sh (not run by itself): BM_FullStep on the anchor bed and the
+# core-to-core round trip, read from a kernels_bench binary.
+
+# median_ms BINARY THREADS: the median real time (ms per 20 steps) of BM_FullStep on 3150 balls (3 repetitions
+# of 0.5 s), and the median of the team's own time (us_team_per_step: claims, marks, leftover scans, reports;
+# us of thread time per step)
+median_ms() {
+  "$1" --benchmark_filter="BM_FullStep/particles:3150/threads:$2/" --benchmark_repetitions=3 \
+    --benchmark_min_time=0.5 --benchmark_report_aggregates_only=true 2>/dev/null | awk '/real_time_median/ {
+      team = "?"; for (k = 1; k <= NF; ++k) if ($k ~ /^us_team_per_step=/) { split($k, v, "="); team = sprintf("%.1f", v[2]) }
+      print $2, team }'
+}
+
+# round_trip_ns BINARY: one cache line handed back and forth between the two threads' cores (BM_CoreToCoreRoundTrip)
+round_trip_ns() {
+  "$1" --benchmark_filter='BM_CoreToCoreRoundTrip' --benchmark_min_time=0.3 2>/dev/null | awk '/^BM_CoreToCore/ {print $2}'
+}
