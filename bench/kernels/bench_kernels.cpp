@@ -9,7 +9,8 @@
 // us_step_waits_per_step (thread time spinning for an item of lower colour / for the next step),
 // us_serial_per_step and items_taken_fraction (items run by a thread that did not own them). The pair and
 // particle times and the waits are sampled on the steps numbered a multiple of 8 (PhaseTimes). BM_CoreToCoreRoundTrip
-// times a cache line's round trip between two threads' cores, BM_TwoThreadItems where the 2-thread items lose
+// times a cache line's round trip between two threads' cores, BM_SlabHandoff a boundary slab's state handed
+// between them and back, BM_TwoThreadItems where the 2-thread items lose
 // time against 1 thread, item by item (bench/kernels/two_threads.sh runs both beside BM_FullStep). BM_Size
 // (cost against size, up to 1e6 balls) builds its beds first, which takes minutes: filter it out unless wanted.
 #include <benchmark/benchmark.h>
@@ -303,26 +304,24 @@ BENCHMARK(BM_Size)->ArgsProduct({{1000, 10000, 100000, 1000000}, {1, 2}, {0}})
     ->Args({1000000, 1, 1})->Args({1000000, 2, 1})->ArgNames({"particles", "threads", "kind"})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime()->Iterations(1);
 
-/// Core-to-core cache-line round trip: two threads hand one atomic counter back and forth (each waits for
-/// the other's increment), so one iteration (the time column, ns) is two line transfers between the cores the
-/// OS runs them on.
-/// The team's cost on two threads is mostly such transfers (the slabs at the runs' boundary, the items'
-/// flags, the per-slab sums the serial part reads), so run this beside BM_FullStep: on this VM the same
-/// binary gave two threads 1.5x and 1.9x one thread, with the host placing the two vCPUs far apart or near.
-void BM_CoreToCoreRoundTrip(benchmark::State& state) {
+/// Each benchmark iteration runs `mine` on the benchmark's thread, hands a token (one atomic counter) to a
+/// partner thread, which runs `theirs` and hands it back: two line transfers between the cores the OS runs
+/// the two threads on, plus whatever lines the two bodies share.
+template <class Mine, class Theirs>
+void ping_pong(benchmark::State& state, Mine mine, Theirs theirs) {
   alignas(64) std::atomic<std::uint64_t> ball{0};
   std::atomic<bool> stop{false};
   std::thread partner([&] {
-    std::uint64_t expect = 1;
-    while (!stop.load(std::memory_order_relaxed)) {
+    for (std::uint64_t expect = 1; !stop.load(std::memory_order_relaxed);)
       if (ball.load(std::memory_order_acquire) == expect) {
+        theirs();
         ball.store(expect + 1, std::memory_order_release);
         expect += 2;
       }
-    }
   });
   std::uint64_t next = 0;
   for (auto _ : state) {
+    mine();
     ball.store(next + 1, std::memory_order_release);
     while (ball.load(std::memory_order_acquire) != next + 2) {
     }
@@ -331,7 +330,45 @@ void BM_CoreToCoreRoundTrip(benchmark::State& state) {
   stop.store(true);
   partner.join();
 }
+
+/// Core-to-core cache-line round trip: two threads hand one atomic counter back and forth (each waits for
+/// the other's increment), so one iteration (the time column, ns) is two line transfers between the cores the
+/// OS runs them on.
+/// The team's cost on two threads is mostly such transfers (the slabs at the runs' boundary, the items'
+/// flags, the per-slab sums the serial part reads), so run this beside BM_FullStep: on this VM the same
+/// binary gave two threads 1.5x and 1.9x one thread, with the host placing the two vCPUs far apart or near.
+void BM_CoreToCoreRoundTrip(benchmark::State& state) {
+  ping_pong(state, [] {}, [] {});
+}
 BENCHMARK(BM_CoreToCoreRoundTrip)->Unit(benchmark::kNanosecond)->UseRealTime();  // time = one round trip
+
+/// What the slab on the two runs' boundary costs to hand between the cores, at least: the state of `balls`
+/// balls in 15 arrays of doubles (x, v, w, F, T: what a step reads and writes of a slab), read-modified-written
+/// by one thread, handed to the other, which does the same, and handed back (two handoffs an iteration, as in
+/// a step: to the right run as its step begins, back as the left one's ends); with threads:1 one thread makes
+/// both passes, so the difference is what moving the lines costs. The anchor bed's slabs near the middle of
+/// the drum hold ~100 balls (the 3150-ball bed after 200 steps at 45 rpm: 91–106 in slabs 20–30 of 44).
+/// two_threads.sh prints it beside BM_TwoThreadItems' boundary excess.
+void BM_SlabHandoff(benchmark::State& state) {
+  const std::size_t balls = static_cast<std::size_t>(state.range(0));
+  std::vector<std::vector<double>> arrays(15, std::vector<double>(balls, 1.0));
+  auto pass = [&] {
+    for (std::vector<double>& a : arrays)
+      for (double& v : a) v += 1.0;
+    benchmark::ClobberMemory();
+  };
+  if (state.range(1) == 2) {
+    ping_pong(state, pass, pass);
+  } else {
+    for (auto _ : state) {
+      pass();
+      pass();
+    }
+  }
+  state.counters["lines"] = static_cast<double>(arrays.size() * ((balls * sizeof(double) + 63) / 64));
+}
+BENCHMARK(BM_SlabHandoff)->ArgsProduct({{100}, {1, 2}})->ArgNames({"balls", "threads"})
+    ->Unit(benchmark::kMicrosecond)->UseRealTime();  // time = the two passes (and, on 2 threads, two handoffs)
 
 /// Where two threads lose time against one, item by item: two engines start from the same state (the settled
 /// bed after the same warm-up) and step the same 3000 steps in calls of 20, one on 1 thread and one on 2; the

@@ -15,3 +15,10 @@ median_ms() {
 round_trip_ns() {
   "$1" --benchmark_filter='BM_CoreToCoreRoundTrip' --benchmark_min_time=0.3 2>/dev/null | awk '/^BM_CoreToCore/ {print $2}'
 }
+
+# slab_handoff_us BINARY: BM_SlabHandoff's time on 2 threads and on 1 (us; a 100-ball slab's 15 arrays handed
+# between the two cores and back, against one thread making both passes)
+slab_handoff_us() {
+  "$1" --benchmark_filter='BM_SlabHandoff' --benchmark_min_time=0.3 2>/dev/null | awk '
+    /threads:1\// {one = $2} /threads:2\// {two = $2} END {print two, one}'
+}

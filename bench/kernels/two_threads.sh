@@ -7,7 +7,9 @@
 # Each round also runs BM_TwoThreadItems (the same 3000 steps on 1 and 2 threads from one state, item by
 # item) and prints where the 2-thread items' extra thread time sits: at the runs' common boundary, at the
 # two ends of the slab range (thread 0's first items, thread 1's last, where thread 0 takes leftovers),
-# inside, and the team's own time (BM_FullStep's us_team_per_step: claims, marks, leftover scans, reports).
+# inside, and the team's own time (BM_FullStep's us_team_per_step: claims, marks, leftover scans, reports),
+# beside BM_SlabHandoff: what handing a boundary slab's state (100 balls, 15 arrays) to the other core and back
+# costs at least, against one thread making the same two passes.
 # Prints one line per round and the smallest ratio.
 #
 #   bench/kernels/two_threads.sh BUILD_DIR [ROUNDS]          e.g. bench/kernels/two_threads.sh build 5
@@ -27,10 +29,11 @@ items_excess() {  # BM_TwoThreadItems: the 2-thread excess of the items (us of t
 }
 ratios=()
 for r in $(seq 1 "$rounds"); do
-  rt=$(round_trip_ns "$bench"); read -r t1 team1 <<< "$(median_ms "$bench" 1)"; read -r t2 team2 <<< "$(median_ms "$bench" 2)"
+  rt=$(round_trip_ns "$bench"); read -r hand2 hand1 <<< "$(slab_handoff_us "$bench")"
+  read -r t1 team1 <<< "$(median_ms "$bench" 1)"; read -r t2 team2 <<< "$(median_ms "$bench" 2)"
   items=$(items_excess)
   ratio=$("$py" -c "print(f'{$t1 / $t2:.3f}')")
   ratios+=("$ratio")
-  echo "round $r: core-to-core round trip $rt ns, 1 thread $t1 ms, 2 threads $t2 ms per 20 steps: 2 threads = ${ratio}x; $items; team's own time $team1 / $team2 us/step on 1 / 2 threads"
+  echo "round $r: core-to-core round trip $rt ns, a 100-ball slab handed over and back $hand2 us (one thread's two passes $hand1 us), 1 thread $t1 ms, 2 threads $t2 ms per 20 steps: 2 threads = ${ratio}x; $items; team's own time $team1 / $team2 us/step on 1 / 2 threads"
 done
 echo "smallest ratio over $rounds rounds: $(printf '%s\n' "${ratios[@]}" | sort -n | head -1)x (target >= 1.8x in every round)"
