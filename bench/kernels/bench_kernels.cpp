@@ -130,6 +130,22 @@ void BM_FullStep(benchmark::State& state) {
 BENCHMARK(BM_FullStep)->ArgsProduct({{1000, 3150, 10000}, {1, 2}})->ArgNames({"particles", "threads"})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
+/// The anchor bed (3150 balls) stepped in calls of 20, 200 or 2000 steps: what a step(n) call adds per step
+/// (each call opens a stretch with its prologue and ends with the monitors' sums in slab order), on 1 and 2
+/// threads; BM_FullStep uses calls of 20, the drum runs calls of one monitor interval. Args: threads, steps.
+void BM_StepCallSize(benchmark::State& state) {
+  settled_bed(3150);
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(state.range(0)));
+  auto e = rotating_engine(anchor_config(3150), 3150);
+  const StepCount steps = static_cast<StepCount>(state.range(1));
+  run_and_count(state, *e, steps);
+  state.counters["us_per_step"] = benchmark::Counter(static_cast<double>(state.iterations() * steps),
+                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert,
+                                                     benchmark::Counter::kIs1000);
+}
+BENCHMARK(BM_StepCallSize)->ArgsProduct({{1, 2}, {20, 200, 2000}})->ArgNames({"threads", "steps"})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
 /// Wall-event recording on vs off on the anchor scene (3150 balls, 2 threads). Arg: 0 off, 1 on.
 void BM_AnchorWallEvents(benchmark::State& state) {
   settled_bed(3150);

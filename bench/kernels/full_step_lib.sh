@@ -1,5 +1,5 @@
-# Sourced by two_threads.sh and two_builds.sh (not run by itself): BM_FullStep on the anchor bed and the
-# core-to-core round trip, read from a kernels_bench binary.
+# Sourced by two_threads.sh and two_builds.sh (not run by itself): BM_FullStep on the anchor bed, the
+# core-to-core round trip and the boundary slab's handoff, read from a kernels_bench binary.
 
 # median_ms BINARY THREADS: the median real time (ms per 20 steps) of BM_FullStep on 3150 balls (3 repetitions
 # of 0.5 s), and the median of the team's own time (us_team_per_step: claims, marks, leftover scans, reports;

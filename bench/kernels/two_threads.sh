@@ -21,7 +21,7 @@ build=${1:?usage: two_threads.sh BUILD_DIR [ROUNDS]}; rounds=${2:-5}
 bench="$build/bench/kernels/kernels_bench"
 [ -x "$bench" ] || { echo "two_threads.sh: no $bench: build the target kernels_bench first" >&2; exit 1; }
 py=$(command -v /usr/bin/python3 || command -v python3)
-. "$(dirname "$0")/full_step_lib.sh"  # median_ms, round_trip_ns
+. "$(dirname "$0")/full_step_lib.sh"  # median_ms, round_trip_ns, slab_handoff_us
 items_excess() {  # BM_TwoThreadItems: the 2-thread excess of the items (us of thread time per step), by where
   "$bench" --benchmark_filter='BM_TwoThreadItems' 2>/dev/null | tr ' ' '\n' | awk -F= '
     /^us_excess_boundary=/ {b=$2} /^us_excess_run_ends=/ {e=$2} /^us_excess_interior=/ {i=$2} /^us_items_1t=/ {t=$2}
