@@ -10,13 +10,15 @@
 // us_serial_per_step and items_taken_fraction (items run by a thread that did not own them). The pair and
 // particle times and the waits are sampled on the steps numbered a multiple of 8 (PhaseTimes). BM_CoreToCoreRoundTrip
 // times a cache line's round trip between two threads' cores, BM_SlabHandoff a boundary slab's state handed
-// between them and back, BM_TwoThreadItems where the 2-thread items lose
+// between them and back, BM_PrefetchOverrun what one core's streams ending at the boundary cost the lines past
+// it that only the other core uses, BM_TwoThreadItems where the 2-thread items lose
 // time against 1 thread, item by item (bench/kernels/two_threads.sh runs both beside BM_FullStep). BM_Size
 // (cost against size, up to 1e6 balls) builds its beds first, which takes minutes: filter it out unless wanted.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -385,6 +387,39 @@ void BM_SlabHandoff(benchmark::State& state) {
 }
 BENCHMARK(BM_SlabHandoff)->ArgsProduct({{100}, {1, 2}})->ArgNames({"balls", "threads"})
     ->Unit(benchmark::kMicrosecond)->UseRealTime();  // time = the two passes (and, on 2 threads, two handoffs)
+
+/// What a core's hardware prefetcher costs the other core at the runs' boundary: one thread read-modify-writes
+/// 1200 elements (12 slabs of 100 balls) of 15 arrays of doubles in ascending order, ending `gap_lines` lines
+/// of each array before the boundary, hands over, and the partner read-modify-writes the 300 elements (3 slabs)
+/// right after the boundary, which the first thread never touches; us_partner_pass is the partner's pass
+/// (mean). With gap_lines:0 the first thread's streams run past their end into the partner's lines, which
+/// then come back one upgrade at a time; 64 lines (512 doubles) is more than the prefetcher runs ahead. In
+/// the engine the left run's last item streams through the boundary slab's arrays up to their end, so the
+/// right run's next slabs lose their lines the same way (a far-placed pair of vCPUs, 3150 balls, an
+/// experiment build touching the right run's second and third slabs as its step begins: 2.9 us a step, which
+/// those items then no longer lose).
+void BM_PrefetchOverrun(benchmark::State& state) {
+  constexpr std::size_t kBoundary = 2048, kMine = 1200, kTheirs = 300, kLength = 4096;
+  const std::size_t gap = static_cast<std::size_t>(state.range(0)) * 8;  // doubles
+  std::vector<std::vector<double>> arrays(15, std::vector<double>(kLength, 1.0));
+  auto pass = [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i)
+      for (std::vector<double>& a : arrays) a[i] += 1.0;
+    benchmark::ClobberMemory();
+  };
+  double theirs_s = 0.0;
+  std::uint64_t theirs_n = 0;
+  ping_pong(
+      state, [&] { pass(kBoundary - gap - kMine, kBoundary - gap); },
+      [&] {
+        const auto t0 = std::chrono::steady_clock::now();
+        pass(kBoundary, kBoundary + kTheirs);
+        theirs_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        ++theirs_n;
+      });
+  state.counters["us_partner_pass"] = theirs_n > 0 ? 1e6 * theirs_s / static_cast<double>(theirs_n) : 0.0;
+}
+BENCHMARK(BM_PrefetchOverrun)->Arg(0)->Arg(64)->ArgName("gap_lines")->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 /// Where two threads lose time against one, item by item: two engines start from the same state (the settled
 /// bed after the same warm-up) and step the same 3000 steps in calls of 20, one on 1 thread and one on 2; the
