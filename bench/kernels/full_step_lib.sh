@@ -1,5 +1,6 @@
 # Sourced by two_threads.sh and two_builds.sh (not run by itself): BM_FullStep on the anchor bed, the
-# core-to-core round trip and the boundary slab's handoff, read from a kernels_bench binary.
+# core-to-core round trip, the boundary slab's handoff and the prefetcher's pull past the boundary, read from a
+# kernels_bench binary.
 
 # median_ms BINARY THREADS: the median real time (ms per 20 steps) of BM_FullStep on 3150 balls (3 repetitions
 # of 0.5 s), and the median of the team's own time (us_team_per_step: claims, marks, leftover scans, reports;
@@ -21,4 +22,13 @@ round_trip_ns() {
 slab_handoff_us() {
   "$1" --benchmark_filter='BM_SlabHandoff' --benchmark_min_time=0.3 2>/dev/null | awk '
     /threads:1\// {one = $2} /threads:2\// {two = $2} END {print two, one}'
+}
+
+# prefetch_overrun_us BINARY: BM_PrefetchOverrun's partner pass (us; 300 elements of 15 arrays right after a
+# boundary) when the other thread's streams end at the boundary, and when they end 64 lines before it
+prefetch_overrun_us() {
+  "$1" --benchmark_filter='BM_PrefetchOverrun' --benchmark_min_time=0.3 2>/dev/null | tr ' ' '\n' | awk '
+    /^BM_PrefetchOverrun\/gap_lines:0\// {g = 0} /^BM_PrefetchOverrun\/gap_lines:64\// {g = 64}
+    /^us_partner_pass=/ {split($0, v, "="); if (g == 0) at = v[2]; else away = v[2]}
+    END {printf "%.2f %.2f\n", at, away}'
 }
