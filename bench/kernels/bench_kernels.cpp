@@ -360,6 +360,12 @@ void BM_CoreToCoreRoundTrip(benchmark::State& state) {
 }
 BENCHMARK(BM_CoreToCoreRoundTrip)->Unit(benchmark::kNanosecond)->UseRealTime();  // time = one round trip
 
+/// A slab's state as a step reads and writes it, 15 arrays of doubles (x, v, w, F, T), `length` long
+/// (BM_SlabHandoff, BM_PrefetchOverrun).
+std::vector<std::vector<double>> step_state_arrays(std::size_t length) {
+  return std::vector<std::vector<double>>(15, std::vector<double>(length, 1.0));
+}
+
 /// What the slab on the two runs' boundary costs to hand between the cores, at least: the state of `balls`
 /// balls in 15 arrays of doubles (x, v, w, F, T: what a step reads and writes of a slab), read-modified-written
 /// by one thread, handed to the other, which does the same, and handed back (two handoffs an iteration, as in
@@ -369,7 +375,7 @@ BENCHMARK(BM_CoreToCoreRoundTrip)->Unit(benchmark::kNanosecond)->UseRealTime(); 
 /// two_threads.sh prints it beside BM_TwoThreadItems' boundary excess.
 void BM_SlabHandoff(benchmark::State& state) {
   const std::size_t balls = static_cast<std::size_t>(state.range(0));
-  std::vector<std::vector<double>> arrays(15, std::vector<double>(balls, 1.0));
+  std::vector<std::vector<double>> arrays = step_state_arrays(balls);
   auto pass = [&] {
     for (std::vector<double>& a : arrays)
       for (double& v : a) v += 1.0;
@@ -393,7 +399,8 @@ BENCHMARK(BM_SlabHandoff)->ArgsProduct({{100}, {1, 2}})->ArgNames({"balls", "thr
 /// of each array before the boundary, hands over, and the partner read-modify-writes the 300 elements (3 slabs)
 /// right after the boundary, which the first thread never touches; us_partner_pass is the partner's pass
 /// (mean). With gap_lines:0 the first thread's streams run past their end into the partner's lines, which
-/// then come back one upgrade at a time; 64 lines (512 doubles) is more than the prefetcher runs ahead. In
+/// then come back one upgrade at a time; 4, 8 and 16 lines show how far the prefetcher runs ahead, 64 lines
+/// (512 doubles) is more than it does. In
 /// the engine the left run's last item streams through the boundary slab's arrays up to their end, so the
 /// right run's next slabs lose their lines the same way (a far-placed pair of vCPUs, 3150 balls, an
 /// experiment build touching the right run's second and third slabs as its step begins: 2.9 us a step, which
@@ -401,7 +408,7 @@ BENCHMARK(BM_SlabHandoff)->ArgsProduct({{100}, {1, 2}})->ArgNames({"balls", "thr
 void BM_PrefetchOverrun(benchmark::State& state) {
   constexpr std::size_t kBoundary = 2048, kMine = 1200, kTheirs = 300, kLength = 4096;
   const std::size_t gap = static_cast<std::size_t>(state.range(0)) * 8;  // doubles
-  std::vector<std::vector<double>> arrays(15, std::vector<double>(kLength, 1.0));
+  std::vector<std::vector<double>> arrays = step_state_arrays(kLength);
   auto pass = [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i)
       for (std::vector<double>& a : arrays) a[i] += 1.0;
@@ -419,7 +426,7 @@ void BM_PrefetchOverrun(benchmark::State& state) {
       });
   state.counters["us_partner_pass"] = theirs_n > 0 ? 1e6 * theirs_s / static_cast<double>(theirs_n) : 0.0;
 }
-BENCHMARK(BM_PrefetchOverrun)->Arg(0)->Arg(64)->ArgName("gap_lines")->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK(BM_PrefetchOverrun)->Arg(0)->Arg(4)->Arg(8)->Arg(16)->Arg(64)->ArgName("gap_lines")->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 /// Where two threads lose time against one, item by item: two engines start from the same state (the settled
 /// bed after the same warm-up) and step the same 3000 steps in calls of 20, one on 1 thread and one on 2; the

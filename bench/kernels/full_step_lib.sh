@@ -27,7 +27,7 @@ slab_handoff_us() {
 # prefetch_overrun_us BINARY: BM_PrefetchOverrun's partner pass (us; 300 elements of 15 arrays right after a
 # boundary) when the other thread's streams end at the boundary, and when they end 64 lines before it
 prefetch_overrun_us() {
-  "$1" --benchmark_filter='BM_PrefetchOverrun' --benchmark_min_time=0.3 2>/dev/null | tr ' ' '\n' | awk '
+  "$1" --benchmark_filter='BM_PrefetchOverrun/gap_lines:(0|64)/' --benchmark_min_time=0.3 2>/dev/null | tr ' ' '\n' | awk '
     /^BM_PrefetchOverrun\/gap_lines:0\// {g = 0} /^BM_PrefetchOverrun\/gap_lines:64\// {g = 64}
     /^us_partner_pass=/ {split($0, v, "="); if (g == 0) at = v[2]; else away = v[2]}
     END {printf "%.2f %.2f\n", at, away}'
